@@ -1,0 +1,20 @@
+"""passive_haptic: a MuJoCo testbed for brake-driven (passive) haptic devices.
+
+    import passive_haptic as ph
+    scenario = ph.load_scenario("scenarios/plain_wall_50hz.toml")
+    result = ph.run_scenario(scenario, controller="direct")
+    result.metrics["max_penetration_m"], result.recording["alpha"]
+"""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "disabled")  # headless: no renderer is used
+
+from passive_haptic.errors import ScenarioError, SimulationError  # noqa: E402
+from passive_haptic.scenario import Scenario, from_dict as scenario_from_dict, load as load_scenario  # noqa: E402
+from passive_haptic.runner import RunResult, run_scenario  # noqa: E402
+from passive_haptic.controllers import Controller, ControlState, register  # noqa: E402
+
+__all__ = ["Controller", "ControlState", "RunResult", "Scenario", "ScenarioError",
+           "SimulationError", "load_scenario", "register", "run_scenario", "scenario_from_dict"]
+__version__ = "0.1.0"

@@ -1,0 +1,119 @@
+"""Building the device model: MJCF through `dm_control.mjcf`, overrides as tree edits.
+
+The MJCF file is the single source of the geometry and of the coupling matrix C (the fixed
+tendons' joint coefficients); `DeviceGeometry.from_model` reads them back from the compiled model.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+
+os.environ.setdefault("MUJOCO_GL", "disabled")  # nothing renders; keeps dm_control quiet
+
+import mujoco
+import numpy as np
+from dm_control import mjcf
+
+from passive_haptic.errors import ScenarioError
+
+JOINTS = ("j1", "j2")
+BRAKES = ("brake1", "brake2")
+
+
+class Physics(mjcf.Physics):
+    """The device's physics, with its quantities by name.
+
+    `physics.named.data.qpos['j1']`, `physics.named.model.tendon_frictionloss['brake2']`, ...
+    plus a few derived, named quantities for setup and analysis (never used in the 1 kHz loop,
+    which works on the raw `mujoco` structs).
+    """
+
+    def handle_position(self) -> np.ndarray:
+        """Handle position in the x-y plane, m."""
+        return self.named.data.site_xpos["handle"][:2].copy()
+
+    def brake_angles(self) -> np.ndarray:
+        """Brake shaft angles θB = C q, rad."""
+        return np.array([self.named.data.ten_length[b] for b in BRAKES])
+
+    def set_joint_angles(self, q: np.ndarray) -> None:
+        for name, value in zip(JOINTS, q):
+            self.named.data.qpos[name] = value
+        self.named.data.qvel[list(JOINTS)] = 0.0
+        self.forward()
+
+
+def build_mjcf(scenario) -> mjcf.RootElement:
+    """Loads the scenario's MJCF scene and applies its [device] overrides to the tree."""
+    dev = scenario.device
+    try:
+        root = mjcf.from_path(str(scenario.model_path))
+    except Exception as err:  # mjcf raises many kinds; the message is what matters
+        raise ScenarioError(f"{scenario.source}: 'device.model': cannot load {scenario.model_path}: {err}") from None
+    l1, l2 = dev.link1_length_m, dev.link2_length_m
+    try:
+        root.find("body", "base").pos = [dev.base_m[0], dev.base_m[1], 0.0]
+        root.find("geom", "link1_geom").fromto = [0, 0, 0, l1, 0, 0]
+        root.find("geom", "link1_geom").mass = dev.link1_mass_kg
+        root.find("body", "link2").pos = [l1, 0, 0]
+        root.find("geom", "link2_geom").fromto = [0, 0, 0, l2, 0, 0]
+        root.find("geom", "link2_geom").mass = dev.link2_mass_kg
+        root.find("body", "handle").pos = [l2, 0, 0]
+        root.find("geom", "handle_geom").mass = dev.handle_mass_kg
+        brake1, brake2 = (root.find("tendon", name) for name in BRAKES)
+        for tendon in (brake1, brake2):
+            tendon.armature = dev.brake_armature_kg_m2
+        brake1.joint[0].coef = dev.reduction_ratio_1
+        for entry in brake2.joint:
+            entry.coef = dev.reduction_ratio_2
+    except AttributeError as err:
+        raise ScenarioError(f"{scenario.source}: 'device.model' {scenario.model_path} lacks an "
+                            f"element the device needs (base, link1_geom, link2, link2_geom, "
+                            f"handle, handle_geom, brake1, brake2): {err}") from None
+    root.option.timestep = dev.timestep_s
+    root.option.noslip_iterations = dev.noslip_iterations
+    return root
+
+
+def build_physics(scenario) -> Physics:
+    """Compiles the scenario's device into a `Physics`."""
+    root = build_mjcf(scenario)
+    try:
+        return Physics.from_mjcf_model(root)
+    except Exception as err:
+        raise ScenarioError(f"{scenario.source}: the device model does not compile: {err}") from None
+
+
+@dataclasses.dataclass(frozen=True)
+class DeviceGeometry:
+    """What the controller-side math needs to know about the device, read from the model.
+
+    Attributes:
+      base_m: joint 1 position (x, y).
+      link1_m, link2_m: link lengths (joint 1 to joint 2, joint 2 to handle site).
+      coupling: C, 2x2, θB = C q (rows: brakes; columns: joints).
+    """
+
+    base_m: tuple[float, float]
+    link1_m: float
+    link2_m: float
+    coupling: np.ndarray
+
+    @classmethod
+    def from_model(cls, model: mujoco.MjModel) -> "DeviceGeometry":
+        base = model.body("base").pos
+        link2 = model.body("link2").pos
+        handle_body = model.body("handle")
+        handle = handle_body.pos + model.site("handle").pos
+        coupling = np.zeros((2, 2))
+        joint_col = {model.joint(name).id: col for col, name in enumerate(JOINTS)}
+        for row, name in enumerate(BRAKES):
+            tid = model.tendon(name).id
+            adr, num = int(model.tendon_adr[tid]), int(model.tendon_num[tid])
+            for w in range(adr, adr + num):
+                coupling[row, joint_col[int(model.wrap_objid[w])]] += model.wrap_prm[w]
+        return cls(base_m=(float(base[0]), float(base[1])),
+                   link1_m=float(np.hypot(link2[0], link2[1])),
+                   link2_m=float(np.hypot(handle[0], handle[1])),
+                   coupling=coupling)
