@@ -35,15 +35,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    try:
+    try:  # Ctrl-C while importing or parsing must not print a traceback either
+        parser = build_parser()
+        args = parser.parse_args(argv)
         return int(args.func(args) or 0)
     except ScenarioError as err:
         print(f"passive-haptic: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except SimulationError as err:
         print(f"passive-haptic: run failed: {err}", file=sys.stderr)
+        return EXIT_FAILED
+    except OSError as err:  # e.g. a disk full while writing an output file
+        print(f"passive-haptic: error: {err}", file=sys.stderr)
         return EXIT_FAILED
     except KeyboardInterrupt:
         print("passive-haptic: interrupted", file=sys.stderr)

@@ -16,13 +16,31 @@ import tempfile
 from passive_haptic.errors import ScenarioError
 
 
-@contextlib.contextmanager
-def atomic_path(path: str | os.PathLike):
-    """Yields a temporary path next to `path`; renames it to `path` if the block succeeds."""
+def check_target(path: str | os.PathLike) -> pathlib.Path:
+    """Checks that an output file can be written, so a bad name fails before a long run.
+
+    Raises:
+      ScenarioError: the folder does not exist or is not writable, or `path` is a folder.
+    """
     path = pathlib.Path(path)
     folder = path.parent if str(path.parent) else pathlib.Path(".")
     if not folder.is_dir():
         raise ScenarioError(f"{path}: output folder {folder} does not exist")
+    if path.is_dir():
+        raise ScenarioError(f"{path}: is a folder; expected a file name")
+    if not os.access(folder, os.W_OK):
+        raise ScenarioError(f"{path}: output folder {folder} is not writable")
+    return path
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike):
+    """Yields a temporary path next to `path`; renames it to `path` if the block succeeds.
+
+    On any exception (Ctrl-C included) the temporary file is removed and `path` is untouched.
+    """
+    path = check_target(path)
+    folder = path.parent if str(path.parent) else pathlib.Path(".")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp" + path.suffix, dir=folder)
     os.close(fd)
     try:

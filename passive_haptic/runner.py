@@ -105,8 +105,7 @@ def run_scenario(scenario: Scenario, controller: str | None = None,
     values["sim_time_s"] = rec.n * scenario.control_period_s
     values["wall_time_s"] = wall_time
     values["completed"] = completed
-    return RunResult(scenario, ctrl.name if ctrl.name != "base" else scenario.controller.kind,
-                     values, rec, completed, physics)
+    return RunResult(scenario, scenario.controller.kind, values, rec, completed, physics)
 
 
 def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):

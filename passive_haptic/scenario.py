@@ -20,6 +20,7 @@ from passive_haptic import schema
 from passive_haptic.errors import ScenarioError
 
 MODELS_DIR = pathlib.Path(__file__).resolve().parent.parent / "models"
+MAX_TICKS = 5_000_000  # recorded rows of a run (about 1.5 GB of signals)
 
 
 @dataclasses.dataclass
@@ -156,7 +157,7 @@ def _plugin_keys(raw: Mapping[str, Any], source: str) -> tuple[schema.Key, ...]:
         known = registry.names()
         close = difflib.get_close_matches(kind, known, n=1)
         hint = f"; did you mean '{close[0]}'?" if close else ""
-        raise ScenarioError(f"{source}: [controller] kind: unknown controller '{kind}' "
+        raise ScenarioError(f"{source}: 'controller.kind': unknown controller '{kind}' "
                             f"(known: {', '.join(known)}){hint}") from None
     builtin = {k.name for k in schema.CONTROLLER}
     return tuple(k for k in getattr(cls, "PARAMETERS", ()) if k.name not in builtin)
@@ -199,6 +200,8 @@ def _number(value: Any, label: str, source: str, integer: bool = False) -> float
         raise ScenarioError(f"{source}: '{label}' must be {want}, got {_type_name(value)} ({value!r})")
     if integer and not isinstance(value, int):
         raise ScenarioError(f"{source}: '{label}' must be an integer, got {value!r}")
+    if isinstance(value, int) and not -2**63 <= value < 2**63:  # TOML's range; overrides may exceed it
+        raise ScenarioError(f"{source}: '{label}' must be a 64-bit integer, got {value}")
     if not math.isfinite(value):
         raise ScenarioError(f"{source}: '{label}' must be finite, got {value!r}")
     return int(value) if integer else float(value)
@@ -294,6 +297,13 @@ def _cross_checks(s: Scenario) -> None:
         raise ScenarioError(
             f"{src}: 'device.timestep_s' = {dev.timestep_s:g} s does not divide the control "
             f"period {s.control_period_s:g} s (1/control_rate_hz) into a whole number of steps")
+    if s.n_ticks < 1:
+        raise ScenarioError(f"{src}: 'duration_s' = {s.duration_s:g} s is shorter than one control "
+                            f"period ({s.control_period_s:g} s)")
+    if s.n_ticks > MAX_TICKS:
+        raise ScenarioError(
+            f"{src}: 'duration_s' × 'device.control_rate_hz' = {s.n_ticks} control ticks; at most "
+            f"{MAX_TICKS} are recorded (one row each): shorten the run or lower the rate")
     ratio = dev.control_rate_hz / s.wall.update_rate_hz
     if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
         raise ScenarioError(

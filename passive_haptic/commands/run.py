@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 
 from passive_haptic import scenario as scenario_mod
-from passive_haptic.output import write_json
+from passive_haptic.output import check_target, write_json
 from passive_haptic.runner import run_scenario
 from passive_haptic.summary import table
 
@@ -20,6 +20,8 @@ def add_parser(sub) -> None:
 
 def main(args) -> int:
     scenario = scenario_mod.load(args.scenario)
+    if args.json:
+        check_target(args.json)  # a bad output name fails before the run, exit 2
     result = run_scenario(scenario, controller=args.controller)
     metrics = dict(result.metrics)
     metrics = {"scenario": scenario.name, "controller": result.controller} | metrics

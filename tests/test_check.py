@@ -1,0 +1,63 @@
+"""`passive-haptic check`: the CI gate researchers put in their own pipelines."""
+
+import pytest
+
+from passive_haptic import cli
+from passive_haptic.commands import check
+from tests.conftest import SCENARIO_DIR
+
+
+def _write(tmp_path, expect: str, name="s.toml"):
+    text = (SCENARIO_DIR / "pullout_50hz.toml").read_text().split("[expect]")[0]
+    text = text.replace("duration_s = 2.0", "duration_s = 1.0")
+    path = tmp_path / name
+    path.write_text(text + expect)
+    return path
+
+
+def test_shipped_scenarios_pass_their_own_bounds(capsys):
+    assert cli.main(["check", str(SCENARIO_DIR)]) == 0
+    out = capsys.readouterr().out
+    assert " 0 failed" in out
+
+
+def test_a_violated_bound_fails_with_exit_1(tmp_path, capsys):
+    path = _write(tmp_path, "[expect]\nmax_penetration_m = { max = 1e-6 }\n")
+    assert cli.main(["check", str(path)]) == 1
+    out = capsys.readouterr().out
+    assert "FAIL" in out and "1 failed" in out
+
+
+def test_per_controller_bounds_run_each_named_controller(tmp_path, capsys):
+    path = _write(tmp_path, "[expect]\nbrake_energy_J = { max = 0.0 }\n\n"
+                            "[expect.direct]\nmax_penetration_m = { max = 1e-6 }\n\n[expect.none]\n")
+    assert cli.main(["check", str(path)]) == 1
+    rows = [line.split() for line in capsys.readouterr().out.splitlines()[1:-1]]
+    by_controller = {}
+    for row in rows:
+        by_controller.setdefault(row[1], []).append(row[-1])
+    assert by_controller["none"] == ["pass"]
+    assert by_controller["direct"] == ["pass", "FAIL"]
+
+
+def test_per_brake_metrics_are_bounded_by_name(tmp_path):
+    path = _write(tmp_path, "[expect]\nstick_fraction_brake1 = { min = 0.0, max = 1.0 }\n")
+    assert cli.main(["check", str(path)]) == 0
+
+
+@pytest.mark.parametrize("expect,message", [
+    ("[expect]\nmax_penetraton_m = { max = 1 }\n", "did you mean 'max_penetration_m'"),
+    ("[expect]\nmax_penetration_m = 0.01\n", "must be a table like"),
+    ("[expect]\nmax_penetration_m = { min = 2, max = 1 }\n", "min is greater than max"),
+])
+def test_bad_bounds_are_input_errors(tmp_path, capsys, expect, message):
+    path = _write(tmp_path, expect)
+    assert cli.main(["check", str(path)]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_evaluate_compares_both_sides():
+    rows = check.evaluate({"max_penetration_m": 0.001, "stick_fraction": [0.2, 0.9]},
+                          {"max_penetration_m": {"min": 0.0, "max": 0.002},
+                           "stick_fraction_brake2": {"max": 0.5}})
+    assert [r[-1] for r in rows] == [True, True, False]

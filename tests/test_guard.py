@@ -1,0 +1,60 @@
+"""CI guard rails on penetration depth and passivity sign for the plain-wall task, per controller.
+
+These assert what the simulated physics shows (measured with `passive-haptic compare` /
+`passive-haptic run`); the claim-by-claim comparison with the paper lives in
+docs/reproduction.md. A change to the device, the brakes or a controller that moves these
+numbers across the bounds fails CI.
+"""
+
+import pytest
+
+import passive_haptic as ph
+from passive_haptic.controllers import BUILTIN
+from tests.conftest import SCENARIO_DIR
+
+
+@pytest.fixture(scope="module")
+def metrics():
+    out = {}
+    for rate in (50, 20):
+        scenario = ph.load_scenario(SCENARIO_DIR / f"plain_wall_{rate}hz.toml")
+        for kind in BUILTIN:
+            out[rate, kind] = ph.run_scenario(scenario, controller=kind).metrics
+    return out
+
+
+@pytest.mark.parametrize("kind", BUILTIN)
+def test_penetration_stays_millimetric(metrics, kind):
+    # The first contact dominates: the brake lag (τ = 9.1 ms) and the VE hold (20 ms at 50 Hz,
+    # 50 ms at 20 Hz) let the handle in before the brake bites. Measured: 1.2–1.45 mm at 50 Hz,
+    # 2.3–2.9 mm at 20 Hz.
+    assert metrics[50, kind]["max_penetration_m"] < 2.0e-3
+    assert metrics[20, kind]["max_penetration_m"] < 3.5e-3
+
+
+def test_slower_virtual_environment_penetrates_deeper(metrics):
+    # The zero-order hold is a delay: 50 ms at 20 Hz instead of 20 ms at 50 Hz.
+    assert metrics[20, "none"]["max_penetration_m"] > 1.5 * metrics[50, "none"]["max_penetration_m"]
+
+
+@pytest.mark.parametrize("rate", (50, 20))
+def test_uncontrolled_wall_is_active_along_the_normal(metrics, rate):
+    # Force approximation with brake 2 stuck drives the handle out of the wall at the
+    # approximation angle while the held Fd still pushes outward: the observer goes negative.
+    assert metrics[rate, "none"]["passivity_min_J"] < -1.0
+
+
+@pytest.mark.parametrize("rate", (50, 20))
+def test_direct_scaling_removes_most_of_the_activity(metrics, rate):
+    # α ≈ |Fh·n| / |Fd| ~ 1e-4 shrinks the displayed force to the hand's push, so the energy
+    # released along n_d is a fraction of the uncontrolled run's. It is not zero here: after
+    # each re-contact α climbs back to 1 through the rate limit (see docs/reproduction.md).
+    assert metrics[rate, "direct"]["passivity_min_J"] > 0.25 * metrics[rate, "none"]["passivity_min_J"]
+
+
+def test_pullout_is_passive_for_every_controller():
+    # Pressing straight in and withdrawing along the normal involves no force approximation:
+    # the desired force during withdrawal is in the active region and every brake is released.
+    scenario = ph.load_scenario(SCENARIO_DIR / "pullout_50hz.toml")
+    for kind in BUILTIN:
+        assert ph.run_scenario(scenario, controller=kind).metrics["passivity_min_J"] >= 0.0
