@@ -41,7 +41,19 @@ class Operator:
         return fx, fy
 
 
-class Slide(Operator):
+class Impedance(Operator):
+    """Spring-damper toward `reference(t)`, magnitude bounded."""
+
+    def reference(self, t: float) -> tuple[float, float]:
+        raise NotImplementedError
+
+    def force(self, t, x, y, vx, vy):
+        rx, ry = self.reference(t)
+        return self._saturate(self.k * (rx - x) - self.damping * vx,
+                              self.k * (ry - y) - self.damping * vy)
+
+
+class Slide(Impedance):
     def __init__(self, op, wall):
         super().__init__(op, wall)
         nx, ny = self.normal
@@ -58,13 +70,8 @@ class Slide(Operator):
         d = self.speed * t
         return self.r0[0] + d * self.tangent[0], self.r0[1] + d * self.tangent[1]
 
-    def force(self, t, x, y, vx, vy):
-        rx, ry = self.reference(t)
-        return self._saturate(self.k * (rx - x) - self.damping * vx,
-                              self.k * (ry - y) - self.damping * vy)
 
-
-class Pullout(Operator):
+class Pullout(Impedance):
     def __init__(self, op, wall):
         super().__init__(op, wall)
         self.k = op.stiffness_N_per_m
@@ -78,11 +85,6 @@ class Pullout(Operator):
         s = -self.depth + max(0.0, t - self.press) * self.speed
         s = min(s, self.out)
         return self.surface[0] + s * self.normal[0], self.surface[1] + s * self.normal[1]
-
-    def force(self, t, x, y, vx, vy):
-        rx, ry = self.reference(t)
-        return self._saturate(self.k * (rx - x) - self.damping * vx,
-                              self.k * (ry - y) - self.damping * vy)
 
 
 class Profile(Operator):

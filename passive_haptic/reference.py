@@ -177,7 +177,8 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
                      tuple(hand[i] + float(ft_noise[k, i]) for i in range(2)))
         # Virtual wall, sampled at its update rate and held.
         if k % scenario.ticks_per_update == 0:
-            depth = -(n[0] * (pos_meas[0] - wall.point_m[0]) + n[1] * (pos_meas[1] - wall.point_m[1]))
+            p0 = wall.point_m
+            depth = -(n[0] * (pos_meas[0] - p0[0]) + n[1] * (pos_meas[1] - p0[1]))
             in_wall = depth > 0.0
             stiffness = wall.stiffness_N_per_m
             fd = (stiffness * depth * n[0], stiffness * depth * n[1]) if in_wall else (0.0, 0.0)
@@ -216,7 +217,8 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
             "control_force_N": fc, "command_force_N": (alpha * fc[0], alpha * fc[1]),
             "hand_force_N": hand, "hand_force_meas_N": hand_meas, "alpha": alpha,
             "region": region, "brake_command_N_m": command,
-            "brake_torque_N_m": list(brake_torque), "penetration_m": depth_true if depth_true > 0.0 else 0.0,
+            "brake_torque_N_m": list(brake_torque),
+            "penetration_m": depth_true if depth_true > 0.0 else 0.0,
             "passivity_J": passivity, "brake_energy_J": brake_energy,
         })
     rec = Recording(n_ticks)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import struct
 import time
 from typing import Callable
 
@@ -24,10 +25,10 @@ import mujoco
 import numpy as np
 
 from passive_haptic import brake, fme, metrics, operators, sensors
-from passive_haptic.controllers import ControlState, registry
+from passive_haptic.controllers import ControlState, Controller, registry
 from passive_haptic.device import DeviceGeometry, Physics, build_physics
 from passive_haptic.errors import ScenarioError, SimulationError
-from passive_haptic.recording import Recording
+from passive_haptic.recording import COLUMNS, WIDTH, Recording
 from passive_haptic.scenario import Scenario
 
 _BAD_STATE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
@@ -116,7 +117,8 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
     substeps = scenario.substeps
     h = m.opt.timestep
     rec = Recording(n_ticks)
-    table = rec.table
+    # Rows go straight into the table's buffer: one struct pack per tick, no numpy call.
+    pack_row, row_bytes, buffer = struct.Struct(f"{WIDTH}d").pack_into, 8 * WIDTH, rec.table.data
 
     # Geometry and coupling, from the model.
     bx, by = geometry.base_m
@@ -146,6 +148,9 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
     state = ControlState(dt)
     state.nd_x, state.nd_y = nx, ny  # a plane wall: Fd ∥ n always
     desired_force, alpha_of = ctrl.desired_force, ctrl.alpha
+    # The base class's hooks return Fd and 1.0: skip the calls, same values.
+    own_desired = type(ctrl).desired_force is not Controller.desired_force
+    own_alpha = type(ctrl).alpha is not Controller.alpha
     constrain = fme.constrain
 
     # Initial state.
@@ -158,12 +163,11 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
     qfc, friction = d.qfrc_constraint, m.tendon_frictionloss
     warnings = [d.warning[int(w)] for w in _BAD_STATE_WARNINGS]
     step = mujoco.mj_step
+    sin, cos = math.sin, math.cos
 
-    def quantize(angle):
-        return round(angle / quantum) * quantum
-
-    q1, q2 = float(qpos[0]), float(qpos[1])
-    prev1, prev2 = quantize(c11 * q1 + c12 * q2), quantize(c21 * q1 + c22 * q2)
+    q1, q2 = qpos.tolist()
+    prev1 = round((c11 * q1 + c12 * q2) / quantum) * quantum
+    prev2 = round((c21 * q1 + c22 * q2) / quantum) * quantum
     w1 = w2 = 0.0
     fdx = fdy = 0.0
     in_wall = False
@@ -177,11 +181,12 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
     try:
         for k in range(n_ticks):
             t = k * dt
-            q1, q2, dq1, dq2 = float(qpos[0]), float(qpos[1]), float(qvel[0]), float(qvel[1])
+            q1, q2 = qpos.tolist()
+            dq1, dq2 = qvel.tolist()
             if not (math.isfinite(q1) and math.isfinite(q2) and math.isfinite(dq1) and math.isfinite(dq2)):
                 raise SimulationError("non-finite state", t, f"q = ({q1}, {q2}), q̇ = ({dq1}, {dq2})")
             # True kinematics.
-            s1, co1, s12, co12 = math.sin(q1), math.cos(q1), math.sin(q1 + q2), math.cos(q1 + q2)
+            s1, co1, s12, co12 = sin(q1), cos(q1), sin(q1 + q2), cos(q1 + q2)
             x, y = bx + l1 * co1 + l2 * co12, by + l1 * s1 + l2 * s12
             j11, j12, j21, j22 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * co1 + l2 * co12, l2 * co12
             vx, vy = j11 * dq1 + j12 * dq2, j21 * dq1 + j22 * dq2
@@ -190,9 +195,10 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
                                       f"{DIVERGENCE_SPEED_M_PER_S:g} m/s", t,
                                       f"v = ({vx:.3g}, {vy:.3g}) m/s, q = ({q1:.4f}, {q2:.4f})")
             # Encoders, measured kinematics, shaft-rate estimate.
-            m1, m2 = quantize(c11 * q1 + c12 * q2), quantize(c21 * q1 + c22 * q2)
+            m1 = round((c11 * q1 + c12 * q2) / quantum) * quantum
+            m2 = round((c21 * q1 + c22 * q2) / quantum) * quantum
             qm1, qm2 = i11 * m1 + i12 * m2, i21 * m1 + i22 * m2
-            s1, co1, s12, co12 = math.sin(qm1), math.cos(qm1), math.sin(qm1 + qm2), math.cos(qm1 + qm2)
+            s1, co1, s12, co12 = sin(qm1), cos(qm1), sin(qm1 + qm2), cos(qm1 + qm2)
             xm, ym = bx + l1 * co1 + l2 * co12, by + l1 * s1 + l2 * s12
             a11, a12, a21, a22 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * co1 + l2 * co12, l2 * co12
             w1 += beta * ((m1 - prev1) / dt - w1)
@@ -225,11 +231,11 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
             st.t_s = t
             st.fd_x, st.fd_y, st.in_wall = fdx, fdy, in_wall
             st.v_x, st.v_y, st.fh_x, st.fh_y, st.w1, st.w2 = vex, vey, fmx, fmy, we1, we2
-            dfx, dfy = desired_force(st)
+            dfx, dfy = desired_force(st) if own_desired else (fdx, fdy)
             region, fcx, fcy, t1, t2 = constrain(dfx, dfy, g11, g12, g21, g22, we1, we2,
                                                  fmx, fmy, threshold)
             st.fc_x, st.fc_y, st.region = fcx, fcy, region
-            alpha = alpha_of(st)
+            alpha = alpha_of(st) if own_alpha else 1.0
             cmd1, cmd2 = abs(alpha * t1), abs(alpha * t2)
             if cmd1 > tau_max:
                 cmd1 = tau_max
@@ -247,19 +253,24 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
                 friction[0] = tau1
                 friction[1] = tau2
                 step(m, d)
-                energy += (float(qfc[0]) * float(qvel[0]) + float(qfc[1]) * float(qvel[1])) * h
+                f1, f2 = qfc.tolist()
+                u1, u2 = qvel.tolist()
+                energy += (f1 * u1 + f2 * u2) * h
             for w in warnings:
                 if w.number:
-                    raise SimulationError("MuJoCo warning (bad state, simulation reset)", t,
-                                          f"q = ({q1:.4f}, {q2:.4f})")
+                    raise SimulationError(
+                        f"MuJoCo warning {_warning_names(d)} (bad state, simulation reset)", t,
+                        f"q = ({q1:.4f}, {q2:.4f}) rad, hand force = ({fhx:.3g}, {fhy:.3g}) N, "
+                        f"brake commands = ({cmd1:.3g}, {cmd2:.3g}) N·m")
             delta_true = -(nx * (x - px) + ny * (y - py))
-            table[k] = (t, q1, q2, x, y, vx, vy, xm, ym, vex, vey,
-                        c11 * dq1 + c12 * dq2, c21 * dq1 + c22 * dq2, we1, we2,
-                        fdx, fdy, dfx, dfy, fcx, fcy, alpha * fcx, alpha * fcy,
-                        fhx, fhy, fmx, fmy, alpha, region, cmd1, cmd2, tau1, tau2,
-                        delta_true if delta_true > 0.0 else 0.0, passivity, energy)
+            pack_row(buffer, k * row_bytes, t, q1, q2, x, y, vx, vy, xm, ym, vex, vey,
+                     c11 * dq1 + c12 * dq2, c21 * dq1 + c22 * dq2, we1, we2,
+                     fdx, fdy, dfx, dfy, fcx, fcy, alpha * fcx, alpha * fcy,
+                     fhx, fhy, fmx, fmy, alpha, region, cmd1, cmd2, tau1, tau2,
+                     delta_true if delta_true > 0.0 else 0.0, passivity, energy)
             if k + 1 - last_chunk >= chunk_ticks:
                 rec.n = k + 1
+                _check_finite(rec, last_chunk, k + 1)
                 if on_chunk is not None:
                     on_chunk(rec, last_chunk, k + 1)
                 if progress is not None:
@@ -268,11 +279,44 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
         k = n_ticks
     except KeyboardInterrupt:
         completed = False
+    except (ArithmeticError, ValueError) as err:  # e.g. a division by zero in a controller
+        if isinstance(err, ScenarioError):
+            raise
+        raise SimulationError(f"numerical fault in the control loop ({type(err).__name__}: {err})",
+                              k * dt, f"tick {k}, q = ({q1:.4f}, {q2:.4f}) rad") from err
     rec.n = k
     _check_all_warnings(d, rec.n * dt)
+    _check_finite(rec, last_chunk, rec.n)
     if on_chunk is not None and rec.n > last_chunk:
         on_chunk(rec, last_chunk, rec.n)
     return rec, completed
+
+
+def _check_finite(rec: Recording, start: int, end: int) -> None:
+    """Raises SimulationError at the first recorded tick in [start, end) holding a NaN or inf.
+
+    A NaN brake command or desired force would not stop the physics (MuJoCo ignores a NaN
+    frictionloss: the brake silently releases), so the recorded rows are scanned once per
+    chunk and the fault is reported with the time of the row it first appears in.
+    """
+    rows = rec.table[start:end]
+    bad = ~np.isfinite(rows)
+    if not bad.any():
+        return
+    i, col = (int(v) for v in np.argwhere(bad)[0])
+    name = next(n for n, c in COLUMNS.items()
+                if (col == c if isinstance(c, int) else c.start <= col < c.stop))
+    row = rows[i]
+    q, cmd = row[COLUMNS["q_rad"]], row[COLUMNS["brake_command_N_m"]]
+    rec.n = start + i
+    raise SimulationError(f"non-finite {name} (NaN or inf)", float(row[COLUMNS["t_s"]]),
+                          f"tick {start + i}, q = ({q[0]:.4f}, {q[1]:.4f}) rad, alpha = "
+                          f"{row[COLUMNS['alpha']]:.4g}, brake commands = ({cmd[0]:.3g}, "
+                          f"{cmd[1]:.3g}) N·m")
+
+
+def _warning_names(d) -> str:
+    return ", ".join(mujoco.mjtWarning(i).name for i, w in enumerate(d.warning) if w.number)
 
 
 def _check_all_warnings(d, t):

@@ -20,7 +20,6 @@ from passive_haptic import schema
 from passive_haptic.errors import ScenarioError
 
 MODELS_DIR = pathlib.Path(__file__).resolve().parent.parent / "models"
-MAX_TICKS = 5_000_000  # recorded rows of a run (about 1.5 GB of signals)
 
 
 @dataclasses.dataclass
@@ -103,7 +102,11 @@ def load(path: str | pathlib.Path) -> Scenario:
     try:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        raise ScenarioError(f"{path}: malformed TOML: {err}") from None
+        detail = str(err)
+        if "(at end of document)" in detail:  # e.g. an unclosed array: name the last line
+            last = len(text.rstrip().splitlines()) or 1
+            detail = detail.replace("(at end of document)", f"(at end of document, line {last})")
+        raise ScenarioError(f"{path}: malformed TOML: {detail}") from None
     return from_dict(document, str(path))
 
 
@@ -293,19 +296,19 @@ def _cross_checks(s: Scenario) -> None:
     src = s.source
     dev = s.device
     ratio = s.control_period_s / dev.timestep_s
-    if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+    if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
         raise ScenarioError(
             f"{src}: 'device.timestep_s' = {dev.timestep_s:g} s does not divide the control "
             f"period {s.control_period_s:g} s (1/control_rate_hz) into a whole number of steps")
     if s.n_ticks < 1:
         raise ScenarioError(f"{src}: 'duration_s' = {s.duration_s:g} s is shorter than one control "
                             f"period ({s.control_period_s:g} s)")
-    if s.n_ticks > MAX_TICKS:
+    if s.n_ticks > schema.MAX_TICKS:
         raise ScenarioError(
             f"{src}: 'duration_s' × 'device.control_rate_hz' = {s.n_ticks} control ticks; at most "
-            f"{MAX_TICKS} are recorded (one row each): shorten the run or lower the rate")
+            f"{schema.MAX_TICKS} are recorded (one row each): shorten the run or lower the rate")
     ratio = dev.control_rate_hz / s.wall.update_rate_hz
-    if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+    if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
         raise ScenarioError(
             f"{src}: 'wall.update_rate_hz' = {s.wall.update_rate_hz:g} Hz does not divide the "
             f"control rate {dev.control_rate_hz:g} Hz into a whole number of control ticks")

@@ -26,6 +26,7 @@ class Key:
       low_open: the lower bound is exclusive (a value must be > low).
       choices: the allowed strings, for kind "str".
       applies_to: for operator keys, the operator kinds that use the key (empty: all).
+      unit: the unit for the reference page; empty: read from the name's suffix (`_m_per_s`).
     """
 
     name: str
@@ -37,6 +38,16 @@ class Key:
     low_open: bool = False
     choices: tuple[str, ...] = ()
     applies_to: tuple[str, ...] = ()
+    unit: str = ""
+
+    def unit_text(self) -> str:
+        """The key's unit: explicit, else from its name's suffix, else "—" (none)."""
+        if self.unit:
+            return self.unit
+        for suffix, unit in _UNIT_SUFFIXES:
+            if self.name.endswith(suffix):
+                return unit
+        return "—"
 
     def range_text(self) -> str:
         if self.choices:
@@ -46,6 +57,14 @@ class Key:
         lo = "" if self.low is None else (f"> {self.low:g}" if self.low_open else f"≥ {self.low:g}")
         hi = "" if self.high is None else f"≤ {self.high:g}"
         return ", ".join(p for p in (lo, hi) if p)
+
+
+# Longest first: "_N_per_m" must win over "_m".
+_UNIT_SUFFIXES = (
+    ("_counts_per_rev", "counts/rev"), ("_N_s_per_m", "N·s/m"), ("_rad_per_s", "rad/s"),
+    ("_N_per_m", "N/m"), ("_m_per_s", "m/s"), ("_kg_m2", "kg·m²"), ("_N_m", "N·m"),
+    ("_hz", "Hz"), ("_kg", "kg"), ("_J", "J"), ("_N", "N"), ("_s", "s"), ("_m", "m"),
+)
 
 
 def _k(*args, **kwargs) -> Key:
@@ -66,14 +85,14 @@ DEVICE = (
     _k("link2_length_m", "float", 0.16, doc="Link 2 length (elbow to handle).", low=0.01, high=2.0),
     _k("base_m", "vec2", [-0.112, 0.0], doc="Base (joint 1) position in the world x-y plane."),
     _k("reduction_ratio_1", "float", 4.0, doc="k1: brake 1 shaft turns per link 1 turn.",
-       low=0.0, high=100.0, low_open=True),
+       low=0.01, high=100.0),
     _k("reduction_ratio_2", "float", 4.0,
        doc="k2: brake 2 shaft turns per turn of link 2's absolute angle.",
-       low=0.0, high=100.0, low_open=True),
-    _k("link1_mass_kg", "float", 0.25, doc="Link 1 mass.", low=0.0, high=100.0, low_open=True),
-    _k("link2_mass_kg", "float", 0.15, doc="Link 2 mass.", low=0.0, high=100.0, low_open=True),
-    _k("handle_mass_kg", "float", 0.10, doc="Handle and F/T sensor mass.", low=0.0, high=100.0,
-       low_open=True),
+       low=0.01, high=100.0),
+    # Masses below 0.1 g are not a device (and below ~1e-15 kg MuJoCo refuses to compile).
+    _k("link1_mass_kg", "float", 0.25, doc="Link 1 mass.", low=1e-4, high=100.0),
+    _k("link2_mass_kg", "float", 0.15, doc="Link 2 mass.", low=1e-4, high=100.0),
+    _k("handle_mass_kg", "float", 0.10, doc="Handle and F/T sensor mass.", low=1e-4, high=100.0),
     _k("brake_armature_kg_m2", "float", 1.0e-5, doc="Brake rotor inertia on its shaft.",
        low=0.0, high=1.0),
     _k("brake_max_torque_N_m", "float", 1.0, doc="Brake torque limit (saturation).",
@@ -165,7 +184,7 @@ CONTROLLER = (
        choices=("ours", "literal")),
     _k("inward_threshold_m_per_s", "float", 0.002,
        doc="Inward normal speed above which `direct` (ours) uses α = 1.", low=0.0, high=10.0),
-    _k("K", "float", 1.0, doc="Indirect gain of Eq. 23, W·J (no value in the paper).", low=0.0,
+    _k("K", "float", 1.0, unit="W·J", doc="Indirect gain of Eq. 23, W·J (no value in the paper).", low=0.0,
        high=1e12, low_open=True),
     _k("W0_J", "float", 0.0, doc="Initial energy W0 of the controllers' own observers.",
        low=-1e6, high=1e6),
@@ -180,6 +199,7 @@ SECTIONS: dict[str, tuple[Key, ...]] = {
 }
 
 REQUIRED_SECTIONS = ("wall", "operator")
+MAX_TICKS = 5_000_000  # recorded rows of one run (one float64 row per control tick, ~1.5 GB)
 
 
 def markdown() -> str:
@@ -197,13 +217,14 @@ def markdown() -> str:
     for section, keys in SECTIONS.items():
         req = " (required section)" if section in REQUIRED_SECTIONS else ""
         lines += [f"## {titles[section]}{req}", "",
-                  "| key | type | default | valid | meaning |", "|---|---|---|---|---|"]
+                  "| key | type | unit | default | valid | meaning |", "|---|---|---|---|---|---|"]
         for key in keys:
             default = "required" if key.default is REQUIRED else f"`{_toml(key.default)}`"
             doc = key.doc
             if key.applies_to:
                 doc += f" ({', '.join(key.applies_to)} only)"
-            lines.append(f"| `{key.name}` | {key.kind} | {default} | {key.range_text()} | {doc} |")
+            lines.append(f"| `{key.name}` | {key.kind} | {key.unit_text()} | {default} | "
+                         f"{key.range_text()} | {doc} |")
         lines.append("")
     lines += [
         "## [expect] (optional)",
@@ -216,8 +237,12 @@ def markdown() -> str:
         "`stick_fraction_brake1`, `stick_fraction_brake2`.",
         "",
         "Cross-key rules: the control period must be a whole number of physics timesteps; the",
-        "virtual-environment period a whole number of control periods; the handle start must be",
-        "reachable by the arm and outside the wall.",
+        "virtual-environment period a whole number of control periods; a run lasts at least one",
+        f"control period and at most {MAX_TICKS:,} control ticks (`duration_s` × `control_rate_hz`);",
+        "the wall normal must not be zero; the handle start must be reachable by the arm (strictly",
+        "inside its annulus) and outside the wall; the model file must exist; a `slide` direction",
+        "must not be normal to the wall; a `profile`'s `times_s` must increase strictly and match",
+        "`force_N` in length. Messages name the file and the key; exit code 2.",
         "",
     ]
     return "\n".join(lines)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 
 from passive_haptic import scenario as scenario_mod
-from passive_haptic.output import check_target, write_json
+from passive_haptic.output import atomic_path, check_target, write_json
 from passive_haptic.runner import run_scenario
 from passive_haptic.summary import table
 
@@ -15,6 +15,13 @@ def add_parser(sub) -> None:
     p.add_argument("scenario", help="scenario TOML file")
     p.add_argument("--controller", metavar="KIND", help="override [controller] kind")
     p.add_argument("--json", metavar="FILE", help="write the metrics as one JSON object")
+    p.add_argument("--rrd", metavar="FILE",
+                   help="write a Rerun trace of the run (open it with `rerun FILE`)")
+    p.add_argument("--connect", metavar="URL", nargs="?", const="",
+                   help="stream the trace live to a running Rerun viewer "
+                        "(default rerun+http://127.0.0.1:9876/proxy)")
+    p.add_argument("--spawn", action="store_true",
+                   help="start a Rerun viewer and stream the trace to it live")
     p.set_defaults(func=main)
 
 
@@ -22,7 +29,12 @@ def main(args) -> int:
     scenario = scenario_mod.load(args.scenario)
     if args.json:
         check_target(args.json)  # a bad output name fails before the run, exit 2
-    result = run_scenario(scenario, controller=args.controller)
+    if args.rrd:
+        check_target(args.rrd)
+    if args.rrd or args.connect is not None or args.spawn:
+        result = _run_traced(scenario, args)
+    else:
+        result = run_scenario(scenario, controller=args.controller)
     metrics = dict(result.metrics)
     metrics = {"scenario": scenario.name, "controller": result.controller} | metrics
     print(f"{scenario.name}: controller {result.controller}, "
@@ -34,3 +46,17 @@ def main(args) -> int:
         print("interrupted: metrics cover the part that ran", file=sys.stderr)
         return 130
     return 0
+
+
+def _run_traced(scenario, args):
+    """The run with a Rerun trace; the file appears complete under its name or not at all."""
+    from passive_haptic import trace  # imports rerun only when a trace is asked for
+
+    live = {"connect_url": (args.connect or trace.DEFAULT_URL) if args.connect is not None else None,
+            "spawn": args.spawn}
+    if not args.rrd:
+        return trace.run_traced(scenario, args.controller, **live)
+    with atomic_path(args.rrd) as tmp:
+        result = trace.run_traced(scenario, args.controller, rrd_path=tmp, **live)
+    print(f"trace: {args.rrd} (open it with `rerun {args.rrd}`)")
+    return result

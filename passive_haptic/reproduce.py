@@ -1,0 +1,1284 @@
+"""The paper's claims, one small function each, measured in the testbed (issue 4).
+
+Each claim function takes a `Context` (which runs and caches scenarios) and returns a
+`ClaimResult`: the measured figures, a verdict (`reproduced`, `partly`, `not reproduced`) and a
+one-sentence explanation. `studies` holds the sensitivity studies the claims call for (update
+rate, brake time constant, indirect gain K, velocity noise, the α rate-limit readings, the F/T
+noise) and `robustness` the stated operating range, tested at both ends. The command
+`passive-haptic reproduce --out docs/reproduction` runs all of it and writes the report
+(`passive_haptic.commands.reproduce`); `tests/test_claims.py` asserts every reproduced claim from
+fresh short runs with the measurement helpers below.
+
+Every number in the report comes from a run made here; no verdict is written by hand: each claim
+function states its criterion in code, next to the measurement.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import pathlib
+from typing import Any, Callable
+
+import numpy as np
+
+from passive_haptic import fme, metrics
+from passive_haptic.runner import RunResult, run_scenario
+from passive_haptic.scenario import Scenario, load
+
+SCENARIO_DIR = pathlib.Path(__file__).resolve().parent.parent / "scenarios"
+REPRODUCED, PARTLY, NOT_REPRODUCED = "reproduced", "partly", "not reproduced"
+PROPOSED = ("direct", "indirect")
+CONTROLLERS = ("none", "tdpc", "direct", "indirect")
+
+# The plain-wall path: x from 0.055 m over PATH_LENGTH_M (the paper's Fig. 8 runs to x ≈ 0.17 m).
+PATH_LENGTH_M = 0.115
+# Where the paper quotes its approximation angles (§5.2): "3° around x = 0.06 m and 33° around
+# x = 0.17 m". The band is ±X_BAND_M around each.
+GAMMA_POINTS_X_M = (0.06, 0.17)
+GAMMA_PAPER_DEG = (3.0, 33.0)
+X_BAND_M = 0.005
+GAMMA_TOLERANCE_DEG = 3.0  # our criterion for "about"
+FIRST_CONTACT_WINDOW_S = 0.2  # the first contact's penetration is the max over this window
+SMOOTH_MAX_REENTRIES = 1  # "a smooth path after the first contact": at most this many re-entries
+STICK2_MAX_SMOOTH = 0.2  # "brake 2 does not stick": stuck at most this share of contact time
+CHATTER_MIN_CONTACTS = 5  # "contact and non-contact alternate": at least this many entries
+STICK2_MIN_CHATTER = 0.3  # "brake 2 sticks": at least this share of contact time
+ALPHA_NEAR_ZERO = 1e-2
+MIN_TRAVEL_RATIO = 0.8  # the handle covers at least this share of the hand's reference travel
+GAMMA_MAX_START_DEG = 8.0
+GAMMA_MIN_GROWTH_DEG = 20.0
+IMPROVEMENT_CONTACT_RATIO = 0.5  # claim 10: at most half the contacts of no control  # "α nearly zero": median α in steady contact below this
+
+# The stated robustness range (operator speed, push depth, max hand force, wall orientation),
+# each varied alone from the nominal plain_wall_50hz scenario, both ends tested.
+NOMINAL = {"speed_m_per_s": 0.03, "depth_m": 0.005, "max_force_N": 3.0, "wall_rotation_deg": 0.0}
+ROBUSTNESS_RANGE = {
+    "speed_m_per_s": (0.02, 0.04),
+    "depth_m": (0.003, 0.008),
+    "max_force_N": (2.0, 4.0),
+    "wall_rotation_deg": (-2.0, 2.0),
+}
+# Reported beside the range, not counted: at a wall turned by −2.5° or more the wall normal lines
+# up with R2− at the start (γ = 0) and the uncontrolled handle jams there (see claim 3).
+BEYOND_RANGE = {"wall_rotation_deg": (-3.0, 3.0)}
+ROBUSTNESS_UNITS = {"speed_m_per_s": "m/s", "depth_m": "m", "max_force_N": "N",
+                    "wall_rotation_deg": "°"}
+
+
+# --------------------------------------------------------------------------------------------
+# Results
+
+
+@dataclasses.dataclass
+class ClaimResult:
+    """The outcome of one claim.
+
+    Attributes:
+      number: the claim's number in issue 4.
+      section: where the paper makes it.
+      paper: the paper's words, in short.
+      setup: the scenario(s) and command that measure it.
+      figures: measured figures, name → formatted value (shown in the summary table).
+      verdict: REPRODUCED, PARTLY or NOT_REPRODUCED.
+      explanation: one sentence: why this verdict, and where a difference comes from.
+      details: extra markdown (tables) for the claim's section of the report.
+      images: figure file names (in the report's figure folder) the claim refers to.
+      values: raw measured numbers, for tests and figures.
+    """
+
+    number: int
+    section: str
+    paper: str
+    setup: str
+    figures: dict
+    verdict: str
+    explanation: str
+    details: str = ""
+    images: list = dataclasses.field(default_factory=list)
+    values: dict = dataclasses.field(default_factory=dict)
+
+
+# --------------------------------------------------------------------------------------------
+# Running scenarios
+
+
+def load_shipped(name: str) -> Scenario:
+    """A shipped scenario by name (`scenarios/<name>.toml`)."""
+    return load(SCENARIO_DIR / f"{name}.toml")
+
+
+def rotate(vec, degrees: float) -> list[float]:
+    """`vec` rotated counter-clockwise by `degrees` (for wall-orientation variants)."""
+    a = math.radians(degrees)
+    c, s = math.cos(a), math.sin(a)
+    return [c * vec[0] - s * vec[1], s * vec[0] + c * vec[1]]
+
+
+def plain_wall_overrides(speed_m_per_s: float | None = None, depth_m: float | None = None,
+                         max_force_N: float | None = None, wall_rotation_deg: float = 0.0,
+                         base: Scenario | None = None) -> dict:
+    """Overrides of the plain-wall scenario for one point of the robustness range.
+
+    The run lasts long enough to cover PATH_LENGTH_M at the given speed; a rotated wall pivots
+    about the surface point under the handle's start, and the slide direction turns with it.
+    """
+    base = base or load_shipped("plain_wall_50hz")
+    out: dict[str, Any] = {}
+    if speed_m_per_s is not None:
+        out["operator.speed_m_per_s"] = speed_m_per_s
+        out["duration_s"] = max(base.duration_s, round(PATH_LENGTH_M / speed_m_per_s + 0.2, 2))
+    if depth_m is not None:
+        out["operator.depth_m"] = depth_m
+    if max_force_N is not None:
+        out["operator.max_force_N"] = max_force_N
+    if wall_rotation_deg:
+        sx, sy = base.operator.start_m
+        nx, ny = base.wall.normal
+        px, py = base.wall.point_m
+        gap = (sx - px) * nx + (sy - py) * ny
+        out["wall.point_m"] = [sx - gap * nx, sy - gap * ny]
+        out["wall.normal"] = rotate(base.wall.normal, wall_rotation_deg)
+        out["operator.direction"] = rotate(base.operator.direction, wall_rotation_deg)
+    return out
+
+
+def robustness_variants(beyond: bool = False) -> list[tuple[str, dict]]:
+    """(label, overrides) for each end of each robustness parameter, plus the nominal run.
+
+    Args:
+      beyond: also the BEYOND_RANGE points (labelled "(beyond range)").
+    """
+    variants = [("nominal", {})]
+    for key, ends in ROBUSTNESS_RANGE.items():
+        for end in ends:
+            label = f"{key} = {end:g} {ROBUSTNESS_UNITS[key]}"
+            variants.append((label, plain_wall_overrides(**{key: end})))
+    if beyond:
+        for key, ends in BEYOND_RANGE.items():
+            for end in ends:
+                label = f"{key} = {end:g} {ROBUSTNESS_UNITS[key]} (beyond range)"
+                variants.append((label, plain_wall_overrides(**{key: end})))
+    return variants
+
+
+class Context:
+    """Runs scenarios once each and keeps what the claims need.
+
+    Args:
+      duration_s: if set, every plain-wall run is shortened to this (tests use short runs).
+      progress: called with a message before each new run (stderr progress).
+      keep: how many full results (with recordings) to keep; summaries are always kept.
+    """
+
+    def __init__(self, duration_s: float | None = None,
+                 progress: Callable[[str], None] | None = None, keep: int = 24):
+        self.duration_s = duration_s
+        self.progress = progress
+        self.keep = keep
+        self._results: dict = {}
+        self._summaries: dict = {}
+        self.run_count = 0
+        self.sim_time_s = 0.0
+        self.wall_time_s = 0.0
+
+    @staticmethod
+    def _key(name, controller, overrides):
+        return (name, controller, tuple(sorted((k, repr(v)) for k, v in overrides.items())))
+
+    def scenario(self, name: str, overrides: dict | None = None) -> Scenario:
+        overrides = dict(overrides or {})
+        if self.duration_s is not None and name.startswith("plain_wall"):
+            overrides.setdefault("duration_s", self.duration_s)
+            overrides["duration_s"] = min(overrides["duration_s"], self.duration_s)
+        scenario = load_shipped(name)
+        return scenario.with_overrides(overrides) if overrides else scenario
+
+    def result(self, name: str, controller: str, overrides: dict | None = None) -> RunResult:
+        """The full result of one run (recording included), run now or taken from the cache."""
+        key = self._key(name, controller, overrides or {})
+        if key in self._results:
+            return self._results[key]
+        scenario = self.scenario(name, overrides)
+        if self.progress is not None:
+            what = ", ".join(f"{k}={v}" for k, v in (overrides or {}).items()) or "defaults"
+            self.progress(f"run {self.run_count + 1}: {name} {controller} ({what})")
+        result = run_scenario(scenario, controller=controller)
+        self.run_count += 1
+        self.sim_time_s += result.metrics["sim_time_s"]
+        self.wall_time_s += result.metrics["wall_time_s"]
+        if len(self._results) >= self.keep:
+            self._results.pop(next(iter(self._results)))
+        self._results[key] = result
+        self._summaries[key] = summarize(result)
+        return result
+
+    def summary(self, name: str, controller: str, overrides: dict | None = None) -> dict:
+        """Metrics plus the derived figures of `summarize`, for one run (cached)."""
+        key = self._key(name, controller, overrides or {})
+        if key not in self._summaries:
+            self.result(name, controller, overrides)
+        return self._summaries[key]
+
+
+# --------------------------------------------------------------------------------------------
+# Measurements computed from a run's recording
+
+
+def first_contact(result: RunResult) -> dict:
+    """The first contact: its time, the inward speed at entry and its peak penetration."""
+    rec = result.recording
+    pen = rec["penetration_m"]
+    inside = np.nonzero(pen > 0.0)[0]
+    if not len(inside):
+        return {"t_s": math.nan, "speed_m_per_s": math.nan, "penetration_m": 0.0}
+    k = int(inside[0])
+    t = rec["t_s"]
+    n = np.asarray(result.scenario.wall.normal)
+    speed = float(-(rec["handle_vel_m_per_s"][k] @ n))
+    window = (t >= t[k]) & (t <= t[k] + FIRST_CONTACT_WINDOW_S)
+    return {"t_s": float(t[k]), "speed_m_per_s": speed, "penetration_m": float(pen[window].max())}
+
+
+def steady_contact_mask(result: RunResult) -> np.ndarray:
+    """Ticks in contact (δ > 0) later than metrics.SETTLE_S after the first contact."""
+    rec = result.recording
+    pen = rec["penetration_m"]
+    t = rec["t_s"]
+    inside = np.nonzero(pen > 0.0)[0]
+    if not len(inside):
+        return np.zeros(len(pen), dtype=bool)
+    return (pen > 0.0) & (t > t[inside[0]] + metrics.SETTLE_S)
+
+
+def gamma_deg(result: RunResult) -> tuple[np.ndarray, np.ndarray]:
+    """(x_m, γ_deg) over in-contact ticks with Fd and Fc both non-zero."""
+    rec = result.recording
+    fd, fc = rec["desired_force_N"], rec["control_force_N"]
+    ok = (rec["penetration_m"] > 0.0) & np.any(fd != 0.0, axis=1) & np.any(fc != 0.0, axis=1)
+    return rec["handle_pos_m"][ok, 0], fme.approximation_angle_deg(fd[ok], fc[ok])
+
+
+def gamma_at(result: RunResult, x_m: float, band_m: float = X_BAND_M) -> float:
+    """Median approximation angle over in-contact ticks with |x − x_m| ≤ band_m (nan if none)."""
+    x, g = gamma_deg(result)
+    sel = np.abs(x - x_m) <= band_m
+    return float(np.median(g[sel])) if sel.any() else math.nan
+
+
+GAMMA_BIN_EDGES_DEG = (0.0, 10.0, 20.0, 40.0)
+
+
+def tangential_force_by_gamma(result: RunResult, edges_deg=GAMMA_BIN_EDGES_DEG,
+                              predicted: bool = False) -> list:
+    """Mean tangential hand force (along the travel, N) in steady contact per γ bin.
+
+    γ is the angle between Fd and Fc on the tick, i.e. the geometric approximation angle at the
+    handle's position. With `predicted`, the mean of (hand's normal push) · tan γ instead: the
+    tangential force of a brake force along Fc whose normal part just balances the hand's push
+    (what a stuck brake's reaction, or direct's α Fc with Frn = 0, gives alike).
+    """
+    rec = result.recording
+    tangent = metrics._travel_tangent(result.scenario)
+    n = np.asarray(result.scenario.wall.normal)
+    fh = rec["hand_force_N"]
+    fd, fc = rec["desired_force_N"], rec["control_force_N"]
+    mask = steady_contact_mask(result) & np.any(fd != 0.0, axis=1) & np.any(fc != 0.0, axis=1)
+    gam = np.full(len(fh), np.nan)
+    gam[mask] = fme.approximation_angle_deg(fd[mask], fc[mask])
+    value = (-(fh @ n)) * np.tan(np.radians(gam)) if predicted else fh @ tangent
+    out = []
+    for lo, hi in zip(edges_deg[:-1], edges_deg[1:]):
+        sel = mask & (gam >= lo) & (gam < hi)
+        out.append(float(value[sel].mean()) if sel.sum() > 20 else math.nan)
+    return out
+
+
+def alpha_in_contact(result: RunResult) -> float:
+    """Median α over steady in-contact ticks (nan if none)."""
+    sel = steady_contact_mask(result)
+    return float(np.median(result.recording["alpha"][sel])) if sel.any() else math.nan
+
+
+def desired_force_in_contact(result: RunResult) -> float:
+    """Median |Fd| over steady in-contact ticks with Fd ≠ 0."""
+    fd = np.linalg.norm(result.recording["desired_force_N"], axis=1)
+    sel = steady_contact_mask(result) & (fd > 0)
+    return float(np.median(fd[sel])) if sel.any() else math.nan
+
+
+def passivity_trend(result: RunResult) -> dict:
+    """The common observer W at the end of the first contact's settling, at mid-run and at the end.
+
+    `growth_J` = W(end) − W(settled); `spread_J` = max − min of W after settling.
+    """
+    rec = result.recording
+    W, t = rec["passivity_J"], rec["t_s"]
+    fc = first_contact(result)
+    if math.isnan(fc["t_s"]):
+        return {"settled_J": math.nan, "final_J": float(W[-1]), "growth_J": math.nan,
+                "spread_J": math.nan}
+    late = t >= fc["t_s"] + metrics.SETTLE_S
+    if not late.any():
+        late = t >= fc["t_s"]
+    Wl = W[late]
+    return {"settled_J": float(Wl[0]), "final_J": float(W[-1]), "growth_J": float(W[-1] - Wl[0]),
+            "spread_J": float(Wl.max() - Wl.min())}
+
+
+def pullout_figures(result: RunResult) -> dict:
+    """The force felt while withdrawing from the wall (claim 2), from the recording.
+
+    The withdrawal window runs from the end of the press (`press_duration_s`) until the handle
+    is out of the wall and the held virtual-environment sample is zero. In that window:
+      peak_pull_N        the largest hand force along the outward normal n (the pull needed);
+      pull_impulse_N_s   ∫ max(0, Fh·n) dt (the effort of pulling out);
+      brake_work_J       the brakes' physical work (≤ 0; its magnitude: energy taken from the hand);
+      flipped_ticks      ticks where the controller's desired force points into the wall
+                         (TDPC's damper flipping the sign, paper §3) while Fd ≠ 0;
+      engaged_ticks      ticks with a brake commanded while the handle moves outward
+                         faster than 1 mm/s (a brake engaged against the operator);
+      exit_time_s        the window's length.
+    """
+    rec = result.recording
+    sc = result.scenario
+    n = np.asarray(sc.wall.normal)
+    t = rec["t_s"]
+    fh_n = rec["hand_force_N"] @ n
+    v_n = rec["handle_vel_m_per_s"] @ n
+    fd = rec["desired_force_N"]
+    held = np.any(fd != 0.0, axis=1)
+    pen = rec["penetration_m"]
+    after = t >= sc.operator.press_duration_s
+    if not after.any():
+        raise ValueError("the run ends before the withdrawal starts")
+    start = int(np.nonzero(after)[0][0])
+    out = np.nonzero(after & ~held & (pen <= 0.0))[0]
+    end = int(out[0]) if len(out) else len(t) - 1
+    win = slice(start, end + 1)
+    dt = sc.control_period_s
+    flipped = (rec["controller_desired_force_N"][win] @ n < 0.0) & held[win]
+    engaged = (rec["brake_command_N_m"][win].max(axis=1) > 1e-3) & (v_n[win] > 1e-3)
+    energy = rec["brake_energy_J"]
+    return {"peak_pull_N": float(fh_n[win].max()),
+            "pull_impulse_N_s": float(np.clip(fh_n[win], 0.0, None).sum() * dt),
+            "brake_work_J": float(energy[end] - energy[start]),
+            "flipped_ticks": int(flipped.sum()), "engaged_ticks": int(engaged.sum()),
+            "exit_time_s": float(t[end] - t[start])}
+
+
+def unstick_events(result: RunResult, brake: int = 1) -> dict:
+    """Brake `brake`'s stuck-to-slip transitions and what the controller did at each.
+
+    Returns {"count", "released": command 0 at the transition, "outside": the held VE sample
+    was zero (the handle had left the wall)}. Stuck as in `passive_haptic.metrics`.
+    """
+    rec, sc = result.recording, result.scenario
+    rate = np.abs(rec["shaft_rate_rad_per_s"][:, brake])
+    stuck = ((rate <= sc.device.stick_threshold_rad_per_s)
+             & (rec["brake_torque_N_m"][:, brake] > metrics.STUCK_TORQUE_N_M))
+    ends = np.nonzero(stuck[:-1] & ~stuck[1:])[0]
+    held = np.any(rec["desired_force_N"] != 0.0, axis=1)
+    return {"count": int(len(ends)),
+            "released": int((rec["brake_command_N_m"][ends, brake] == 0.0).sum()),
+            "outside": int((~held[ends]).sum())}
+
+
+def summarize(result: RunResult) -> dict:
+    """A run's metrics plus the derived figures the claims use (no recording kept)."""
+    out = dict(result.metrics)
+    out["stick2"] = result.metrics["stick_fraction"][1]
+    out["reentries"] = max(0, result.metrics["contact_count"] - 1)
+    op = result.scenario.operator
+    if op.kind == "slide" and op.speed_m_per_s > 0:
+        expected = op.speed_m_per_s * result.metrics["sim_time_s"]
+        out["travel_ratio"] = result.metrics["tangential_distance_m"] / expected
+    if result.scenario.operator.kind == "pullout":
+        out.update({f"pullout_{k}": v for k, v in pullout_figures(result).items()})
+        return out
+    fc = first_contact(result)
+    out["first_contact_penetration_m"] = fc["penetration_m"]
+    out["contact_speed_m_per_s"] = fc["speed_m_per_s"]
+    out["alpha_median_contact"] = alpha_in_contact(result)
+    out["fd_median_contact_N"] = desired_force_in_contact(result)
+    out["gamma_start_deg"] = gamma_at(result, GAMMA_POINTS_X_M[0])
+    out["gamma_end_deg"] = gamma_at(result, GAMMA_POINTS_X_M[1])
+    out["tangential_force_by_gamma_N"] = tangential_force_by_gamma(result)
+    out["push_tan_gamma_by_gamma_N"] = tangential_force_by_gamma(result, predicted=True)
+    out.update({f"passivity_{k}": v for k, v in passivity_trend(result).items()})
+    return out
+
+
+def is_smooth(s: dict) -> bool:
+    """Claim 4's criterion: few re-entries after the first contact, brake 2 rarely stuck, and
+    the handle keeps up with the hand (a jammed handle also has few contacts)."""
+    return (s["reentries"] <= SMOOTH_MAX_REENTRIES and s["stick2"] <= STICK2_MAX_SMOOTH
+            and s["travel_ratio"] >= MIN_TRAVEL_RATIO)
+
+
+def is_chatter(s: dict) -> bool:
+    """Claim 3's criterion: repeated contact/non-contact and brake 2 stuck much of the time."""
+    return s["contact_count"] >= CHATTER_MIN_CONTACTS and s["stick2"] >= STICK2_MIN_CHATTER
+
+
+def gamma_grows(s: dict) -> bool:
+    """Claim 7 over the robustness range: γ grows along +x by at least GAMMA_MIN_GROWTH_DEG from
+    under GAMMA_MAX_START_DEG (the exact 3° and 33° belong to the paper's wall only: turning the
+    wall turns γ with it)."""
+    return (s["gamma_start_deg"] < GAMMA_MAX_START_DEG
+            and s["gamma_end_deg"] - s["gamma_start_deg"] >= GAMMA_MIN_GROWTH_DEG)
+
+
+def gamma_matches(s: dict) -> bool:
+    """Claim 7's criterion: γ within GAMMA_TOLERANCE_DEG of the paper's 3° and 33°."""
+    return (abs(s["gamma_start_deg"] - GAMMA_PAPER_DEG[0]) <= GAMMA_TOLERANCE_DEG
+            and abs(s["gamma_end_deg"] - GAMMA_PAPER_DEG[1]) <= GAMMA_TOLERANCE_DEG)
+
+
+# --------------------------------------------------------------------------------------------
+# Formatting helpers
+
+
+def _g(value, digits: int = 3) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "n/a"
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    return f"{value:.{digits}g}"
+
+
+def _table(header: list[str], rows: list[list]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(_g(c) if not isinstance(c, str) else c for c in row) + " |"
+              for row in rows]
+    return "\n".join(lines)
+
+
+def _verdict(all_hold: bool, some_hold: bool) -> str:
+    return REPRODUCED if all_hold else (PARTLY if some_hold else NOT_REPRODUCED)
+
+
+# --------------------------------------------------------------------------------------------
+# The claims
+
+
+def fig3_classification(n_directions: int = 720) -> dict:
+    """Claim 1 measured on the paper's Fig. 3 configuration (θ = (45°, 90°), l1 = l2, C = I).
+
+    The end-effector moves in −y; every desired-force direction on a circle goes through the
+    passive constraint. Returns counts per region and checks on the approximations.
+    """
+    q = np.radians([45.0, 90.0])
+    l = 0.2
+    G = fme.force_map(q, l, l, np.eye(2))
+    v = np.array([0.0, -0.05])
+    shaft_rate = np.linalg.solve(G, v)
+    refs = fme.reference_forces(G)
+    counts = {"I": 0, "II": 0, "active": 0}
+    exact_in_I = True
+    along_single_reference = True
+    nearest_reference = True
+    fv_positive_shown = 0
+    fv_positive = 0
+    fv_negative_shown = 0
+    fv_negative = 0
+    for a in np.linspace(0.0, 2 * math.pi, n_directions, endpoint=False):
+        Fd = np.array([math.cos(a), math.sin(a)])
+        region, Fc, mask = fme.approximate(Fd, G, shaft_rate, np.zeros(2), 1e-9)
+        counts[fme.REGION_NAMES[region]] += 1
+        if region == fme.REGION_I:
+            exact_in_I &= bool(np.allclose(Fc, Fd))
+        if region == fme.REGION_II:
+            i = int(np.nonzero(mask)[0][0])
+            r = refs[f"R{i + 1}+"]
+            cross = abs(r[0] * Fc[1] - r[1] * Fc[0]) / (np.linalg.norm(r) * np.linalg.norm(Fc))
+            along_single_reference &= bool(cross < 1e-9)
+            # The usable reference forces are the two signs of the realizable brake, and the
+            # released brake's one that the passive constraint allows: Fc must be the one at the
+            # smallest angle to Fd among the forces the realizable brakes can make.
+            usable = [refs[f"R{i + 1}+"], refs[f"R{i + 1}-"]]
+            angles = [fme.approximation_angle_deg(Fd, u) for u in usable]
+            nearest_reference &= bool(
+                abs(fme.approximation_angle_deg(Fd, Fc) - min(angles)) < 1e-6)
+        shown = region in (fme.REGION_I, fme.REGION_II)
+        if Fd @ v > 1e-12:
+            fv_positive += 1
+            fv_positive_shown += shown
+        elif Fd @ v < -1e-12:
+            fv_negative += 1
+            fv_negative_shown += shown
+    return {"counts": counts, "exact_in_I": exact_in_I,
+            "along_single_reference": along_single_reference,
+            "nearest_reference": nearest_reference,
+            "fv_positive": fv_positive, "fv_positive_shown": fv_positive_shown,
+            "fv_negative": fv_negative, "fv_negative_shown": fv_negative_shown,
+            "G": G, "shaft_rate": shaft_rate, "v": v}
+
+
+def claim_1(ctx: Context) -> ClaimResult:
+    d = fig3_classification()
+    share_pos = d["fv_positive_shown"] / d["fv_positive"]
+    exact = d["exact_in_I"] and d["along_single_reference"] and d["nearest_reference"]
+    literal_ok = share_pos == 0.0
+    verdict = REPRODUCED if exact and literal_ok else (PARTLY if exact else NOT_REPRODUCED)
+    c = d["counts"]
+    expl = ("Region I forces are displayed exactly and region II forces by the single nearest "
+            "usable reference force (R2− in Fig. 3's case), as the paper says; ")
+    if literal_ok:
+        expl += "no force with F·v > 0 gets a non-zero Fc."
+    else:
+        expl += (f"but under the per-brake passive constraint the testbed uses (SPEC §4, needed "
+                 f"by the paper's own direct law) {100 * share_pos:.0f}% of the directions with "
+                 "F·v > 0 still get a passive approximation (Fc·v < 0) from the one brake that "
+                 "can oppose its shaft; only with the paper's total-power test would none be.")
+    details = _table(
+        ["region (720 directions of Fd, handle moving −y)", "directions"],
+        [["I (exact)", c["I"]], ["II (approximated)", c["II"]], ["active (Fc = 0)", c["active"]]])
+    details += "\n\n" + _table(
+        ["check", "result"],
+        [["Fc = Fd in region I", d["exact_in_I"]],
+         ["Fc along one reference force in region II", d["along_single_reference"]],
+         ["that reference force is the nearest usable one", d["nearest_reference"]],
+         ["directions with F·v > 0 that get Fc ≠ 0", f"{d['fv_positive_shown']} of "
+                                                     f"{d['fv_positive']}"],
+         ["directions with F·v < 0 that get Fc ≠ 0", f"{d['fv_negative_shown']} of "
+                                                     f"{d['fv_negative']}"]])
+    return ClaimResult(
+        1, "§2, Fig. 3",
+        "A desired force in passive region II can only be approximated by the nearest available "
+        "reference force; one with F·v > 0 cannot be displayed at all.",
+        "`fme.approximate` at θ = (45°, 90°), l1 = l2, C = I, v along −y (Fig. 3), 720 "
+        "directions of Fd",
+        {"region I/II/active": f"{c['I']}/{c['II']}/{c['active']}",
+         "F·v > 0 shown": f"{100 * share_pos:.0f}%"},
+        verdict, expl, details, ["fig3_fme.png"], d)
+
+
+def claim_2(ctx: Context) -> ClaimResult:
+    rows, values = [], {}
+    holds_tdpc, holds_proposed = [], {c: [] for c in PROPOSED}
+    for name in ("pullout_50hz", "pullout_20hz"):
+        for speed in (0.02, 0.05, 0.1):
+            over = {"operator.withdraw_speed_m_per_s": speed}
+            s = {c: ctx.summary(name, c, over) for c in CONTROLLERS}
+            values[(name, speed)] = s
+            imp = {c: s[c]["pullout_pull_impulse_N_s"] for c in CONTROLLERS}
+            holds_tdpc.append(imp["tdpc"] > imp["none"] * 1.05)
+            for c in PROPOSED:
+                holds_proposed[c].append(imp[c] < imp["tdpc"] * 0.95)
+            for c in CONTROLLERS:
+                rows.append([name, f"{speed:g}", c, s[c]["pullout_peak_pull_N"], imp[c],
+                             -s[c]["pullout_brake_work_J"] * 1e3, s[c]["pullout_flipped_ticks"],
+                             s[c]["pullout_engaged_ticks"]])
+    tdpc_ok = all(holds_tdpc)
+    direct_ok = all(holds_proposed["direct"])
+    indirect_ok = all(holds_proposed["indirect"])
+    nominal = values[("pullout_50hz", 0.05)]
+    verdict = _verdict(tdpc_ok and direct_ok and indirect_ok,
+                       any(holds_tdpc) and (direct_ok or indirect_ok))
+    expl = (f"TDPC needs more pulling effort than no control in {sum(holds_tdpc)} of "
+            f"{len(holds_tdpc)} cases (its damper flips the desired force into the wall, "
+            f"{nominal['tdpc']['pullout_flipped_ticks']} ticks at 50 Hz, 0.05 m/s); direct needs "
+            f"less than TDPC in {sum(holds_proposed['direct'])} of {len(holds_tdpc)}, indirect in "
+            f"{sum(holds_proposed['indirect'])}: indirect holds α = 1 while the handle is "
+            "still (v = 0, Eq. 24's else branch), so after pressing it releases exactly like no "
+            "control, through the brake's lag.")
+    details = ("Withdrawal window: from the end of the press until the handle is out and the "
+               "held VE sample is zero. Pull impulse = ∫ max(0, Fh·n) dt (the effort of "
+               "pulling out), brake work = energy the brakes took.\n\n")
+    details += _table(["scenario", "withdraw speed [m/s]", "controller", "peak pull [N]",
+                       "pull impulse [N·s]", "brake work [mJ]", "flipped-Fd ticks",
+                       "brake-engaged outward ticks"], rows)
+    return ClaimResult(
+        2, "§3",
+        "The earlier TDPC on a brake device produces a retarding force when the operator pulls "
+        "out of the wall; the paper's controllers do not.",
+        "`scenarios/pullout_50hz.toml`, `scenarios/pullout_20hz.toml`, withdraw speed 0.02, "
+        "0.05, 0.1 m/s, all four controllers",
+        {"pull impulse none/tdpc/direct/indirect [mN·s] (50 Hz, 0.05 m/s)":
+             "/".join(f"{1e3 * nominal[c]['pullout_pull_impulse_N_s']:.1f}" for c in CONTROLLERS)},
+        verdict, expl, details, ["pullout.png"], {"cases": values, "tdpc_ok": tdpc_ok,
+                                                  "direct_ok": direct_ok,
+                                                  "indirect_ok": indirect_ok})
+
+
+def _robust_rows(ctx: Context, controller: str, check: Callable[[dict], bool],
+                 columns: list[tuple[str, Callable[[dict], Any]]]):
+    rows, holds = [], []
+    for label, over in robustness_variants(beyond=True):
+        s = ctx.summary("plain_wall_50hz", controller, over)
+        ok = check(s)
+        if "beyond" not in label:
+            holds.append(ok)
+        rows.append([label] + [f(s) for _, f in columns] + [ok])
+    header = ["variant"] + [name for name, _ in columns] + ["holds"]
+    return header, rows, holds
+
+
+def claim_3(ctx: Context) -> ClaimResult:
+    cols = [("contacts", lambda s: s["contact_count"]), ("brake 2 stuck", lambda s: s["stick2"])]
+    header, rows, holds = _robust_rows(ctx, "none", is_chatter, cols)
+    s20 = ctx.summary("plain_wall_20hz", "none")
+    rows.append(["20 Hz VE (plain_wall_20hz)", s20["contact_count"], s20["stick2"],
+                 is_chatter(s20)])
+    holds.append(is_chatter(s20))
+    nominal = ctx.summary("plain_wall_50hz", "none")
+    verdict = _verdict(all(holds), holds[0])
+    expl = (f"Without control the handle re-enters the wall {nominal['contact_count']} times "
+            f"and brake 2 is stuck {100 * nominal['stick2']:.0f}% of the contact time: after "
+            "each contact brake 2 saturates and sticks, with brake 2 stuck the handle can only "
+            "move perpendicular to link 1, i.e. it leaves the wall at the approximation angle γ "
+            f"(criterion: ≥ {CHATTER_MIN_CONTACTS} contacts and brake 2 stuck ≥ "
+            f"{100 * STICK2_MIN_CHATTER:.0f}%; holds in {sum(holds)} of {len(holds)} runs).")
+    return ClaimResult(
+        3, "§5.2",
+        "Plain wall, no control: contact and non-contact alternate (points A–D), and brake 2 "
+        "sticks during the pull-back.",
+        "`passive-haptic run scenarios/plain_wall_50hz.toml --controller none`, and the "
+        "robustness range",
+        {"contacts": str(nominal["contact_count"]),
+         "brake 2 stuck": f"{100 * nominal['stick2']:.0f}%"},
+        verdict, expl, _table(header, rows), ["plain_wall_paths.png", "plain_wall_signals.png"],
+        {"holds": holds})
+
+
+# Readings and parameters that claim 4's investigation varies (label, controller overrides).
+CLAIM4_VARIANTS = (
+    ("defaults (F/T noise 0.05 N)", {}),
+    ("F/T noise 0", {"device.ft_noise_N": 0.0}),
+    ("F/T noise 0.01 N", {"device.ft_noise_N": 0.01}),
+    ("F/T noise 0.02 N", {"device.ft_noise_N": 0.02}),
+    ("F/T noise 0.2 N", {"device.ft_noise_N": 0.2}),
+    ("alpha_reset = immediate", {"controller.alpha_reset": "immediate"}),
+    ("alpha_rate_limit_mode = increase_only", {"controller.alpha_rate_limit_mode": "increase_only"}),
+    ("alpha_rate_limit_period = brake_response",
+     {"controller.alpha_rate_limit_period": "brake_response"}),
+    ("increase_only + brake_response", {"controller.alpha_rate_limit_mode": "increase_only",
+                                        "controller.alpha_rate_limit_period": "brake_response"}),
+    ("direct inward threshold 5 mm/s", {"controller.inward_threshold_m_per_s": 0.005}),
+    ("direct inward threshold 10 mm/s", {"controller.inward_threshold_m_per_s": 0.01}),
+    ("direct inward threshold 5 mm/s, F/T noise 0.2 N",
+     {"controller.inward_threshold_m_per_s": 0.005, "device.ft_noise_N": 0.2}),
+    ("direct_reading = literal", {"controller.direct_reading": "literal"}),
+    ("direct_reading = literal, F/T noise 0", {"controller.direct_reading": "literal",
+                                               "device.ft_noise_N": 0.0}),
+    ("stick threshold 0.01 rad/s", {"device.stick_threshold_rad_per_s": 0.01}),
+    ("stick threshold 0.2 rad/s", {"device.stick_threshold_rad_per_s": 0.2}),
+    ("stick threshold 0.01 rad/s, F/T noise 0", {"device.stick_threshold_rad_per_s": 0.01,
+                                                  "device.ft_noise_N": 0.0}),
+    ("indirect K = 1e-4", {"controller.K": 1e-4}),
+    ("indirect K = 1e-4, alpha_reset = immediate", {"controller.K": 1e-4,
+                                                    "controller.alpha_reset": "immediate"}),
+)
+
+
+QUIET_FT = {"device.ft_noise_N": 0.0}
+WIDE_INWARD = {"controller.inward_threshold_m_per_s": 0.005}
+
+
+def claim_4(ctx: Context) -> ClaimResult:
+    rows, smooth = [], {c: {} for c in PROPOSED}
+    for label, over in CLAIM4_VARIANTS:
+        if label.startswith("direct"):
+            controllers = ("direct",)
+        elif "K =" in label:
+            controllers = ("indirect",)
+        else:
+            controllers = PROPOSED
+        for c in controllers:
+            s = ctx.summary("plain_wall_50hz", c, over)
+            smooth[c][label] = is_smooth(s)
+            rows.append([label, c, s["contact_count"], s["stick2"], s["passivity_min_J"],
+                         s["alpha_median_contact"], s["steady_penetration_m"] * 1e3,
+                         is_smooth(s)])
+    # Robustness of the two readings under which direct is smooth at the nominal point.
+    rob, rob_tables = {}, []
+    for name, extra in (("noiseless F/T sensor (`device.ft_noise_N = 0`)", QUIET_FT),
+                        ("inward threshold 5 mm/s (`controller.inward_threshold_m_per_s = "
+                         "0.005`), default F/T noise", WIDE_INWARD)):
+        rob_rows, ok = [], []
+        for label, over in robustness_variants():
+            s = ctx.summary("plain_wall_50hz", "direct", {**over, **extra})
+            ok.append(is_smooth(s))
+            rob_rows.append([label, s["contact_count"], s["stick2"], s["passivity_min_J"],
+                             s["steady_penetration_m"] * 1e3, is_smooth(s)])
+        rob[name] = ok
+        rob_tables.append(f"Direct with a {name}, over the robustness range:\n\n" + _table(
+            ["variant", "contacts", "brake 2 stuck", "passivity min [J]",
+             "steady penetration [mm]", "smooth"], rob_rows))
+    d, i = smooth["direct"], smooth["indirect"]
+    default = CLAIM4_VARIANTS[0][0]
+    verdict = _verdict(d[default] and i[default], any(d.values()) or any(i.values()))
+    nd = ctx.summary("plain_wall_50hz", "direct")
+    nq = ctx.summary("plain_wall_50hz", "direct", QUIET_FT)
+    nw = ctx.summary("plain_wall_50hz", "direct", WIDE_INWARD)
+    ni = ctx.summary("plain_wall_50hz", "indirect")
+    rq, rw = (sum(v) for v in rob.values())
+    n_rob = len(next(iter(rob.values())))
+    expl = (f"At the defaults neither proposed controller is smooth (direct "
+            f"{nd['contact_count']} contacts, brake 2 stuck {100 * nd['stick2']:.0f}%; indirect "
+            f"{ni['contact_count']}, {100 * ni['stick2']:.0f}%). Direct is smooth "
+            f"({nq['contact_count']} contact, brake 2 stuck {100 * nq['stick2']:.0f}%) with a "
+            f"noiseless F/T sensor ({rq} of {n_rob} robustness runs) or with our reading's inward "
+            f"threshold raised from 2 to 5 mm/s ({nw['contact_count']} contact, "
+            f"{rw} of {n_rob}, steady penetration {1e3 * nw['steady_penetration_m']:.1f} mm): "
+            "Eq. 14 makes the normal resultant zero, so the handle has no normal stiffness and "
+            "drifts under F/T noise; an inward drift that the velocity estimate sees above the "
+            "threshold triggers one +0.01 step of α (about 100 times the α in use), brake 2 "
+            "saturates, kicks the handle out and sticks. Indirect stays at α = 1 whenever "
+            "v·fc1 ≥ 0 (inward or still) and chatters like no control in every reading and K "
+            "tried.")
+    details = (f"Criterion (smooth): at most {SMOOTH_MAX_REENTRIES} re-entry after the first "
+               f"contact, brake 2 stuck at most {100 * STICK2_MAX_SMOOTH:.0f}% of the contact "
+               f"time, and the handle covering at least {100 * MIN_TRAVEL_RATIO:.0f}% of the "
+               "hand's travel (not jammed). Scenario `plain_wall_50hz`, one parameter or "
+               "reading changed per row.\n\n")
+    details += _table(["variant", "controller", "contacts", "brake 2 stuck", "passivity min [J]",
+                       "median α in contact", "steady penetration [mm]", "smooth"], rows)
+    details += "\n\n" + "\n\n".join(rob_tables)
+    return ClaimResult(
+        4, "§5.2",
+        "Direct and indirect control: a smooth path after the first contact, and brake 2 does "
+        "not stick.",
+        "`plain_wall_50hz` with `--controller direct` / `indirect`, readings of SPEC §5 and "
+        "sensor noise varied",
+        {"contacts direct/indirect": f"{nd['contact_count']}/{ni['contact_count']}",
+         "direct, noiseless F/T": f"{nq['contact_count']} contact, stuck "
+                                  f"{100 * nq['stick2']:.0f}%",
+         "direct, inward threshold 5 mm/s": f"{nw['contact_count']} contact, stuck "
+                                            f"{100 * nw['stick2']:.0f}%"},
+        verdict, expl, details, ["plain_wall_paths.png", "plain_wall_signals.png",
+                                 "ft_noise.png"],
+        {"smooth": smooth, "robust": rob})
+
+
+def claim_5(ctx: Context) -> ClaimResult:
+    tc = brake_time_constant_study(ctx)
+    sp = contact_speed_study(ctx)
+    curves = tc["curves"]
+    default_curves = [k for k in curves if k[1] == DEFAULT_BRAKE_MAX_N_M]
+    faster_brake = all(all(b > a for a, b in zip(curves[k], curves[k][1:]))
+                       for k in default_curves)
+    order = np.argsort(sp["speed_m_per_s"])
+    pen_sorted = np.asarray(sp["penetration_m"])[order]
+    slower_approach = bool(np.all(np.diff(pen_sorted) > 0))
+    pen50 = curves[(50, DEFAULT_BRAKE_MAX_N_M)]
+    brake_span = pen50[-1] - pen50[0]
+    rates = tc["rates"]
+    rate_span = max(rates.values()) - min(rates.values())
+    brake_dominates = brake_span > rate_span
+    verdict = _verdict(faster_brake and slower_approach and brake_dominates,
+                       faster_brake or slower_approach)
+    weak = curves[(50, WEAK_BRAKE_MAX_N_M)]
+    expl = (f"A faster brake and a slower approach both reduce the first-contact penetration "
+            f"(no control, averaged over the VE sampling phase: {1e3 * pen50[-1]:.2f} mm at "
+            f"τ = {TIME_CONSTANTS_S[-1] * 1e3:.0f} ms → {1e3 * pen50[0]:.2f} mm at "
+            f"{TIME_CONSTANTS_S[0] * 1e3:.0f} ms; {1e3 * pen_sorted[-1]:.2f} mm at "
+            f"{sp['speed_m_per_s'][order[-1]]:.3f} m/s → {1e3 * pen_sorted[0]:.2f} mm at "
+            f"{sp['speed_m_per_s'][order[0]]:.3f} m/s), but the brake's response is not what "
+            f"makes it deep here: τ changes it by {1e3 * brake_span:.2f} mm while the VE rate "
+            f"changes it by {1e3 * rate_span:.2f} mm (20→1000 Hz), because the modelled brake "
+            f"(1 N·m, ×4 reduction) is far stronger than the 3 N hand; with a "
+            f"{WEAK_BRAKE_MAX_N_M:g} N·m brake τ matters ({1e3 * weak[0]:.2f} → "
+            f"{1e3 * weak[-1]:.2f} mm over 5–40 ms).")
+    header = ["τ [ms]"] + [f"{r} Hz VE, {m:g} N·m [mm]" for r, m in curves]
+    rows = [[f"{t * 1e3:g}"] + [curves[k][i] * 1e3 for k in curves]
+            for i, t in enumerate(TIME_CONSTANTS_S)]
+    details = (f"First-contact penetration: max δ within {FIRST_CONTACT_WINDOW_S * 1e3:.0f} ms "
+               f"of the first contact, no control (direct and indirect use α = 1 until then), "
+               f"averaged over {len(PHASE_OFFSETS_M)} start positions "
+               f"{1e3 * PHASE_OFFSETS_M[0]:g}–{1e3 * PHASE_OFFSETS_M[-1]:g} mm apart so the "
+               "phase of the VE sampling at the crossing averages out (at 50 Hz one start "
+               "position alone moves it by ±0.4 mm). The brake lag's time constant τ is set "
+               "directly (`brake_response_reading = time_constant`).\n\n")
+    details += _table(header, rows)
+    details += ("\n\nThe three readings of the paper's \"response time about 20 ms\" "
+                "(50 Hz VE, 1 N·m):\n\n")
+    details += _table(["reading", "τ [ms]", "first-contact penetration [mm]"],
+                      [[r, t * 1e3, p * 1e3] for r, t, p in tc["readings"]])
+    details += "\n\nvs the VE update rate (default brake):\n\n"
+    details += _table(["VE rate [Hz]", "first-contact penetration [mm]"],
+                      [[r, p * 1e3] for r, p in rates.items()])
+    details += ("\n\nvs the contact speed (50 Hz VE, default brake; a slower approach by a "
+                "more damped hand, `operator.damping_N_s_per_m`):\n\n")
+    details += _table(["hand damping [N·s/m]", "contact speed [m/s]",
+                       "first-contact penetration [mm]"],
+                      [[b, v, p * 1e3] for b, v, p in zip(sp["damping"], sp["speed_m_per_s"],
+                                                          sp["penetration_m"])])
+    return ClaimResult(
+        5, "§5.2",
+        "The first contact penetrates deeply because of the brake's response time; a faster "
+        "brake or a slower approach reduces it.",
+        "`plain_wall_50hz` (no control), brake time constant 5–40 ms at 50 and 1000 Hz VE, "
+        "hand damping 10–80 N·s/m (contact speed), VE rate 20–1000 Hz",
+        {"penetration τ = 5 → 40 ms [mm]": f"{1e3 * pen50[0]:.2f} → {1e3 * pen50[-1]:.2f}",
+         "penetration 1000 → 20 Hz VE [mm]": f"{1e3 * rates[1000]:.2f} → {1e3 * rates[20]:.2f}"},
+        verdict, expl, details, ["brake_time_constant.png", "contact_speed.png"],
+        {"faster_brake": faster_brake, "slower_approach": slower_approach,
+         "brake_dominates": brake_dominates})
+
+
+def claim_6(ctx: Context) -> ClaimResult:
+    rows, ok = [], {}
+    for c in PROPOSED:
+        for label, over in (("defaults", {}), ("F/T noise 0", {"device.ft_noise_N": 0.0})):
+            s = ctx.summary("plain_wall_50hz", c, over)
+            near = s["alpha_median_contact"] < ALPHA_NEAR_ZERO
+            ok[(c, label)] = near
+            rows.append([c, label, s["alpha_median_contact"], s["alpha_mean"],
+                         s["fd_median_contact_N"], near])
+    fd_default = ctx.summary("plain_wall_50hz", "direct")["fd_median_contact_N"]
+    direct_ok = ok[("direct", "defaults")] and ok[("direct", "F/T noise 0")]
+    indirect_ok = ok[("indirect", "defaults")]
+    verdict = _verdict(direct_ok and indirect_ok, direct_ok or indirect_ok)
+    sd = ctx.summary("plain_wall_50hz", "direct")
+    si = ctx.summary("plain_wall_50hz", "indirect")
+    expl = (f"Direct's α in steady contact has median {sd['alpha_median_contact']:.2g} against "
+            f"|Fd| ≈ {fd_default:.2g} N and hand forces ≤ 3 N, as the paper says; indirect's "
+            f"median is {si['alpha_median_contact']:.2g} with K = 1 W·J: Eq. 24 gives α = 1 "
+            "whenever the handle is still or moving in, and its value otherwise scales with K, "
+            "which the paper does not give (see the K study).")
+    details = _table(["controller", "variant", "median α in steady contact", "α mean (Fd ≠ 0)",
+                      "median |Fd| [N]", "near zero"], rows)
+    return ClaimResult(
+        6, "§5.2",
+        "α stays near zero during contact (desired forces of order 1e4 N against hand forces "
+        "under 3 N).",
+        "`plain_wall_50hz` with `--controller direct` / `indirect`",
+        {"median α direct/indirect": f"{sd['alpha_median_contact']:.2g}/"
+                                     f"{si['alpha_median_contact']:.2g}",
+         "median |Fd| [N]": f"{fd_default:.3g}"},
+        verdict, expl, details, ["plain_wall_signals.png", "indirect_gain.png"], ok)
+
+
+def claim_7(ctx: Context) -> ClaimResult:
+    cols = [("γ near x = 0.06 m [°]", lambda s: s["gamma_start_deg"]),
+            ("γ near x = 0.17 m [°]", lambda s: s["gamma_end_deg"]),
+            ("γ min..max [°]", lambda s: f"{s['approx_angle_deg_min']:.1f}.."
+                                         f"{s['approx_angle_deg_max']:.1f}"),
+            ("within ±3° of 3° / 33°", gamma_matches)]
+    header, rows, holds = _robust_rows(ctx, "none", gamma_grows, cols)
+    header[-1] = "grows ≥ 20° from < 8°"
+    s = ctx.summary("plain_wall_50hz", "none")
+    match = gamma_matches(s)
+    verdict = _verdict(match and all(holds), match or any(holds))
+    expl = (f"γ grows along +x from {s['gamma_start_deg']:.1f}° near x = 0.06 m to "
+            f"{s['gamma_end_deg']:.1f}° near x = 0.17 m (paper: 3° and 33°; criterion ±"
+            f"{GAMMA_TOLERANCE_DEG:g}°) and grows over the whole robustness range "
+            f"({sum(holds)} of {len(holds)}), but by construction: the geometry (link lengths, "
+            "base offset, coupled C) was calibrated to these numbers (SPEC §2), so this "
+            "confirms the calibration, not the paper independently.")
+    return ClaimResult(
+        7, "§5.2",
+        "The approximation angle grows along +x, from about 3° to about 33°.",
+        "`passive-haptic run scenarios/plain_wall_50hz.toml --controller none`, γ median over "
+        f"contact ticks within ±{X_BAND_M * 1e3:g} mm of each x",
+        {"γ at 0.06 / 0.17 m": f"{s['gamma_start_deg']:.1f}° / {s['gamma_end_deg']:.1f}°"},
+        verdict, expl, _table(header, rows), ["approximation_angle.png"],
+        {"holds": holds, "matches": match})
+
+
+def claim_8(ctx: Context) -> ClaimResult:
+    rows, grows, less = [], {}, {}
+    variants = (("defaults", {}), ("F/T noise 0", QUIET_FT))
+    for label, over in variants:
+        base = ctx.summary("plain_wall_50hz", "none", over)["tangential_force_by_gamma_N"]
+        for c in ("none",) + PROPOSED:
+            s = ctx.summary("plain_wall_50hz", c, over)
+            f = s["tangential_force_by_gamma_N"]
+            finite = [x for x in f if not math.isnan(x)]
+            grows[(c, label)] = len(finite) >= 2 and all(b > a for a, b in zip(finite,
+                                                                               finite[1:]))
+            if c != "none":
+                pairs = [(a, b) for a, b in zip(f, base) if not (math.isnan(a) or math.isnan(b))]
+                less[(c, label)] = bool(pairs) and all(a < b for a, b in pairs)
+            rows.append([label, c] + [f"{a:.3g} ({b:.3g})" for a, b in
+                                      zip(f, s["push_tan_gamma_by_gamma_N"])]
+                        + [grows[(c, label)], less.get((c, label), "—")])
+    grow_ok = grows[("none", "defaults")]
+    less_ok = list(less.values())
+    verdict = _verdict(grow_ok and all(less_ok), grow_ok or any(less_ok))
+    s_none = ctx.summary("plain_wall_50hz", "none")
+    f_none, p_none = s_none["tangential_force_by_gamma_N"], s_none["push_tan_gamma_by_gamma_N"]
+    f_dq = ctx.summary("plain_wall_50hz", "direct", QUIET_FT)["tangential_force_by_gamma_N"]
+    expl = (f"The tangential hand force grows with γ (no control {' / '.join(_g(x) for x in f_none)}"
+            f" N over the γ bins 0–10°, 10–20°, 20–40°), but it is not smaller under the "
+            f"proposed controllers (direct, noiseless F/T: {' / '.join(_g(x) for x in f_dq)} N; "
+            f"smaller in {sum(less_ok)} of {len(less_ok)} cases): it follows the hand's normal "
+            f"push × tan γ ({' / '.join(_g(x) for x in p_none)} N) for every controller, because "
+            "a brake force is a reaction — a stuck brake 2 pushes back only as hard as the hand "
+            "pushes, not with the commanded |Fc| — so the paper's |Fc| sin γ > |α Fc| sin γ "
+            "comparison does not apply to the force actually felt.")
+    details = ("Mean tangential hand force along +x in steady contact, binned by the "
+               "approximation angle γ of the tick; in brackets the mean of the hand's normal "
+               "push × tan γ over the same ticks [N]:\n\n")
+    details += _table(["variant", "controller", "γ 0–10°", "γ 10–20°", "γ 20–40°",
+                       "grows with γ", "less than none"], rows)
+    return ClaimResult(
+        8, "§5.2, §6",
+        "The retarding tangential hand force grows with the approximation angle, and is smaller "
+        "under the proposed controllers than without control.",
+        "`plain_wall_50hz`, hand force along +x binned by γ, all controllers",
+        {"Fh,t by γ bin, none [N]": " / ".join(_g(x, 2) for x in f_none)},
+        verdict, expl, details, ["tangential_force.png"], {"grows": grows, "less": less})
+
+
+def claim_9(ctx: Context) -> ClaimResult:
+    rows = []
+    checks = {}
+    for name in ("plain_wall_50hz", "plain_wall_20hz"):
+        for label, over in (("defaults", {}), ("F/T noise 0", {"device.ft_noise_N": 0.0})):
+            for c in ("none",) + PROPOSED:
+                s = ctx.summary(name, c, over)
+                rows.append([name, label, c, s["passivity_min_J"], s["passivity_final_J"],
+                             s["passivity_growth_J"], s["passivity_spread_J"]])
+                checks[(name, label, c)] = s
+    none_neg = all(checks[(n, l, "none")]["passivity_min_J"] < 0 for n, l, _ in checks)
+    direct_nonneg = {k: v["passivity_min_J"] >= 0 for k, v in checks.items() if k[2] == "direct"}
+    indirect_nonneg = {k: v["passivity_min_J"] >= 0 for k, v in checks.items()
+                       if k[2] == "indirect"}
+    direct_grows = {k: v["passivity_growth_J"] > 0 for k, v in checks.items() if k[2] == "direct"}
+    parts = [none_neg, all(direct_nonneg.values()), all(indirect_nonneg.values())]
+    verdict = _verdict(all(parts), any(parts))
+    sd = checks[("plain_wall_50hz", "defaults", "direct")]
+    sq = checks[("plain_wall_50hz", "F/T noise 0", "direct")]
+    si = checks[("plain_wall_50hz", "defaults", "indirect")]
+    sn = checks[("plain_wall_50hz", "defaults", "none")]
+    grows_text = ("and grows after the first contact" if sq["passivity_growth_J"] > 0.01 else
+                  "but does not grow after the first contact (growth "
+                  f"{sq['passivity_growth_J']:.2g} J: with the normal resultant zero the handle "
+                  "hardly moves along n, so nothing enters the observer)")
+    expl = (f"Without control the observer goes negative (min {sn['passivity_min_J']:.3g} J at "
+            f"50 Hz), as the paper says; direct stays ≥ 0 only with a noiseless F/T sensor "
+            f"(min {sq['passivity_min_J']:.3g} J) {grows_text}, and with the default 0.05 N "
+            f"noise it goes to {sd['passivity_min_J']:.3g} J; indirect goes negative "
+            f"(min {si['passivity_min_J']:.3g} J): the chatter its α = 1 branch leaves in "
+            "place is what drives the observer negative.")
+    details = ("The common observer W (SPEC §5: ≥ 0 passive), computed alike for every "
+               "controller. Growth = W(end) − W(first contact + "
+               f"{metrics.SETTLE_S:g} s); spread = max − min of W after that.\n\n")
+    details += _table(["scenario", "variant", "controller", "min [J]", "final [J]",
+                       "growth [J]", "spread [J]"], rows)
+    return ClaimResult(
+        9, "§5.2, §6",
+        "Passivity: negative at times without control; never negative with direct or indirect; "
+        "growing over time with direct; held near a constant with indirect.",
+        "`plain_wall_50hz`, `plain_wall_20hz`, all controllers, F/T noise 0.05 N and 0",
+        {"min W none/direct/indirect [J]": f"{sn['passivity_min_J']:.3g}/"
+                                           f"{sd['passivity_min_J']:.3g}/"
+                                           f"{si['passivity_min_J']:.3g}"},
+        verdict, expl, details, ["passivity.png"],
+        {"none_negative": none_neg, "direct_nonnegative": direct_nonneg,
+         "indirect_nonnegative": indirect_nonneg, "direct_grows": direct_grows})
+
+
+def improvement(s_ctrl: dict, s_none: dict) -> bool:
+    """Claim 10's criterion: at most half the contacts of no control, the handle not jammed, and a
+    higher passivity minimum."""
+    return (s_ctrl["contact_count"] <= IMPROVEMENT_CONTACT_RATIO * s_none["contact_count"]
+            and s_ctrl["travel_ratio"] >= MIN_TRAVEL_RATIO
+            and s_ctrl["passivity_min_J"] > s_none["passivity_min_J"])
+
+
+def claim_10(ctx: Context) -> ClaimResult:
+    rows, better = [], {}
+    for rate_name in ("plain_wall_50hz", "plain_wall_20hz"):
+        for label, over in (("defaults", {}), ("F/T noise 0", {"device.ft_noise_N": 0.0})):
+            sn = ctx.summary(rate_name, "none", over)
+            for c in PROPOSED:
+                s = ctx.summary(rate_name, c, over)
+                better[(rate_name, label, c)] = improvement(s, sn)
+                rows.append([rate_name, label, c, f"{s['contact_count']} vs {sn['contact_count']}",
+                             f"{s['passivity_min_J']:.3g} vs {sn['passivity_min_J']:.3g}",
+                             better[(rate_name, label, c)]])
+    defaults = [v for k, v in better.items() if k[1] == "defaults"]
+    verdict = _verdict(all(defaults), any(better.values()))
+    direct_quiet = [better[(r, "F/T noise 0", "direct")] for r in ("plain_wall_50hz",
+                                                                    "plain_wall_20hz")]
+    expl = (f"Criterion: at most half the contacts of no control and a higher passivity minimum. "
+            f"At the defaults it holds in {sum(defaults)} of {len(defaults)} controller × rate "
+            "cases (the smaller passivity deficit of direct and indirect mostly comes with as "
+            "many contacts); "
+            f"direct with a noiseless F/T sensor improves at "
+            f"{' and '.join(r for r, ok in zip(('50 Hz', '20 Hz'), direct_quiet) if ok) or 'neither rate'}"
+            "; see the update-rate study for 20–1000 Hz.")
+    details = _table(["scenario", "variant", "controller", "contacts (vs none)",
+                      "passivity min [J] (vs none)", "improves"], rows)
+    return ClaimResult(
+        10, "§6",
+        "The improvement holds for both virtual-environment update rates (50 Hz and 20 Hz).",
+        "`plain_wall_50hz`, `plain_wall_20hz`; update-rate study 20, 50, 100, 1000 Hz",
+        {"improves at defaults": f"{sum(defaults)}/{len(defaults)}"},
+        verdict, expl, details, ["update_rate.png"], better)
+
+
+def indirect_alpha_ignores_hand_force_magnitude(samples: int = 200, seed: int = 0) -> bool:
+    """Claim 11, at the controller: Indirect.alpha() gives the same α whatever Fh's magnitude.
+
+    Random states are fed twice to two fresh controllers, once with the F/T reading scaled by
+    a random positive factor (same signs); the α sequences must be identical.
+    """
+    from types import SimpleNamespace
+
+    from passive_haptic.controllers import ControlState
+    from passive_haptic.controllers.indirect import Indirect
+    from passive_haptic.schema import CONTROLLER
+
+    params = SimpleNamespace(**{k.name: k.default for k in CONTROLLER})
+    params.kind = "indirect"
+    rng = np.random.default_rng(seed)
+    a, b = Indirect(params, 1e-3, 0.02), Indirect(params, 1e-3, 0.02)
+    sa, sb = ControlState(1e-3), ControlState(1e-3)
+    for _ in range(samples):
+        vals = rng.normal(size=8) * np.array([1e4, 1e4, 1e-2, 1e-2, 2.0, 2.0, 1e4, 1e4])
+        scale = float(rng.uniform(0.01, 100.0))
+        for st, fscale in ((sa, 1.0), (sb, scale)):
+            st.fd_x, st.fd_y, st.v_x, st.v_y = vals[0], vals[1], vals[2], vals[3]
+            st.fh_x, st.fh_y = vals[4] * fscale, vals[5] * fscale
+            st.fc_x, st.fc_y = vals[6], vals[7]
+            st.in_wall = True
+        if a.alpha(sa) != b.alpha(sb):
+            return False
+    return True
+
+
+def claim_11(ctx: Context) -> ClaimResult:
+    unit_ok = indirect_alpha_ignores_hand_force_magnitude()
+    rows, same = [], []
+    ref = ctx.result("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.0})
+    alpha_ref = ref.recording["alpha"].copy()
+    for noise in (0.0, 0.05, 0.2, 1.0):
+        r = ctx.result("plain_wall_50hz", "indirect", {"device.ft_noise_N": noise})
+        diff = float(np.max(np.abs(r.recording["alpha"] - alpha_ref)))
+        s = ctx.summary("plain_wall_50hz", "indirect", {"device.ft_noise_N": noise})
+        rd = ctx.summary("plain_wall_50hz", "direct", {"device.ft_noise_N": noise})
+        same.append(diff == 0.0)
+        rows.append([noise, s["contact_count"], s["passivity_min_J"], diff, rd["contact_count"],
+                     rd["passivity_min_J"]])
+    verdict = REPRODUCED if unit_ok and all(same[:2]) else (PARTLY if unit_ok else NOT_REPRODUCED)
+    expl = ("The indirect α law reads no F/T magnitude (scaling the reading leaves α "
+            f"unchanged: {'yes' if unit_ok else 'no'}), and the whole indirect run is "
+            f"unchanged by F/T noise up to 0.05 N ({'yes' if all(same[:2]) else 'no'}); at larger "
+            f"noise ({'unchanged' if all(same) else 'changed'} at 0.2–1 N) only the stick-mode "
+            "signs of the passive constraint can flip, while direct's run changes with any "
+            "noise.")
+    details = _table(["F/T noise [N]", "indirect contacts", "indirect passivity min [J]",
+                      "max |Δα| vs noiseless", "direct contacts", "direct passivity min [J]"],
+                     rows)
+    return ClaimResult(
+        11, "§4.2",
+        "The indirect method needs no force magnitude from the F/T sensor, only the signs that "
+        "pick the reference force.",
+        "`Indirect.alpha` with scaled F/T readings; `plain_wall_50hz` indirect with F/T noise "
+        "0–1 N",
+        {"α unchanged by Fh scaling": "yes" if unit_ok else "no"},
+        verdict, expl, details, ["ft_noise.png"], {"unit_ok": unit_ok, "same": same})
+
+
+def claim_12(ctx: Context) -> ClaimResult:
+    study = velocity_noise_study(ctx)
+    s = study["summary"]
+    v0, vmax = VELOCITY_NOISES[0], VELOCITY_NOISES[-1]
+    base, worst = s[v0]["indirect"], s[vmax]["indirect"]
+    degrades = (worst["travel_ratio"] < MIN_TRAVEL_RATIO <= base["travel_ratio"]
+                or worst["passivity_min_J"] < base["passivity_min_J"]
+                or worst["contact_count"] > base["contact_count"])
+    same_as_none = all(s[v]["indirect"]["travel_ratio"] == s[v]["none"]["travel_ratio"]
+                       for v in VELOCITY_NOISES if v >= 0.2)
+    specific = degrades and not same_as_none
+    verdict = REPRODUCED if specific else (PARTLY if degrades else NOT_REPRODUCED)
+    jam = min((v for v in VELOCITY_NOISES if s[v]["indirect"]["travel_ratio"] < MIN_TRAVEL_RATIO),
+              default=None)
+    expl = (f"Velocity noise does degrade the indirect run, but not through its α law: from "
+            f"{jam:g} rad/s on the noisy shaft rates make the passive constraint pick region I "
+            f"now and then, brake 1 engages too and the handle jams (it covers "
+            f"{100 * worst['travel_ratio']:.0f}% of the hand's travel at {vmax:g} rad/s, against "
+            f"{100 * base['travel_ratio']:.0f}% without noise), and no control jams identically; "
+            "below that the indirect run is as chattering as without noise (its few contacts "
+            "and W ≥ 0 at high noise are the jam, not smoothness)."
+            if jam is not None else
+            "Velocity noise up to the largest level tried does not stop the handle, and the "
+            "indirect run changes no more than no control's.")
+    rows = [[f"{v:g}"] + [s[v][c][m] for c in ("none", "direct", "indirect")
+                          for m in ("contact_count", "travel_ratio", "passivity_min_J")]
+            for v in VELOCITY_NOISES]
+    details = ("Travel = handle displacement along the wall / the hand reference's travel "
+               "(< 0.8: jammed).\n\n")
+    details += _table(["velocity noise [rad/s]", "none contacts", "none travel",
+                       "none W min [J]", "direct contacts", "direct travel", "direct W min [J]",
+                       "indirect contacts", "indirect travel", "indirect W min [J]"], rows)
+    return ClaimResult(
+        12, "§6",
+        "Velocity noise degrades the indirect method.",
+        "`plain_wall_50hz`, `device.velocity_noise_rad_per_s` 0–1 rad/s",
+        {"indirect travel, noise 0 → max": f"{100 * base['travel_ratio']:.0f}% → "
+                                           f"{100 * worst['travel_ratio']:.0f}%"},
+        verdict, expl, details, ["velocity_noise.png"],
+        {"degrades": degrades, "same_as_none": same_as_none, "jam_noise": jam})
+
+
+CLAIMS: tuple[Callable[[Context], ClaimResult], ...] = (
+    claim_1, claim_2, claim_3, claim_4, claim_5, claim_6, claim_7, claim_8, claim_9, claim_10,
+    claim_11, claim_12)
+
+
+# --------------------------------------------------------------------------------------------
+# Sensitivity studies (each cached on the context; figures drawn from their data)
+
+UPDATE_RATES_HZ = (20, 50, 100, 1000)
+TIME_CONSTANTS_S = (0.005, 0.010, 0.020, 0.030, 0.040)
+HAND_DAMPINGS = (10.0, 20.0, 40.0, 80.0)
+PHASE_OFFSETS_M = tuple(0.0004 * i for i in range(8))  # 8 starts, 0.4 mm apart
+FIRST_CONTACT_RUN_S = 0.6
+DEFAULT_BRAKE_MAX_N_M = 1.0
+WEAK_BRAKE_MAX_N_M = 0.1
+K_VALUES = (1e-6, 1e-4, 1e-2, 1.0, 1e2, 1e4)
+VELOCITY_NOISES = (0.0, 0.01, 0.05, 0.1, 0.2, 0.3, 0.5, 1.0)
+FT_NOISES = (0.0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2)
+
+
+def _cached(ctx: Context, name: str, build: Callable[[], dict]) -> dict:
+    store = ctx.__dict__.setdefault("_studies", {})
+    if name not in store:
+        store[name] = build()
+    return store[name]
+
+
+def update_rate_study(ctx: Context) -> dict:
+    def build():
+        return {"summary": {r: {c: ctx.summary("plain_wall_50hz", c, {"wall.update_rate_hz": r})
+                                for c in ("none",) + PROPOSED} for r in UPDATE_RATES_HZ}}
+    return _cached(ctx, "update_rate", build)
+
+
+def first_contact_penetration(ctx: Context, overrides: dict | None = None,
+                              controller: str = "none") -> tuple[float, float]:
+    """(penetration, contact speed) of the first contact, averaged over PHASE_OFFSETS_M.
+
+    Each run starts the handle a little further from the wall, so the crossing falls at a
+    different phase of the VE's sampling period; short runs (FIRST_CONTACT_RUN_S).
+    """
+    base = load_shipped("plain_wall_50hz")
+    sx, sy = base.operator.start_m
+    nx, ny = base.wall.normal
+    pens, speeds = [], []
+    for offset in PHASE_OFFSETS_M:
+        over = {**(overrides or {}), "duration_s": FIRST_CONTACT_RUN_S,
+                "operator.start_m": [sx + offset * nx, sy + offset * ny]}
+        s = ctx.summary("plain_wall_50hz", controller, over)
+        pens.append(s["first_contact_penetration_m"])
+        speeds.append(s["contact_speed_m_per_s"])
+    return float(np.mean(pens)), float(np.mean(speeds))
+
+
+def brake_time_constant_study(ctx: Context) -> dict:
+    def build():
+        curves = {}
+        for rate, tmax in ((50, DEFAULT_BRAKE_MAX_N_M), (1000, DEFAULT_BRAKE_MAX_N_M),
+                           (50, WEAK_BRAKE_MAX_N_M)):
+            curves[(rate, tmax)] = [
+                first_contact_penetration(ctx, {
+                    "device.brake_response_time_s": tau,
+                    "device.brake_response_reading": "time_constant",
+                    "device.brake_max_torque_N_m": tmax, "wall.update_rate_hz": rate})[0]
+                for tau in TIME_CONSTANTS_S]
+        from passive_haptic import brake
+
+        readings = []
+        for reading in ("settling_2pct", "rise_10_90", "time_constant"):
+            pen = first_contact_penetration(ctx, {"device.brake_response_reading": reading})[0]
+            readings.append((reading, brake.time_constant_s(0.020, reading), pen))
+        rates = {r: first_contact_penetration(ctx, {"wall.update_rate_hz": r})[0]
+                 for r in UPDATE_RATES_HZ}
+        return {"curves": curves, "readings": readings, "rates": rates}
+    return _cached(ctx, "brake_tau", build)
+
+
+def contact_speed_study(ctx: Context) -> dict:
+    def build():
+        speeds, pens = [], []
+        for damping in HAND_DAMPINGS:
+            pen, speed = first_contact_penetration(ctx, {"operator.damping_N_s_per_m": damping})
+            speeds.append(speed)
+            pens.append(pen)
+        return {"damping": list(HAND_DAMPINGS), "speed_m_per_s": speeds, "penetration_m": pens}
+    return _cached(ctx, "contact_speed", build)
+
+
+def indirect_gain_study(ctx: Context) -> dict:
+    def build():
+        out = {}
+        for reset in ("rate_limited", "immediate"):
+            out[reset] = [ctx.summary("plain_wall_50hz", "indirect",
+                                      {"controller.K": K, "controller.alpha_reset": reset})
+                          for K in K_VALUES]
+        return out
+    return _cached(ctx, "K", build)
+
+
+def velocity_noise_study(ctx: Context) -> dict:
+    def build():
+        return {"summary": {v: {c: ctx.summary("plain_wall_50hz", c,
+                                               {"device.velocity_noise_rad_per_s": v})
+                                for c in ("none",) + PROPOSED} for v in VELOCITY_NOISES}}
+    return _cached(ctx, "velocity_noise", build)
+
+
+def ft_noise_study(ctx: Context) -> dict:
+    def build():
+        return {"summary": {v: {c: ctx.summary("plain_wall_50hz", c, {"device.ft_noise_N": v})
+                                for c in PROPOSED} for v in FT_NOISES}}
+    return _cached(ctx, "ft_noise", build)
+
+
+ALPHA_READINGS = tuple(
+    (period, mode, reset)
+    for period in ("control_tick", "brake_response")
+    for mode in ("symmetric", "increase_only")
+    for reset in ("rate_limited", "immediate"))
+
+
+def alpha_readings_study(ctx: Context) -> list:
+    """The 8 readings of the α rate limit (SPEC §5), for direct and indirect, 50 Hz and 20 Hz."""
+    def build():
+        rows = []
+        for period, mode, reset in ALPHA_READINGS:
+            over = {"controller.alpha_rate_limit_period": period,
+                    "controller.alpha_rate_limit_mode": mode, "controller.alpha_reset": reset}
+            for name in ("plain_wall_50hz", "plain_wall_20hz"):
+                for c in PROPOSED:
+                    s = ctx.summary(name, c, over)
+                    rows.append([period, mode, reset, name.removeprefix("plain_wall_"), c,
+                                 s["contact_count"], s["stick2"], s["passivity_min_J"],
+                                 s["passivity_final_J"], is_smooth(s)])
+        return {"rows": rows}
+    return _cached(ctx, "alpha_readings", build)["rows"]
+
+
+def unstick_study(ctx: Context) -> dict:
+    """SPEC §5's open question "indirect at v = 0": how brake 2 unsticks, per controller."""
+    def build():
+        return {c: unstick_events(ctx.result("plain_wall_50hz", c)) for c in ("none",) + PROPOSED}
+    return _cached(ctx, "unstick", build)
+
+
+def default_findings(ctx: Context) -> list:
+    """Defaults the lead may want to revisit: each measured both ways (no default is changed)."""
+    rows = []
+    cases = (
+        ("device.stick_threshold_rad_per_s", (0.05, 0.01)),
+        ("device.ft_noise_N", (0.05, 0.0)),
+        ("controller.inward_threshold_m_per_s", (0.002, 0.005)),
+        ("device.encoder_counts_per_rev", (40000, 4096)),
+        ("operator.stiffness_N_per_m", (300.0, 1000.0)),
+        ("operator.damping_N_s_per_m", (20.0, 5.0)),
+    )
+    for key, values in cases:
+        for v in values:
+            for c in ("none",) + PROPOSED:
+                s = ctx.summary("plain_wall_50hz", c, {key: v})
+                rows.append([key, f"{v:g}", c, s["contact_count"], s["stick2"],
+                             s["passivity_min_J"], s["first_contact_penetration_m"] * 1e3])
+    return rows

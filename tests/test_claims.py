@@ -1,0 +1,197 @@
+"""The paper's claims that the testbed reproduces, asserted from fresh short runs (issue 4).
+
+One test per reproduced claim, run at the nominal scenario and at both ends of every parameter
+of the stated robustness range (`passive_haptic.reproduce.ROBUSTNESS_RANGE`), and one per part
+of a "partly" claim that holds (so a change that breaks it shows up here before it shows up in
+docs/reproduction.md). The criteria are the report's own functions; the runs are made here.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from passive_haptic import fme
+from passive_haptic import reproduce as rp
+
+VARIANTS = rp.robustness_variants()
+IDS = [label for label, _ in VARIANTS]
+SHORT_S = 2.0  # long enough for several chatter cycles, a quarter of the reproduction's cost
+
+
+@pytest.fixture(scope="module")
+def ctx():
+    return rp.Context()
+
+
+@pytest.fixture(scope="module")
+def short_ctx():
+    return rp.Context(duration_s=SHORT_S)
+
+
+def test_robustness_range_has_two_distinct_ends_around_nominal():
+    labels = [label for label, _ in VARIANTS]
+    assert len(labels) == 1 + 2 * len(rp.ROBUSTNESS_RANGE)
+    for key, (lo, hi) in rp.ROBUSTNESS_RANGE.items():
+        assert lo < rp.NOMINAL[key] < hi, key
+
+
+def test_rotated_wall_variant_turns_normal_and_direction_together():
+    over = rp.plain_wall_overrides(wall_rotation_deg=2.0)
+    n, d = np.array(over["wall.normal"]), np.array(over["operator.direction"])
+    assert abs(n @ d) < 1e-12  # the slide stays along the turned wall
+    assert math.degrees(math.atan2(n[0], -n[1])) == pytest.approx(2.0)
+    scenario = rp.load_shipped("plain_wall_50hz").with_overrides(over)
+    sx, sy = scenario.operator.start_m
+    px, py = scenario.wall.point_m
+    gap = (sx - px) * scenario.wall.normal[0] + (sy - py) * scenario.wall.normal[1]
+    # The wall pivots about the surface point under the start: the gap becomes 10 mm · cos 2°.
+    assert gap == pytest.approx(0.010 * math.cos(math.radians(2.0)))
+
+
+# Claim 3 [§5.2]: no control, contact and non-contact alternate and brake 2 sticks.
+@pytest.mark.parametrize("label,overrides", VARIANTS, ids=IDS)
+def test_claim3_no_control_chatters_and_brake2_sticks(short_ctx, label, overrides):
+    s = short_ctx.summary("plain_wall_50hz", "none", overrides)
+    assert s["contact_count"] >= rp.CHATTER_MIN_CONTACTS, s["contact_count"]
+    assert s["stick2"] >= rp.STICK2_MIN_CHATTER, s["stick_fraction"]
+
+
+def test_claim3_also_at_20hz(short_ctx):
+    s = short_ctx.summary("plain_wall_20hz", "none")
+    assert rp.is_chatter(s), (s["contact_count"], s["stick_fraction"])
+
+
+# Claim 7 [§5.2]: γ grows along +x from about 3° to about 33° (geometry calibrated to it).
+def test_claim7_approximation_angle_matches_paper_at_nominal(ctx):
+    s = ctx.summary("plain_wall_50hz", "none")
+    assert abs(s["gamma_start_deg"] - 3.0) <= rp.GAMMA_TOLERANCE_DEG, s["gamma_start_deg"]
+    assert abs(s["gamma_end_deg"] - 33.0) <= rp.GAMMA_TOLERANCE_DEG, s["gamma_end_deg"]
+
+
+@pytest.mark.parametrize("label,overrides", VARIANTS, ids=IDS)
+def test_claim7_approximation_angle_grows_along_x(ctx, label, overrides):
+    result = ctx.result("plain_wall_50hz", "none", overrides)
+    x, gamma = rp.gamma_deg(result)
+    assert len(x) > 100
+    s = ctx.summary("plain_wall_50hz", "none", overrides)
+    assert s["gamma_start_deg"] < rp.GAMMA_MAX_START_DEG
+    assert s["gamma_end_deg"] - s["gamma_start_deg"] >= rp.GAMMA_MIN_GROWTH_DEG
+    # Growth along x, not just two points: γ correlates strongly with x.
+    assert np.corrcoef(x, gamma)[0, 1] > 0.9
+
+
+# Claim 11 [§4.2]: the indirect method needs no F/T force magnitude.
+def test_claim11_indirect_alpha_ignores_hand_force_magnitude():
+    assert rp.indirect_alpha_ignores_hand_force_magnitude(samples=300, seed=1)
+
+
+def test_claim11_direct_alpha_does_read_the_magnitude():
+    # The check above can fail: the same harness on the direct law (which uses |Fh|) must.
+    from types import SimpleNamespace
+
+    from passive_haptic.controllers import ControlState
+    from passive_haptic.controllers.direct import Direct
+    from passive_haptic.schema import CONTROLLER
+
+    params = SimpleNamespace(**{k.name: k.default for k in CONTROLLER})
+    a, b = Direct(params, 1e-3, 0.02), Direct(params, 1e-3, 0.02)
+    sa, sb = ControlState(1e-3), ControlState(1e-3)
+    for st, scale in ((sa, 1.0), (sb, 3.0)):
+        st.in_wall = True
+        st.fd_x, st.fd_y, st.fc_x, st.fc_y = 0.0, -1e4, 2e3, -1e4
+        st.fh_x, st.fh_y = 0.1 * scale, 1.0 * scale
+        st.v_x, st.v_y = 0.03, 0.0
+    for _ in range(200):
+        alpha_a, alpha_b = a.alpha(sa), b.alpha(sb)
+    assert alpha_a != alpha_b
+
+
+def test_claim11_indirect_run_unchanged_by_ft_noise(short_ctx):
+    quiet = short_ctx.result("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.0})
+    noisy = short_ctx.result("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.05})
+    assert np.array_equal(quiet.recording["alpha"], noisy.recording["alpha"])
+    assert np.array_equal(quiet.recording["handle_pos_m"], noisy.recording["handle_pos_m"])
+    # ...while the direct run, which reads |Fh|, does change with the same noise.
+    dq = short_ctx.result("plain_wall_50hz", "direct", {"device.ft_noise_N": 0.0})
+    dn = short_ctx.result("plain_wall_50hz", "direct", {"device.ft_noise_N": 0.05})
+    assert not np.array_equal(dq.recording["alpha"], dn.recording["alpha"])
+
+
+# Parts of "partly" claims that hold: guarded so the report's verdicts stay honest.
+def test_claim1_fig3_region_i_exact_and_region_ii_along_one_reference():
+    d = rp.fig3_classification(360)
+    assert d["counts"]["I"] > 0 and d["counts"]["II"] > 0 and d["counts"]["active"] > 0
+    assert d["exact_in_I"] and d["along_single_reference"] and d["nearest_reference"]
+    # Every displayed force is passive (Fc·v ≤ 0), whatever Fd·v is.
+    G, v = d["G"], d["v"]
+    for a in np.linspace(0, 2 * np.pi, 90, endpoint=False):
+        Fd = np.array([np.cos(a), np.sin(a)])
+        _, Fc, _ = fme.approximate(Fd, G, d["shaft_rate"], np.zeros(2), 1e-9)
+        assert Fc @ v <= 1e-12
+
+
+def test_claim2_tdpc_retards_pullout_more_than_none_and_direct(ctx):
+    over = {"operator.withdraw_speed_m_per_s": 0.05}
+    s = {c: ctx.summary("pullout_50hz", c, over) for c in ("none", "tdpc", "direct")}
+    imp = {c: s[c]["pullout_pull_impulse_N_s"] for c in s}
+    assert imp["tdpc"] > 1.05 * imp["none"], imp
+    assert imp["direct"] < 0.95 * imp["tdpc"], imp
+    assert s["tdpc"]["pullout_flipped_ticks"] > 0  # the damper flips the desired force
+    assert s["none"]["pullout_flipped_ticks"] == 0
+
+
+def test_claim4_direct_smooth_with_noiseless_ft_sensor(ctx):
+    s = ctx.summary("plain_wall_50hz", "direct", {"device.ft_noise_N": 0.0})
+    assert rp.is_smooth(s), (s["contact_count"], s["stick2"], s["travel_ratio"])
+    # and the default F/T noise breaks it (the finding the report states).
+    assert not rp.is_smooth(ctx.summary("plain_wall_50hz", "direct"))
+
+
+def test_claim5_slower_approach_reduces_first_contact_penetration():
+    ctx = rp.Context()
+    fast, v_fast = rp.first_contact_penetration(ctx, {"operator.damping_N_s_per_m": 20.0})
+    slow, v_slow = rp.first_contact_penetration(ctx, {"operator.damping_N_s_per_m": 80.0})
+    assert v_slow < 0.5 * v_fast
+    assert slow < 0.5 * fast
+
+
+def test_claim6_direct_alpha_near_zero_in_contact(ctx):
+    s = ctx.summary("plain_wall_50hz", "direct", {"device.ft_noise_N": 0.0})
+    assert s["alpha_median_contact"] < rp.ALPHA_NEAR_ZERO
+    assert s["fd_median_contact_N"] > 1e3  # against desired forces of thousands of newtons
+
+
+def test_claim9_no_control_passivity_goes_negative(short_ctx):
+    for name in ("plain_wall_50hz", "plain_wall_20hz"):
+        assert short_ctx.summary(name, "none")["passivity_min_J"] < 0.0
+
+
+def test_pullout_window_metrics_on_a_run(ctx):
+    result = ctx.result("pullout_50hz", "none")
+    f = rp.pullout_figures(result)
+    assert f["exit_time_s"] > 0
+    assert f["peak_pull_N"] > 0 and f["pull_impulse_N_s"] > 0
+    assert f["brake_work_J"] <= 0.0  # brakes only dissipate
+
+
+def test_reproduce_command_writes_report_and_figures_atomically(tmp_path):
+    from passive_haptic import cli
+
+    out = tmp_path / "repro"
+    (tmp_path / "repro").mkdir()
+    (tmp_path / "repro" / "stale.png").write_bytes(b"old")
+    assert cli.main(["reproduce", "--out", str(out), "--claims", "1"]) == 0
+    text = (tmp_path / "repro.md").read_text(encoding="utf-8")
+    assert "## Claim 1" in text and "Partial report" in text
+    assert (out / "fig3_fme.png").stat().st_size > 1000
+    assert not (out / "stale.png").exists()  # the figure folder was replaced, not merged
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_reproduce_command_rejects_bad_claim_numbers(tmp_path, capsys):
+    from passive_haptic import cli
+
+    assert cli.main(["reproduce", "--out", str(tmp_path / "r"), "--claims", "0,99"]) == 2
+    assert "claims are numbered" in capsys.readouterr().err
+    assert not (tmp_path / "r.md").exists()

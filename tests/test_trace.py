@@ -1,0 +1,174 @@
+"""Rerun traces: `run --rrd` writes a verified trace whose scalar series are the recorded arrays."""
+
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from passive_haptic import cli, metrics, runner, trace
+from passive_haptic.errors import SimulationError
+from tests.conftest import SCENARIO_DIR
+
+RERUN = shutil.which("rerun") or os.path.join(os.path.dirname(sys.executable), "rerun")
+ARCHITECTURE_PATHS = (
+    "world/arm", "world/wall", "world/handle",
+    "world/handle/force/desired", "world/handle/force/control", "world/handle/force/hand",
+    "world/handle/fme/quadrants", "world/handle/fme/available", "world/handle/fme/reference",
+    *(f"device/brake{i}/{s}" for i in (1, 2)
+      for s in ("commanded_torque_N_m", "actual_torque_N_m", "shaft_speed_rad_per_s", "stuck")),
+    "controller/alpha", "controller/passivity_J", "controller/approx_angle_deg",
+    "wall/penetration_m", "operator/hand_force_N/x", "operator/hand_force_N/y",
+)
+
+
+def _scenario_file(tmp_path, duration_s=1.0):
+    text = (SCENARIO_DIR / "plain_wall_50hz.toml").read_text()
+    assert "duration_s = 4.0" in text
+    path = tmp_path / "short.toml"
+    path.write_text(text.replace("duration_s = 4.0", f"duration_s = {duration_s}"))
+    return path
+
+
+def _verify(path):
+    return subprocess.run([RERUN, "rrd", "verify", str(path)], capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def short_run(plain_wall_50hz):
+    scenario = plain_wall_50hz.with_overrides({"duration_s": 1.0})
+    return runner.run_scenario(scenario, controller="none")
+
+
+@pytest.fixture(scope="module")
+def short_trace(short_run, tmp_path_factory):
+    path = tmp_path_factory.mktemp("trace") / "run.rrd"
+    trace.write_trace(path, short_run)
+    return path
+
+
+def test_run_rrd_writes_a_verified_trace_with_the_architecture_paths(tmp_path, capsys):
+    out = tmp_path / "run.rrd"
+    assert cli.main(["run", str(_scenario_file(tmp_path)), "--controller", "direct",
+                     "--rrd", str(out)]) == 0
+    assert "rerun " + str(out) in capsys.readouterr().out
+    check = _verify(out)
+    assert check.returncode == 0, check.stderr
+    missing = set(ARCHITECTURE_PATHS) - trace.entity_paths(out)
+    assert not missing
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.rrd", "short.toml"]  # no temp left
+
+
+def test_scalar_series_equal_the_recorded_arrays(short_run, short_trace):
+    rec, scenario = short_run.recording, short_run.scenario
+    series = trace.read_scalars(short_trace)
+    assert set(series) == set(trace.SCALARS) | set(trace.DERIVED)
+    expected_ns = np.round(rec["t_s"] * 1e9).astype(np.int64)
+    direct = {"controller/alpha": rec["alpha"], "controller/passivity_J": rec["passivity_J"],
+              "wall/penetration_m": rec["penetration_m"],
+              "operator/hand_force_N/x": rec["hand_force_N"][:, 0],
+              "operator/hand_force_N/y": rec["hand_force_N"][:, 1],
+              "device/brake2/shaft_speed_rad_per_s": rec["shaft_rate_rad_per_s"][:, 1],
+              "device/brake1/commanded_torque_N_m": rec["brake_command_N_m"][:, 0],
+              "device/brake2/actual_torque_N_m": rec["brake_torque_N_m"][:, 1]}
+    for entity, values in direct.items():
+        times, got = series[entity]
+        assert len(got) == rec.n == 1000, entity
+        np.testing.assert_array_equal(times, expected_ns, err_msg=entity)
+        np.testing.assert_array_equal(got, values, err_msg=entity)
+    for entity, values in trace.scalar_series(rec, scenario).items():
+        np.testing.assert_array_equal(series[entity][1], values, err_msg=entity)
+
+
+def test_stuck_series_follows_the_metrics_definition(short_run, short_trace):
+    series = trace.read_scalars(short_trace)
+    contact = short_run.recording["penetration_m"] > 0.0
+    assert contact.any()
+    for i in (1, 2):
+        stuck = series[f"device/brake{i}/stuck"][1]
+        assert set(np.unique(stuck)) <= {0.0, 1.0}
+        assert stuck[contact].mean() == pytest.approx(short_run.metrics["stick_fraction"][i - 1])
+    rate = np.abs(short_run.recording["shaft_rate_rad_per_s"][:, 1])
+    torque = short_run.recording["brake_torque_N_m"][:, 1]
+    stuck2 = series["device/brake2/stuck"][1] == 1.0
+    assert np.all(rate[stuck2] <= short_run.scenario.device.stick_threshold_rad_per_s)
+    assert np.all(torque[stuck2] > metrics.STUCK_TORQUE_N_M)
+
+
+def test_spatial_entities_are_decimated_and_the_file_stays_small(short_run, short_trace):
+    counts = {}
+    for chunk in trace.rr.chunk.RrdReader(str(short_trace)).stream():
+        if not chunk.is_static:
+            path = chunk.entity_path.lstrip("/")
+            counts[path] = counts.get(path, 0) + chunk.num_rows
+    n = short_run.recording.n
+    assert counts["world/arm"] == n // 20  # 50 Hz of a 1 kHz run
+    assert counts["world/handle/fme/quadrants"] == n // 100  # 10 Hz
+    assert counts["controller/alpha"] == n
+    assert os.path.getsize(short_trace) < 5e6  # 1 s; the 4 s budget is 20 MB
+    assert trace.rr.chunk.RrdReader(str(short_trace)).blueprints()
+
+
+def test_an_interrupted_run_still_writes_a_valid_trace_of_what_ran(tmp_path, monkeypatch):
+    real = runner.run_scenario
+
+    def interrupted(scenario, controller=None, progress=None, **kwargs):
+        def stop(fraction):
+            if fraction >= 0.5:
+                raise KeyboardInterrupt
+        return real(scenario, controller, progress=stop, **kwargs)
+
+    monkeypatch.setattr(runner, "run_scenario", interrupted)
+    out = tmp_path / "partial.rrd"
+    assert cli.main(["run", str(_scenario_file(tmp_path)), "--rrd", str(out)]) == 130
+    assert _verify(out).returncode == 0
+    times, alpha = trace.read_scalars(out)["controller/alpha"]
+    assert 0 < len(alpha) < 1000
+    assert np.all(np.diff(times) == 1_000_000)
+
+
+def test_a_failed_run_leaves_no_trace(tmp_path, monkeypatch):
+    def failing(*args, **kwargs):
+        raise SimulationError("divergence", 0.5, "test")
+
+    monkeypatch.setattr(runner, "run_scenario", failing)
+    scenario = _scenario_file(tmp_path)
+    assert cli.main(["run", str(scenario), "--rrd", str(tmp_path / "x.rrd")]) == 1
+    assert [p.name for p in tmp_path.iterdir()] == ["short.toml"]
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.skipif(not os.path.exists(RERUN), reason="rerun CLI not installed")
+def test_live_stream_and_file_hold_the_same_data(tmp_path):
+    port = _free_port()
+    saved = tmp_path / "stream.rrd"
+    viewer = subprocess.Popen([RERUN, "--port", str(port), "--save", str(saved)],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 20
+        for line in viewer.stdout:  # headless: a gRPC server that saves what it receives
+            if "Saving incoming log stream" in line or time.monotonic() > deadline:
+                break
+        out = tmp_path / "file.rrd"
+        assert cli.main(["run", str(_scenario_file(tmp_path, 0.6)), "--rrd", str(out),
+                         "--connect", f"rerun+http://127.0.0.1:{port}/proxy"]) == 0
+        time.sleep(1.0)
+    finally:
+        viewer.send_signal(signal.SIGINT)
+        viewer.wait(timeout=20)
+    from_file, from_stream = trace.read_scalars(out), trace.read_scalars(saved)
+    assert set(from_file) == set(from_stream) and len(from_file) > 20
+    for entity, (times, values) in from_file.items():
+        assert len(values) == 600
+        np.testing.assert_array_equal(from_stream[entity][0], times, err_msg=entity)
+        np.testing.assert_array_equal(from_stream[entity][1], values, err_msg=entity)
