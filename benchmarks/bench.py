@@ -253,6 +253,12 @@ def main(argv=None) -> int:
         "run_within_limit_4x": worst_run <= LIMIT_RATIO,
         "run_real_time_factor_min": slowest_rtf,
         "real_time_factor_at_least_50": slowest_rtf >= MIN_REAL_TIME_FACTOR,
+        "loop_ratio_worst_best_rounds": max(result["controllers"][c]["loop"]
+                                            ["ratio_best_to_best_bare"] for c in controllers),
+        "run_ratio_worst_best_rounds": max(result["controllers"][c]["run"]
+                                           ["ratio_best_to_best_bare"] for c in controllers),
+        "run_real_time_factor_min_best_rounds": min(
+            sim_s / min(result["controllers"][c]["run"]["all_s"]) for c in controllers),
     }
     yes = {True: "met", False: "NOT met"}
     print(f"targets: control loop ≤ {LIMIT_RATIO:g}× bare {yes[worst_loop <= LIMIT_RATIO]} "
@@ -260,6 +266,11 @@ def main(argv=None) -> int:
           f"whole run_scenario ≤ {LIMIT_RATIO:g}× {yes[worst_run <= LIMIT_RATIO]} "
           f"(worst {worst_run:.2f}×); ≥ {MIN_REAL_TIME_FACTOR:g}× real time "
           f"{yes[slowest_rtf >= MIN_REAL_TIME_FACTOR]} (slowest {slowest_rtf:.0f}×)")
+    t = result["targets"]
+    print(f"  on the best rounds (least disturbed): control loop worst "
+          f"{t['loop_ratio_worst_best_rounds']:.2f}×, whole run worst "
+          f"{t['run_ratio_worst_best_rounds']:.2f}×, slowest whole run "
+          f"{t['run_real_time_factor_min_best_rounds']:.0f}× real time")
     for c in controllers if args.profile else ():
         profile(scenario, c, args.profile)
     if args.json:

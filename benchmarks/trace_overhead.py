@@ -6,10 +6,10 @@
 In-process: the median wall time of `run_scenario` (model compile + 1 kHz loop + metrics)
 against `trace.run_traced(..., rrd_path=...)` (the same run, then the trace written and closed),
 alternating, after one warm-up of each; the first traced call of a fresh process is reported
-too (it pays Rerun's one-time set-up, not its import, which is timed separately). End to end (unless --no-cli): the median time of the
-`passive-haptic run` command with and without `--rrd`, which includes importing rerun (only
-done when a trace is asked for). Prints the ratios; exits 0 whatever they are (a benchmark,
-not a test).
+too (it pays Rerun's one-time set-up; its import is timed separately). End to end (unless
+--no-cli): the median time of the `passive-haptic run` command with and without `--rrd`, which
+includes importing rerun (only done when a trace is asked for). Prints the ratios; exits 0
+whatever they are (a benchmark, not a test).
 """
 
 from __future__ import annotations

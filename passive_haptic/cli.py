@@ -45,6 +45,9 @@ def main(argv: list[str] | None = None) -> int:
     except SimulationError as err:
         print(f"passive-haptic: run failed: {err}", file=sys.stderr)
         return EXIT_FAILED
+    except BrokenPipeError:  # e.g. `passive-haptic check ... | head`
+        sys.stderr.close()
+        return EXIT_OK
     except OSError as err:  # e.g. a disk full while writing an output file
         print(f"passive-haptic: error: {err}", file=sys.stderr)
         return EXIT_FAILED

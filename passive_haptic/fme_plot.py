@@ -1,4 +1,4 @@
-"""The paper's Fig. 2 (a set of passive FMEs) and Fig. 3 (force approximation), from `passive_haptic.fme`.
+"""The paper's Fig. 2 (a set of passive FMEs) and Fig. 3 (force approximation), from `fme`.
 
 Fig. 2: (a) the brake-torque plane (joint torques when C = I) split into the four quadrants a
 brake pair can produce, ‖τ‖ ≤ 1 N·m; (b) their images in task space, F = G⁻ᵀ τ: the four passive
@@ -203,7 +203,8 @@ def _force_panel(ax, case, Ginv_T, refs, available, samples):
         ax.add_patch(Polygon(poly, closed=True, facecolor=QUADRANT_COLORS[i],
                              alpha=0.12 if faded else 0.4, edgecolor="k",
                              lw=1.8 if (available == i) else 0.6,
-                             label=f"passive FME {i + 1}" + (" (available)" if available == i else "")))
+                             label=f"passive FME {i + 1}"
+                             + (" (available)" if available == i else "")))
         tag = Ginv_T @ (0.85 * np.array(signs) / math.sqrt(2))  # mid-arc, inside the outline
         ax.text(tag[0], tag[1], str(i + 1), ha="center", va="center", fontsize=11,
                 fontweight="bold", color="0.3")
@@ -216,9 +217,13 @@ def _force_panel(ax, case, Ginv_T, refs, available, samples):
         colors = ("tab:green", "tab:orange", "tab:red")
         for smp, color in zip(samples, colors):
             _sample_arrows(ax, smp, color, 0.07 * extent)
-        lines = [f"{smp.label} → {smp.region_name}" + (f" (Fc{smp.label[2:]}: force "
-                 f"approximation, γ = {fme.approximation_angle_deg(smp.desired_N, smp.control_N):.0f}°)"
-                 if smp.region == fme.REGION_II else "") for smp in samples]
+        lines = []
+        for smp in samples:
+            line = f"{smp.label} → {smp.region_name}"
+            if smp.region == fme.REGION_II:
+                gamma = fme.approximation_angle_deg(smp.desired_N, smp.control_N)
+                line += f" (Fc{smp.label[2:]}: force approximation, γ = {gamma:.0f}°)"
+            lines.append(line)
         for k, (line, color) in enumerate(zip(lines, colors)):
             ax.text(0.02, 0.03 + 0.055 * (len(lines) - 1 - k), line, transform=ax.transAxes,
                     color=color, fontsize=8, fontweight="bold", va="bottom",

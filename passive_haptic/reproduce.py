@@ -44,11 +44,11 @@ SMOOTH_MAX_REENTRIES = 1  # "a smooth path after the first contact": at most thi
 STICK2_MAX_SMOOTH = 0.2  # "brake 2 does not stick": stuck at most this share of contact time
 CHATTER_MIN_CONTACTS = 5  # "contact and non-contact alternate": at least this many entries
 STICK2_MIN_CHATTER = 0.3  # "brake 2 sticks": at least this share of contact time
-ALPHA_NEAR_ZERO = 1e-2
+ALPHA_NEAR_ZERO = 1e-2  # "α nearly zero": median α in steady contact below this
 MIN_TRAVEL_RATIO = 0.8  # the handle covers at least this share of the hand's reference travel
 GAMMA_MAX_START_DEG = 8.0
 GAMMA_MIN_GROWTH_DEG = 20.0
-IMPROVEMENT_CONTACT_RATIO = 0.5  # claim 10: at most half the contacts of no control  # "α nearly zero": median α in steady contact below this
+IMPROVEMENT_CONTACT_RATIO = 0.5  # claim 10: at most half the contacts of no control
 
 # The stated robustness range (operator speed, push depth, max hand force, wall orientation),
 # each varied alone from the nominal plain_wall_50hz scenario, both ends tested.
@@ -204,6 +204,8 @@ class Context:
             what = ", ".join(f"{k}={v}" for k, v in (overrides or {}).items()) or "defaults"
             self.progress(f"run {self.run_count + 1}: {name} {controller} ({what})")
         result = run_scenario(scenario, controller=controller)
+        if not result.completed:  # Ctrl-C inside the run: stop the whole reproduction
+            raise KeyboardInterrupt
         self.run_count += 1
         self.sim_time_s += result.metrics["sim_time_s"]
         self.wall_time_s += result.metrics["wall_time_s"]
@@ -384,6 +386,19 @@ def unstick_events(result: RunResult, brake: int = 1) -> dict:
             "outside": int((~held[ends]).sum())}
 
 
+def normal_velocity_estimate_error(result: RunResult) -> dict:
+    """Std and 99th percentile of |v_est − v_true| along the wall normal over steady contact
+    (m/s): how much encoder quantization and filtering blur the controllers' velocity."""
+    rec = result.recording
+    n = np.asarray(result.scenario.wall.normal)
+    err = (rec["handle_vel_est_m_per_s"] - rec["handle_vel_m_per_s"]) @ n
+    sel = steady_contact_mask(result)
+    if not sel.any():
+        return {"std_m_per_s": math.nan, "p99_m_per_s": math.nan}
+    return {"std_m_per_s": float(err[sel].std()),
+            "p99_m_per_s": float(np.percentile(np.abs(err[sel]), 99))}
+
+
 def summarize(result: RunResult) -> dict:
     """A run's metrics plus the derived figures the claims use (no recording kept)."""
     out = dict(result.metrics)
@@ -525,7 +540,7 @@ def claim_1(ctx: Context) -> ClaimResult:
     verdict = REPRODUCED if exact and literal_ok else (PARTLY if exact else NOT_REPRODUCED)
     c = d["counts"]
     expl = ("Region I forces are displayed exactly and region II forces by the single nearest "
-            "usable reference force (R2− in Fig. 3's case), as the paper says; ")
+            "usable reference force (R2− for the paper's Fd2), as the paper says; ")
     if literal_ok:
         expl += "no force with F·v > 0 gets a non-zero Fc."
     else:
@@ -652,7 +667,8 @@ CLAIM4_VARIANTS = (
     ("F/T noise 0.02 N", {"device.ft_noise_N": 0.02}),
     ("F/T noise 0.2 N", {"device.ft_noise_N": 0.2}),
     ("alpha_reset = immediate", {"controller.alpha_reset": "immediate"}),
-    ("alpha_rate_limit_mode = increase_only", {"controller.alpha_rate_limit_mode": "increase_only"}),
+    ("alpha_rate_limit_mode = increase_only",
+     {"controller.alpha_rate_limit_mode": "increase_only"}),
     ("alpha_rate_limit_period = brake_response",
      {"controller.alpha_rate_limit_period": "brake_response"}),
     ("increase_only + brake_response", {"controller.alpha_rate_limit_mode": "increase_only",
@@ -903,7 +919,8 @@ def claim_8(ctx: Context) -> ClaimResult:
     s_none = ctx.summary("plain_wall_50hz", "none")
     f_none, p_none = s_none["tangential_force_by_gamma_N"], s_none["push_tan_gamma_by_gamma_N"]
     f_dq = ctx.summary("plain_wall_50hz", "direct", QUIET_FT)["tangential_force_by_gamma_N"]
-    expl = (f"The tangential hand force grows with γ (no control {' / '.join(_g(x) for x in f_none)}"
+    by_bin = " / ".join(_g(x) for x in f_none)
+    expl = (f"The tangential hand force grows with γ (no control {by_bin}"
             f" N over the γ bins 0–10°, 10–20°, 20–40°), but it is not smaller under the "
             f"proposed controllers (direct, noiseless F/T: {' / '.join(_g(x) for x in f_dq)} N; "
             f"smaller in {sum(less_ok)} of {len(less_ok)} cases): it follows the hand's normal "
@@ -925,17 +942,26 @@ def claim_8(ctx: Context) -> ClaimResult:
         verdict, expl, details, ["tangential_force.png"], {"grows": grows, "less": less})
 
 
+# (label, overrides, controllers) for claims 9 and 10: the defaults and the two readings under
+# which direct is smooth (claim 4); the inward threshold is a key of direct only.
+PASSIVITY_VARIANTS = (
+    ("defaults", {}, ("none",) + PROPOSED),
+    ("F/T noise 0", QUIET_FT, ("none",) + PROPOSED),
+    ("inward threshold 5 mm/s", WIDE_INWARD, ("direct",)),
+)
+
+
 def claim_9(ctx: Context) -> ClaimResult:
     rows = []
     checks = {}
     for name in ("plain_wall_50hz", "plain_wall_20hz"):
-        for label, over in (("defaults", {}), ("F/T noise 0", {"device.ft_noise_N": 0.0})):
-            for c in ("none",) + PROPOSED:
+        for label, over, controllers in PASSIVITY_VARIANTS:
+            for c in controllers:
                 s = ctx.summary(name, c, over)
                 rows.append([name, label, c, s["passivity_min_J"], s["passivity_final_J"],
                              s["passivity_growth_J"], s["passivity_spread_J"]])
                 checks[(name, label, c)] = s
-    none_neg = all(checks[(n, l, "none")]["passivity_min_J"] < 0 for n, l, _ in checks)
+    none_neg = all(v["passivity_min_J"] < 0 for k, v in checks.items() if k[2] == "none")
     direct_nonneg = {k: v["passivity_min_J"] >= 0 for k, v in checks.items() if k[2] == "direct"}
     indirect_nonneg = {k: v["passivity_min_J"] >= 0 for k, v in checks.items()
                        if k[2] == "indirect"}
@@ -946,12 +972,14 @@ def claim_9(ctx: Context) -> ClaimResult:
     sq = checks[("plain_wall_50hz", "F/T noise 0", "direct")]
     si = checks[("plain_wall_50hz", "defaults", "indirect")]
     sn = checks[("plain_wall_50hz", "defaults", "none")]
+    nonneg_labels = {k[1] for k, v in direct_nonneg.items() if v and k[0] == "plain_wall_50hz"}
     grows_text = ("and grows after the first contact" if sq["passivity_growth_J"] > 0.01 else
                   "but does not grow after the first contact (growth "
                   f"{sq['passivity_growth_J']:.2g} J: with the normal resultant zero the handle "
                   "hardly moves along n, so nothing enters the observer)")
     expl = (f"Without control the observer goes negative (min {sn['passivity_min_J']:.3g} J at "
-            f"50 Hz), as the paper says; direct stays ≥ 0 only with a noiseless F/T sensor "
+            f"50 Hz), as the paper says; direct stays ≥ 0 only with "
+            f"{' or with '.join(sorted(nonneg_labels)) or 'no variant tried'} "
             f"(min {sq['passivity_min_J']:.3g} J) {grows_text}, and with the default 0.05 N "
             f"noise it goes to {sd['passivity_min_J']:.3g} J; indirect goes negative "
             f"(min {si['passivity_min_J']:.3g} J): the chatter its α = 1 branch leaves in "
@@ -982,12 +1010,16 @@ def improvement(s_ctrl: dict, s_none: dict) -> bool:
             and s_ctrl["passivity_min_J"] > s_none["passivity_min_J"])
 
 
+def _rates_text(flags) -> str:
+    return " and ".join(r for r, ok in zip(("50 Hz", "20 Hz"), flags) if ok) or "neither rate"
+
+
 def claim_10(ctx: Context) -> ClaimResult:
     rows, better = [], {}
     for rate_name in ("plain_wall_50hz", "plain_wall_20hz"):
-        for label, over in (("defaults", {}), ("F/T noise 0", {"device.ft_noise_N": 0.0})):
+        for label, over, controllers in PASSIVITY_VARIANTS:
             sn = ctx.summary(rate_name, "none", over)
-            for c in PROPOSED:
+            for c in (c for c in controllers if c != "none"):
                 s = ctx.summary(rate_name, c, over)
                 better[(rate_name, label, c)] = improvement(s, sn)
                 rows.append([rate_name, label, c, f"{s['contact_count']} vs {sn['contact_count']}",
@@ -997,13 +1029,17 @@ def claim_10(ctx: Context) -> ClaimResult:
     verdict = _verdict(all(defaults), any(better.values()))
     direct_quiet = [better[(r, "F/T noise 0", "direct")] for r in ("plain_wall_50hz",
                                                                     "plain_wall_20hz")]
+    direct_wide = [better[(r, "inward threshold 5 mm/s", "direct")]
+                   for r in ("plain_wall_50hz", "plain_wall_20hz")]
     expl = (f"Criterion: at most half the contacts of no control and a higher passivity minimum. "
             f"At the defaults it holds in {sum(defaults)} of {len(defaults)} controller × rate "
             "cases (the smaller passivity deficit of direct and indirect mostly comes with as "
             "many contacts); "
             f"direct with a noiseless F/T sensor improves at "
-            f"{' and '.join(r for r, ok in zip(('50 Hz', '20 Hz'), direct_quiet) if ok) or 'neither rate'}"
-            "; see the update-rate study for 20–1000 Hz.")
+            f"{_rates_text(direct_quiet)}"
+            ", with the inward threshold at 5 mm/s at "
+            f"{_rates_text(direct_wide)}"
+            "; indirect at neither; see the update-rate study for 20–1000 Hz.")
     details = _table(["scenario", "variant", "controller", "contacts (vs none)",
                       "passivity min [J] (vs none)", "improves"], rows)
     return ClaimResult(
@@ -1262,6 +1298,20 @@ def unstick_study(ctx: Context) -> dict:
     def build():
         return {c: unstick_events(ctx.result("plain_wall_50hz", c)) for c in ("none",) + PROPOSED}
     return _cached(ctx, "unstick", build)
+
+
+def direct_reading_study(ctx: Context) -> list:
+    """SPEC §5's `direct_reading`: ours vs literal, at the default and a noiseless F/T sensor."""
+    def build():
+        rows = []
+        for reading in ("ours", "literal"):
+            for label, over in (("defaults", {}), ("F/T noise 0", QUIET_FT)):
+                s = ctx.summary("plain_wall_50hz", "direct",
+                                {**over, "controller.direct_reading": reading})
+                rows.append([reading, label, s["contact_count"], s["stick2"],
+                             s["passivity_min_J"], s["alpha_median_contact"], is_smooth(s)])
+        return {"rows": rows}
+    return _cached(ctx, "direct_reading", build)["rows"]
 
 
 def default_findings(ctx: Context) -> list:

@@ -110,6 +110,8 @@ def run_scenario(scenario: Scenario, controller: str | None = None,
 
 
 def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
+    # Bit for bit equal to the plain `passive_haptic.reference.run_reference`
+    # (tests/test_fastpath.py): a change to the arithmetic here goes there too, same grouping.
     m, d = physics.model.ptr, physics.data.ptr
     dev, wall = scenario.device, scenario.wall
     n_ticks = scenario.n_ticks

@@ -1,4 +1,4 @@
-"""Rerun traces of a run: one `.rrd` file (and/or a live stream) per run, on the `sim_time` timeline.
+"""Rerun traces of a run: one `.rrd` file (and/or a live stream) per run, timeline `sim_time`.
 
 Entity paths mirror the architecture:
 
@@ -29,7 +29,9 @@ Entity paths mirror the architecture:
 Scalar series are never decimated: one value per control tick, exactly the recorded arrays
 (`SCALARS` maps each entity to its signal; `scalar_series` gives the values a trace holds).
 Styles (series names and colours, wall, FME colours and labels) are logged once, as static
-data; bulk data goes out with `send_columns`, chunk by chunk while the run goes (`on_chunk`).
+data; bulk data goes out with `send_columns`: in one go after the run for a file alone (the
+cheapest), or chunk by chunk while the run goes (the runner's `on_chunk`) when a viewer watches
+live (`--connect`, `--spawn`); the file and the stream then get the same messages.
 The 2-D world view shows y up through a static scale (1, −1) on `world` (Rerun's 2-D views
 draw y down); the logged coordinates are the physical ones.
 """
@@ -46,6 +48,7 @@ import numpy as np
 
 from passive_haptic import fme, metrics
 from passive_haptic.device import DeviceGeometry
+from passive_haptic.errors import ScenarioError
 from passive_haptic.recording import Recording
 from passive_haptic.scenario import Scenario
 
@@ -75,8 +78,9 @@ ARROW_M_PER_DECADE = 0.02  # arrow length per decade of force (log scale), m
 FME_EXTENT_M = 0.05  # the largest reference force at the start pose is drawn this long, m
 FME_ARC_POINTS = 12  # points per quarter arc of an FME outline
 CONNECT_TIMEOUT_S = 5.0
+SPAWN_WAIT_S = 5.0  # how long a spawned viewer may take to listen
 
-# Quadrant numbering (sign of brake 1 torque, sign of brake 2 torque), as in passive_haptic.fme_plot:
+# Quadrant numbering (sign of brake 1, sign of brake 2 torque), as in passive_haptic.fme_plot:
 # 1 = (−, −) and 2 = (+, −) as the paper's text states; 3 and 4 continue counter-clockwise.
 QUADRANT_SIGNS = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))
 QUADRANT_COLORS = ((66, 133, 244), (52, 168, 83), (251, 188, 5), (234, 67, 53))
@@ -84,14 +88,18 @@ REFERENCE_LABELS = ("R1+", "R1-", "R2+", "R2-")
 
 # entity: (signal, column or None, colour, series name)
 SCALARS = {
-    "device/brake1/commanded_torque_N_m": ("brake_command_N_m", 0, (120, 120, 255), "τ cmd 1 [N·m]"),
+    "device/brake1/commanded_torque_N_m": ("brake_command_N_m", 0, (120, 120, 255),
+                                           "τ cmd 1 [N·m]"),
     "device/brake1/actual_torque_N_m": ("brake_torque_N_m", 0, (30, 30, 200), "τ brake 1 [N·m]"),
-    "device/brake1/shaft_speed_rad_per_s": ("shaft_rate_rad_per_s", 0, (30, 30, 200), "ωB1 [rad/s]"),
+    "device/brake1/shaft_speed_rad_per_s": ("shaft_rate_rad_per_s", 0, (30, 30, 200),
+                                            "ωB1 [rad/s]"),
     "device/brake1/shaft_speed_est_rad_per_s": ("shaft_rate_est_rad_per_s", 0, (140, 140, 230),
                                                 "ωB1 est. [rad/s]"),
-    "device/brake2/commanded_torque_N_m": ("brake_command_N_m", 1, (255, 140, 120), "τ cmd 2 [N·m]"),
+    "device/brake2/commanded_torque_N_m": ("brake_command_N_m", 1, (255, 140, 120),
+                                           "τ cmd 2 [N·m]"),
     "device/brake2/actual_torque_N_m": ("brake_torque_N_m", 1, (200, 40, 30), "τ brake 2 [N·m]"),
-    "device/brake2/shaft_speed_rad_per_s": ("shaft_rate_rad_per_s", 1, (200, 40, 30), "ωB2 [rad/s]"),
+    "device/brake2/shaft_speed_rad_per_s": ("shaft_rate_rad_per_s", 1, (200, 40, 30),
+                                            "ωB2 [rad/s]"),
     "device/brake2/shaft_speed_est_rad_per_s": ("shaft_rate_est_rad_per_s", 1, (230, 140, 130),
                                                 "ωB2 est. [rad/s]"),
     "device/brake_energy_J": ("brake_energy_J", None, (90, 90, 90), "brake energy [J]"),
@@ -152,7 +160,8 @@ def _static_styles() -> list:
 
 def stuck_mask(rec: Recording, stick_threshold_rad_per_s: float, first: int = 0,
                end: int | None = None) -> np.ndarray:
-    """(n, 2) bool: brake i holding, metrics' definition (|θ̇B| ≤ threshold, torque > STUCK_TORQUE_N_M)."""
+    """(n, 2) bool: brake i holding, as `metrics` defines it: |θ̇B| ≤ the stick threshold while
+    the brake torque exceeds STUCK_TORQUE_N_M."""
     rate = rec["shaft_rate_rad_per_s"][first:end]
     torque = rec["brake_torque_N_m"][first:end]
     return (np.abs(rate) <= stick_threshold_rad_per_s) & (torque > metrics.STUCK_TORQUE_N_M)
@@ -166,7 +175,7 @@ def approx_angle_deg(rec: Recording, first: int = 0, end: int | None = None) -> 
 
 def scalar_series(rec: Recording, scenario: Scenario, first: int = 0,
                   end: int | None = None) -> dict[str, np.ndarray]:
-    """The values each scalar entity of a trace holds for rows [first, end): {entity: (n,) array}."""
+    """The values each scalar entity of a trace holds for rows [first, end): {entity: (n,)}."""
     out = {}
     for entity, (signal, col, _, _) in SCALARS.items():
         values = rec[signal][first:end]
@@ -184,7 +193,7 @@ def _sim_time(t_s: np.ndarray) -> rr.TimeColumn:
 
 
 def _arrow_vectors(force: np.ndarray) -> np.ndarray:
-    """Force (n, 2) → display vectors: direction of F, length ARROW_M_PER_DECADE·log10(1 + |F|/1 N)."""
+    """Force (n, 2) → display vectors along F, ARROW_M_PER_DECADE·log10(1 + |F|/1 N) long."""
     mag = np.linalg.norm(force, axis=1)
     length = ARROW_M_PER_DECADE * np.log10(1.0 + mag)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -209,7 +218,8 @@ def blueprint(scenario: Scenario, geometry: DeviceGeometry) -> rrb.Blueprint:
         rrb.TimeSeriesView(name="hand force [N]", origin="operator/hand_force_N"),
         rrb.TimeSeriesView(name="brake 2 speed [rad/s] and stuck",
                            contents=["device/brake2/shaft_speed_rad_per_s", "device/brake2/stuck"]),
-        rrb.TimeSeriesView(name="approximation angle γ [deg]", origin="controller/approx_angle_deg"),
+        rrb.TimeSeriesView(name="approximation angle γ [deg]",
+                           origin="controller/approx_angle_deg"),
         rrb.TimeSeriesView(name="brake torques [N·m]", origin="device",
                            contents=["device/brake1/actual_torque_N_m",
                                      "device/brake2/actual_torque_N_m",
@@ -248,17 +258,23 @@ class TraceWriter:
         self._Ci = np.linalg.inv(geometry.coupling)
         self._fme_scale = None  # m per N, fixed at the first FME frame
         self._streaming = bool(connect_url or spawn)
-        self._rows_sent = 0
-        self.stream = rr.RecordingStream(APPLICATION_ID, recording_id=_new_id(), send_properties=True)
+        self.stream = rr.RecordingStream(APPLICATION_ID, recording_id=_new_id())
         sinks = []
         if rrd_path is not None:
             sinks.append(rr.FileSink(str(rrd_path)))
         if spawn:
             port = 9876
-            rr.spawn(port=port, connect=False)
+            self.stream.spawn(port=port, connect=False)
             connect_url = connect_url or f"rerun+http://127.0.0.1:{port}/proxy"
         if connect_url:
-            sinks.append(rr.GrpcSink(connect_url))
+            if viewer_listening(connect_url, wait_s=SPAWN_WAIT_S if spawn else 0.0):
+                sinks.append(rr.GrpcSink(connect_url))
+            elif sinks:
+                self._warn(f"no Rerun viewer listening at {connect_url}: writing the file only")
+                self._streaming = False
+            else:
+                raise ScenarioError(f"no Rerun viewer listening at {connect_url} "
+                                    "(start one with `rerun`, or use --spawn)")
         if not sinks:
             raise ValueError("TraceWriter needs a file, a viewer URL or spawn")
         self.stream.set_sinks(*sinks)
@@ -293,7 +309,6 @@ class TraceWriter:
                             recording=stream)
         self._send_spatial(rec, first, end)
         self._send_fme(rec, first, end)
-        self._rows_sent = end
         if self._streaming:
             stream.flush(timeout_sec=0.0)  # start pushing to the viewer now
 
@@ -315,7 +330,8 @@ class TraceWriter:
         points = np.stack([base, elbow, handle], axis=1)  # (n, 3, 2)
         rr.send_columns("world/arm", indexes=time_col,
                         columns=[*rr.LineStrips2D.columns(strips=points),
-                                 *rr.Points2D.columns(positions=points.reshape(-1, 2)).partition([3] * n)],
+                                 *rr.Points2D.columns(positions=points.reshape(-1, 2))
+                                 .partition([3] * n)],
                         recording=stream)
         rr.send_columns("world/handle", indexes=time_col,
                         columns=rr.Points2D.columns(positions=handle), recording=stream)
@@ -406,6 +422,28 @@ def quadrant_index(signs: np.ndarray) -> np.ndarray:
     """Index into QUADRANT_SIGNS for sign pairs (n, 2)."""
     code = (signs[:, 0] > 0).astype(int) + 2 * (signs[:, 1] > 0).astype(int)
     return np.array([0, 1, 3, 2])[code]  # (−,−) (+,−) (−,+) (+,+) → QUADRANT_SIGNS order
+
+
+def viewer_listening(url: str, timeout_s: float = 1.0, wait_s: float = 0.0) -> bool:
+    """Whether something accepts TCP connections at a rerun+http(s)://host:port/... URL
+    (retrying for `wait_s`, e.g. while a spawned viewer starts)."""
+    import socket
+    import time
+    import urllib.parse
+
+    parsed = urllib.parse.urlparse(url.replace("rerun+", "", 1).replace("rerun://", "http://", 1))
+    if not parsed.hostname:
+        raise ScenarioError(f"--connect {url}: expected a URL like {DEFAULT_URL}")
+    port = parsed.port or (443 if parsed.scheme == "https" else 80)
+    deadline = time.monotonic() + wait_s
+    while True:
+        try:
+            with socket.create_connection((parsed.hostname, port), timeout=timeout_s):
+                return True
+        except OSError:
+            if time.monotonic() >= deadline:
+                return False
+            time.sleep(0.2)
 
 
 def _new_id() -> str:

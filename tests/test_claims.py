@@ -148,6 +148,25 @@ def test_claim4_direct_smooth_with_noiseless_ft_sensor(ctx):
     assert not rp.is_smooth(ctx.summary("plain_wall_50hz", "direct"))
 
 
+def test_claim4_direct_smooth_with_wider_inward_threshold(ctx):
+    s = ctx.summary("plain_wall_50hz", "direct", rp.WIDE_INWARD)
+    assert rp.is_smooth(s), (s["contact_count"], s["stick2"], s["travel_ratio"])
+
+
+def test_claim4_indirect_not_smooth_at_defaults(ctx):
+    # The report's "indirect chatters" finding: if this starts failing, the verdict must change.
+    assert not rp.is_smooth(ctx.summary("plain_wall_50hz", "indirect"))
+
+
+def test_claim8_tangential_force_grows_with_gamma_as_push_tan_gamma(ctx):
+    for c, over in (("none", {}), ("direct", rp.QUIET_FT)):
+        s = ctx.summary("plain_wall_50hz", c, over)
+        measured, predicted = s["tangential_force_by_gamma_N"], s["push_tan_gamma_by_gamma_N"]
+        assert all(b > a for a, b in zip(measured, measured[1:])), measured
+        for m, p in zip(measured, predicted):
+            assert m == pytest.approx(p, rel=0.15), (c, measured, predicted)
+
+
 def test_claim5_slower_approach_reduces_first_contact_penetration():
     ctx = rp.Context()
     fast, v_fast = rp.first_contact_penetration(ctx, {"operator.damping_N_s_per_m": 20.0})
@@ -195,3 +214,32 @@ def test_reproduce_command_rejects_bad_claim_numbers(tmp_path, capsys):
     assert cli.main(["reproduce", "--out", str(tmp_path / "r"), "--claims", "0,99"]) == 2
     assert "claims are numbered" in capsys.readouterr().err
     assert not (tmp_path / "r.md").exists()
+
+
+def test_reproduce_command_interrupted_writes_nothing(tmp_path, monkeypatch):
+    from passive_haptic import cli
+
+    def interrupted(ctx):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(rp, "CLAIMS", (interrupted,) + rp.CLAIMS[1:])
+    assert cli.main(["reproduce", "--out", str(tmp_path / "r"), "--claims", "1"]) == 130
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_committed_report_is_current_for_the_fast_claims(ctx):
+    """docs/reproduction.md is the command's output: its verdicts must match fresh runs."""
+    import re
+
+    report = rp.SCENARIO_DIR.parent / "docs" / "reproduction.md"
+    if not report.is_file():
+        pytest.skip("docs/reproduction.md not generated yet")
+    text = report.read_text(encoding="utf-8")
+    for claim in (rp.claim_1, rp.claim_3, rp.claim_7, rp.claim_11):
+        result = claim(ctx)
+        row = re.search(rf"^\| \[{result.number}\]\(#claim-{result.number}\) \|.*$", text,
+                        re.MULTILINE)
+        assert row, f"claim {result.number} missing from the report"
+        assert f"**{result.verdict}**" in row.group(0), (
+            f"claim {result.number}: fresh verdict '{result.verdict}' differs from the report; "
+            "regenerate it with `passive-haptic reproduce --out docs/reproduction`")

@@ -1,4 +1,4 @@
-"""Figures: `compare` (Fig. 8-like) and `fme` (Figs. 2-3) write PNGs built from the computed values."""
+"""Figures: `compare` (Fig. 8-like) and `fme` (Figs. 2-3) write PNGs of the computed values."""
 
 import subprocess
 import sys

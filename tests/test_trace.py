@@ -110,8 +110,16 @@ def test_spatial_entities_are_decimated_and_the_file_stays_small(short_run, shor
     assert counts["world/arm"] == n // 20  # 50 Hz of a 1 kHz run
     assert counts["world/handle/fme/quadrants"] == n // 100  # 10 Hz
     assert counts["controller/alpha"] == n
-    assert os.path.getsize(short_trace) < 5e6  # 1 s; the 4 s budget is 20 MB
     assert trace.rr.chunk.RrdReader(str(short_trace)).blueprints()
+
+
+def test_a_four_second_trace_stays_under_20_mb(plain_wall_50hz, tmp_path):
+    assert plain_wall_50hz.duration_s == 4.0
+    result = runner.run_scenario(plain_wall_50hz, controller="direct")
+    path = tmp_path / "four.rrd"
+    trace.write_trace(path, result)
+    assert os.path.getsize(path) < 20e6
+    assert len(trace.read_scalars(path)["wall/penetration_m"][1]) == 4000
 
 
 def test_an_interrupted_run_still_writes_a_valid_trace_of_what_ran(tmp_path, monkeypatch):
@@ -172,3 +180,14 @@ def test_live_stream_and_file_hold_the_same_data(tmp_path):
         assert len(values) == 600
         np.testing.assert_array_equal(from_stream[entity][0], times, err_msg=entity)
         np.testing.assert_array_equal(from_stream[entity][1], values, err_msg=entity)
+
+
+def test_no_viewer_at_the_url_is_a_warning_with_a_file_and_bad_input_without(tmp_path, capsys):
+    url = f"rerun+http://127.0.0.1:{_free_port()}/proxy"  # nothing listens there
+    scenario = str(_scenario_file(tmp_path, 0.3))
+    out = tmp_path / "file.rrd"
+    assert cli.main(["run", scenario, "--rrd", str(out), "--connect", url]) == 0
+    assert "no Rerun viewer listening" in capsys.readouterr().err
+    assert _verify(out).returncode == 0
+    assert cli.main(["run", scenario, "--connect", url]) == 2
+    assert "no Rerun viewer listening" in capsys.readouterr().err

@@ -108,7 +108,8 @@ def main(args) -> int:
         progress.done("done")
     if results:
         print(table({name: r.metrics for name, r in results.items()}))
-        title = f"{scenario.name}: {scenario.description}" if scenario.description else scenario.name
+        title = (f"{scenario.name}: {scenario.description}" if scenario.description
+                 else scenario.name)
         fig = plots.compare_figure(results, title=_wrap(title))
         plots.save_figure(fig, plot, dpi=args.dpi)
         print(f"figure: {plot}")

@@ -61,26 +61,12 @@ def main(args) -> int:
         print(f"[{time.perf_counter() - started:6.1f} s] {message}", file=sys.stderr, flush=True)
 
     ctx = rp.Context(progress=None)
-    results = []
-    for i, number in enumerate(numbers):
-        claim = rp.CLAIMS[number - 1]
-        progress(f"claim {number} ({i + 1}/{len(numbers)}), {ctx.run_count} runs so far")
-        results.append(claim(ctx))
     partial = len(numbers) < len(rp.CLAIMS)
-    studies = None
-    if not partial:
-        progress("sensitivity studies")
-        studies = {
-            "update_rate": rp.update_rate_study(ctx),
-            "brake_tau": rp.brake_time_constant_study(ctx),
-            "contact_speed": rp.contact_speed_study(ctx),
-            "K": rp.indirect_gain_study(ctx),
-            "velocity_noise": rp.velocity_noise_study(ctx),
-            "ft_noise": rp.ft_noise_study(ctx),
-            "alpha_readings": rp.alpha_readings_study(ctx),
-            "defaults": rp.default_findings(ctx),
-            "unstick": rp.unstick_study(ctx),
-        }
+    try:
+        results, studies = _run(ctx, numbers, partial, progress)
+    except KeyboardInterrupt:
+        progress(f"interrupted: nothing written ({report_path} and {fig_dir}/ unchanged)")
+        raise
     tmp_dir = pathlib.Path(tempfile.mkdtemp(prefix=f".{fig_dir.name}.", dir=parent))
     try:
         progress("figures")
@@ -99,6 +85,32 @@ def main(args) -> int:
     progress(f"wrote {report_path} and {fig_dir}/: " +
              ", ".join(f"{n} {v}" for v, n in counts.items()))
     return 0
+
+
+def _run(ctx, numbers, partial, progress):
+    """Runs the claims (and, for a full report, the sensitivity studies)."""
+    results = []
+    for i, number in enumerate(numbers):
+        progress(f"claim {number} ({i + 1}/{len(numbers)}), {ctx.run_count} runs so far")
+        results.append(rp.CLAIMS[number - 1](ctx))
+    if partial:
+        return results, None
+    progress("sensitivity studies")
+    studies = {
+        "update_rate": rp.update_rate_study(ctx),
+        "brake_tau": rp.brake_time_constant_study(ctx),
+        "contact_speed": rp.contact_speed_study(ctx),
+        "K": rp.indirect_gain_study(ctx),
+        "velocity_noise": rp.velocity_noise_study(ctx),
+        "ft_noise": rp.ft_noise_study(ctx),
+        "alpha_readings": rp.alpha_readings_study(ctx),
+        "defaults": rp.default_findings(ctx),
+        "unstick": rp.unstick_study(ctx),
+        "direct_reading": rp.direct_reading_study(ctx),
+        "velocity_error": rp.normal_velocity_estimate_error(
+            ctx.result("plain_wall_50hz", "direct", rp.QUIET_FT)),
+    }
+    return results, studies
 
 
 def _replace_dir(new: pathlib.Path, target: pathlib.Path) -> None:
@@ -124,7 +136,6 @@ def _md_escape(text: str) -> str:
 def render(results, studies, fig_folder: str, partial: bool = False, run_count: int = 0,
            sim_time_s: float = 0.0) -> str:
     """The markdown report."""
-    g = rp._g
     lines = [
         "# Reproduction of the paper, claim by claim",
         "",
@@ -207,8 +218,17 @@ def render(results, studies, fig_folder: str, partial: bool = False, run_count: 
     return "\n".join(lines).rstrip() + "\n"
 
 
+def _jam_sentence(studies) -> str:
+    s = studies["velocity_noise"]["summary"]
+    jam = [v for v in rp.VELOCITY_NOISES if s[v]["indirect"]["travel_ratio"] < rp.MIN_TRAVEL_RATIO]
+    if not jam:
+        return "Velocity noise up to the largest level tried does not change that (claim 12)."
+    below = [v for v in rp.VELOCITY_NOISES if v < jam[0]]
+    return (f"Velocity noise up to {below[-1]:g} rad/s does not change that; from {jam[0]:g} "
+            "rad/s the handle jams (claim 12).")
+
+
 def _studies_section(studies, fig_folder: str) -> list[str]:
-    g = rp._g
     t = rp._table
     lines = ["## Sensitivity studies", ""]
     ur = studies["update_rate"]["summary"]
@@ -220,9 +240,21 @@ def _studies_section(studies, fig_folder: str) -> list[str]:
         for c in ("none",) + rp.PROPOSED:
             s = ur[rate][c]
             rows.append([rate, c, s["contact_count"], s["stick2"], s["passivity_min_J"],
-                         s["first_contact_penetration_m"] * 1e3, rp.is_smooth(s)])
+                         s["steady_penetration_m"] * 1e3, rp.is_smooth(s)])
+    rates = studies["brake_tau"]["rates"]
+    c_lo, c_hi = (ur[r]["none"]["contact_count"] for r in (rp.UPDATE_RATES_HZ[0],
+                                                            rp.UPDATE_RATES_HZ[-1]))
+    trend = "more" if c_hi > c_lo else ("fewer" if c_hi < c_lo else "as many")
+    lines += [f"Without control a faster VE gives {trend} contacts ({c_lo} at "
+              f"{rp.UPDATE_RATES_HZ[0]} Hz, {c_hi} at {rp.UPDATE_RATES_HZ[-1]} Hz): the chatter "
+              "comes from force approximation and brake 2 sticking (claim 3), which a faster "
+              "update does not remove; what the faster update does reduce is the observer's "
+              "deficit and the first-contact penetration.", ""]
     lines += [t(["VE rate [Hz]", "controller", "contacts", "brake 2 stuck", "passivity min [J]",
-                 "first-contact penetration [mm]", "smooth"], rows), "",
+                 "steady penetration [mm]", "smooth"], rows), "",
+              "First-contact penetration (no control; the proposed controllers use α = 1 until "
+              "then), averaged over the VE sampling phase as in claim 5: " +
+              ", ".join(f"{r} Hz {1e3 * p:.2f} mm" for r, p in rates.items()) + ".", "",
               f"![update_rate.png]({fig_folder}/update_rate.png)", ""]
     lines += ["### Brake response: time constant 5–40 ms, and the three readings of \"20 ms\"",
               "", "See [claim 5](#claim-5) for the tables.", "",
@@ -272,15 +304,27 @@ def _studies_section(studies, fig_folder: str) -> list[str]:
         "With brake 2 stuck the handle moves off the wall at γ; the next VE sample (δ = 0) "
         "sets the command to 0 and the brake slips once its lagged torque has decayed: the "
         "uncontrolled run's mechanism, which is why indirect chatters like no control "
-        "(claims 3, 4). Velocity noise up to 0.2 rad/s does not change that; from 0.3 rad/s "
-        "the handle jams (claim 12).", "",
+        f"(claims 3, 4). {_jam_sentence(studies)}", "",
         "### Direct: `ours` vs `literal`", "",
-        "The literal reading applies Eq. 14 only when Fd·v > 0; ours also while stuck or "
-        "moving out slowly. See the `direct_reading` rows of [claim 4](#claim-4): both chatter "
-        "at the defaults; with a noiseless F/T sensor ours gives one contact and literal still "
-        "chatters (brake 2 stuck at α = 1 never unsticks).", "",
+        "The literal reading applies Eq. 14 only when Fd·v > 0 (α = 1 otherwise, Fd·v = 0 "
+        "included); ours also while stuck or moving inward slower than "
+        "`inward_threshold_m_per_s` (2 mm/s by default). `plain_wall_50hz`, direct:", "",
+        t(["direct_reading", "variant", "contacts", "brake 2 stuck", "passivity min [J]",
+           "median α in contact", "smooth"], studies["direct_reading"]), "",
+        "With the literal reading a stuck brake 2 sees v ≈ 0, so Fd·v ≤ 0 and α = 1: the "
+        "brake stays saturated until the handle has left the wall, as without control.", "",
         "## Defaults worth a second look (measured both ways; no default was changed)", "",
-        "`plain_wall_50hz`, one key changed per row (first value: the shipped default).", ""]
+        "`plain_wall_50hz`, one key changed per row (first value: the shipped default). "
+        "The lead decides; what the rows show: the direct controller's outcome hinges on the "
+        "F/T noise and on our reading's `inward_threshold_m_per_s`, whose 2 mm/s default is "
+        "of the order of the velocity estimate's own error along the normal (std "
+        f"{1e3 * studies['velocity_error']['std_m_per_s']:.2f} mm/s, 99th percentile "
+        f"{1e3 * studies['velocity_error']['p99_m_per_s']:.2f} mm/s in the noiseless direct "
+        "run's steady contact, from encoder quantization and the filter); the hand impedance "
+        "changes every controller's first-contact "
+        "penetration and contact count; \"brake 2 stuck\" is measured with the stick "
+        "threshold, so it moves with it (brake 2's slow slip along the start of the path is "
+        "below 0.05 rad/s).", ""]
     lines += [t(["key", "value", "controller", "contacts", "brake 2 stuck", "passivity min [J]",
                  "first-contact penetration [mm]"], studies["defaults"]), ""]
     return lines
@@ -368,10 +412,14 @@ def _pullout(ctx, studies, plt):
             rec, sc = r.recording, r.scenario
             t = rec["t_s"]
             n = np.asarray(sc.wall.normal)
-            sel = (t > sc.operator.press_duration_s - 0.05) & (t < sc.operator.press_duration_s + 0.3)
-            ax.plot(t[sel], (rec["hand_force_N"] @ n)[sel], label=c, lw=1)
+            t0 = sc.operator.press_duration_s
+            sel = (t > t0 - 0.05) & (t < t0 + 0.3)
+            dashed = c == "indirect"
+            ax.plot(t[sel], (rec["hand_force_N"] @ n)[sel], label=c, lw=2.5 if dashed else 1.2,
+                    ls="--" if dashed else "-", zorder=2 if dashed else 3)
         ax.axvline(sc.operator.press_duration_s, color="0.5", ls=":")
-        ax.set_title(f"{name}, withdraw 0.05 m/s", fontsize=9)
+        ax.set_title(f"{name}, withdraw 0.05 m/s (indirect dashed: it coincides with none)",
+                     fontsize=9)
         ax.set_xlabel("t [s]")
         ax.set_ylabel("hand force along the outward normal Fh·n [N]")
         ax.grid(True, lw=0.3)
@@ -443,10 +491,10 @@ def _brake_tau(ctx, studies, plt):
     taus = [t * 1e3 for t in rp.TIME_CONSTANTS_S]
     for (rate, tmax), pens in tc["curves"].items():
         ax.plot(taus, [p * 1e3 for p in pens], "o-", label=f"{rate} Hz VE, brake {tmax:g} N·m")
-    for reading, tau, pen in tc["readings"]:
+    for i, (reading, tau, pen) in enumerate(tc["readings"]):
         ax.plot(tau * 1e3, pen * 1e3, "k*", ms=10)
         ax.annotate(reading, (tau * 1e3, pen * 1e3), textcoords="offset points",
-                    xytext=(4, 6), fontsize=7)
+                    xytext=(4, 8 + 12 * i), fontsize=7)
     ax.set_xlabel("brake lag time constant τ [ms]")
     ax.set_ylabel("first-contact penetration [mm]")
     ax.set_title("First-contact penetration vs τ (no control, phase-averaged);\n"
@@ -493,13 +541,15 @@ def _tangential(ctx, studies, plt):
     import numpy as np
 
     fig, ax = plt.subplots(figsize=(7, 4))
-    edges = (0.0, 10.0, 20.0, 40.0)
+    edges = rp.GAMMA_BIN_EDGES_DEG
     mids = [(a + b) / 2 for a, b in zip(edges[:-1], edges[1:])]
     for c, over, label in (("none", {}, "none"), ("direct", {}, "direct"),
                            ("indirect", {}, "indirect"),
                            ("direct", {"device.ft_noise_N": 0.0}, "direct, F/T noise 0")):
-        f = ctx.summary("plain_wall_50hz", c, over)["tangential_force_by_gamma_N"]
-        ax.plot(mids, f, "o-", label=label)
+        s = ctx.summary("plain_wall_50hz", c, over)
+        line, = ax.plot(mids, s["tangential_force_by_gamma_N"], "o-", label=label)
+        ax.plot(mids, s["push_tan_gamma_by_gamma_N"], "x--", color=line.get_color(), lw=0.8,
+                label=f"{label}: normal push × tan γ")
     ax.set_xlabel("approximation angle γ (bin centre) [°]")
     ax.set_ylabel("mean tangential hand force [N]")
     ax.set_title("Retarding force felt along the wall vs γ (plain_wall_50hz, steady contact)",
@@ -537,9 +587,9 @@ def _update_rate(ctx, studies, plt):
             "VE update rate [Hz]", "contacts", logx=True)
     _series(axes[1], rates, {c: [ur[r][c]["passivity_min_J"] for r in rates] for c in cs},
             "VE update rate [Hz]", "passivity min [J]", logx=True)
-    _series(axes[2], rates, {c: [1e3 * ur[r][c]["first_contact_penetration_m"] for r in rates]
-                             for c in cs}, "VE update rate [Hz]",
-            "first-contact penetration [mm]", logx=True)
+    phase_avg = rp.brake_time_constant_study(ctx)["rates"]
+    _series(axes[2], rates, {"none (phase-averaged)": [1e3 * phase_avg[r] for r in rates]},
+            "VE update rate [Hz]", "first-contact penetration [mm]", logx=True)
     fig.suptitle("plain_wall_50hz with the VE update rate varied", fontsize=10)
     fig.tight_layout()
     return fig
