@@ -6,6 +6,7 @@ tendons' joint coefficients); `DeviceGeometry.from_model` reads them back from t
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import os
 
@@ -76,13 +77,37 @@ def build_mjcf(scenario) -> mjcf.RootElement:
     return root
 
 
+_COMPILED: "collections.OrderedDict[tuple, Physics]" = collections.OrderedDict()
+_COMPILED_MAX = 16
+
+
 def build_physics(scenario) -> Physics:
-    """Compiles the scenario's device into a `Physics`."""
-    root = build_mjcf(scenario)
+    """Compiles the scenario's device into a fresh `Physics` (its own model and data).
+
+    Parsing and compiling through dm_control.mjcf costs ~20 ms, several times a 4 s run's
+    control loop, so compiled devices are kept (keyed by the model file, its modification
+    time and the [device] section) and each call returns a copy: the runner writes the brake
+    torques into the model's tendon_frictionloss, so runs never share a model.
+    """
+    path = scenario.model_path
     try:
-        return Physics.from_mjcf_model(root)
-    except Exception as err:
-        raise ScenarioError(f"{scenario.source}: the device model does not compile: {err}") from None
+        stamp = path.stat().st_mtime_ns
+    except OSError:
+        stamp = None
+    key = (str(path), stamp, tuple(sorted(vars(scenario.device).items())))
+    template = _COMPILED.get(key)
+    if template is None:
+        root = build_mjcf(scenario)
+        try:
+            template = Physics.from_mjcf_model(root)
+        except Exception as err:
+            raise ScenarioError(f"{scenario.source}: the device model does not compile: {err}") from None
+        _COMPILED[key] = template
+        while len(_COMPILED) > _COMPILED_MAX:
+            _COMPILED.popitem(last=False)
+    else:
+        _COMPILED.move_to_end(key)
+    return template.copy(share_model=False)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -31,10 +31,15 @@ def main(args) -> int:
         check_target(args.json)  # a bad output name fails before the run, exit 2
     if args.rrd:
         check_target(args.rrd)
-    if args.rrd or args.connect is not None or args.spawn:
-        result = _run_traced(scenario, args)
-    else:
-        result = run_scenario(scenario, controller=args.controller)
+    progress = _progress(scenario)
+    try:
+        if args.rrd or args.connect is not None or args.spawn:
+            result = _run_traced(scenario, args, progress)
+        else:
+            result = run_scenario(scenario, controller=args.controller, progress=progress)
+    finally:
+        if progress is not None:
+            print(file=sys.stderr)
     metrics = dict(result.metrics)
     metrics = {"scenario": scenario.name, "controller": result.controller} | metrics
     print(f"{scenario.name}: controller {result.controller}, "
@@ -48,15 +53,30 @@ def main(args) -> int:
     return 0
 
 
-def _run_traced(scenario, args):
+PROGRESS_MIN_DURATION_S = 10.0
+
+
+def _progress(scenario):
+    """A live percentage on stderr for long runs on a terminal (None otherwise)."""
+    if scenario.duration_s < PROGRESS_MIN_DURATION_S or not sys.stderr.isatty():
+        return None
+
+    def show(fraction: float) -> None:
+        print(f"\r  {scenario.name}: {fraction:4.0%} of {scenario.duration_s:g} s simulated",
+              end="", file=sys.stderr, flush=True)
+
+    return show
+
+
+def _run_traced(scenario, args, progress=None):
     """The run with a Rerun trace; the file appears complete under its name or not at all."""
     from passive_haptic import trace  # imports rerun only when a trace is asked for
 
     live = {"connect_url": (args.connect or trace.DEFAULT_URL) if args.connect is not None else None,
             "spawn": args.spawn}
     if not args.rrd:
-        return trace.run_traced(scenario, args.controller, **live)
+        return trace.run_traced(scenario, args.controller, progress=progress, **live)
     with atomic_path(args.rrd) as tmp:
-        result = trace.run_traced(scenario, args.controller, rrd_path=tmp, **live)
+        result = trace.run_traced(scenario, args.controller, rrd_path=tmp, progress=progress, **live)
     print(f"trace: {args.rrd} (open it with `rerun {args.rrd}`)")
     return result
