@@ -6,7 +6,8 @@
 In-process: the median wall time of `run_scenario` (model compile + 1 kHz loop + metrics)
 against `trace.run_traced(..., rrd_path=...)` (the same run, then the trace written and closed),
 alternating, after one warm-up of each; the first traced call of a fresh process is reported
-too (it pays Rerun's one-time set-up; its import is timed separately). End to end (unless
+too (it pays Rerun's one-time set-up; its import is timed separately), and the trace alone
+(`trace.write_trace` of a finished run, the part `run_traced` adds). End to end (unless
 --no-cli): the median time of the `passive-haptic run` command with and without `--rrd`, which
 includes importing rerun (only done when a trace is asked for). Prints the ratios; exits 0
 whatever they are (a benchmark, not a test).
@@ -50,13 +51,16 @@ def in_process(scenario_path, controller, reps, folder, duration_s=None):
     rrd = pathlib.Path(folder) / "bench.rrd"
     first_plain, _ = _timed(lambda: run_scenario(scenario, controller))  # rerun imported above
     first_traced, _ = _timed(lambda: trace.run_traced(scenario, controller, rrd_path=rrd))
-    plain, traced = [], []
+    plain, traced, alone = [], [], []
     for _ in range(reps):
-        plain.append(_timed(lambda: run_scenario(scenario, controller))[0])
+        seconds, result = _timed(lambda: run_scenario(scenario, controller))
+        plain.append(seconds)
         traced.append(_timed(lambda: trace.run_traced(scenario, controller, rrd_path=rrd))[0])
+        alone.append(_timed(lambda: trace.write_trace(rrd, result))[0])
     return {"import_passive_haptic_s": base_import, "import_rerun_s": rerun_import,
             "first_plain_s": first_plain, "first_traced_s": first_traced,
             "plain_s": statistics.median(plain), "traced_s": statistics.median(traced),
+            "trace_alone_s": statistics.median(alone),
             "file_bytes": rrd.stat().st_size, "sim_time_s": scenario.duration_s}
 
 
@@ -83,7 +87,8 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--scenario", default=str(DEFAULT_SCENARIO))
     parser.add_argument("--controller", default="direct")
-    parser.add_argument("--reps", type=int, default=7)
+    parser.add_argument("--reps", type=int, default=15,
+                        help="repetitions (medians; the machine is shared, so not fewer)")
     parser.add_argument("--duration", type=float, metavar="S",
                         help="override duration_s in process (the command timing keeps the file's)")
     parser.add_argument("--no-cli", action="store_true", help="skip the end-to-end command timing")
@@ -99,9 +104,12 @@ def main() -> int:
         print(f"  in process: run {r['plain_s'] * 1e3:.1f} ms, run + trace "
               f"{r['traced_s'] * 1e3:.1f} ms: ratio {ratio:.3f} "
               f"(trace adds {100 * (ratio - 1):.1f} %, budget 25 %)")
+        print(f"  trace alone (write_trace after the run): {r['trace_alone_s'] * 1e3:.1f} ms "
+              f"= {100 * r['trace_alone_s'] / r['plain_s']:.1f} % of the run")
         print(f"  first call of the process: run {r['first_plain_s'] * 1e3:.1f} ms, run + trace "
               f"{r['first_traced_s'] * 1e3:.1f} ms: ratio {first:.3f}")
-        print(f"  trace file {r['file_bytes'] / 1e6:.2f} MB")
+        print(f"  trace file {r['file_bytes'] / 1e6:.2f} MB; load average "
+              + " ".join(f"{x:.2f}" for x in os.getloadavg()))
         if not args.no_cli:
             plain, traced = end_to_end(args.scenario, args.controller, max(3, args.reps // 2),
                                        folder)

@@ -45,36 +45,79 @@ class Physics(mjcf.Physics):
         self.forward()
 
 
+# [device] keys that edit the MJCF tree, and how.
+def _set_base(root, v): root.find("body", "base").pos = [v[0], v[1], 0.0]
+def _set_l1(root, v):
+    root.find("geom", "link1_geom").fromto = [0, 0, 0, v, 0, 0]
+    root.find("body", "link2").pos = [v, 0, 0]
+def _set_l2(root, v):
+    root.find("geom", "link2_geom").fromto = [0, 0, 0, v, 0, 0]
+    root.find("body", "handle").pos = [v, 0, 0]
+def _set_k1(root, v): root.find("tendon", "brake1").joint[0].coef = v
+def _set_k2(root, v):
+    for entry in root.find("tendon", "brake2").joint:
+        entry.coef = v
+def _set_armature(root, v):
+    for name in BRAKES:
+        root.find("tendon", name).armature = v
+
+
+_TREE_EDITS = {
+    "base_m": _set_base,
+    "link1_length_m": _set_l1,
+    "link2_length_m": _set_l2,
+    "link1_mass_kg": lambda root, v: setattr(root.find("geom", "link1_geom"), "mass", v),
+    "link2_mass_kg": lambda root, v: setattr(root.find("geom", "link2_geom"), "mass", v),
+    "handle_mass_kg": lambda root, v: setattr(root.find("geom", "handle_geom"), "mass", v),
+    "reduction_ratio_1": _set_k1,
+    "reduction_ratio_2": _set_k2,
+    "brake_armature_kg_m2": _set_armature,
+    "timestep_s": lambda root, v: setattr(root.option, "timestep", v),
+    "noslip_iterations": lambda root, v: setattr(root.option, "noslip_iterations", v),
+}
+_NEEDED = "body base, geom link1_geom, body link2, geom link2_geom, body handle, geom handle_geom, tendons brake1 and brake2"
+
+
+def _user_device_keys(scenario) -> dict:
+    """The [device] keys the scenario file itself sets (the rest come from the model)."""
+    raw = scenario.document.get("device", {}) if scenario.document else {}
+    return {name: getattr(scenario.device, name) for name in _TREE_EDITS if name in raw}
+
+
 def build_mjcf(scenario) -> mjcf.RootElement:
-    """Loads the scenario's MJCF scene and applies its [device] overrides to the tree."""
-    dev = scenario.device
+    """Loads the scenario's MJCF scene and applies the [device] keys the scenario sets.
+
+    Keys the scenario leaves out keep the model file's values.
+    """
     try:
         root = mjcf.from_path(str(scenario.model_path))
     except Exception as err:  # mjcf raises many kinds; the message is what matters
         raise ScenarioError(f"{scenario.source}: 'device.model': cannot load {scenario.model_path}: {err}") from None
-    l1, l2 = dev.link1_length_m, dev.link2_length_m
-    try:
-        root.find("body", "base").pos = [dev.base_m[0], dev.base_m[1], 0.0]
-        root.find("geom", "link1_geom").fromto = [0, 0, 0, l1, 0, 0]
-        root.find("geom", "link1_geom").mass = dev.link1_mass_kg
-        root.find("body", "link2").pos = [l1, 0, 0]
-        root.find("geom", "link2_geom").fromto = [0, 0, 0, l2, 0, 0]
-        root.find("geom", "link2_geom").mass = dev.link2_mass_kg
-        root.find("body", "handle").pos = [l2, 0, 0]
-        root.find("geom", "handle_geom").mass = dev.handle_mass_kg
-        brake1, brake2 = (root.find("tendon", name) for name in BRAKES)
-        for tendon in (brake1, brake2):
-            tendon.armature = dev.brake_armature_kg_m2
-        brake1.joint[0].coef = dev.reduction_ratio_1
-        for entry in brake2.joint:
-            entry.coef = dev.reduction_ratio_2
-    except AttributeError as err:
-        raise ScenarioError(f"{scenario.source}: 'device.model' {scenario.model_path} lacks an "
-                            f"element the device needs (base, link1_geom, link2, link2_geom, "
-                            f"handle, handle_geom, brake1, brake2): {err}") from None
-    root.option.timestep = dev.timestep_s
-    root.option.noslip_iterations = dev.noslip_iterations
+    for name, value in _user_device_keys(scenario).items():
+        try:
+            _TREE_EDITS[name](root, value)
+        except AttributeError:
+            raise ScenarioError(f"{scenario.source}: 'device.{name}': the model {scenario.model_path} "
+                                f"lacks an element this key edits (the device needs: {_NEEDED})") from None
     return root
+
+
+def model_values(model: mujoco.MjModel) -> dict:
+    """The [device] values a compiled model holds (the inverse of the tree edits)."""
+    try:
+        geo = DeviceGeometry.from_model(model)
+        mass = {name: float(model.body_mass[model.body(name).id]) for name in ("link1", "link2", "handle")}
+        armature = float(model.tendon_armature[model.tendon(BRAKES[0]).id])
+    except KeyError as err:
+        raise ScenarioError(f"the device model lacks an element ({err}); it needs: {_NEEDED}") from None
+    return {
+        "base_m": geo.base_m, "link1_length_m": geo.link1_m, "link2_length_m": geo.link2_m,
+        "link1_mass_kg": mass["link1"], "link2_mass_kg": mass["link2"],
+        "handle_mass_kg": mass["handle"],
+        "reduction_ratio_1": float(geo.coupling[0, 0]), "reduction_ratio_2": float(geo.coupling[1, 0]),
+        "brake_armature_kg_m2": armature, "timestep_s": float(model.opt.timestep),
+        "noslip_iterations": int(model.opt.noslip_iterations),
+    }
 
 
 _COMPILED: "collections.OrderedDict[tuple, Physics]" = collections.OrderedDict()
@@ -94,7 +137,7 @@ def build_physics(scenario) -> Physics:
         stamp = path.stat().st_mtime_ns
     except OSError:
         stamp = None
-    key = (str(path), stamp, tuple(sorted(vars(scenario.device).items())))
+    key = (str(path), stamp, tuple(sorted(_user_device_keys(scenario).items())))
     template = _COMPILED.get(key)
     if template is None:
         root = build_mjcf(scenario)

@@ -18,7 +18,9 @@ Definitions (SI units):
                          retarding force the operator overcomes (positive: pushing forward).
   tangential_distance_m  handle displacement along the wall tangent of travel.
   approx_angle_deg_min/max
-                         the angle between Fd and Fc over in-contact ticks with both non-zero.
+                         the approximation angle between the force the controller asks for
+                         (Fd; tdpc's damped force for tdpc) and Fc, over in-contact ticks with
+                         both non-zero: region II scaling keeps it below 90°.
   alpha_mean             mean α over ticks where the held VE sample is inside the wall.
   brake_saturation_fraction
                          per brake: share of ticks whose command was clipped to the limit.
@@ -112,7 +114,9 @@ def compute(rec, scenario) -> dict:
     out["mean_tangential_hand_force_N"] = float(fh_t[contact].mean()) if contact.any() else 0.0
     out["tangential_distance_m"] = float((pos[-1] - pos[0]) @ tangent)
 
-    fd, fc = rec["desired_force_N"], rec["control_force_N"]
+    # γ measures force approximation: the force the controller asked the passive constraint
+    # for (Fd, or tdpc's damped force) against what the brakes can make of it.
+    fd, fc = rec["controller_desired_force_N"], rec["control_force_N"]
     both = contact & np.any(fd != 0.0, axis=1) & np.any(fc != 0.0, axis=1)
     if both.any():
         gamma = fme.approximation_angle_deg(fd[both], fc[both])
@@ -120,7 +124,7 @@ def compute(rec, scenario) -> dict:
         out["approx_angle_deg_max"] = float(gamma.max())
     else:
         out["approx_angle_deg_min"] = out["approx_angle_deg_max"] = math.nan
-    in_wall = np.any(fd != 0.0, axis=1)
+    in_wall = np.any(rec["desired_force_N"] != 0.0, axis=1)
     out["alpha_mean"] = float(rec["alpha"][in_wall].mean()) if in_wall.any() else math.nan
     limit = scenario.device.brake_max_torque_N_m
     out["brake_saturation_fraction"] = [float((rec["brake_command_N_m"][:, i] >= limit).mean())

@@ -4,7 +4,9 @@ Each claim function takes a `Context` (which runs and caches scenarios) and retu
 `ClaimResult`: the measured figures, a verdict (`reproduced`, `partly`, `not reproduced`) and a
 one-sentence explanation. `studies` holds the sensitivity studies the claims call for (update
 rate, brake time constant, indirect gain K, velocity noise, the α rate-limit readings, the F/T
-noise) and `robustness` the stated operating range, tested at both ends. The command
+noise) and `robustness` the stated operating range, tested at both ends. Every check that rests
+on a noisy run is repeated over the noise seeds `SEEDS` and counts only if it holds for all of
+them (`SeedCount`). The command
 `passive-haptic reproduce --out docs/reproduction` runs all of it and writes the report
 (`passive_haptic.commands.reproduce`); `tests/test_claims.py` asserts every reproduced claim from
 fresh short runs with the measurement helpers below.
@@ -16,6 +18,7 @@ function states its criterion in code, next to the measurement.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import math
 import pathlib
 from typing import Any, Callable
@@ -49,6 +52,10 @@ MIN_TRAVEL_RATIO = 0.8  # the handle covers at least this share of the hand's re
 GAMMA_MAX_START_DEG = 8.0
 GAMMA_MIN_GROWTH_DEG = 20.0
 IMPROVEMENT_CONTACT_RATIO = 0.5  # claim 10: at most half the contacts of no control
+
+# The noise seeds (top-level scenario key `seed`: F/T and velocity noise) every check that rests
+# on a noisy run is repeated over. A check counts as holding only if it holds for all of them.
+SEEDS = tuple(range(6))
 
 # The stated robustness range (operator speed, push depth, max hand force, wall orientation),
 # each varied alone from the nominal plain_wall_50hz scenario, both ends tested.
@@ -97,6 +104,37 @@ class ClaimResult:
     details: str = ""
     images: list = dataclasses.field(default_factory=list)
     values: dict = dataclasses.field(default_factory=dict)
+
+
+@dataclasses.dataclass(frozen=True)
+class SeedCount:
+    """How many of the noise seeds a check holds for.
+
+    Attributes:
+      k: seeds it holds for.
+      n: seeds tried.
+      identical: every run the check reads gave the same recording for every seed, sensor
+        readings aside (the noise never reached the motion or the commands; `fingerprint`).
+    """
+
+    k: int
+    n: int
+    identical: bool = False
+
+    @property
+    def holds(self) -> bool:
+        """The report's rule: a check holds only if it holds for every seed tried."""
+        return self.n > 0 and self.k == self.n
+
+    def __bool__(self) -> bool:
+        return self.holds
+
+    def __str__(self) -> str:
+        return f"{self.k} of {self.n}" + (" (identical runs)" if self.identical else "")
+
+    def phrase(self) -> str:
+        """For prose: "4 of 6 seeds", "6 of 6 seeds (identical runs)"."""
+        return f"{self.k} of {self.n} seeds" + (" (identical runs)" if self.identical else "")
 
 
 # --------------------------------------------------------------------------------------------
@@ -169,25 +207,41 @@ class Context:
       duration_s: if set, every plain-wall run is shortened to this (tests use short runs).
       progress: called with a message before each new run (stderr progress).
       keep: how many full results (with recordings) to keep; summaries are always kept.
+      seeds: the noise seeds the claims repeat their noisy checks over (default SEEDS).
     """
 
     def __init__(self, duration_s: float | None = None,
-                 progress: Callable[[str], None] | None = None, keep: int = 24):
+                 progress: Callable[[str], None] | None = None, keep: int = 24,
+                 seeds: tuple[int, ...] = SEEDS):
+        if not seeds:
+            raise ValueError("Context: at least one noise seed is needed")
         self.duration_s = duration_s
         self.progress = progress
         self.keep = keep
+        self.seeds = tuple(seeds)
+        self._shipped_seed: dict = {}
         self._results: dict = {}
         self._summaries: dict = {}
         self.run_count = 0
         self.sim_time_s = 0.0
         self.wall_time_s = 0.0
 
-    @staticmethod
-    def _key(name, controller, overrides):
+    def _key(self, name, controller, overrides):
+        overrides = self._normal(name, overrides)
         return (name, controller, tuple(sorted((k, repr(v)) for k, v in overrides.items())))
 
-    def scenario(self, name: str, overrides: dict | None = None) -> Scenario:
+    def _normal(self, name: str, overrides: dict | None) -> dict:
+        """`overrides` without a `seed` equal to the shipped scenario's (the same run)."""
         overrides = dict(overrides or {})
+        if "seed" in overrides:
+            if name not in self._shipped_seed:
+                self._shipped_seed[name] = load_shipped(name).seed
+            if overrides["seed"] == self._shipped_seed[name]:
+                del overrides["seed"]
+        return overrides
+
+    def scenario(self, name: str, overrides: dict | None = None) -> Scenario:
+        overrides = self._normal(name, overrides)
         if self.duration_s is not None and name.startswith("plain_wall"):
             overrides.setdefault("duration_s", self.duration_s)
             overrides["duration_s"] = min(overrides["duration_s"], self.duration_s)
@@ -196,12 +250,13 @@ class Context:
 
     def result(self, name: str, controller: str, overrides: dict | None = None) -> RunResult:
         """The full result of one run (recording included), run now or taken from the cache."""
-        key = self._key(name, controller, overrides or {})
+        overrides = self._normal(name, overrides)
+        key = self._key(name, controller, overrides)
         if key in self._results:
             return self._results[key]
         scenario = self.scenario(name, overrides)
         if self.progress is not None:
-            what = ", ".join(f"{k}={v}" for k, v in (overrides or {}).items()) or "defaults"
+            what = ", ".join(f"{k}={v}" for k, v in overrides.items()) or "defaults"
             self.progress(f"run {self.run_count + 1}: {name} {controller} ({what})")
         result = run_scenario(scenario, controller=controller)
         if not result.completed:  # Ctrl-C inside the run: stop the whole reproduction
@@ -212,7 +267,9 @@ class Context:
         if len(self._results) >= self.keep:
             self._results.pop(next(iter(self._results)))
         self._results[key] = result
-        self._summaries[key] = summarize(result)
+        summary = summarize(result)
+        summary["fingerprint"] = fingerprint(result)
+        self._summaries[key] = summary
         return result
 
     def summary(self, name: str, controller: str, overrides: dict | None = None) -> dict:
@@ -221,6 +278,48 @@ class Context:
         if key not in self._summaries:
             self.result(name, controller, overrides)
         return self._summaries[key]
+
+    def seed_summaries(self, name: str, controller: str,
+                       overrides: dict | None = None) -> list[dict]:
+        """`summary` of the run for each of `self.seeds` (the seed overrides the scenario's)."""
+        return [self.summary(name, controller, seeded(overrides, seed)) for seed in self.seeds]
+
+    def over_seeds(self, check: Callable[..., bool], runs: list[tuple[str, str, dict]]
+                   ) -> SeedCount:
+        """For how many seeds `check(*summaries)` holds, `runs` = (scenario, controller,
+        overrides) made once per seed (the summaries passed in that order)."""
+        per_seed = [[self.summary(n, c, seeded(o, seed)) for n, c, o in runs]
+                    for seed in self.seeds]
+        k = sum(bool(check(*summaries)) for summaries in per_seed)
+        identical = all(len({summaries[i]["fingerprint"] for summaries in per_seed}) == 1
+                        for i in range(len(runs)))
+        return SeedCount(k, len(self.seeds), identical)
+
+    def seeds_for(self, check: Callable[[dict], bool], name: str, controller: str,
+                  overrides: dict | None = None) -> SeedCount:
+        """`over_seeds` for a check on one run."""
+        return self.over_seeds(check, [(name, controller, dict(overrides or {}))])
+
+
+# Sensor readings: the only recorded signals the noise reaches directly (left out of fingerprints).
+READINGS = ("hand_force_meas_N", "handle_pos_meas_m", "handle_vel_est_m_per_s",
+            "shaft_rate_est_rad_per_s")
+
+
+def fingerprint(result: RunResult) -> str:
+    """A hash of the recording without the sensor readings: two runs with the same fingerprint
+    moved, commanded and measured the same (the noise did not reach them)."""
+    rec = result.recording
+    h = hashlib.sha1()
+    for name in rec.names():
+        if name not in READINGS:
+            h.update(np.ascontiguousarray(rec[name]).tobytes())
+    return h.hexdigest()
+
+
+def seeded(overrides: dict | None, seed: int) -> dict:
+    """`overrides` with the noise seed set."""
+    return {**(overrides or {}), "seed": seed}
 
 
 # --------------------------------------------------------------------------------------------
@@ -399,6 +498,67 @@ def normal_velocity_estimate_error(result: RunResult) -> dict:
             "p99_m_per_s": float(np.percentile(np.abs(err[sel]), 99))}
 
 
+EXIT_LOOKBACK_S = 1.0  # exit_drift: α's rate-limited steps are counted over this before the exit
+
+
+def exit_drift(result: RunResult) -> dict:
+    """What precedes the first exit from the wall after the first contact has settled (claim 4).
+
+    The window runs from the first contact + metrics.SETTLE_S to the first tick with δ ≤ 0 (the
+    exit) or to the end of the run. With n the outward wall normal and e = (F/T reading − true
+    hand force)·n the F/T noise along n:
+      exit_t_s             time of the exit (nan if the handle stays in);
+      noise_impulse_min_N_s  the most negative running ∫ e dt over the window (negative: the
+                           reading overstates the hand's inward push);
+      noise_max_N          the largest |e| of one sample in the window;
+      resultant_noise_corr correlation of the commanded normal resultant (Fh + α Fc)·n with e;
+      alpha_steps          ticks in the EXIT_LOOKBACK_S before the exit where α rose by the
+                           full rate-limit step (0 without an exit);
+      step_penetration_max_m  the largest δ at those steps (nan without steps);
+      alpha_median         median α over the window;
+      start_penetration_m  δ at the window's start;
+      exit_speed_m_per_s   mean outward speed over the 100 ms before the exit (nan without).
+    """
+    rec, sc = result.recording, result.scenario
+    n = np.asarray(sc.wall.normal)
+    t, pen, alpha = rec["t_s"], rec["penetration_m"], rec["alpha"]
+    inside = np.nonzero(pen > 0.0)[0]
+    nan = math.nan
+    if not len(inside):
+        return {"exit_t_s": nan, "noise_impulse_min_N_s": nan, "noise_max_N": nan,
+                "resultant_noise_corr": nan, "alpha_steps": 0, "step_penetration_max_m": nan,
+                "alpha_median": nan,
+                "start_penetration_m": nan, "exit_speed_m_per_s": nan}
+    settled = t > t[inside[0]] + metrics.SETTLE_S
+    start = int(np.argmax(settled)) if settled.any() else len(t) - 1
+    out = np.nonzero(settled & (pen <= 0.0))[0]
+    end = int(out[0]) if len(out) else len(t) - 1
+    win = slice(start, end + 1)
+    e = (rec["hand_force_meas_N"] - rec["hand_force_N"]) @ n
+    resultant = (rec["hand_force_N"] + rec["command_force_N"]) @ n
+    impulse = np.cumsum(e[win]) * sc.control_period_s
+    corr = (float(np.corrcoef(resultant[win], e[win])[0, 1])
+            if end - start > 2 and e[win].std() > 0 else nan)
+    steps, speed, step_pen = 0, nan, nan
+    if len(out):
+        step = sc.controller.alpha_rate_limit
+        look = (t > t[end] - EXIT_LOOKBACK_S) & (t <= t[end])
+        rise = np.diff(alpha, prepend=alpha[0])
+        at_step = look & (rise >= step * (1 - 1e-9))
+        steps = int(at_step.sum())
+        if steps:
+            step_pen = float(pen[at_step].max())
+        last = (t > t[end] - 0.1) & (t <= t[end])
+        speed = float((rec["handle_vel_m_per_s"][last] @ n).mean())
+    return {"exit_t_s": float(t[end]) if len(out) else nan,
+            "noise_impulse_min_N_s": float(impulse.min()),
+            "noise_max_N": float(np.abs(e[win]).max()),
+            "resultant_noise_corr": corr, "alpha_steps": steps,
+            "step_penetration_max_m": step_pen,
+            "alpha_median": float(np.median(alpha[win])),
+            "start_penetration_m": float(pen[start]), "exit_speed_m_per_s": speed}
+
+
 def summarize(result: RunResult) -> dict:
     """A run's metrics plus the derived figures the claims use (no recording kept)."""
     out = dict(result.metrics)
@@ -421,6 +581,7 @@ def summarize(result: RunResult) -> dict:
     out["tangential_force_by_gamma_N"] = tangential_force_by_gamma(result)
     out["push_tan_gamma_by_gamma_N"] = tangential_force_by_gamma(result, predicted=True)
     out.update({f"passivity_{k}": v for k, v in passivity_trend(result).items()})
+    out["exit_drift"] = exit_drift(result)
     return out
 
 
@@ -469,6 +630,11 @@ def _table(header: list[str], rows: list[list]) -> str:
     lines += ["| " + " | ".join(_g(c) if not isinstance(c, str) else c for c in row) + " |"
               for row in rows]
     return "\n".join(lines)
+
+
+def _count(checks) -> int:
+    """How many of `checks` (bools or SeedCounts) hold."""
+    return sum(bool(c) for c in checks)
 
 
 def _verdict(all_hold: bool, some_hold: bool) -> str:
@@ -571,20 +737,33 @@ def claim_1(ctx: Context) -> ClaimResult:
         verdict, expl, details, ["fig3_fme.png"], d)
 
 
+def _tdpc_retards(s_tdpc: dict, s_none: dict) -> bool:
+    return s_tdpc["pullout_pull_impulse_N_s"] > 1.05 * s_none["pullout_pull_impulse_N_s"]
+
+
+def _less_than_tdpc(s_ctrl: dict, s_tdpc: dict) -> bool:
+    return s_ctrl["pullout_pull_impulse_N_s"] < 0.95 * s_tdpc["pullout_pull_impulse_N_s"]
+
+
 def claim_2(ctx: Context) -> ClaimResult:
-    rows, values = [], {}
+    rows, values, seed_rows = [], {}, []
     holds_tdpc, holds_proposed = [], {c: [] for c in PROPOSED}
     for name in ("pullout_50hz", "pullout_20hz"):
         for speed in (0.02, 0.05, 0.1):
             over = {"operator.withdraw_speed_m_per_s": speed}
             s = {c: ctx.summary(name, c, over) for c in CONTROLLERS}
             values[(name, speed)] = s
-            imp = {c: s[c]["pullout_pull_impulse_N_s"] for c in CONTROLLERS}
-            holds_tdpc.append(imp["tdpc"] > imp["none"] * 1.05)
+            tdpc = ctx.over_seeds(_tdpc_retards, [(name, "tdpc", over), (name, "none", over)])
+            holds_tdpc.append(tdpc)
+            counts = [tdpc]
             for c in PROPOSED:
-                holds_proposed[c].append(imp[c] < imp["tdpc"] * 0.95)
+                counts.append(ctx.over_seeds(_less_than_tdpc,
+                                             [(name, c, over), (name, "tdpc", over)]))
+                holds_proposed[c].append(counts[-1])
+            seed_rows.append([name, f"{speed:g}"] + [str(x) for x in counts])
             for c in CONTROLLERS:
-                rows.append([name, f"{speed:g}", c, s[c]["pullout_peak_pull_N"], imp[c],
+                rows.append([name, f"{speed:g}", c, s[c]["pullout_peak_pull_N"],
+                             s[c]["pullout_pull_impulse_N_s"],
                              -s[c]["pullout_brake_work_J"] * 1e3, s[c]["pullout_flipped_ticks"],
                              s[c]["pullout_engaged_ticks"]])
     tdpc_ok = all(holds_tdpc)
@@ -593,19 +772,25 @@ def claim_2(ctx: Context) -> ClaimResult:
     nominal = values[("pullout_50hz", 0.05)]
     verdict = _verdict(tdpc_ok and direct_ok and indirect_ok,
                        any(holds_tdpc) and (direct_ok or indirect_ok))
-    expl = (f"TDPC needs more pulling effort than no control in {sum(holds_tdpc)} of "
-            f"{len(holds_tdpc)} cases (its damper flips the desired force into the wall, "
-            f"{nominal['tdpc']['pullout_flipped_ticks']} ticks at 50 Hz, 0.05 m/s); direct needs "
-            f"less than TDPC in {sum(holds_proposed['direct'])} of {len(holds_tdpc)}, indirect in "
-            f"{sum(holds_proposed['indirect'])}: indirect holds α = 1 while the handle is "
+    n_seeds = len(ctx.seeds)
+    expl = (f"TDPC needs more pulling effort than no control in {_count(holds_tdpc)} of "
+            f"{len(holds_tdpc)} cases for all {n_seeds} seeds (its damper flips the desired "
+            f"force into the wall, {nominal['tdpc']['pullout_flipped_ticks']} ticks at 50 Hz, "
+            f"0.05 m/s, seed 0); direct needs less than TDPC in "
+            f"{_count(holds_proposed['direct'])} of {len(holds_tdpc)}, indirect in "
+            f"{_count(holds_proposed['indirect'])}: indirect holds α = 1 while the handle is "
             "still (v = 0, Eq. 24's else branch), so after pressing it releases exactly like no "
             "control, through the brake's lag.")
     details = ("Withdrawal window: from the end of the press until the handle is out and the "
                "held VE sample is zero. Pull impulse = ∫ max(0, Fh·n) dt (the effort of "
-               "pulling out), brake work = energy the brakes took.\n\n")
+               "pulling out), brake work = energy the brakes took. Seed 0:\n\n")
     details += _table(["scenario", "withdraw speed [m/s]", "controller", "peak pull [N]",
                        "pull impulse [N·s]", "brake work [mJ]", "flipped-Fd ticks",
                        "brake-engaged outward ticks"], rows)
+    details += (f"\n\nFor how many of the {n_seeds} noise seeds each comparison of pull "
+                "impulses holds (a case counts only if it holds for all):\n\n")
+    details += _table(["scenario", "withdraw speed [m/s]", "tdpc > 1.05 × none",
+                       "direct < 0.95 × tdpc", "indirect < 0.95 × tdpc"], seed_rows)
     return ClaimResult(
         2, "§3",
         "The earlier TDPC on a brake device produces a retarding force when the operator pulls "
@@ -621,14 +806,16 @@ def claim_2(ctx: Context) -> ClaimResult:
 
 def _robust_rows(ctx: Context, controller: str, check: Callable[[dict], bool],
                  columns: list[tuple[str, Callable[[dict], Any]]]):
+    """Rows over the robustness range: seed-0 figures, then for how many seeds `check` holds
+    (`holds` lists those SeedCounts, the beyond-range rows left out)."""
     rows, holds = [], []
     for label, over in robustness_variants(beyond=True):
         s = ctx.summary("plain_wall_50hz", controller, over)
-        ok = check(s)
+        ok = ctx.seeds_for(check, "plain_wall_50hz", controller, over)
         if "beyond" not in label:
             holds.append(ok)
-        rows.append([label] + [f(s) for _, f in columns] + [ok])
-    header = ["variant"] + [name for name, _ in columns] + ["holds"]
+        rows.append([label] + [f(s) for _, f in columns] + [str(ok)])
+    header = ["variant"] + [name for name, _ in columns] + ["holds for seeds"]
     return header, rows, holds
 
 
@@ -636,17 +823,18 @@ def claim_3(ctx: Context) -> ClaimResult:
     cols = [("contacts", lambda s: s["contact_count"]), ("brake 2 stuck", lambda s: s["stick2"])]
     header, rows, holds = _robust_rows(ctx, "none", is_chatter, cols)
     s20 = ctx.summary("plain_wall_20hz", "none")
-    rows.append(["20 Hz VE (plain_wall_20hz)", s20["contact_count"], s20["stick2"],
-                 is_chatter(s20)])
-    holds.append(is_chatter(s20))
+    ok20 = ctx.seeds_for(is_chatter, "plain_wall_20hz", "none")
+    rows.append(["20 Hz VE (plain_wall_20hz)", s20["contact_count"], s20["stick2"], str(ok20)])
+    holds.append(ok20)
     nominal = ctx.summary("plain_wall_50hz", "none")
-    verdict = _verdict(all(holds), holds[0])
+    verdict = _verdict(all(holds), bool(holds[0]))
     expl = (f"Without control the handle re-enters the wall {nominal['contact_count']} times "
             f"and brake 2 is stuck {100 * nominal['stick2']:.0f}% of the contact time: after "
             "each contact brake 2 saturates and sticks, with brake 2 stuck the handle can only "
             "move perpendicular to link 1, i.e. it leaves the wall at the approximation angle γ "
             f"(criterion: ≥ {CHATTER_MIN_CONTACTS} contacts and brake 2 stuck ≥ "
-            f"{100 * STICK2_MIN_CHATTER:.0f}%; holds in {sum(holds)} of {len(holds)} runs).")
+            f"{100 * STICK2_MIN_CHATTER:.0f}%; holds for all {len(ctx.seeds)} seeds in "
+            f"{_count(holds)} of {len(holds)} variants; figures of seed 0).")
     return ClaimResult(
         3, "§5.2",
         "Plain wall, no control: contact and non-contact alternate (points A–D), and brake 2 "
@@ -655,8 +843,9 @@ def claim_3(ctx: Context) -> ClaimResult:
         "robustness range",
         {"contacts": str(nominal["contact_count"]),
          "brake 2 stuck": f"{100 * nominal['stick2']:.0f}%"},
-        verdict, expl, _table(header, rows), ["plain_wall_paths.png", "plain_wall_signals.png"],
-        {"holds": holds})
+        verdict, expl, "Figures of seed 0; the last column: for how many noise seeds the "
+        "criterion holds.\n\n" + _table(header, rows),
+        ["plain_wall_paths.png", "plain_wall_signals.png"], {"holds": holds})
 
 
 # Readings and parameters that claim 4's investigation varies (label, controller overrides).
@@ -694,6 +883,81 @@ QUIET_FT = {"device.ft_noise_N": 0.0}
 WIDE_INWARD = {"controller.inward_threshold_m_per_s": 0.005}
 
 
+# Direct's inward-threshold readings measured seed by seed (claim 4): (label, scenario, overrides).
+SEED_TABLE_RUNS = (
+    ("50 Hz, inward threshold 2 mm/s (default)", "plain_wall_50hz", {}),
+    ("50 Hz, inward threshold 5 mm/s", "plain_wall_50hz", WIDE_INWARD),
+    ("50 Hz, inward threshold 10 mm/s", "plain_wall_50hz",
+     {"controller.inward_threshold_m_per_s": 0.01}),
+    ("20 Hz, inward threshold 5 mm/s", "plain_wall_20hz", WIDE_INWARD),
+)
+# The rows of SEED_TABLE_RUNS whose chattering seeds `exit_drift` examines.
+DRIFT_RUNS = SEED_TABLE_RUNS[1:3]
+
+
+def _drift_text(ctx: Context) -> tuple[str, str]:
+    """(table, sentence): what precedes the first exit, per seed, under DRIFT_RUNS (claim 4)."""
+    rows, chat, stay = [], [], []
+    chat_seeds = set()
+    for label, name, over in DRIFT_RUNS:
+        for seed in ctx.seeds:
+            s = ctx.summary(name, "direct", seeded(over, seed))
+            d = s["exit_drift"]
+            smooth = is_smooth(s)
+            (stay if smooth else chat).append(d)
+            if not smooth:
+                chat_seeds.add(seed)
+            rows.append([label, seed, s["contact_count"], smooth, d["exit_t_s"],
+                         d["start_penetration_m"] * 1e3, d["exit_speed_m_per_s"] * 1e3,
+                         d["noise_impulse_min_N_s"] * 1e3, d["noise_max_N"], d["alpha_steps"],
+                         d["alpha_median"], d["resultant_noise_corr"]])
+    table = _table(["reading", "seed", "contacts", "smooth", "first exit [s]",
+                    "δ at settling [mm]", "outward speed before exit [mm/s]",
+                    "min running F/T-noise impulse [mN·s]", "largest F/T-noise sample [N]",
+                    f"full α steps in the {EXIT_LOOKBACK_S:g} s before exit", "median α",
+                    "corr((Fh + αFc)·n, noise·n)"], rows)
+    exits = [d for d in chat if not math.isnan(d["exit_t_s"])]
+    if not exits or not stay:
+        return table, ("Every seed behaves alike under these readings, so there is no "
+                       "difference between seeds to explain." if not exits else
+                       "No seed stays smooth under these readings.")
+    corr = [d["resultant_noise_corr"] for d in chat + stay]
+    imp_c = [1e3 * d["noise_impulse_min_N_s"] for d in exits]
+    imp_s = [1e3 * d["noise_impulse_min_N_s"] for d in stay]
+    max_c = max(d["noise_max_N"] for d in exits)
+    max_s = [d["noise_max_N"] for d in stay]
+    steps = [d["alpha_steps"] for d in exits]
+    step_pen = max((d["step_penetration_max_m"] for d in exits if d["alpha_steps"]),
+                   default=math.nan)
+    pen0 = [1e3 * d["start_penetration_m"] for d in exits]
+    speed = [1e3 * d["exit_speed_m_per_s"] for d in exits]
+    separated = max(imp_c) < min(imp_s)
+    sentence = (
+        f"What differs in the seeds where direct still chatters at 5–10 mm/s (seed"
+        f"{'s' if len(chat_seeds) > 1 else ''} "
+        f"{', '.join(str(x) for x in sorted(chat_seeds))}; figure seed_drift.png), measured on the signals: the commanded "
+        f"normal resultant (Fh + αFc)·n is minus the F/T noise along n (correlation "
+        f"{min(corr):.2f} to {max(corr):.2f} in every seed): Eq. 14 cancels the measured hand "
+        "force, so the command leaves the handle nothing along n but the sensor's error, and "
+        "the handle drifts with it. The first exit is then a slow outward drift, not one event: δ "
+        f"falls from {min(pen0):.2f}–{max(pen0):.2f} mm to 0 at {min(speed):.1f}–"
+        f"{max(speed):.1f} mm/s outward, while the running F/T-noise impulse (the reading "
+        f"overstating the hand's push) reaches {min(imp_c):.1f} to {max(imp_c):.1f} mN·s, "
+        + (f"against no lower than {min(imp_s):.1f} mN·s in the seeds that stay in; "
+           if separated else
+           f"overlapping the {min(imp_s):.1f} to {max(imp_s):.1f} mN·s of the seeds that stay in; ")
+        + f"no single F/T excursion triggers it (largest sample {max_c:.2f} N, "
+        + ("no larger than" if max_c <= max(max_s) else "larger than")
+        + f" the {min(max_s):.2f}–{max(max_s):.2f} N of the seeds that stay in), and α "
+        + (f"takes no full rate-limit step in the {EXIT_LOOKBACK_S:g} s before the exit"
+           if max(steps) == 0 else
+           f"takes {min(steps)}–{max(steps)} full rate-limit steps in the {EXIT_LOOKBACK_S:g} s "
+           f"before the exit, all at δ ≤ {1e3 * step_pen:.3f} mm, i.e. when the handle is "
+           "already at the surface")
+        + ".")
+    return table, sentence
+
+
 def claim_4(ctx: Context) -> ClaimResult:
     rows, smooth = [], {c: {} for c in PROPOSED}
     for label, over in CLAIM4_VARIANTS:
@@ -705,10 +969,11 @@ def claim_4(ctx: Context) -> ClaimResult:
             controllers = PROPOSED
         for c in controllers:
             s = ctx.summary("plain_wall_50hz", c, over)
-            smooth[c][label] = is_smooth(s)
+            ok = ctx.seeds_for(is_smooth, "plain_wall_50hz", c, over)
+            smooth[c][label] = ok
             rows.append([label, c, s["contact_count"], s["stick2"], s["passivity_min_J"],
                          s["alpha_median_contact"], s["steady_penetration_m"] * 1e3,
-                         is_smooth(s)])
+                         is_smooth(s), str(ok)])
     # Robustness of the two readings under which direct is smooth at the nominal point.
     rob, rob_tables = {}, []
     for name, extra in (("noiseless F/T sensor (`device.ft_noise_N = 0`)", QUIET_FT),
@@ -717,56 +982,92 @@ def claim_4(ctx: Context) -> ClaimResult:
         rob_rows, ok = [], []
         for label, over in robustness_variants():
             s = ctx.summary("plain_wall_50hz", "direct", {**over, **extra})
-            ok.append(is_smooth(s))
+            count = ctx.seeds_for(is_smooth, "plain_wall_50hz", "direct", {**over, **extra})
+            ok.append(count)
             rob_rows.append([label, s["contact_count"], s["stick2"], s["passivity_min_J"],
-                             s["steady_penetration_m"] * 1e3, is_smooth(s)])
+                             s["steady_penetration_m"] * 1e3, is_smooth(s), str(count)])
         rob[name] = ok
-        rob_tables.append(f"Direct with a {name}, over the robustness range:\n\n" + _table(
-            ["variant", "contacts", "brake 2 stuck", "passivity min [J]",
-             "steady penetration [mm]", "smooth"], rob_rows))
+        rob_tables.append(f"Direct with a {name}, over the robustness range (figures of seed "
+                          "0):\n\n" + _table(
+                              ["variant", "contacts", "brake 2 stuck", "passivity min [J]",
+                               "steady penetration [mm]", "smooth (seed 0)",
+                               "smooth for seeds"], rob_rows))
+    seed_rows = []
+    for label, name, over in SEED_TABLE_RUNS:
+        cells = []
+        for s in ctx.seed_summaries(name, "direct", over):
+            cells.append(f"{s['contact_count']}/{s['stick2']:.2f}/{s['passivity_min_J']:.1f}")
+        seed_rows.append([label] + cells
+                         + [str(ctx.seeds_for(is_smooth, name, "direct", over))])
+    drift_table, drift_sentence = _drift_text(ctx)
     d, i = smooth["direct"], smooth["indirect"]
     default = CLAIM4_VARIANTS[0][0]
-    verdict = _verdict(d[default] and i[default], any(d.values()) or any(i.values()))
+    verdict = _verdict(d[default].holds and i[default].holds,
+                       any(v.holds for v in d.values()) or any(v.holds for v in i.values()))
     nd = ctx.summary("plain_wall_50hz", "direct")
     nq = ctx.summary("plain_wall_50hz", "direct", QUIET_FT)
     nw = ctx.summary("plain_wall_50hz", "direct", WIDE_INWARD)
     ni = ctx.summary("plain_wall_50hz", "indirect")
-    rq, rw = (sum(v) for v in rob.values())
+    rq, rw = (_count(v) for v in rob.values())
     n_rob = len(next(iter(rob.values())))
+    wide = d["direct inward threshold 5 mm/s"]
+    wider = d["direct inward threshold 10 mm/s"]
+    holding = [label for label, v in d.items() if v.holds]
     expl = (f"At the defaults neither proposed controller is smooth (direct "
-            f"{nd['contact_count']} contacts, brake 2 stuck {100 * nd['stick2']:.0f}%; indirect "
-            f"{ni['contact_count']}, {100 * ni['stick2']:.0f}%). Direct is smooth "
+            f"{nd['contact_count']} contacts, brake 2 stuck {100 * nd['stick2']:.0f}%, smooth "
+            f"for {d[default].phrase()}; indirect {ni['contact_count']}, "
+            f"{100 * ni['stick2']:.0f}%, {i[default].phrase()}). Direct is smooth "
             f"({nq['contact_count']} contact, brake 2 stuck {100 * nq['stick2']:.0f}%) with a "
-            f"noiseless F/T sensor ({rq} of {n_rob} robustness runs) or with our reading's inward "
-            f"threshold raised from 2 to 5 mm/s ({nw['contact_count']} contact, "
-            f"{rw} of {n_rob}, steady penetration {1e3 * nw['steady_penetration_m']:.1f} mm): "
+            f"noiseless F/T sensor ({d['F/T noise 0'].phrase()}; {rq} of {n_rob} robustness "
+            "variants for all seeds)"
+            + (", the only reading varied here that holds across seeds" if holding ==
+               ["F/T noise 0"] else "")
+            + f". With our reading's inward threshold raised from 2 to 5 mm/s it is smooth at "
+            f"seed 0 ({nw['contact_count']} contact, steady penetration "
+            f"{1e3 * nw['steady_penetration_m']:.1f} mm) but only for {wide.phrase()} "
+            f"(10 mm/s: {wider.k} of {wider.n}; over the robustness range {rw} of {n_rob} "
+            "variants are smooth for all seeds), so it does not count. "
             "Eq. 14 makes the normal resultant zero, so the handle has no normal stiffness and "
-            "drifts under F/T noise; an inward drift that the velocity estimate sees above the "
-            "threshold triggers one +0.01 step of α (about 100 times the α in use), brake 2 "
-            "saturates, kicks the handle out and sticks. Indirect stays at α = 1 whenever "
-            "v·fc1 ≥ 0 (inward or still) and chatters like no control in every reading and K "
-            "tried.")
+            "drifts under F/T noise; at the default 2 mm/s an inward drift that the velocity "
+            "estimate sees above the threshold triggers one +0.01 step of α (about 100 times "
+            "the α in use), brake 2 saturates, kicks the handle out and sticks. "
+            f"{drift_sentence} Indirect stays at α = 1 whenever v·fc1 ≥ 0 (inward or still) and "
+            "chatters like no control in every reading and K tried.")
     details = (f"Criterion (smooth): at most {SMOOTH_MAX_REENTRIES} re-entry after the first "
                f"contact, brake 2 stuck at most {100 * STICK2_MAX_SMOOTH:.0f}% of the contact "
                f"time, and the handle covering at least {100 * MIN_TRAVEL_RATIO:.0f}% of the "
                "hand's travel (not jammed). Scenario `plain_wall_50hz`, one parameter or "
-               "reading changed per row.\n\n")
+               "reading changed per row; figures of seed 0, the last column for how many "
+               "noise seeds the criterion holds.\n\n")
     details += _table(["variant", "controller", "contacts", "brake 2 stuck", "passivity min [J]",
-                       "median α in contact", "steady penetration [mm]", "smooth"], rows)
+                       "median α in contact", "steady penetration [mm]", "smooth (seed 0)",
+                       "smooth for seeds"], rows)
     details += "\n\n" + "\n\n".join(rob_tables)
+    details += ("\n\nDirect seed by seed: contacts / brake 2 stuck / passivity min [J] for each "
+                "noise seed.\n\n")
+    details += _table(["reading"] + [f"seed {seed}" for seed in ctx.seeds]
+                      + ["smooth for seeds"], seed_rows)
+    details += ("\n\nWhat precedes the first exit from the wall after the first contact has "
+                f"settled ({metrics.SETTLE_S:g} s), direct, per seed (`exit_drift`: noise = F/T "
+                "reading − true hand force along the outward normal n; the running impulse is "
+                "∫ noise dt from settling to the exit, or to the end of the run if the handle "
+                "stays in; negative = the reading overstates the hand's push):\n\n")
+    details += drift_table
     return ClaimResult(
         4, "§5.2",
         "Direct and indirect control: a smooth path after the first contact, and brake 2 does "
         "not stick.",
         "`plain_wall_50hz` with `--controller direct` / `indirect`, readings of SPEC §5 and "
-        "sensor noise varied",
+        f"sensor noise varied, seeds {ctx.seeds[0]}–{ctx.seeds[-1]}",
         {"contacts direct/indirect": f"{nd['contact_count']}/{ni['contact_count']}",
          "direct, noiseless F/T": f"{nq['contact_count']} contact, stuck "
-                                  f"{100 * nq['stick2']:.0f}%",
+                                  f"{100 * nq['stick2']:.0f}%, smooth for "
+                                  f"{d['F/T noise 0'].phrase()}",
          "direct, inward threshold 5 mm/s": f"{nw['contact_count']} contact, stuck "
-                                            f"{100 * nw['stick2']:.0f}%"},
+                                            f"{100 * nw['stick2']:.0f}% at seed 0; smooth for "
+                                            f"{wide.phrase()}"},
         verdict, expl, details, ["plain_wall_paths.png", "plain_wall_signals.png",
-                                 "ft_noise.png"],
+                                 "ft_noise.png", "seed_drift.png"],
         {"smooth": smooth, "robust": rob})
 
 
@@ -841,23 +1142,25 @@ def claim_6(ctx: Context) -> ClaimResult:
     for c in PROPOSED:
         for label, over in (("defaults", {}), ("F/T noise 0", {"device.ft_noise_N": 0.0})):
             s = ctx.summary("plain_wall_50hz", c, over)
-            near = s["alpha_median_contact"] < ALPHA_NEAR_ZERO
+            near = ctx.seeds_for(lambda x: x["alpha_median_contact"] < ALPHA_NEAR_ZERO,
+                                 "plain_wall_50hz", c, over)
             ok[(c, label)] = near
             rows.append([c, label, s["alpha_median_contact"], s["alpha_mean"],
-                         s["fd_median_contact_N"], near])
+                         s["fd_median_contact_N"], str(near)])
     fd_default = ctx.summary("plain_wall_50hz", "direct")["fd_median_contact_N"]
-    direct_ok = ok[("direct", "defaults")] and ok[("direct", "F/T noise 0")]
-    indirect_ok = ok[("indirect", "defaults")]
+    direct_ok = ok[("direct", "defaults")].holds and ok[("direct", "F/T noise 0")].holds
+    indirect_ok = ok[("indirect", "defaults")].holds
     verdict = _verdict(direct_ok and indirect_ok, direct_ok or indirect_ok)
     sd = ctx.summary("plain_wall_50hz", "direct")
     si = ctx.summary("plain_wall_50hz", "indirect")
     expl = (f"Direct's α in steady contact has median {sd['alpha_median_contact']:.2g} against "
-            f"|Fd| ≈ {fd_default:.2g} N and hand forces ≤ 3 N, as the paper says; indirect's "
+            f"|Fd| ≈ {fd_default:.2g} N and hand forces ≤ 3 N, as the paper says (below "
+            f"{ALPHA_NEAR_ZERO:g} for {ok[('direct', 'defaults')].phrase()}); indirect's "
             f"median is {si['alpha_median_contact']:.2g} with K = 1 W·J: Eq. 24 gives α = 1 "
             "whenever the handle is still or moving in, and its value otherwise scales with K, "
             "which the paper does not give (see the K study).")
     details = _table(["controller", "variant", "median α in steady contact", "α mean (Fd ≠ 0)",
-                      "median |Fd| [N]", "near zero"], rows)
+                      "median |Fd| [N]", f"median α < {ALPHA_NEAR_ZERO:g} for seeds"], rows)
     return ClaimResult(
         6, "§5.2",
         "α stays near zero during contact (desired forces of order 1e4 N against hand forces "
@@ -866,7 +1169,8 @@ def claim_6(ctx: Context) -> ClaimResult:
         {"median α direct/indirect": f"{sd['alpha_median_contact']:.2g}/"
                                      f"{si['alpha_median_contact']:.2g}",
          "median |Fd| [N]": f"{fd_default:.3g}"},
-        verdict, expl, details, ["plain_wall_signals.png", "indirect_gain.png"], ok)
+        verdict, expl, details, ["plain_wall_signals.png", "indirect_gain.png"],
+        {k: v.holds for k, v in ok.items()})
 
 
 def claim_7(ctx: Context) -> ClaimResult:
@@ -876,15 +1180,15 @@ def claim_7(ctx: Context) -> ClaimResult:
                                          f"{s['approx_angle_deg_max']:.1f}"),
             ("within ±3° of 3° / 33°", gamma_matches)]
     header, rows, holds = _robust_rows(ctx, "none", gamma_grows, cols)
-    header[-1] = "grows ≥ 20° from < 8°"
+    header[-1] = "grows ≥ 20° from < 8°, for seeds"
     s = ctx.summary("plain_wall_50hz", "none")
-    match = gamma_matches(s)
-    verdict = _verdict(match and all(holds), match or any(holds))
+    match = ctx.seeds_for(gamma_matches, "plain_wall_50hz", "none")
+    verdict = _verdict(match.holds and all(holds), match.holds or any(holds))
     expl = (f"γ grows along +x from {s['gamma_start_deg']:.1f}° near x = 0.06 m to "
             f"{s['gamma_end_deg']:.1f}° near x = 0.17 m (paper: 3° and 33°; criterion ±"
-            f"{GAMMA_TOLERANCE_DEG:g}°) and grows over the whole robustness range "
-            f"({sum(holds)} of {len(holds)}), but by construction: the geometry (link lengths, "
-            "base offset, coupled C) was calibrated to these numbers (SPEC §2), so this "
+            f"{GAMMA_TOLERANCE_DEG:g}°, met for {match.phrase()}) and grows over the whole "
+            f"robustness range ({_count(holds)} of {len(holds)} variants for all seeds), but by "
+            "construction: the geometry (link lengths, base offset, coupled C) was calibrated to these numbers (SPEC §2), so this "
             "confirms the calibration, not the paper independently.")
     return ClaimResult(
         7, "§5.2",
@@ -893,27 +1197,38 @@ def claim_7(ctx: Context) -> ClaimResult:
         f"contact ticks within ±{X_BAND_M * 1e3:g} mm of each x",
         {"γ at 0.06 / 0.17 m": f"{s['gamma_start_deg']:.1f}° / {s['gamma_end_deg']:.1f}°"},
         verdict, expl, _table(header, rows), ["approximation_angle.png"],
-        {"holds": holds, "matches": match})
+        {"holds": holds, "matches": match.holds})
+
+
+def tangential_grows(s: dict) -> bool:
+    """Claim 8, first part: the mean tangential hand force rises from γ bin to γ bin."""
+    finite = [x for x in s["tangential_force_by_gamma_N"] if not math.isnan(x)]
+    return len(finite) >= 2 and all(b > a for a, b in zip(finite, finite[1:]))
+
+
+def tangential_less(s: dict, s_none: dict) -> bool:
+    """Claim 8, second part: smaller than without control in every γ bin both runs fill."""
+    pairs = [(a, b) for a, b in zip(s["tangential_force_by_gamma_N"],
+                                    s_none["tangential_force_by_gamma_N"])
+             if not (math.isnan(a) or math.isnan(b))]
+    return bool(pairs) and all(a < b for a, b in pairs)
 
 
 def claim_8(ctx: Context) -> ClaimResult:
     rows, grows, less = [], {}, {}
     variants = (("defaults", {}), ("F/T noise 0", QUIET_FT))
     for label, over in variants:
-        base = ctx.summary("plain_wall_50hz", "none", over)["tangential_force_by_gamma_N"]
         for c in ("none",) + PROPOSED:
             s = ctx.summary("plain_wall_50hz", c, over)
             f = s["tangential_force_by_gamma_N"]
-            finite = [x for x in f if not math.isnan(x)]
-            grows[(c, label)] = len(finite) >= 2 and all(b > a for a, b in zip(finite,
-                                                                               finite[1:]))
+            grows[(c, label)] = ctx.seeds_for(tangential_grows, "plain_wall_50hz", c, over)
             if c != "none":
-                pairs = [(a, b) for a, b in zip(f, base) if not (math.isnan(a) or math.isnan(b))]
-                less[(c, label)] = bool(pairs) and all(a < b for a, b in pairs)
+                less[(c, label)] = ctx.over_seeds(tangential_less, [
+                    ("plain_wall_50hz", c, over), ("plain_wall_50hz", "none", over)])
             rows.append([label, c] + [f"{a:.3g} ({b:.3g})" for a, b in
                                       zip(f, s["push_tan_gamma_by_gamma_N"])]
-                        + [grows[(c, label)], less.get((c, label), "—")])
-    grow_ok = grows[("none", "defaults")]
+                        + [str(grows[(c, label)]), str(less.get((c, label), "—"))])
+    grow_ok = grows[("none", "defaults")].holds
     less_ok = list(less.values())
     verdict = _verdict(grow_ok and all(less_ok), grow_ok or any(less_ok))
     s_none = ctx.summary("plain_wall_50hz", "none")
@@ -921,16 +1236,18 @@ def claim_8(ctx: Context) -> ClaimResult:
     f_dq = ctx.summary("plain_wall_50hz", "direct", QUIET_FT)["tangential_force_by_gamma_N"]
     by_bin = " / ".join(_g(x) for x in f_none)
     expl = (f"The tangential hand force grows with γ (no control {by_bin}"
-            f" N over the γ bins 0–10°, 10–20°, 20–40°), but it is not smaller under the "
+            f" N over the γ bins 0–10°, 10–20°, 20–40°; "
+            f"{grows[('none', 'defaults')].phrase()}), but it is not smaller under the "
             f"proposed controllers (direct, noiseless F/T: {' / '.join(_g(x) for x in f_dq)} N; "
-            f"smaller in {sum(less_ok)} of {len(less_ok)} cases): it follows the hand's normal "
-            f"push × tan γ ({' / '.join(_g(x) for x in p_none)} N) for every controller, because "
+            f"smaller for all seeds in {_count(less_ok)} of {len(less_ok)} cases): it follows the "
+            f"hand's normal push × tan γ ({' / '.join(_g(x) for x in p_none)} N) for every controller, because "
             "a brake force is a reaction — a stuck brake 2 pushes back only as hard as the hand "
             "pushes, not with the commanded |Fc| — so the paper's |Fc| sin γ > |α Fc| sin γ "
             "comparison does not apply to the force actually felt.")
     details = ("Mean tangential hand force along +x in steady contact, binned by the "
                "approximation angle γ of the tick; in brackets the mean of the hand's normal "
-               "push × tan γ over the same ticks [N]:\n\n")
+               "push × tan γ over the same ticks [N] (seed 0); the last two columns: for how "
+               "many noise seeds each part holds:\n\n")
     details += _table(["variant", "controller", "γ 0–10°", "γ 10–20°", "γ 20–40°",
                        "grows with γ", "less than none"], rows)
     return ClaimResult(
@@ -939,7 +1256,9 @@ def claim_8(ctx: Context) -> ClaimResult:
         "under the proposed controllers than without control.",
         "`plain_wall_50hz`, hand force along +x binned by γ, all controllers",
         {"Fh,t by γ bin, none [N]": " / ".join(_g(x, 2) for x in f_none)},
-        verdict, expl, details, ["tangential_force.png"], {"grows": grows, "less": less})
+        verdict, expl, details, ["tangential_force.png"],
+        {"grows": {k: v.holds for k, v in grows.items()},
+         "less": {k: v.holds for k, v in less.items()}})
 
 
 # (label, overrides, controllers) for claims 9 and 10: the defaults and the two readings under
@@ -953,18 +1272,19 @@ PASSIVITY_VARIANTS = (
 
 def claim_9(ctx: Context) -> ClaimResult:
     rows = []
-    checks = {}
+    checks, nonneg = {}, {}
     for name in ("plain_wall_50hz", "plain_wall_20hz"):
         for label, over, controllers in PASSIVITY_VARIANTS:
             for c in controllers:
                 s = ctx.summary(name, c, over)
+                ok = ctx.seeds_for(lambda x: x["passivity_min_J"] >= 0, name, c, over)
                 rows.append([name, label, c, s["passivity_min_J"], s["passivity_final_J"],
-                             s["passivity_growth_J"], s["passivity_spread_J"]])
+                             s["passivity_growth_J"], s["passivity_spread_J"], str(ok)])
                 checks[(name, label, c)] = s
-    none_neg = all(v["passivity_min_J"] < 0 for k, v in checks.items() if k[2] == "none")
-    direct_nonneg = {k: v["passivity_min_J"] >= 0 for k, v in checks.items() if k[2] == "direct"}
-    indirect_nonneg = {k: v["passivity_min_J"] >= 0 for k, v in checks.items()
-                       if k[2] == "indirect"}
+                nonneg[(name, label, c)] = ok
+    none_neg = all(v.k == 0 for k, v in nonneg.items() if k[2] == "none")
+    direct_nonneg = {k: v for k, v in nonneg.items() if k[2] == "direct"}
+    indirect_nonneg = {k: v for k, v in nonneg.items() if k[2] == "indirect"}
     direct_grows = {k: v["passivity_growth_J"] > 0 for k, v in checks.items() if k[2] == "direct"}
     parts = [none_neg, all(direct_nonneg.values()), all(indirect_nonneg.values())]
     verdict = _verdict(all(parts), any(parts))
@@ -973,33 +1293,43 @@ def claim_9(ctx: Context) -> ClaimResult:
     si = checks[("plain_wall_50hz", "defaults", "indirect")]
     sn = checks[("plain_wall_50hz", "defaults", "none")]
     nonneg_labels = {k[1] for k, v in direct_nonneg.items() if v and k[0] == "plain_wall_50hz"}
+    wide = [direct_nonneg[(r, "inward threshold 5 mm/s", "direct")]
+            for r in ("plain_wall_50hz", "plain_wall_20hz")]
     grows_text = ("and grows after the first contact" if sq["passivity_growth_J"] > 0.01 else
                   "but does not grow after the first contact (growth "
                   f"{sq['passivity_growth_J']:.2g} J: with the normal resultant zero the handle "
                   "hardly moves along n, so nothing enters the observer)")
+    n_seeds = len(ctx.seeds)
     expl = (f"Without control the observer goes negative (min {sn['passivity_min_J']:.3g} J at "
-            f"50 Hz), as the paper says; direct stays ≥ 0 only with "
+            f"50 Hz; negative for {'all' if none_neg else 'not all'} {n_seeds} seeds at both "
+            f"rates), as the paper says; direct stays ≥ 0 for all seeds only with "
             f"{' or with '.join(sorted(nonneg_labels)) or 'no variant tried'} "
-            f"(min {sq['passivity_min_J']:.3g} J) {grows_text}, and with the default 0.05 N "
-            f"noise it goes to {sd['passivity_min_J']:.3g} J; indirect goes negative "
-            f"(min {si['passivity_min_J']:.3g} J): the chatter its α = 1 branch leaves in "
-            "place is what drives the observer negative.")
+            f"(min {sq['passivity_min_J']:.3g} J) {grows_text}; with the inward threshold at "
+            f"5 mm/s it stays ≥ 0 for {wide[0].phrase()} at 50 Hz and {wide[1].phrase()} at "
+            f"20 Hz, and with the default 0.05 N noise it goes to {sd['passivity_min_J']:.3g} J "
+            f"(≥ 0 for {direct_nonneg[('plain_wall_50hz', 'defaults', 'direct')].phrase()}); "
+            f"indirect goes negative (min {si['passivity_min_J']:.3g} J): the chatter its "
+            "α = 1 branch leaves in place is what drives the observer negative.")
     details = ("The common observer W (SPEC §5: ≥ 0 passive), computed alike for every "
                "controller. Growth = W(end) − W(first contact + "
-               f"{metrics.SETTLE_S:g} s); spread = max − min of W after that.\n\n")
+               f"{metrics.SETTLE_S:g} s); spread = max − min of W after that. Figures of "
+               "seed 0; the last column: for how many noise seeds W never goes negative.\n\n")
     details += _table(["scenario", "variant", "controller", "min [J]", "final [J]",
-                       "growth [J]", "spread [J]"], rows)
+                       "growth [J]", "spread [J]", "min ≥ 0 for seeds"], rows)
     return ClaimResult(
         9, "§5.2, §6",
         "Passivity: negative at times without control; never negative with direct or indirect; "
         "growing over time with direct; held near a constant with indirect.",
-        "`plain_wall_50hz`, `plain_wall_20hz`, all controllers, F/T noise 0.05 N and 0",
+        "`plain_wall_50hz`, `plain_wall_20hz`, all controllers, F/T noise 0.05 N and 0, "
+        f"seeds {ctx.seeds[0]}–{ctx.seeds[-1]}",
         {"min W none/direct/indirect [J]": f"{sn['passivity_min_J']:.3g}/"
                                            f"{sd['passivity_min_J']:.3g}/"
                                            f"{si['passivity_min_J']:.3g}"},
         verdict, expl, details, ["passivity.png"],
-        {"none_negative": none_neg, "direct_nonnegative": direct_nonneg,
-         "indirect_nonnegative": indirect_nonneg, "direct_grows": direct_grows})
+        {"none_negative": none_neg,
+         "direct_nonnegative": {k: v.holds for k, v in direct_nonneg.items()},
+         "indirect_nonnegative": {k: v.holds for k, v in indirect_nonneg.items()},
+         "direct_grows": direct_grows})
 
 
 def improvement(s_ctrl: dict, s_none: dict) -> bool:
@@ -1021,33 +1351,41 @@ def claim_10(ctx: Context) -> ClaimResult:
             sn = ctx.summary(rate_name, "none", over)
             for c in (c for c in controllers if c != "none"):
                 s = ctx.summary(rate_name, c, over)
-                better[(rate_name, label, c)] = improvement(s, sn)
+                ok = ctx.over_seeds(improvement, [(rate_name, c, over), (rate_name, "none", over)])
+                better[(rate_name, label, c)] = ok
                 rows.append([rate_name, label, c, f"{s['contact_count']} vs {sn['contact_count']}",
                              f"{s['passivity_min_J']:.3g} vs {sn['passivity_min_J']:.3g}",
-                             better[(rate_name, label, c)]])
+                             improvement(s, sn), str(ok)])
     defaults = [v for k, v in better.items() if k[1] == "defaults"]
     verdict = _verdict(all(defaults), any(better.values()))
-    direct_quiet = [better[(r, "F/T noise 0", "direct")] for r in ("plain_wall_50hz",
-                                                                    "plain_wall_20hz")]
-    direct_wide = [better[(r, "inward threshold 5 mm/s", "direct")]
-                   for r in ("plain_wall_50hz", "plain_wall_20hz")]
-    expl = (f"Criterion: at most half the contacts of no control and a higher passivity minimum. "
-            f"At the defaults it holds in {sum(defaults)} of {len(defaults)} controller × rate "
-            "cases (the smaller passivity deficit of direct and indirect mostly comes with as "
-            "many contacts); "
-            f"direct with a noiseless F/T sensor improves at "
-            f"{_rates_text(direct_quiet)}"
-            ", with the inward threshold at 5 mm/s at "
-            f"{_rates_text(direct_wide)}"
-            "; indirect at neither; see the update-rate study for 20–1000 Hz.")
-    details = _table(["scenario", "variant", "controller", "contacts (vs none)",
-                      "passivity min [J] (vs none)", "improves"], rows)
+    rates = ("plain_wall_50hz", "plain_wall_20hz")
+    direct_quiet = [better[(r, "F/T noise 0", "direct")] for r in rates]
+    indirect_quiet = [better[(r, "F/T noise 0", "indirect")] for r in rates]
+    direct_wide = [better[(r, "inward threshold 5 mm/s", "direct")] for r in rates]
+    indirect_any = [any(v for k, v in better.items() if k[0] == r and k[2] == "indirect")
+                    for r in rates]
+    expl = (f"Criterion: at most half the contacts of no control and a higher passivity minimum, "
+            f"for every seed. At the defaults it holds in {_count(defaults)} of {len(defaults)} "
+            "controller × rate cases (the smaller passivity deficit of direct and indirect mostly "
+            "comes with as many contacts); direct with a noiseless F/T sensor improves at "
+            f"{_rates_text(direct_quiet)} (seed-independent: "
+            f"{direct_quiet[0].phrase()} at 50 Hz); with the inward threshold at 5 mm/s it "
+            f"improves for {direct_wide[0].phrase()} at 50 Hz and {direct_wide[1].phrase()} at "
+            f"20 Hz, so it counts at {_rates_text(direct_wide)} only; indirect improves at "
+            f"{_rates_text(indirect_any)} in any variant (noiseless F/T: "
+            f"{_rates_text(indirect_quiet)}); see the update-rate study for 20–1000 Hz.")
+    details = ("Figures of seed 0; the last column: for how many noise seeds the criterion "
+               "holds.\n\n")
+    details += _table(["scenario", "variant", "controller", "contacts (vs none)",
+                       "passivity min [J] (vs none)", "improves (seed 0)", "improves for seeds"],
+                      rows)
     return ClaimResult(
         10, "§6",
         "The improvement holds for both virtual-environment update rates (50 Hz and 20 Hz).",
-        "`plain_wall_50hz`, `plain_wall_20hz`; update-rate study 20, 50, 100, 1000 Hz",
-        {"improves at defaults": f"{sum(defaults)}/{len(defaults)}"},
-        verdict, expl, details, ["update_rate.png"], better)
+        "`plain_wall_50hz`, `plain_wall_20hz`; update-rate study 20, 50, 100, 1000 Hz; seeds "
+        f"{ctx.seeds[0]}–{ctx.seeds[-1]}",
+        {"improves at defaults for all seeds": f"{_count(defaults)}/{len(defaults)}"},
+        verdict, expl, details, ["update_rate.png"], {k: v.holds for k, v in better.items()})
 
 
 def indirect_alpha_ignores_hand_force_magnitude(samples: int = 200, seed: int = 0) -> bool:
@@ -1080,29 +1418,51 @@ def indirect_alpha_ignores_hand_force_magnitude(samples: int = 200, seed: int = 
     return True
 
 
+FT_CLAIM11 = (0.0, 0.05, 0.2, 1.0)  # F/T noise levels of claim 11 [N]; the first two must match
+
+
+def _same_run(a: dict, b: dict) -> bool:
+    return a["fingerprint"] == b["fingerprint"]
+
+
 def claim_11(ctx: Context) -> ClaimResult:
     unit_ok = indirect_alpha_ignores_hand_force_magnitude()
     rows, same = [], []
     ref = ctx.result("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.0})
     alpha_ref = ref.recording["alpha"].copy()
-    for noise in (0.0, 0.05, 0.2, 1.0):
+    for noise in FT_CLAIM11:
         r = ctx.result("plain_wall_50hz", "indirect", {"device.ft_noise_N": noise})
         diff = float(np.max(np.abs(r.recording["alpha"] - alpha_ref)))
         s = ctx.summary("plain_wall_50hz", "indirect", {"device.ft_noise_N": noise})
         rd = ctx.summary("plain_wall_50hz", "direct", {"device.ft_noise_N": noise})
-        same.append(diff == 0.0)
-        rows.append([noise, s["contact_count"], s["passivity_min_J"], diff, rd["contact_count"],
-                     rd["passivity_min_J"]])
-    verdict = REPRODUCED if unit_ok and all(same[:2]) else (PARTLY if unit_ok else NOT_REPRODUCED)
+        seeds = ctx.over_seeds(_same_run, [("plain_wall_50hz", "indirect",
+                                             {"device.ft_noise_N": noise}),
+                                            ("plain_wall_50hz", "indirect", QUIET_FT)])
+        direct_seeds = ctx.over_seeds(_same_run, [("plain_wall_50hz", "direct",
+                                                   {"device.ft_noise_N": noise}),
+                                                  ("plain_wall_50hz", "direct", QUIET_FT)])
+        same.append(seeds)
+        rows.append([noise, s["contact_count"], s["passivity_min_J"], diff, str(seeds),
+                     rd["contact_count"], rd["passivity_min_J"], str(direct_seeds)])
+    low = same[:2]
+    verdict = (REPRODUCED if unit_ok and all(low) else (PARTLY if unit_ok else NOT_REPRODUCED))
+    high = same[2:]
     expl = ("The indirect α law reads no F/T magnitude (scaling the reading leaves α "
             f"unchanged: {'yes' if unit_ok else 'no'}), and the whole indirect run is "
-            f"unchanged by F/T noise up to 0.05 N ({'yes' if all(same[:2]) else 'no'}); at larger "
-            f"noise ({'unchanged' if all(same) else 'changed'} at 0.2–1 N) only the stick-mode "
-            "signs of the passive constraint can flip, while direct's run changes with any "
-            "noise.")
-    details = _table(["F/T noise [N]", "indirect contacts", "indirect passivity min [J]",
-                      "max |Δα| vs noiseless", "direct contacts", "direct passivity min [J]"],
-                     rows)
+            f"unchanged by F/T noise up to 0.05 N ({'yes' if all(low) else 'no'}: "
+            f"for {low[-1].k} of {low[-1].n} seeds); at larger noise ("
+            + ", ".join(f"{v:g} N: unchanged for {h.k} of {h.n} seeds"
+                        for v, h in zip(FT_CLAIM11[2:], high))
+            + ") only the "
+            "stick-mode signs of the passive constraint can flip, while direct's run changes "
+            "with any noise.")
+    details = ("Seed 0, except the columns \"unchanged for seeds\": for how many noise seeds "
+               "the run (all recorded signals but the sensor readings) is identical to the "
+               "noiseless one.\n\n")
+    details += _table(["F/T noise [N]", "indirect contacts", "indirect passivity min [J]",
+                       "max |Δα| vs noiseless", "indirect unchanged for seeds",
+                       "direct contacts", "direct passivity min [J]",
+                       "direct unchanged for seeds"], rows)
     return ClaimResult(
         11, "§4.2",
         "The indirect method needs no force magnitude from the F/T sensor, only the signs that "
@@ -1110,7 +1470,21 @@ def claim_11(ctx: Context) -> ClaimResult:
         "`Indirect.alpha` with scaled F/T readings; `plain_wall_50hz` indirect with F/T noise "
         "0–1 N",
         {"α unchanged by Fh scaling": "yes" if unit_ok else "no"},
-        verdict, expl, details, ["ft_noise.png"], {"unit_ok": unit_ok, "same": same})
+        verdict, expl, details, ["ft_noise.png"],
+        {"unit_ok": unit_ok, "same": [x.holds for x in same]})
+
+
+def _velocity_degrades(base: dict, worst: dict) -> bool:
+    """Claim 12: the indirect run at the largest velocity noise is worse than without noise."""
+    return (worst["travel_ratio"] < MIN_TRAVEL_RATIO <= base["travel_ratio"]
+            or worst["passivity_min_J"] < base["passivity_min_J"]
+            or worst["contact_count"] > base["contact_count"])
+
+
+def _jam_noise(series: list[dict]) -> float | None:
+    """The smallest velocity noise of VELOCITY_NOISES at which the handle jams (None: never)."""
+    return min((v for v, s in zip(VELOCITY_NOISES, series)
+                if s["travel_ratio"] < MIN_TRAVEL_RATIO), default=None)
 
 
 def claim_12(ctx: Context) -> ClaimResult:
@@ -1118,41 +1492,71 @@ def claim_12(ctx: Context) -> ClaimResult:
     s = study["summary"]
     v0, vmax = VELOCITY_NOISES[0], VELOCITY_NOISES[-1]
     base, worst = s[v0]["indirect"], s[vmax]["indirect"]
-    degrades = (worst["travel_ratio"] < MIN_TRAVEL_RATIO <= base["travel_ratio"]
-                or worst["passivity_min_J"] < base["passivity_min_J"]
-                or worst["contact_count"] > base["contact_count"])
-    same_as_none = all(s[v]["indirect"]["travel_ratio"] == s[v]["none"]["travel_ratio"]
-                       for v in VELOCITY_NOISES if v >= 0.2)
-    specific = degrades and not same_as_none
+    key = "device.velocity_noise_rad_per_s"
+    runs = ([("plain_wall_50hz", "indirect", {key: v}) for v in VELOCITY_NOISES]
+            + [("plain_wall_50hz", "none", {key: v}) for v in VELOCITY_NOISES])
+    m = len(VELOCITY_NOISES)
+    high = [i for i, v in enumerate(VELOCITY_NOISES) if v >= 0.2]
+
+    def degrades_of(*ss):
+        return _velocity_degrades(ss[0], ss[m - 1])
+
+    def same_of(*ss):
+        return all(ss[i]["travel_ratio"] == ss[m + i]["travel_ratio"] for i in high)
+
+    degrades = ctx.over_seeds(degrades_of, runs)
+    same_as_none = ctx.over_seeds(same_of, runs)
+    specific = ctx.over_seeds(lambda *ss: degrades_of(*ss) and not same_of(*ss), runs)
     verdict = REPRODUCED if specific else (PARTLY if degrades else NOT_REPRODUCED)
-    jam = min((v for v in VELOCITY_NOISES if s[v]["indirect"]["travel_ratio"] < MIN_TRAVEL_RATIO),
-              default=None)
-    expl = (f"Velocity noise does degrade the indirect run, but not through its α law: from "
-            f"{jam:g} rad/s on the noisy shaft rates make the passive constraint pick region I "
-            f"now and then, brake 1 engages too and the handle jams (it covers "
-            f"{100 * worst['travel_ratio']:.0f}% of the hand's travel at {vmax:g} rad/s, against "
-            f"{100 * base['travel_ratio']:.0f}% without noise), and no control jams identically; "
-            "below that the indirect run is as chattering as without noise (its few contacts "
-            "and W ≥ 0 at high noise are the jam, not smoothness)."
-            if jam is not None else
+    jam = _jam_noise([s[v]["indirect"] for v in VELOCITY_NOISES])
+    seed_rows = []
+    jams = []
+    for seed in ctx.seeds:
+        ind = [ctx.summary(n, c, seeded(o, seed)) for n, c, o in runs[:m]]
+        non = [ctx.summary(n, c, seeded(o, seed)) for n, c, o in runs[m:]]
+        jams.append(_jam_noise(ind))
+        seed_rows.append([seed, _g(jams[-1]) if jams[-1] is not None else "none",
+                          _g(_jam_noise(non)) if _jam_noise(non) is not None else "none",
+                          100 * ind[-1]["travel_ratio"], degrades_of(*ind, *non),
+                          same_of(*ind, *non)])
+    found = [j for j in jams if j is not None]
+    jam_text = (f"{min(found):g}–{max(found):g}" if found and min(found) != max(found)
+                else (f"{found[0]:g}" if found else ""))
+    expl = (f"Velocity noise does degrade the indirect run ({degrades.phrase()}), but not "
+            f"through its α law: from {jam_text} rad/s on (over the seeds) the noisy shaft "
+            "rates make the passive constraint pick region I now and then, brake 1 engages too "
+            f"and the handle jams (it covers {100 * worst['travel_ratio']:.0f}% of the hand's "
+            f"travel at {vmax:g} rad/s, against {100 * base['travel_ratio']:.0f}% without noise, "
+            f"seed 0), and no control jams identically (same travel as no control from 0.2 "
+            f"rad/s for {same_as_none.phrase()}); below that the indirect run is as chattering "
+            "as without noise (its few contacts and W ≥ 0 at high noise are the jam, not "
+            "smoothness)."
+            if found else
             "Velocity noise up to the largest level tried does not stop the handle, and the "
             "indirect run changes no more than no control's.")
-    rows = [[f"{v:g}"] + [s[v][c][m] for c in ("none", "direct", "indirect")
-                          for m in ("contact_count", "travel_ratio", "passivity_min_J")]
+    rows = [[f"{v:g}"] + [s[v][c][m_] for c in ("none", "direct", "indirect")
+                          for m_ in ("contact_count", "travel_ratio", "passivity_min_J")]
             for v in VELOCITY_NOISES]
     details = ("Travel = handle displacement along the wall / the hand reference's travel "
-               "(< 0.8: jammed).\n\n")
+               "(< 0.8: jammed). Seed 0:\n\n")
     details += _table(["velocity noise [rad/s]", "none contacts", "none travel",
                        "none W min [J]", "direct contacts", "direct travel", "direct W min [J]",
                        "indirect contacts", "indirect travel", "indirect W min [J]"], rows)
+    details += "\n\nSeed by seed (the velocity noise is drawn from the seed):\n\n"
+    details += _table(["seed", "indirect jams from [rad/s]", "none jams from [rad/s]",
+                       f"indirect travel at {vmax:g} rad/s [%]", "indirect degraded",
+                       "indirect travel = none's from 0.2 rad/s"], seed_rows)
     return ClaimResult(
         12, "§6",
         "Velocity noise degrades the indirect method.",
-        "`plain_wall_50hz`, `device.velocity_noise_rad_per_s` 0–1 rad/s",
+        "`plain_wall_50hz`, `device.velocity_noise_rad_per_s` 0–1 rad/s, seeds "
+        f"{ctx.seeds[0]}–{ctx.seeds[-1]}",
         {"indirect travel, noise 0 → max": f"{100 * base['travel_ratio']:.0f}% → "
-                                           f"{100 * worst['travel_ratio']:.0f}%"},
+                                           f"{100 * worst['travel_ratio']:.0f}%",
+         "degraded for": degrades.phrase()},
         verdict, expl, details, ["velocity_noise.png"],
-        {"degrades": degrades, "same_as_none": same_as_none, "jam_noise": jam})
+        {"degrades": degrades.holds, "same_as_none": same_as_none.holds, "jam_noise": jam,
+         "jam_noise_by_seed": jams})
 
 
 CLAIMS: tuple[Callable[[Context], ClaimResult], ...] = (
@@ -1312,6 +1716,31 @@ def direct_reading_study(ctx: Context) -> list:
                              s["passivity_min_J"], s["alpha_median_contact"], is_smooth(s)])
         return {"rows": rows}
     return _cached(ctx, "direct_reading", build)["rows"]
+
+
+# (scenario, controller, label, overrides) whose seed dependence the report states.
+SEED_DEPENDENCE_RUNS = (
+    ("plain_wall_50hz", "none", "defaults", {}),
+    ("plain_wall_50hz", "direct", "defaults", {}),
+    ("plain_wall_50hz", "direct", "F/T noise 0", QUIET_FT),
+    ("plain_wall_50hz", "indirect", "defaults", {}),
+    ("plain_wall_20hz", "none", "defaults", {}),
+    ("plain_wall_20hz", "indirect", "defaults", {}),
+    ("pullout_50hz", "none", "defaults", {}),
+    ("pullout_50hz", "indirect", "defaults", {}),
+)
+
+
+def seed_dependence(ctx: Context) -> list:
+    """[scenario, controller, variant, distinct runs over ctx.seeds] for SEED_DEPENDENCE_RUNS
+    (runs compared by `fingerprint`: 1 means the noise never reaches the run)."""
+    def build():
+        rows = []
+        for name, c, label, over in SEED_DEPENDENCE_RUNS:
+            prints = {s["fingerprint"] for s in ctx.seed_summaries(name, c, over)}
+            rows.append([name, c, label, len(prints)])
+        return {"rows": rows}
+    return _cached(ctx, "seed_dependence", build)["rows"]
 
 
 def default_findings(ctx: Context) -> list:

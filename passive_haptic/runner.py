@@ -33,6 +33,7 @@ from passive_haptic.scenario import Scenario
 
 _BAD_STATE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
                        mujoco.mjtWarning.mjWARN_BADQVEL)
+_NOISE_BLOCK_TICKS = 4096
 DIVERGENCE_SPEED_M_PER_S = 100.0  # a handle faster than this has diverged
 
 
@@ -138,9 +139,14 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
     gain = brake.lag_gain(h, brake.time_constant_s(dev.brake_response_time_s,
                                                     dev.brake_response_reading))
     rng = np.random.default_rng(scenario.seed)
-    ft_noise = rng.normal(0.0, dev.ft_noise_N, size=(n_ticks, 2)).tolist() if dev.ft_noise_N > 0 else None
-    vel_noise = (rng.normal(0.0, dev.velocity_noise_rad_per_s, size=(n_ticks, 2)).tolist()
-                 if dev.velocity_noise_rad_per_s > 0 else None)
+    # All noise is drawn before the loop (fixed order: F/T, then velocity) and handed to the
+    # loop as Python lists one block at a time (a list of a whole long run would cost ~80 bytes
+    # per value).
+    ft_all = rng.normal(0.0, dev.ft_noise_N, size=(n_ticks, 2)) if dev.ft_noise_N > 0 else None
+    vel_all = (rng.normal(0.0, dev.velocity_noise_rad_per_s, size=(n_ticks, 2))
+               if dev.velocity_noise_rad_per_s > 0 else None)
+    ft_noise = vel_noise = None
+    block_start = block_end = 0
     nx, ny = wall.normal
     px, py = wall.point_m
     k_wall = wall.stiffness_N_per_m
@@ -182,6 +188,12 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
     last_chunk = 0
     try:
         for k in range(n_ticks):
+            if k >= block_end:
+                block_start, block_end = k, min(k + _NOISE_BLOCK_TICKS, n_ticks)
+                if ft_all is not None:
+                    ft_noise = ft_all[block_start:block_end].tolist()
+                if vel_all is not None:
+                    vel_noise = vel_all[block_start:block_end].tolist()
             t = k * dt
             q1, q2 = qpos.tolist()
             dq1, dq2 = qvel.tolist()
@@ -207,7 +219,7 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
             w2 += beta * ((m2 - prev2) / dt - w2)
             prev1, prev2 = m1, m2
             if vel_noise is not None:
-                e1, e2 = vel_noise[k]
+                e1, e2 = vel_noise[k - block_start]
                 we1, we2 = w1 + e1, w2 + e2
             else:
                 we1, we2 = w1, w2
@@ -217,7 +229,7 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
             # Hand and F/T sensor.
             fhx, fhy = hand(t, x, y, vx, vy)
             if ft_noise is not None:
-                e1, e2 = ft_noise[k]
+                e1, e2 = ft_noise[k - block_start]
                 fmx, fmy = fhx + e1, fhy + e2
             else:
                 fmx, fmy = fhx, fhy

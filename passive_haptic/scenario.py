@@ -187,6 +187,8 @@ def _section(raw: Mapping[str, Any], section: str, keys: tuple[schema.Key, ...],
         elif key.default is schema.REQUIRED:
             where = f" in [{section}]" if section else ""
             raise ScenarioError(f"{source}: missing required key '{key.name}'{where}")
+        elif key.default is schema.FROM_MODEL:
+            values[key.name] = None  # filled from the compiled model by _fill_from_model
         else:
             values[key.name] = _coerce(copy.deepcopy(key.default), key, label, source)
     return values
@@ -283,7 +285,15 @@ def _expect(raw: Any, source: str) -> dict:
             if "min" in bound and "max" in bound and into[metric]["min"] > into[metric]["max"]:
                 raise ScenarioError(f"{source}: '{label}': min is greater than max")
 
-    common = {k: v for k, v in raw.items() if not (isinstance(v, Mapping) and k in registry.names())}
+    known = registry.names()
+    common = {k: v for k, v in raw.items() if not (isinstance(v, Mapping) and k in known)}
+    for name, value in common.items():  # a table that is no metric bound: a misspelt controller
+        if (isinstance(value, Mapping) and (not value or not set(value) <= {"min", "max"})
+                and name not in BOUNDABLE_METRICS):
+            close = difflib.get_close_matches(name, known, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise ScenarioError(f"{source}: [expect.{name}]: unknown controller '{name}' "
+                                f"(known: {', '.join(known)}){hint}")
     bounds(common, "expect", out.setdefault("*", {}))
     for kind, table in raw.items():
         if kind in common:
@@ -295,6 +305,9 @@ def _expect(raw: Any, source: str) -> dict:
 def _cross_checks(s: Scenario) -> None:
     src = s.source
     dev = s.device
+    if not s.model_path.is_file():
+        raise ScenarioError(f"{src}: 'device.model': model file not found: {s.model_path}")
+    _fill_from_model(s)
     ratio = s.control_period_s / dev.timestep_s
     if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
         raise ScenarioError(
@@ -317,8 +330,6 @@ def _cross_checks(s: Scenario) -> None:
     if norm < 1e-9:
         raise ScenarioError(f"{src}: 'wall.normal' must not be the zero vector")
     s.wall.normal = (nx / norm, ny / norm)
-    if not s.model_path.is_file():
-        raise ScenarioError(f"{src}: 'device.model': model file not found: {s.model_path}")
     start = s.operator.start_m
     dx, dy = start[0] - dev.base_m[0], start[1] - dev.base_m[1]
     reach = math.hypot(dx, dy)
@@ -345,3 +356,25 @@ def _cross_checks(s: Scenario) -> None:
         if abs(t_along) < 1e-9:
             raise ScenarioError(f"{src}: 'operator.direction' is normal to the wall; its "
                                 "projection onto the wall is zero")
+
+
+def _fill_from_model(s: Scenario) -> None:
+    """Fills the [device] keys left at FROM_MODEL with the values of the compiled model.
+
+    The MJCF file is the single source of the device: a key the scenario sets edits the model
+    tree (`device.build_mjcf`), a key it leaves out is read back from the compiled model, so
+    code downstream sees one consistent set of numbers and C is never typed twice.
+    """
+    from passive_haptic import device  # device imports dm_control: keep it out of module import
+
+    missing = [k.name for k in schema.DEVICE
+               if k.default is schema.FROM_MODEL and getattr(s.device, k.name) is None]
+    if not missing:
+        return
+    try:
+        values = device.model_values(device.build_physics(s).model.ptr)
+    except ScenarioError as err:
+        message = str(err)
+        raise ScenarioError(message if message.startswith(s.source) else f"{s.source}: 'device.model': {message}") from None
+    for name in missing:
+        setattr(s.device, name, values[name])

@@ -11,6 +11,7 @@ import dataclasses
 from typing import Any
 
 REQUIRED = object()
+FROM_MODEL = object()  # default: the value in the MJCF model file (read back after compiling)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -20,7 +21,8 @@ class Key:
     Attributes:
       name: the key as written in TOML.
       kind: one of "float", "int", "str", "bool", "vec2", "floats", "vec2s".
-      default: the value used when the key is absent, or REQUIRED.
+      default: the value used when the key is absent, REQUIRED, or FROM_MODEL (the value in
+        the scenario's MJCF model, read back from the compiled model).
       doc: one line for the reference page.
       low, high: inclusive bounds for numbers (None: unbounded).
       low_open: the lower bound is exclusive (a value must be > low).
@@ -81,19 +83,19 @@ TOP = (
 DEVICE = (
     _k("model", "str", "coupled_tendon_arm/scene.xml",
        doc="MJCF scene, relative to `models/` (or an absolute path)."),
-    _k("link1_length_m", "float", 0.23, doc="Link 1 length (base to elbow).", low=0.01, high=2.0),
-    _k("link2_length_m", "float", 0.16, doc="Link 2 length (elbow to handle).", low=0.01, high=2.0),
-    _k("base_m", "vec2", [-0.112, 0.0], doc="Base (joint 1) position in the world x-y plane."),
-    _k("reduction_ratio_1", "float", 4.0, doc="k1: brake 1 shaft turns per link 1 turn.",
+    _k("link1_length_m", "float", FROM_MODEL, doc="Link 1 length (base to elbow).", low=0.01, high=2.0),
+    _k("link2_length_m", "float", FROM_MODEL, doc="Link 2 length (elbow to handle).", low=0.01, high=2.0),
+    _k("base_m", "vec2", FROM_MODEL, doc="Base (joint 1) position in the world x-y plane."),
+    _k("reduction_ratio_1", "float", FROM_MODEL, doc="k1: brake 1 shaft turns per link 1 turn.",
        low=0.01, high=100.0),
-    _k("reduction_ratio_2", "float", 4.0,
+    _k("reduction_ratio_2", "float", FROM_MODEL,
        doc="k2: brake 2 shaft turns per turn of link 2's absolute angle.",
        low=0.01, high=100.0),
     # Masses below 0.1 g are not a device (and below ~1e-15 kg MuJoCo refuses to compile).
-    _k("link1_mass_kg", "float", 0.25, doc="Link 1 mass.", low=1e-4, high=100.0),
-    _k("link2_mass_kg", "float", 0.15, doc="Link 2 mass.", low=1e-4, high=100.0),
-    _k("handle_mass_kg", "float", 0.10, doc="Handle and F/T sensor mass.", low=1e-4, high=100.0),
-    _k("brake_armature_kg_m2", "float", 1.0e-5, doc="Brake rotor inertia on its shaft.",
+    _k("link1_mass_kg", "float", FROM_MODEL, doc="Link 1 mass.", low=1e-4, high=100.0),
+    _k("link2_mass_kg", "float", FROM_MODEL, doc="Link 2 mass.", low=1e-4, high=100.0),
+    _k("handle_mass_kg", "float", FROM_MODEL, doc="Handle and F/T sensor mass.", low=1e-4, high=100.0),
+    _k("brake_armature_kg_m2", "float", FROM_MODEL, doc="Brake rotor inertia on its shaft.",
        low=0.0, high=1.0),
     _k("brake_max_torque_N_m", "float", 1.0, doc="Brake torque limit (saturation).",
        low=0.0, high=1000.0, low_open=True),
@@ -104,10 +106,10 @@ DEVICE = (
        doc="How the response time maps to the first-order lag's time constant τ: "
            "`rise_10_90` τ = t/ln 9, `settling_2pct` τ = t/ln 50, `time_constant` τ = t.",
        choices=("rise_10_90", "settling_2pct", "time_constant")),
-    _k("timestep_s", "float", 0.0005, doc="Physics timestep; must divide the control period.",
+    _k("timestep_s", "float", FROM_MODEL, doc="Physics timestep; must divide the control period.",
        low=1e-6, high=0.01),
     _k("control_rate_hz", "float", 1000.0, doc="Brake control loop rate.", low=1.0, high=1e5),
-    _k("noslip_iterations", "int", 10,
+    _k("noslip_iterations", "int", FROM_MODEL,
        doc="MuJoCo noslip iterations; 0 lets a stuck brake creep (SPEC §2 trap).", low=0,
        high=1000),
     _k("encoder_counts_per_rev", "int", 40000, doc="Brake shaft encoder resolution.", low=4,
@@ -219,7 +221,8 @@ def markdown() -> str:
         lines += [f"## {titles[section]}{req}", "",
                   "| key | type | unit | default | valid | meaning |", "|---|---|---|---|---|---|"]
         for key in keys:
-            default = "required" if key.default is REQUIRED else f"`{_toml(key.default)}`"
+            default = ("required" if key.default is REQUIRED else
+                       "the model's" if key.default is FROM_MODEL else f"`{_toml(key.default)}`")
             doc = key.doc
             if key.applies_to:
                 doc += f" ({', '.join(key.applies_to)} only)"
@@ -235,6 +238,11 @@ def markdown() -> str:
         "it. With no `[expect.KIND]` table, `check` runs the `[controller]` kind. Metric names are",
         "those of `passive_haptic.metrics.METRIC_NAMES`; `stick_fraction` is bounded per brake as",
         "`stick_fraction_brake1`, `stick_fraction_brake2`.",
+        "",
+        "Keys whose default is \"the model's\" take the value in the scenario's MJCF model file",
+        "(for the shipped device: `models/coupled_tendon_arm/README.md`); setting one edits the",
+        "model tree before it is compiled, so the model stays the single source of the geometry",
+        "and of the coupling matrix C.",
         "",
         "Cross-key rules: the control period must be a whole number of physics timesteps; the",
         "virtual-environment period a whole number of control periods; a run lasts at least one",

@@ -25,6 +25,7 @@ the pool's start-up; `benchmarks/sweep_scaling.py` measures the throughput again
 from __future__ import annotations
 
 import csv
+import difflib
 import itertools
 import json
 import math
@@ -138,7 +139,10 @@ def expand(scenario: Scenario, grid: dict[str, list],
     known = registry.names()
     for name in controllers:
         if name is not None and name not in known:
-            raise ScenarioError(f"unknown controller '{name}' (known: {', '.join(known)})")
+            close = difflib.get_close_matches(name, known, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise ScenarioError(f"--controllers: unknown controller '{name}' "
+                                f"(known: {', '.join(known)}){hint}")
     keys = list(grid)
     tasks = []
     for values in itertools.product(*(grid[k] for k in keys)):
@@ -217,18 +221,30 @@ def run_sweep(tasks: Sequence[Task], workers: int = 1, scheduler: str | None = N
 
 
 def _run_processes(tasks, workers, finished) -> None:
-    with ProcessPoolExecutor(max_workers=min(workers, len(tasks))) as pool:
-        futures = {pool.submit(run_task, task): task for task in tasks}
-        try:
-            for future in as_completed(futures):
-                try:
-                    finished(future.result())
-                except Exception as err:  # a worker died (BrokenProcessPool) or unpickling
-                    finished(_error_row(futures[future], err))
-        except KeyboardInterrupt:
-            for future in futures:
-                future.cancel()
-            raise
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)))
+    futures = {pool.submit(run_task, task): task for task in tasks}
+    recorded = set()
+    try:
+        for future in as_completed(futures):
+            recorded.add(future)
+            try:
+                finished(future.result())
+            except Exception as err:  # a worker died (BrokenProcessPool) or unpickling
+                finished(_error_row(futures[future], err))
+    except KeyboardInterrupt:
+        # Only the parent may have been interrupted (kill -INT, a CI timeout): drop the runs
+        # not started, let the running ones end, and keep every row that did finish.
+        for future in futures:
+            future.cancel()
+        pool.shutdown(wait=True)
+        for future in futures:
+            if future in recorded or future.cancelled() or not future.done():
+                continue
+            if future.exception() is None:
+                finished(future.result())
+        raise
+    finally:
+        pool.shutdown(wait=True)
 
 
 def _run_dask(tasks, scheduler, finished, timeout_s) -> None:

@@ -18,20 +18,27 @@ Entity paths mirror the architecture:
                                      handle forces, drawn at a fixed scale (m per N) chosen at
                                      the start pose; `available` is the one the passive
                                      constraint allows now; `reference` the arrows R1±, R2±.
-  device/brake{1,2}/{commanded_torque_N_m, actual_torque_N_m, shaft_speed_rad_per_s,
-                     shaft_speed_est_rad_per_s, stuck}
+  device/brake{1,2}/torque_N_m       series: commanded, actual
+  device/brake{1,2}/shaft_speed_rad_per_s
+                                     series: measured, estimated (the controller's estimate)
+  device/brake{1,2}/stuck            1 while the brake holds (the `metrics` definition)
   device/brake_energy_J
   controller/{alpha, passivity_J, approx_angle_deg, region}
-  wall/penetration_m, wall/desired_force_N/{x,y}
-  operator/hand_force_N/{x,y}
-  handle/position_m/{x,y}
+  wall/penetration_m
+  wall/desired_force_N               series: x, y
+  operator/hand_force_N              series: x, y
+  handle/position_m                  series: x, y
 
 Scalar series are never decimated: one value per control tick, exactly the recorded arrays
-(`SCALARS` maps each entity to its signal; `scalar_series` gives the values a trace holds).
+(`SCALARS` maps each entity to its series; `scalar_series` gives the values a trace holds).
+Related series share one entity (a vector's components, commanded/actual, measured/estimated)
+and so one chunk: Rerun's cost is about per row of a chunk (row id, time, offsets, encoding,
+compression), so 15 entities of 4000 rows cost about 2/3 of 22 (measured).
 Styles (series names and colours, wall, FME colours and labels) are logged once, as static
-data; bulk data goes out with `send_columns`: in one go after the run for a file alone (the
-cheapest), or chunk by chunk while the run goes (the runner's `on_chunk`) when a viewer watches
-live (`--connect`, `--spawn`); the file and the stream then get the same messages.
+data (the run-independent ones built once per process as chunks); bulk data goes out with
+`send_columns`: in one go after the run for a file alone (the cheapest), or chunk by chunk
+while the run goes (the runner's `on_chunk`) when a viewer watches live (`--connect`,
+`--spawn`); the file and the stream then get the same messages.
 The 2-D world view shows y up through a static scale (1, −1) on `world` (Rerun's 2-D views
 draw y down); the logged coordinates are the physical ones.
 """
@@ -68,6 +75,7 @@ class _LazyModule:
 
 rr = _LazyModule("rerun")
 rrb = _LazyModule("rerun.blueprint")
+pa = _LazyModule("pyarrow")
 
 APPLICATION_ID = "passive_haptic"
 TIMELINE = "sim_time"
@@ -86,38 +94,39 @@ QUADRANT_SIGNS = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))
 QUADRANT_COLORS = ((66, 133, 244), (52, 168, 83), (251, 188, 5), (234, 67, 53))
 REFERENCE_LABELS = ("R1+", "R1-", "R2+", "R2-")
 
-# entity: (signal, column or None, colour, series name)
+# entity: ((signal, column or None, colour, series name), ...): one entity per quantity, with
+# one series per component or variant, so that related series share one chunk (and one time
+# column): a `send_columns` call costs about the same for 1 or 8 values per row.
 SCALARS = {
-    "device/brake1/commanded_torque_N_m": ("brake_command_N_m", 0, (120, 120, 255),
-                                           "τ cmd 1 [N·m]"),
-    "device/brake1/actual_torque_N_m": ("brake_torque_N_m", 0, (30, 30, 200), "τ brake 1 [N·m]"),
-    "device/brake1/shaft_speed_rad_per_s": ("shaft_rate_rad_per_s", 0, (30, 30, 200),
-                                            "ωB1 [rad/s]"),
-    "device/brake1/shaft_speed_est_rad_per_s": ("shaft_rate_est_rad_per_s", 0, (140, 140, 230),
-                                                "ωB1 est. [rad/s]"),
-    "device/brake2/commanded_torque_N_m": ("brake_command_N_m", 1, (255, 140, 120),
-                                           "τ cmd 2 [N·m]"),
-    "device/brake2/actual_torque_N_m": ("brake_torque_N_m", 1, (200, 40, 30), "τ brake 2 [N·m]"),
-    "device/brake2/shaft_speed_rad_per_s": ("shaft_rate_rad_per_s", 1, (200, 40, 30),
-                                            "ωB2 [rad/s]"),
-    "device/brake2/shaft_speed_est_rad_per_s": ("shaft_rate_est_rad_per_s", 1, (230, 140, 130),
-                                                "ωB2 est. [rad/s]"),
-    "device/brake_energy_J": ("brake_energy_J", None, (90, 90, 90), "brake energy [J]"),
-    "controller/alpha": ("alpha", None, (20, 140, 60), "α"),
-    "controller/passivity_J": ("passivity_J", None, (120, 40, 160), "passivity W [J]"),
-    "controller/region": ("region", None, (100, 100, 100), "region (0 none, 1 I, 2 II, 3 active)"),
-    "wall/penetration_m": ("penetration_m", None, (200, 40, 30), "δ [m]"),
-    "wall/desired_force_N/x": ("desired_force_N", 0, (230, 120, 0), "Fd x [N]"),
-    "wall/desired_force_N/y": ("desired_force_N", 1, (150, 80, 0), "Fd y [N]"),
-    "operator/hand_force_N/x": ("hand_force_N", 0, (0, 120, 200), "Fhx [N]"),
-    "operator/hand_force_N/y": ("hand_force_N", 1, (0, 60, 120), "Fhy [N]"),
-    "handle/position_m/x": ("handle_pos_m", 0, (60, 60, 60), "x [m]"),
-    "handle/position_m/y": ("handle_pos_m", 1, (140, 140, 140), "y [m]"),
+    "device/brake1/torque_N_m": (
+        ("brake_command_N_m", 0, (120, 120, 255), "commanded τ1 [N·m]"),
+        ("brake_torque_N_m", 0, (30, 30, 200), "actual τ1 [N·m]")),
+    "device/brake1/shaft_speed_rad_per_s": (
+        ("shaft_rate_rad_per_s", 0, (30, 30, 200), "ωB1 [rad/s]"),
+        ("shaft_rate_est_rad_per_s", 0, (140, 140, 230), "ωB1 est. [rad/s]")),
+    "device/brake2/torque_N_m": (
+        ("brake_command_N_m", 1, (255, 140, 120), "commanded τ2 [N·m]"),
+        ("brake_torque_N_m", 1, (200, 40, 30), "actual τ2 [N·m]")),
+    "device/brake2/shaft_speed_rad_per_s": (
+        ("shaft_rate_rad_per_s", 1, (200, 40, 30), "ωB2 [rad/s]"),
+        ("shaft_rate_est_rad_per_s", 1, (230, 140, 130), "ωB2 est. [rad/s]")),
+    "device/brake_energy_J": (("brake_energy_J", None, (90, 90, 90), "brake energy [J]"),),
+    "controller/alpha": (("alpha", None, (20, 140, 60), "α"),),
+    "controller/passivity_J": (("passivity_J", None, (120, 40, 160), "passivity W [J]"),),
+    "controller/region": (("region", None, (100, 100, 100),
+                           "region (0 none, 1 I, 2 II, 3 active)"),),
+    "wall/penetration_m": (("penetration_m", None, (200, 40, 30), "δ [m]"),),
+    "wall/desired_force_N": (("desired_force_N", 0, (230, 120, 0), "Fd x [N]"),
+                             ("desired_force_N", 1, (150, 80, 0), "Fd y [N]")),
+    "operator/hand_force_N": (("hand_force_N", 0, (0, 120, 200), "Fhx [N]"),
+                              ("hand_force_N", 1, (0, 60, 120), "Fhy [N]")),
+    "handle/position_m": (("handle_pos_m", 0, (60, 60, 60), "x [m]"),
+                          ("handle_pos_m", 1, (140, 140, 140), "y [m]")),
 }
-DERIVED = {  # entity: (colour, series name), computed by `scalar_series`
-    "device/brake1/stuck": ((30, 30, 200), "brake 1 stuck (1 = stuck)"),
-    "device/brake2/stuck": ((200, 40, 30), "brake 2 stuck (1 = stuck)"),
-    "controller/approx_angle_deg": ((230, 120, 0), "approximation angle γ [deg]"),
+DERIVED = {  # entity: ((colour, series name),), computed by `scalar_series`
+    "device/brake1/stuck": (((30, 30, 200), "brake 1 stuck (1 = stuck)"),),
+    "device/brake2/stuck": (((200, 40, 30), "brake 2 stuck (1 = stuck)"),),
+    "controller/approx_angle_deg": (((230, 120, 0), "approximation angle γ [deg]"),),
 }
 FORCE_ARROWS = {  # entity: (signal, colour)
     "world/handle/force/desired": ("desired_force_N", (230, 120, 0)),
@@ -127,35 +136,96 @@ FORCE_ARROWS = {  # entity: (signal, colour)
 }
 
 
-_STYLES: list = []
+def series_names(entity: str) -> tuple[str, ...]:
+    """The series names of a scalar entity, in the order of its values' columns."""
+    if entity in SCALARS:
+        return tuple(s[3] for s in SCALARS[entity])
+    return tuple(s[1] for s in DERIVED[entity])
 
 
-def _static_styles() -> list:
-    """(entity, archetype) styles that do not depend on the run, built once per process."""
-    if not _STYLES:
-        _STYLES.append(("world", rr.Transform3D(scale=[1.0, -1.0, 1.0])))
-        for entity, (_, _, color, name) in SCALARS.items():
-            _STYLES.append((entity, rr.SeriesLines(colors=[color], names=[name], widths=[1.5])))
-        for entity, (color, name) in DERIVED.items():
-            _STYLES.append((entity, rr.SeriesLines(colors=[color], names=[name], widths=[1.5])))
-        _STYLES.extend([
-            ("world/arm", rr.LineStrips2D.from_fields(colors=[(140, 150, 170)], radii=[0.006])),
-            ("world/arm", rr.Points2D.from_fields(colors=[(60, 60, 60)], radii=[0.008])),
-            ("world/handle", rr.Points2D.from_fields(colors=[(230, 115, 25)], radii=[0.010])),
-            *((entity, rr.Arrows2D.from_fields(colors=[color], radii=[0.0015],
-                                               labels=[entity.rsplit("/", 1)[1]]))
-              for entity, (_, color) in FORCE_ARROWS.items()),
-            ("world/handle/fme/quadrants",
-             rr.LineStrips2D.from_fields(colors=QUADRANT_COLORS, radii=[0.0006],
-                                         labels=[f"passive FME {i + 1}" for i in range(4)])),
-            ("world/handle/fme/available",
-             rr.LineStrips2D.from_fields(colors=[(20, 20, 20)], radii=[0.0015],
-                                         labels=["available passive FME"])),
-            ("world/handle/fme/reference",
-             rr.Arrows2D.from_fields(colors=[(40, 40, 40)], radii=[0.0008],
-                                     labels=list(REFERENCE_LABELS))),
-        ])
-    return _STYLES
+_STATIC_CHUNKS: list = []
+
+
+def _styles() -> list:
+    """(entity, archetype) styles that do not depend on the run."""
+    styles = [("world", rr.Transform3D(scale=[1.0, -1.0, 1.0]))]
+    for entity, series in SCALARS.items():
+        styles.append((entity, rr.SeriesLines(colors=[s[2] for s in series],
+                                              names=[s[3] for s in series],
+                                              widths=[1.5] * len(series))))
+    for entity, series in DERIVED.items():
+        styles.append((entity, rr.SeriesLines(colors=[s[0] for s in series],
+                                              names=[s[1] for s in series],
+                                              widths=[1.5] * len(series))))
+    styles.extend([
+        ("world/arm", rr.LineStrips2D.from_fields(colors=[(140, 150, 170)], radii=[0.006])),
+        ("world/arm", rr.Points2D.from_fields(colors=[(60, 60, 60)], radii=[0.008])),
+        ("world/handle", rr.Points2D.from_fields(colors=[(230, 115, 25)], radii=[0.010])),
+        *((entity, rr.Arrows2D.from_fields(colors=[color], radii=[0.0015],
+                                           labels=[entity.rsplit("/", 1)[1]]))
+          for entity, (_, color) in FORCE_ARROWS.items()),
+        ("world/handle/fme/quadrants",
+         rr.LineStrips2D.from_fields(colors=QUADRANT_COLORS, radii=[0.0006],
+                                     labels=[f"passive FME {i + 1}" for i in range(4)])),
+        ("world/handle/fme/available",
+         rr.LineStrips2D.from_fields(colors=[(20, 20, 20)], radii=[0.0015],
+                                     labels=["available passive FME"])),
+        ("world/handle/fme/reference",
+         rr.Arrows2D.from_fields(colors=[(40, 40, 40)], radii=[0.0008],
+                                 labels=list(REFERENCE_LABELS))),
+    ])
+    return styles
+
+
+def _static_chunk(entity: str, archetype) -> "rr.chunk.Chunk":
+    """One static row of `archetype` at `entity`, as `log(..., static=True)` would send it."""
+    columns = [rr.ComponentColumn(b.component_descriptor(), b,
+                                  offsets=np.array([0, len(b.as_arrow_array())], np.int32))
+               for b in archetype.as_component_batches()]
+    return rr.chunk.Chunk.from_columns(entity, indexes=[], columns=columns)
+
+
+def _static_chunks() -> list:
+    """The styles as static chunks, built once per process and sent to every recording in one
+    call (chunks take the identity of the recording they are sent to)."""
+    if not _STATIC_CHUNKS:
+        _STATIC_CHUNKS.extend(_static_chunk(entity, style) for entity, style in _styles())
+    return _STATIC_CHUNKS
+
+
+class _Arrow:
+    """A ready arrow array as a component batch (for `rr.ComponentColumn`)."""
+
+    __slots__ = ("array",)
+
+    def __init__(self, array):
+        self.array = array
+
+    def as_arrow_array(self):
+        return self.array
+
+
+_STRIP_TYPES: list = []
+
+
+def _strips(strips: np.ndarray) -> _Arrow:
+    """(k, m, 2) points → k line strips of m points, as one arrow array (no per-strip loop)."""
+    if not _STRIP_TYPES:  # the component's arrow types, from the SDK itself
+        _STRIP_TYPES.extend([rr.components.LineStrip2DBatch([[[0.0, 0.0], [1.0, 1.0]]])
+                             .as_arrow_array().type,
+                             rr.components.Position2DBatch([[0.0, 0.0]]).as_arrow_array().type])
+    strip_type, point_type = _STRIP_TYPES
+    k, m = strips.shape[:2]
+    points = pa.FixedSizeListArray.from_arrays(
+        pa.array(np.ascontiguousarray(strips, dtype=np.float32).reshape(-1)), type=point_type)
+    offsets = pa.array(np.arange(0, k * m + 1, m, dtype=np.int32))
+    return _Arrow(pa.ListArray.from_arrays(offsets, points, type=strip_type))
+
+
+def _column(descriptor, batch, per_row: int, n: int) -> "rr.ComponentColumn":
+    """A column of n rows of `per_row` instances each from a flat component batch."""
+    return rr.ComponentColumn(descriptor, batch,
+                              offsets=np.arange(0, per_row * n + 1, per_row, dtype=np.int32))
 
 
 def stuck_mask(rec: Recording, stick_threshold_rad_per_s: float, first: int = 0,
@@ -175,11 +245,18 @@ def approx_angle_deg(rec: Recording, first: int = 0, end: int | None = None) -> 
 
 def scalar_series(rec: Recording, scenario: Scenario, first: int = 0,
                   end: int | None = None) -> dict[str, np.ndarray]:
-    """The values each scalar entity of a trace holds for rows [first, end): {entity: (n,)}."""
+    """The values each scalar entity of a trace holds for rows [first, end): {entity: (n,) for
+    one series, (n, k) for k series (columns in the order of `series_names`)}."""
     out = {}
-    for entity, (signal, col, _, _) in SCALARS.items():
-        values = rec[signal][first:end]
-        out[entity] = values if col is None else values[:, col]
+    for entity, series in SCALARS.items():
+        if len(series) == 1:
+            signal, col = series[0][:2]
+            values = rec[signal][first:end]
+            out[entity] = values if col is None else values[:, col]
+        elif all(s[0] == series[0][0] for s in series) and [s[1] for s in series] == [0, 1]:
+            out[entity] = rec[series[0][0]][first:end]  # both columns of one (n, 2) signal
+        else:
+            out[entity] = np.column_stack([rec[s[0]][first:end, s[1]] for s in series])
     stuck = stuck_mask(rec, scenario.device.stick_threshold_rad_per_s, first, end)
     out["device/brake1/stuck"] = stuck[:, 0].astype(float)
     out["device/brake2/stuck"] = stuck[:, 1].astype(float)
@@ -221,10 +298,7 @@ def blueprint(scenario: Scenario, geometry: DeviceGeometry) -> rrb.Blueprint:
         rrb.TimeSeriesView(name="approximation angle γ [deg]",
                            origin="controller/approx_angle_deg"),
         rrb.TimeSeriesView(name="brake torques [N·m]", origin="device",
-                           contents=["device/brake1/actual_torque_N_m",
-                                     "device/brake2/actual_torque_N_m",
-                                     "device/brake1/commanded_torque_N_m",
-                                     "device/brake2/commanded_torque_N_m"]),
+                           contents=["device/brake1/torque_N_m", "device/brake2/torque_N_m"]),
         name="Fig. 8-like")
     return rrb.Blueprint(rrb.Horizontal(world, series, column_shares=[2, 3]), collapse_panels=True)
 
@@ -250,7 +324,7 @@ class TraceWriter:
                  rrd_path=None, connect_url: str | None = None, spawn: bool = False,
                  spatial_rate_hz: float = SPATIAL_RATE_HZ, fme_rate_hz: float = FME_RATE_HZ,
                  warn: Callable[[str], None] | None = None):
-        self.scenario, self.geometry = scenario, geometry
+        self.scenario, self.geometry, self.controller = scenario, geometry, controller
         self._warn = warn or (lambda msg: print(f"passive-haptic: warning: {msg}", file=sys.stderr))
         rate = scenario.device.control_rate_hz
         self.spatial_every = max(1, int(round(rate / spatial_rate_hz)))
@@ -278,67 +352,85 @@ class TraceWriter:
         if not sinks:
             raise ValueError("TraceWriter needs a file, a viewer URL or spawn")
         self.stream.set_sinks(*sinks)
-        self.stream.send_blueprint(blueprint(scenario, geometry))
-        self.stream.send_recording_name(f"{scenario.name} / {controller}")
-        self._log_static()
+        self._send_layout()
 
     # -- static content -------------------------------------------------------------------
-    def _log_static(self) -> None:
-        s, g, log = self.scenario, self.geometry, self.stream.log
-        for entity, style in _static_styles():
-            log(entity, style, static=True)
+    def _send_layout(self) -> None:
+        """Sends the blueprint, the recording's name, the static styles and the wall."""
+        s, g = self.scenario, self.geometry
+        self.stream.send_blueprint(blueprint(s, g))
+        self.stream.send_recording_name(f"{s.name} / {self.controller}")
+        rr.send_chunks(_static_chunks(), recording=self.stream)
         (px, py), (nx, ny) = s.wall.point_m, s.wall.normal  # the wall depends on the scenario
         tx, ty = -ny, nx
         half = 2.0 * (g.link1_m + g.link2_m)
         surface = [[px - half * tx, py - half * ty], [px + half * tx, py + half * ty]]
         inside = [[x - 0.01 * nx, y - 0.01 * ny] for x, y in surface]
-        log("world/wall", rr.LineStrips2D([surface, inside], colors=[(90, 90, 90), (200, 200, 200)],
-                                          radii=[0.0015, 0.0005],
-                                          labels=["wall surface", "1 cm inside"]), static=True)
+        self.stream.log("world/wall",
+                        rr.LineStrips2D([surface, inside], colors=[(90, 90, 90), (200, 200, 200)],
+                                        radii=[0.0015, 0.0005],
+                                        labels=["wall surface", "1 cm inside"]), static=True)
 
     # -- bulk data --------------------------------------------------------------------------
     def send(self, rec: Recording, first: int, end: int) -> None:
         """Sends rows [first, end) of the recording (the runner's `on_chunk` signature)."""
         if end <= first:
             return
-        stream = self.stream
-        t = rec["t_s"][first:end]
-        time_col = [_sim_time(t)]
-        for entity, values in scalar_series(rec, self.scenario, first, end).items():
-            rr.send_columns(entity, indexes=time_col, columns=rr.Scalars.columns(scalars=values),
-                            recording=stream)
-        self._send_spatial(rec, first, end)
-        self._send_fme(rec, first, end)
+        self.send_scalars(rec, first, end)
+        self.send_spatial(rec, first, end)
         if self._streaming:
-            stream.flush(timeout_sec=0.0)  # start pushing to the viewer now
+            self.stream.flush(timeout_sec=0.0)  # start pushing to the viewer now
+
+    def send_scalars(self, rec: Recording, first: int, end: int) -> None:
+        """Sends rows [first, end) of every scalar entity, one `send_columns` call each."""
+        stream, n = self.stream, end - first
+        time_col = [_sim_time(rec["t_s"][first:end])]
+        scalars = rr.Scalars.descriptor_scalars()
+        for entity, values in scalar_series(rec, self.scenario, first, end).items():
+            per_row = 1 if values.ndim == 1 else values.shape[1]
+            flat = pa.array(np.ascontiguousarray(values, dtype=np.float64).reshape(-1))
+            rr.send_columns(entity, indexes=time_col,
+                            columns=[_column(scalars, _Arrow(flat), per_row, n)],
+                            recording=stream)
+
+    def send_spatial(self, rec: Recording, first: int, end: int) -> None:
+        """Sends the decimated spatial entities (arm, handle, arrows, FMEs) of rows [first, end)."""
+        self._send_arm(rec, first, end)
+        self._send_fme(rec, first, end)
 
     def _frames(self, first: int, end: int, every: int) -> np.ndarray:
         start = -(-first // every) * every
         return np.arange(start, end, every)
 
-    def _send_spatial(self, rec: Recording, first: int, end: int) -> None:
+    def _send_arm(self, rec: Recording, first: int, end: int) -> None:
         rows = self._frames(first, end, self.spatial_every)
-        if len(rows) == 0:
+        n = len(rows)
+        if n == 0:
             return
         g, stream = self.geometry, self.stream
         time_col = [_sim_time(rec["t_s"][rows])]
         q = rec["q_rad"][rows]
         handle = rec["handle_pos_m"][rows]
-        n = len(rows)
         base = np.broadcast_to(np.asarray(g.base_m, float), (n, 2))
         elbow = base + g.link1_m * np.column_stack([np.cos(q[:, 0]), np.sin(q[:, 0])])
         points = np.stack([base, elbow, handle], axis=1)  # (n, 3, 2)
+        comps = rr.components
+        handle_batch = comps.Position2DBatch(handle)
         rr.send_columns("world/arm", indexes=time_col,
-                        columns=[*rr.LineStrips2D.columns(strips=points),
-                                 *rr.Points2D.columns(positions=points.reshape(-1, 2))
-                                 .partition([3] * n)],
+                        columns=[_column(rr.LineStrips2D.descriptor_strips(),
+                                         _strips(points), 1, n),
+                                 _column(rr.Points2D.descriptor_positions(),
+                                         comps.Position2DBatch(points.reshape(-1, 2)), 3, n)],
                         recording=stream)
         rr.send_columns("world/handle", indexes=time_col,
-                        columns=rr.Points2D.columns(positions=handle), recording=stream)
+                        columns=[_column(rr.Points2D.descriptor_positions(), handle_batch, 1, n)],
+                        recording=stream)
+        vectors, origins = rr.Arrows2D.descriptor_vectors(), rr.Arrows2D.descriptor_origins()
         for entity, (signal, _) in FORCE_ARROWS.items():
+            arrows = comps.Vector2DBatch(_arrow_vectors(rec[signal][rows]))
             rr.send_columns(entity, indexes=time_col,
-                            columns=rr.Arrows2D.columns(vectors=_arrow_vectors(rec[signal][rows]),
-                                                        origins=handle),
+                            columns=[_column(vectors, arrows, 1, n),
+                                     _column(origins, handle_batch, 1, n)],
                             recording=stream)
 
     def _send_fme(self, rec: Recording, first: int, end: int) -> None:
@@ -366,16 +458,19 @@ class TraceWriter:
         refs = np.stack([r[:, :, 0], -r[:, :, 0], r[:, :, 1], -r[:, :, 1]], axis=1)  # (n, 4, 2)
         time_col = [_sim_time(rec["t_s"][rows])]
         m = outlines.shape[2]
+        comps, strips = rr.components, rr.LineStrips2D.descriptor_strips()
         rr.send_columns("world/handle/fme/quadrants", indexes=time_col,
-                        columns=rr.LineStrips2D.columns(
-                            strips=outlines.reshape(n * 4, m, 2)).partition([4] * n),
+                        columns=[_column(strips, _strips(outlines.reshape(n * 4, m, 2)), 4, n)],
                         recording=stream)
         rr.send_columns("world/handle/fme/available", indexes=time_col,
-                        columns=rr.LineStrips2D.columns(strips=available), recording=stream)
+                        columns=[_column(strips, _strips(available), 1, n)],
+                        recording=stream)
         rr.send_columns("world/handle/fme/reference", indexes=time_col,
-                        columns=rr.Arrows2D.columns(vectors=refs.reshape(-1, 2),
-                                                    origins=np.repeat(handle, 4, axis=0)
-                                                    ).partition([4] * n),
+                        columns=[_column(rr.Arrows2D.descriptor_vectors(),
+                                         comps.Vector2DBatch(refs.reshape(-1, 2)), 4, n),
+                                 _column(rr.Arrows2D.descriptor_origins(),
+                                         comps.Position2DBatch(np.repeat(handle, 4, axis=0)),
+                                         4, n)],
                         recording=stream)
 
     def close(self) -> None:
@@ -502,7 +597,8 @@ def run_traced(scenario: Scenario, controller: str | None = None, *, rrd_path=No
 
 
 def read_scalars(path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Reads a trace's scalar series back: {entity: (sim_time_ns (n,), values (n,))}, time-sorted.
+    """Reads a trace's scalar series back: {entity: (sim_time_ns (n,), values (n,) or (n, k))},
+    time-sorted; k > 1 series of one entity come back as columns (see `series_names`).
 
     Works on files without a footer too (e.g. a viewer's `--save` of a live stream).
     """
@@ -514,7 +610,13 @@ def read_scalars(path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         if "Scalars:scalars" not in batch.schema.names:
             continue
         times = batch.column(TIMELINE).cast("int64").to_numpy()
-        values = batch.column("Scalars:scalars").flatten().to_numpy(zero_copy_only=False)
+        column = batch.column("Scalars:scalars")
+        values = column.flatten().to_numpy(zero_copy_only=False)
+        per_row = np.unique(np.diff(column.offsets.to_numpy()))
+        if len(per_row) != 1:
+            raise ValueError(f"{path}: {chunk.entity_path}: rows with different series counts")
+        if per_row[0] != 1:
+            values = values.reshape(len(times), int(per_row[0]))
         parts.setdefault(chunk.entity_path.lstrip("/"), []).append((times, values))
     out = {}
     for entity, pieces in parts.items():

@@ -61,3 +61,19 @@ def test_evaluate_compares_both_sides():
                           {"max_penetration_m": {"min": 0.0, "max": 0.002},
                            "stick_fraction_brake2": {"max": 0.5}})
     assert [r[-1] for r in rows] == [True, True, False]
+
+
+def test_a_scenario_without_bounds_is_reported_and_checking_nothing_fails(tmp_path, capsys):
+    text = (SCENARIO_DIR / "pullout_50hz.toml").read_text().split("[expect]")[0]
+    path = tmp_path / "noexp.toml"
+    path.write_text(text.replace("duration_s = 2.0", "duration_s = 0.2"))
+    assert cli.main(["check", str(path)]) == 1
+    captured = capsys.readouterr()
+    assert "no [expect] table: skipped" in captured.out
+    assert "nothing was checked" in captured.err
+
+
+def test_a_folder_named_like_a_scenario_is_not_read_as_one(tmp_path, capsys):
+    (tmp_path / "sub.toml").mkdir()
+    _write(tmp_path, "[expect]\nbrake_energy_J = { max = 0.0 }\n")
+    assert cli.main(["check", str(tmp_path)]) == 0

@@ -4,6 +4,9 @@ One test per reproduced claim, run at the nominal scenario and at both ends of e
 of the stated robustness range (`passive_haptic.reproduce.ROBUSTNESS_RANGE`), and one per part
 of a "partly" claim that holds (so a change that breaks it shows up here before it shows up in
 docs/reproduction.md). The criteria are the report's own functions; the runs are made here.
+Where the report's verdict rests on the noise seeds (`passive_haptic.reproduce.SEEDS`), the test
+runs them too; elsewhere it relies on the measured fact, tested here, that the noise never
+reaches the no-control and indirect plain-wall runs.
 """
 
 import math
@@ -21,12 +24,47 @@ SHORT_S = 2.0  # long enough for several chatter cycles, a quarter of the reprod
 
 @pytest.fixture(scope="module")
 def ctx():
-    return rp.Context()
+    # Seed 0 only: the claims the report-consistency test re-runs (3, 7, 11) read no-control
+    # and indirect runs, which the noise never reaches (tested below over every seed); tests
+    # that need every seed ask for them.
+    return rp.Context(seeds=rp.SEEDS[:1])
 
 
 @pytest.fixture(scope="module")
 def short_ctx():
     return rp.Context(duration_s=SHORT_S)
+
+
+def test_seed_count_holds_only_for_every_seed():
+    assert rp.SeedCount(6, 6).holds and bool(rp.SeedCount(6, 6))
+    assert not rp.SeedCount(5, 6).holds and not rp.SeedCount(0, 6)
+    assert not rp.SeedCount(0, 0).holds
+    assert str(rp.SeedCount(4, 6)) == "4 of 6"
+    assert rp.SeedCount(6, 6, identical=True).phrase() == "6 of 6 seeds (identical runs)"
+    assert rp._verdict(rp.SeedCount(6, 6).holds, True) == rp.REPRODUCED
+    assert rp._verdict(bool(rp.SeedCount(5, 6)), bool(rp.SeedCount(6, 6))) == rp.PARTLY
+
+
+def test_context_counts_seeds_and_shares_the_shipped_seed_run():
+    c = rp.Context(duration_s=0.5, seeds=(0, 1, 2))
+    base = c.summary("plain_wall_50hz", "direct")
+    assert c.summary("plain_wall_50hz", "direct", {"seed": 0}) is base  # seed 0 is shipped
+    assert c.run_count == 1
+    count = c.seeds_for(lambda s: True, "plain_wall_50hz", "direct")
+    assert (count.k, count.n) == (3, 3) and c.run_count == 3
+    # The check sees each seed's own run: direct reads the F/T noise, so the runs differ.
+    prints = {s["fingerprint"] for s in c.seed_summaries("plain_wall_50hz", "direct")}
+    assert len(prints) == 3 and not count.identical
+    never = c.seeds_for(lambda s: False, "plain_wall_50hz", "direct")
+    assert (never.k, never.n) == (0, 3) and c.run_count == 3  # cached
+
+
+def test_noise_reaches_direct_but_not_none_or_indirect_on_the_plain_wall(short_ctx):
+    # What lets the report-consistency test below use seed 0 alone for claims 3, 7 and 11.
+    for c, varies in (("none", False), ("indirect", False), ("direct", True)):
+        prints = {short_ctx.summary("plain_wall_50hz", c, {"seed": seed})["fingerprint"]
+                  for seed in rp.SEEDS}
+        assert (len(prints) > 1) == varies, c
 
 
 def test_robustness_range_has_two_distinct_ends_around_nominal():
@@ -60,6 +98,12 @@ def test_claim3_no_control_chatters_and_brake2_sticks(short_ctx, label, override
 def test_claim3_also_at_20hz(short_ctx):
     s = short_ctx.summary("plain_wall_20hz", "none")
     assert rp.is_chatter(s), (s["contact_count"], s["stick_fraction"])
+
+
+def test_claim3_holds_for_every_seed(short_ctx):
+    for name in ("plain_wall_50hz", "plain_wall_20hz"):
+        count = short_ctx.seeds_for(rp.is_chatter, name, "none")
+        assert count.holds, (name, str(count))
 
 
 # Claim 7 [§5.2]: γ grows along +x from about 3° to about 33° (geometry calibrated to it).
@@ -112,6 +156,11 @@ def test_claim11_indirect_run_unchanged_by_ft_noise(short_ctx):
     noisy = short_ctx.result("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.05})
     assert np.array_equal(quiet.recording["alpha"], noisy.recording["alpha"])
     assert np.array_equal(quiet.recording["handle_pos_m"], noisy.recording["handle_pos_m"])
+    # ... for every seed (the whole recording but the sensor readings):
+    same = short_ctx.over_seeds(rp._same_run, [
+        ("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.05}),
+        ("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.0})])
+    assert same.holds, str(same)
     # ...while the direct run, which reads |Fh|, does change with the same noise.
     dq = short_ctx.result("plain_wall_50hz", "direct", {"device.ft_noise_N": 0.0})
     dn = short_ctx.result("plain_wall_50hz", "direct", {"device.ft_noise_N": 0.05})
@@ -148,9 +197,19 @@ def test_claim4_direct_smooth_with_noiseless_ft_sensor(ctx):
     assert not rp.is_smooth(ctx.summary("plain_wall_50hz", "direct"))
 
 
-def test_claim4_direct_smooth_with_wider_inward_threshold(ctx):
-    s = ctx.summary("plain_wall_50hz", "direct", rp.WIDE_INWARD)
-    assert rp.is_smooth(s), (s["contact_count"], s["stick2"], s["travel_ratio"])
+def test_claim4_direct_with_wider_inward_threshold_is_smooth_for_some_seeds_only(ctx):
+    # The report's finding: smooth at seed 0, but not for every seed, so it does not count.
+    summaries = [ctx.summary("plain_wall_50hz", "direct", rp.seeded(rp.WIDE_INWARD, seed))
+                 for seed in rp.SEEDS]
+    smooth = [rp.is_smooth(s) for s in summaries]
+    assert smooth[0] and not all(smooth), smooth
+    # In every seed Eq. 14 leaves the handle only the F/T error along n (claim 4's sentence),
+    # and where it chatters the first exit is an outward drift after settling.
+    for s, ok in zip(summaries, smooth):
+        d = s["exit_drift"]
+        assert d["resultant_noise_corr"] < -0.8, d
+        if not ok:
+            assert d["exit_t_s"] > 0.5 and d["exit_speed_m_per_s"] > 0.0, d
 
 
 def test_claim4_indirect_not_smooth_at_defaults(ctx):

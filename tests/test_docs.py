@@ -35,14 +35,16 @@ def _rows():
 @pytest.mark.parametrize("section, key", list(_rows()),
                          ids=lambda v: v if isinstance(v, str) else v.name)
 def test_every_key_has_a_row_with_unit_default_and_range(section, key):
-    default = "required" if key.default is schema.REQUIRED else f"`{schema._toml(key.default)}`"
+    default = ("required" if key.default is schema.REQUIRED else
+               "the model's" if key.default is schema.FROM_MODEL else f"`{schema._toml(key.default)}`")
     row = (f"| `{key.name}` | {key.kind} | {key.unit_text()} | {default} | {key.range_text()} | ")
     assert row in schema.markdown()
     assert key.doc, "every key needs a line of documentation"
 
 
 @pytest.mark.parametrize("section, key", [(s, k) for s, k in _rows()
-                                          if k.default is not schema.REQUIRED and s != ""],
+                                          if k.default not in (schema.REQUIRED, schema.FROM_MODEL)
+                                          and s != ""],
                          ids=lambda v: v if isinstance(v, str) else v.name)
 def test_documented_default_is_the_validators_default(section, key):
     doc = copy.deepcopy(BASE)

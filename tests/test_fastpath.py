@@ -21,6 +21,10 @@ SCENARIOS = {
                               {"duration_s": 0.8, "device.velocity_noise_rad_per_s": 0.02,
                                "device.ft_noise_N": 0.2,
                                "device.brake_response_reading": "time_constant", "seed": 3}),
+    # Longer than one block of pre-drawn noise (runner._NOISE_BLOCK_TICKS), noise on both sensors.
+    "plain_wall_50hz_long_noisy": ("plain_wall_50hz.toml",
+                                   {"duration_s": 4.5, "device.velocity_noise_rad_per_s": 0.01,
+                                    "seed": 5}),
 }
 
 

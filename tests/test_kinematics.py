@@ -14,7 +14,7 @@ def cross2(a, b):
 import passive_haptic as ph
 from passive_haptic import fme
 from passive_haptic.device import DeviceGeometry, build_physics
-from tests.conftest import minimal_document
+from tests.conftest import ROOT, minimal_document
 
 
 @pytest.fixture(scope="module")
@@ -108,3 +108,32 @@ def test_calibrated_geometry_gives_the_papers_approximation_angles():
     for x in np.linspace(0.055, 0.18, 30):
         _, q = gamma(x)
         assert q[1] < 0 and q[0] < math.pi / 2
+
+
+def test_the_model_file_is_the_source_of_what_a_scenario_leaves_out(tmp_path):
+    """A model with other ratios and lengths: the scenario reads them from the file, and a
+    [device] key the scenario sets edits the tree (SPEC §2: C is never typed twice)."""
+    src = ROOT / "models" / "coupled_tendon_arm"
+    xml = (src / "coupled_tendon_arm.xml").read_text()
+    xml = xml.replace('coef="4"', 'coef="5"').replace("0 0 0 0.23 0 0", "0 0 0 0.25 0 0")
+    xml = xml.replace('<body name="link2" pos="0.23 0 0">', '<body name="link2" pos="0.25 0 0">')
+    (tmp_path / "coupled_tendon_arm.xml").write_text(xml)
+    (tmp_path / "scene.xml").write_text((src / "scene.xml").read_text())
+    doc = minimal_document(device={"model": str(tmp_path / "scene.xml")})
+    scenario = ph.scenario_from_dict(doc)
+    assert scenario.device.reduction_ratio_1 == 5.0 and scenario.device.reduction_ratio_2 == 5.0
+    assert scenario.device.link1_length_m == pytest.approx(0.25)
+    geo = DeviceGeometry.from_model(build_physics(scenario).model.ptr)
+    np.testing.assert_array_equal(geo.coupling, [[5.0, 0.0], [5.0, 5.0]])
+    doc["device"]["reduction_ratio_2"] = 3.0
+    geo = DeviceGeometry.from_model(build_physics(ph.scenario_from_dict(doc)).model.ptr)
+    np.testing.assert_array_equal(geo.coupling, [[5.0, 0.0], [3.0, 3.0]])
+
+
+def test_a_model_lacking_a_device_element_is_bad_input(tmp_path):
+    src = ROOT / "models" / "coupled_tendon_arm"
+    xml = (src / "coupled_tendon_arm.xml").read_text().replace('name="brake2"', 'name="shaft2"')
+    (tmp_path / "coupled_tendon_arm.xml").write_text(xml)
+    (tmp_path / "scene.xml").write_text((src / "scene.xml").read_text())
+    with pytest.raises(ph.ScenarioError, match="brake2"):
+        ph.scenario_from_dict(minimal_document(device={"model": str(tmp_path / "scene.xml")}))

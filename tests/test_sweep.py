@@ -257,3 +257,30 @@ def test_cli_ctrl_c_writes_the_finished_runs_and_exits_130(tmp_path):
     rows = _read_csv(out)
     assert [r["seed"] for r in rows] == ["0", "1"]  # the interrupted run is not a row
     assert all(r["error"] == "" and r["completed"] == "true" for r in rows)
+
+
+def test_sigint_to_the_parent_alone_keeps_the_runs_that_finished(tmp_path):
+    """`kill -INT` on the parent (a CI timeout, not a terminal's Ctrl-C): workers finish what
+    they run, and every finished row is written."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out, log = tmp_path / "s.csv", tmp_path / "stderr.txt"
+    seeds = ",".join(str(i) for i in range(300))
+    with open(log, "w") as err:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "passive_haptic.cli", "sweep", str(PLAIN), "--grid",
+             f"seed={seeds}", "--grid", "duration_s=2.0", "--workers", "2", "--out", str(out)],
+            stdout=subprocess.DEVNULL, stderr=err,
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and " 1/300 runs" not in log.read_text():
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGINT)  # the parent only
+        proc.wait(timeout=120)
+    assert proc.returncode == 130, log.read_text()
+    rows = _read_csv(out)
+    assert 1 <= len(rows) < 300
+    assert all(r["error"] == "" for r in rows)

@@ -21,9 +21,9 @@ ARCHITECTURE_PATHS = (
     "world/handle/force/desired", "world/handle/force/control", "world/handle/force/hand",
     "world/handle/fme/quadrants", "world/handle/fme/available", "world/handle/fme/reference",
     *(f"device/brake{i}/{s}" for i in (1, 2)
-      for s in ("commanded_torque_N_m", "actual_torque_N_m", "shaft_speed_rad_per_s", "stuck")),
+      for s in ("torque_N_m", "shaft_speed_rad_per_s", "stuck")),
     "controller/alpha", "controller/passivity_J", "controller/approx_angle_deg",
-    "wall/penetration_m", "operator/hand_force_N/x", "operator/hand_force_N/y",
+    "wall/penetration_m", "operator/hand_force_N",
 )
 
 
@@ -69,20 +69,41 @@ def test_scalar_series_equal_the_recorded_arrays(short_run, short_trace):
     series = trace.read_scalars(short_trace)
     assert set(series) == set(trace.SCALARS) | set(trace.DERIVED)
     expected_ns = np.round(rec["t_s"] * 1e9).astype(np.int64)
-    direct = {"controller/alpha": rec["alpha"], "controller/passivity_J": rec["passivity_J"],
-              "wall/penetration_m": rec["penetration_m"],
-              "operator/hand_force_N/x": rec["hand_force_N"][:, 0],
-              "operator/hand_force_N/y": rec["hand_force_N"][:, 1],
-              "device/brake2/shaft_speed_rad_per_s": rec["shaft_rate_rad_per_s"][:, 1],
-              "device/brake1/commanded_torque_N_m": rec["brake_command_N_m"][:, 0],
-              "device/brake2/actual_torque_N_m": rec["brake_torque_N_m"][:, 1]}
-    for entity, values in direct.items():
+    # entity: (recorded array, its series names in the trace's column order)
+    direct = {"controller/alpha": (rec["alpha"], ("α",)),
+              "controller/passivity_J": (rec["passivity_J"], ("passivity W [J]",)),
+              "wall/penetration_m": (rec["penetration_m"], ("δ [m]",)),
+              "operator/hand_force_N": (rec["hand_force_N"], ("Fhx [N]", "Fhy [N]")),
+              "device/brake2/shaft_speed_rad_per_s": (
+                  np.column_stack([rec["shaft_rate_rad_per_s"][:, 1],
+                                   rec["shaft_rate_est_rad_per_s"][:, 1]]),
+                  ("ωB2 [rad/s]", "ωB2 est. [rad/s]")),
+              "device/brake1/torque_N_m": (
+                  np.column_stack([rec["brake_command_N_m"][:, 0], rec["brake_torque_N_m"][:, 0]]),
+                  ("commanded τ1 [N·m]", "actual τ1 [N·m]")),
+              "device/brake2/torque_N_m": (
+                  np.column_stack([rec["brake_command_N_m"][:, 1], rec["brake_torque_N_m"][:, 1]]),
+                  ("commanded τ2 [N·m]", "actual τ2 [N·m]"))}
+    for entity, (values, names) in direct.items():
         times, got = series[entity]
-        assert len(got) == rec.n == 1000, entity
+        assert got.shape == values.shape and len(got) == rec.n == 1000, entity
+        assert trace.series_names(entity) == names, entity
         np.testing.assert_array_equal(times, expected_ns, err_msg=entity)
         np.testing.assert_array_equal(got, values, err_msg=entity)
     for entity, values in trace.scalar_series(rec, scenario).items():
         np.testing.assert_array_equal(series[entity][1], values, err_msg=entity)
+        assert (1 if values.ndim == 1 else values.shape[1]) == len(trace.series_names(entity))
+
+
+def test_series_styles_are_static_and_name_every_series(short_trace):
+    styles = {}
+    for chunk in trace.rr.chunk.RrdReader(str(short_trace)).stream():
+        batch = chunk.to_record_batch()
+        if chunk.is_static and "SeriesLines:names" in batch.schema.names:
+            styles[chunk.entity_path.lstrip("/")] = batch.column("SeriesLines:names").to_pylist()[0]
+    assert set(styles) == set(trace.SCALARS) | set(trace.DERIVED)
+    for entity, names in styles.items():
+        assert tuple(names) == trace.series_names(entity), entity
 
 
 def test_stuck_series_follows_the_metrics_definition(short_run, short_trace):
@@ -175,7 +196,7 @@ def test_live_stream_and_file_hold_the_same_data(tmp_path):
         viewer.send_signal(signal.SIGINT)
         viewer.wait(timeout=20)
     from_file, from_stream = trace.read_scalars(out), trace.read_scalars(saved)
-    assert set(from_file) == set(from_stream) and len(from_file) > 20
+    assert set(from_file) == set(from_stream) == set(trace.SCALARS) | set(trace.DERIVED)
     for entity, (times, values) in from_file.items():
         assert len(values) == 600
         np.testing.assert_array_equal(from_stream[entity][0], times, err_msg=entity)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 import pathlib
 
 from passive_haptic import scenario as scenario_mod
@@ -23,7 +24,7 @@ def scenario_files(paths) -> list[pathlib.Path]:
     for raw in paths:
         path = pathlib.Path(raw)
         if path.is_dir():
-            found = sorted(path.glob("*.toml"))
+            found = sorted(p for p in path.glob("*.toml") if p.is_file())
             if not found:
                 raise ScenarioError(f"{path}: no .toml scenario files in this folder")
             files += found
@@ -57,11 +58,15 @@ def main(args) -> int:
     failures = checked = 0
     print(f"{'scenario':<24} {'controller':<10} {'metric':<32} {'value':>12}   bound        result")
     for scenario in scenarios:
-        if not scenario.expect:
+        if not any(scenario.expect.values()) and len(scenario.expect) <= 1:
             print(f"{scenario.name:<24} {'-':<10} (no [expect] table: skipped)")
             continue
         for kind in controllers_to_check(scenario):
             result = run_scenario(scenario, controller=kind)
+            if not result.completed:  # Ctrl-C: a cut-short run proves nothing either way
+                print(f"interrupted during {scenario.name} / {kind}: "
+                      f"{checked - failures} passed, {failures} failed so far")
+                return 130
             bounds = dict(scenario.expect.get("*", {})) | scenario.expect.get(kind, {})
             for metric, value, op, limit, ok in evaluate(result.metrics, bounds):
                 checked += 1
@@ -69,4 +74,7 @@ def main(args) -> int:
                 print(f"{scenario.name:<24} {kind:<10} {metric:<32} {value:>12.5g}   "
                       f"{op} {limit:<10.4g} {'pass' if ok else 'FAIL'}")
     print(f"{checked - failures} passed, {failures} failed")
+    if checked == 0:  # a gate that checks nothing must not pass silently
+        print("check: no [expect] bounds in any scenario given: nothing was checked", file=sys.stderr)
+        return 1
     return 1 if failures else 0

@@ -107,6 +107,7 @@ def _run(ctx, numbers, partial, progress):
         "defaults": rp.default_findings(ctx),
         "unstick": rp.unstick_study(ctx),
         "direct_reading": rp.direct_reading_study(ctx),
+        "seed_dependence": rp.seed_dependence(ctx),
         "velocity_error": rp.normal_velocity_estimate_error(
             ctx.result("plain_wall_50hz", "direct", rp.QUIET_FT)),
     }
@@ -150,6 +151,7 @@ def render(results, studies, fig_folder: str, partial: bool = False, run_count: 
     if partial:
         lines += ["**Partial report: only the claims named with `--claims` were run, and no "
                   "sensitivity study.**", ""]
+    seeds = ", ".join(str(x) for x in rp.SEEDS)
     lines += [
         f"This report took {run_count} simulation runs ({sim_time_s:.0f} s of simulated time).",
         "",
@@ -159,6 +161,17 @@ def render(results, studies, fig_folder: str, partial: bool = False, run_count: 
         "**partly** (some of it holds, or only under a stated reading or parameter), "
         "**not reproduced** (the measurement contradicts it). A claim that does not reproduce "
         "is a result: the explanation says where the difference comes from.",
+        f"- Noise seeds: every check a verdict of claims 2–4 and 6–12 rests on is "
+        f"repeated for the {len(rp.SEEDS)} noise seeds {seeds} (the scenario's top-level "
+        "`seed`, which draws the F/T and velocity noise) and reported as \"holds for k of N "
+        "seeds\". **A check counts toward a verdict only if it holds for all N seeds**: one "
+        "that holds for some seeds only is reported, but counts as not holding, so "
+        "*reproduced* and *partly* rest only on what holds across seeds. Tables show the "
+        "figures of seed 0 and, in their last column, k of N; \"(identical runs)\" marks "
+        "checks whose runs were the same for every seed (all recorded signals but the sensor "
+        "readings compared), i.e. the noise never reached them. Claim 1 (the FME geometry) and "
+        "claim 5 (no-control runs; the nominal one is the same for every seed, see below) are "
+        "not repeated, nor are the sensitivity studies and the open-question tables (seed 0).",
         "- Defaults (SPEC §5 readings) unless a row says otherwise: brake response 20 ms read as "
         "a 10–90% rise time (τ = 9.1 ms); α rate limit 0.01 per 1 ms control tick, symmetric, "
         "and Eq. 24's / Eq. 14's \"else 1\" through the rate limit (`alpha_rate_limit_period = "
@@ -174,6 +187,16 @@ def render(results, studies, fig_folder: str, partial: bool = False, run_count: 
         "- Nothing was tuned to favour a controller: every scenario is a shipped file "
         "(`scenarios/`) with the overrides written in each table.",
         "",
+    ]
+    if studies is not None:
+        lines += ["### Which runs the noise reaches", "",
+                  f"Distinct runs over the {len(rp.SEEDS)} seeds (1 = the same run for every "
+                  "seed, sensor readings aside). Every controller's passive constraint reads the "
+                  "signs of the F/T reading (stick mode); direct's α also reads its magnitude "
+                  "(claim 11).",
+                  "", rp._table(["scenario", "controller", "variant", "distinct runs"],
+                                studies["seed_dependence"]), ""]
+    lines += [
         "### Robustness range",
         "",
         "A claim about the plain-wall run counts as reproduced only if it holds at both ends of "
@@ -352,6 +375,7 @@ def draw_all(ctx, results, studies, folder: pathlib.Path, progress=None) -> list
         "approximation_angle.png": _gamma, "tangential_force.png": _tangential,
         "passivity.png": _passivity, "update_rate.png": _update_rate,
         "indirect_gain.png": _gain, "velocity_noise.png": _velocity_noise,
+        "seed_drift.png": _seed_drift,
     }
     written = []
     for name in sorted(wanted):
@@ -622,5 +646,38 @@ def _velocity_noise(ctx, studies, plt):
                          for c in cs},
             "velocity noise std [rad/s] (0 drawn at 1e-3)", "passivity min [J]", logx=True)
     fig.suptitle("plain_wall_50hz: brake-shaft velocity noise", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def _seed_drift(ctx, studies, plt):
+    """Claim 4: direct at the first DRIFT_RUNS reading, every seed: δ and the F/T-noise impulse."""
+    import numpy as np
+
+    label, name, over = rp.DRIFT_RUNS[0]
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    for seed in ctx.seeds:
+        r = ctx.result(name, "direct", rp.seeded(over, seed))
+        rec = r.recording
+        t = rec["t_s"]
+        n = np.asarray(r.scenario.wall.normal)
+        noise = (rec["hand_force_meas_N"] - rec["hand_force_N"]) @ n
+        inside = np.nonzero(rec["penetration_m"] > 0.0)[0]
+        start = int(np.argmax(t > t[inside[0]] + metrics.SETTLE_S)) if len(inside) else 0
+        impulse = np.full(len(t), np.nan)
+        impulse[start:] = np.cumsum(noise[start:]) * r.scenario.control_period_s
+        smooth = rp.is_smooth(ctx.summary(name, "direct", rp.seeded(over, seed)))
+        style = dict(lw=0.8, ls="-" if not smooth else "--",
+                     label=f"seed {seed} ({r.metrics['contact_count']} contacts)")
+        axes[0].plot(t, rec["penetration_m"] * 1e3, **style)
+        axes[1].plot(t, impulse * 1e3, **style)
+    axes[0].set_ylabel("penetration δ [mm]")
+    axes[0].set_title(f"direct, {name}, {label}: solid = chatters, dashed = smooth", fontsize=9)
+    axes[1].set_ylabel("running ∫ F/T noise·n dt [mN·s]\n(< 0: reading overstates the push)")
+    axes[1].set_xlabel("t [s]")
+    for ax in axes:
+        ax.grid(True, lw=0.3)
+        ax.axhline(0, color="0.5", ls=":")
+    axes[0].legend(fontsize=7, ncol=3)
     fig.tight_layout()
     return fig
