@@ -20,7 +20,7 @@ Entity paths mirror the architecture:
                                      constraint allows now; `reference` the arrows R1±, R2±.
   device/brake{1,2}/torque_N_m       series: commanded, actual
   device/brake{1,2}/shaft_speed_rad_per_s
-                                     series: measured, estimated (the controller's estimate)
+                                     series: measured, estimated (filtered sensor estimate)
   device/brake{1,2}/stuck            1 while the brake holds (the `metrics` definition)
   device/brake_energy_J
   controller/{alpha, passivity_J, approx_angle_deg, region}
@@ -32,8 +32,9 @@ Entity paths mirror the architecture:
 Scalar series are never decimated: one value per control tick, exactly the recorded arrays
 (`SCALARS` maps each entity to its series; `scalar_series` gives the values a trace holds).
 Related series share one entity (a vector's components, commanded/actual, measured/estimated)
-and so one chunk: Rerun's cost is about per row of a chunk (row id, time, offsets, encoding,
-compression), so 15 entities of 4000 rows cost about 2/3 of 22 (measured).
+and so one chunk: Rerun's cost grows with the rows it gets (each row has a row id, a time and
+offsets to encode and compress), so 22 series in 15 entities send a third fewer rows than one
+entity per series.
 Styles (series names and colours, wall, FME colours and labels) are logged once, as static
 data (the run-independent ones built once per process as chunks); bulk data goes out with
 `send_columns`: in one go after the run for a file alone (the cheapest), or chunk by chunk
