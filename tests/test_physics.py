@@ -21,7 +21,9 @@ IDS = [f"{p.stem}-{k}" for p, k in CASES]
 #   unsticks, and with it a re-contact's peak, shifts with the step. 0.2 mm is ~15% of the
 #   ~1.3 mm peaks at 50 Hz and below what the paper's Fig. 8 resolves. Measured worst case over
 #   the shipped scenarios: 0.16 mm (tdpc, plain wall 50 Hz).
-# - tangential_distance_m: 2 mm of ~115 mm travelled (<2%); measured worst case 1.1 mm.
+# - tangential_distance_m: 2 mm of ~115 mm travelled (<2%); measured worst case 1.3 mm
+#   (indirect, plain wall 20 Hz). Both measured with `passive-haptic sweep SCENARIO
+#   --grid device.timestep_s=0.0005,0.00025 --controllers none,tdpc,direct,indirect`.
 PENETRATION_TOL_M = 2e-4
 DISTANCE_TOL_M = 2e-3
 
