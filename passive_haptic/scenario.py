@@ -148,22 +148,29 @@ def from_dict(document: Mapping[str, Any], source: str = "<dict>") -> Scenario:
 
 
 def _plugin_keys(raw: Mapping[str, Any], source: str) -> tuple[schema.Key, ...]:
-    """Extra [controller] keys that the named controller declares in its PARAMETERS."""
+    """Extra [controller] keys that registered controllers declare in their PARAMETERS."""
     from passive_haptic.controllers import registry
 
     kind = raw.get("kind", "none")
     if not isinstance(kind, str):
         return ()
     try:
-        cls = registry.get(kind)
+        registry.get(kind)
     except KeyError:
         known = registry.names()
         close = difflib.get_close_matches(kind, known, n=1)
         hint = f"; did you mean '{close[0]}'?" if close else ""
         raise ScenarioError(f"{source}: 'controller.kind': unknown controller '{kind}' "
                             f"(known: {', '.join(known)}){hint}") from None
+    # Every registered controller's keys are accepted (each validated by its own Key), so one
+    # file can carry a plugin's keys and still run under any controller (compare, check).
     builtin = {k.name for k in schema.CONTROLLER}
-    return tuple(k for k in getattr(cls, "PARAMETERS", ()) if k.name not in builtin)
+    extra: dict[str, schema.Key] = {}
+    for name in registry.names():
+        for key in getattr(registry.get(name), "PARAMETERS", ()):
+            if key.name not in builtin:
+                extra.setdefault(key.name, key)
+    return tuple(extra.values())
 
 
 def _unknown(source: str, key: str, known: list[str], where: str = "") -> str:

@@ -348,8 +348,10 @@ class TraceWriter:
                 self._warn(f"no Rerun viewer listening at {connect_url}: writing the file only")
                 self._streaming = False
             else:
-                raise ScenarioError(f"no Rerun viewer listening at {connect_url} "
-                                    "(start one with `rerun`, or use --spawn)")
+                hint = ("the spawned viewer did not start listening (no display?); start one with "
+                        "`rerun --serve-grpc` and use --connect" if spawn else
+                        "start one with `rerun` (or `rerun --serve-grpc` without a display), or use --spawn")
+                raise ScenarioError(f"no Rerun viewer listening at {connect_url} ({hint})")
         if not sinks:
             raise ValueError("TraceWriter needs a file, a viewer URL or spawn")
         self.stream.set_sinks(*sinks)

@@ -25,9 +25,10 @@ def metrics():
 
 @pytest.mark.parametrize("kind", BUILTIN)
 def test_penetration_stays_millimetric(metrics, kind):
-    # The first contact dominates: the brake lag (τ = 9.1 ms) and the VE hold (20 ms at 50 Hz,
-    # 50 ms at 20 Hz) let the handle in before the brake bites. Measured: 1.2–1.45 mm at 50 Hz,
-    # 2.3–2.9 mm at 20 Hz.
+    # The first contact dominates. The VE hold (20 ms at 50 Hz, 50 ms at 20 Hz) lets the handle
+    # in before the first in-wall sample; after it the 1 N·m brake stops the 3 N hand within a
+    # few ms, so the brake lag matters little (docs/reproduction.md, claim 5). Measured:
+    # 1.2–1.45 mm at 50 Hz, 2.3–2.9 mm at 20 Hz.
     assert metrics[50, kind]["max_penetration_m"] < 2.0e-3
     assert metrics[20, kind]["max_penetration_m"] < 3.5e-3
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
-from passive_haptic import cli
+from passive_haptic import cli, schema
 from passive_haptic.controllers import registry
 from tests.conftest import SCENARIO_DIR
 
@@ -90,3 +90,32 @@ def test_entry_point_controller_runs_from_the_command_line(tmp_path):
     metrics = json.loads(out.read_text())
     assert metrics["controller"] == "half"  # the name it was registered and run by
     assert metrics["alpha_mean"] == 0.5
+
+
+class ScaledAlpha(ph.Controller):
+    """α from its own [controller] key."""
+
+    name = "scaled_alpha"
+    PARAMETERS = (schema.Key("my_alpha", "float", 0.5, doc="the constant α", low=0.0, high=1.0),)
+
+    def alpha(self, s):
+        return self.params.my_alpha
+
+
+def test_a_plugins_own_keys_work_under_every_controller(tmp_path, capsys):
+    """A file with a plugin's key still runs under the built-ins (compare, check re-validate
+    it per controller), and the key is validated by the plugin's Key."""
+    ph.register(ScaledAlpha)
+    try:
+        text = (SCENARIO_DIR / "pullout_50hz.toml").read_text().split("[expect]")[0]
+        text = text.replace('kind = "none"', 'kind = "scaled_alpha"\nmy_alpha = 0.25')
+        text = text.replace("duration_s = 2.0", "duration_s = 0.5")
+        path = tmp_path / "s.toml"
+        path.write_text(text + "[expect]\nbrake_energy_J = { max = 0.0 }\n\n[expect.none]\n[expect.scaled_alpha]\n")
+        assert cli.main(["check", str(path)]) == 0
+        assert ph.run_scenario(ph.load_scenario(path)).metrics["alpha_mean"] == 0.25
+        path.write_text(text.replace("my_alpha = 0.25", "my_alpha = 2.0"))
+        with pytest.raises(ph.ScenarioError, match="my_alpha"):
+            ph.load_scenario(path)
+    finally:
+        registry.unregister(ScaledAlpha.name)
