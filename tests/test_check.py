@@ -77,3 +77,20 @@ def test_a_folder_named_like_a_scenario_is_not_read_as_one(tmp_path, capsys):
     (tmp_path / "sub.toml").mkdir()
     _write(tmp_path, "[expect]\nbrake_energy_J = { max = 0.0 }\n")
     assert cli.main(["check", str(tmp_path)]) == 0
+
+
+def test_a_jammed_slide_is_warned_about_and_a_free_one_is_not(tmp_path, capsys):
+    """Wall turned −5°: its normal lines up with R2− at the start, both brakes hold and the
+    handle does not slide (docs/reproduction.md robustness range); +5° slides."""
+    import math
+
+    base = (SCENARIO_DIR / "plain_wall_50hz.toml").read_text().split("[expect]")[0]
+    base = base.replace("duration_s = 4.0", "duration_s = 1.0")
+    for deg, jammed in ((-5.0, True), (5.0, False)):
+        a = math.radians(deg)
+        text = base.replace("normal = [0.0, -1.0]", f"normal = [{math.sin(a)}, {-math.cos(a)}]")
+        text = text.replace("direction = [1.0, 0.0]", f"direction = [{math.cos(a)}, {math.sin(a)}]")
+        path = tmp_path / f"tilt{deg}.toml"
+        path.write_text(text)
+        assert cli.main(["run", str(path)]) == 0
+        assert ("the device jammed" in capsys.readouterr().err) is jammed

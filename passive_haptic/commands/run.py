@@ -45,6 +45,9 @@ def main(args) -> int:
     print(f"{scenario.name}: controller {result.controller}, "
           f"{metrics['sim_time_s']:.3f} s simulated in {metrics['wall_time_s']:.3f} s")
     print(table({result.controller: result.metrics}))
+    warning = jam_warning(scenario, result.metrics)
+    if warning:
+        print(f"passive-haptic: warning: {warning}", file=sys.stderr)
     if args.json:
         write_json(args.json, metrics)
     if not result.completed:
@@ -54,6 +57,22 @@ def main(args) -> int:
 
 
 PROGRESS_MIN_DURATION_S = 10.0
+JAM_TRAVEL_SHARE = 0.2
+
+
+def jam_warning(scenario, metrics) -> str | None:
+    """A sentence when a slide run barely moved along the wall (both brakes holding: a passive
+    device is rigid then, e.g. when the wall normal lines up with a reference force)."""
+    op = scenario.operator
+    if op.kind != "slide":
+        return None
+    asked = op.speed_m_per_s * metrics["sim_time_s"]
+    travelled = metrics["tangential_distance_m"]
+    if asked > 1e-3 and travelled < JAM_TRAVEL_SHARE * asked:
+        stuck = ", ".join(f"brake {i + 1} {share:.0%}" for i, share in enumerate(metrics["stick_fraction"]))
+        return (f"the handle travelled {travelled * 1e3:.1f} mm along the wall of the "
+                f"{asked * 1e3:.1f} mm the hand asked for: the device jammed (stuck in contact: {stuck})")
+    return None
 
 
 def _progress(scenario):
