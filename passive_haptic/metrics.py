@@ -78,7 +78,6 @@ def compute(rec, scenario) -> dict:
         return {name: math.nan for name in METRIC_NAMES} | {"stick_fraction": [0.0, 0.0],
                                                             "brake_saturation_fraction": [0.0, 0.0],
                                                             "contact_count": 0}
-    dt = scenario.control_period_s
     nx, ny = scenario.wall.normal
     px, py = scenario.wall.point_m
     pos = rec["handle_pos_m"]

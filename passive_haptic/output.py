@@ -16,13 +16,23 @@ import tempfile
 from passive_haptic.errors import ScenarioError
 
 
-def check_target(path: str | os.PathLike) -> pathlib.Path:
+def check_target(path: str | os.PathLike, suffix: str | None = None,
+                 option: str = "") -> pathlib.Path:
     """Checks that an output file can be written, so a bad name fails before a long run.
 
+    Args:
+      path: the output file.
+      suffix: the file type it must have (".png", ".csv"), if any.
+      option: the command-line option that named it, for the message.
+
     Raises:
-      ScenarioError: the folder does not exist or is not writable, or `path` is a folder.
+      ScenarioError: the wrong file type, the folder does not exist or is not writable, or
+        `path` is a folder.
     """
     path = pathlib.Path(path)
+    if suffix is not None and path.suffix.lower() != suffix:
+        where = f"{option} " if option else ""
+        raise ScenarioError(f"{where}{path}: written as {suffix[1:].upper()}; give a {suffix} name")
     folder = path.parent if str(path.parent) else pathlib.Path(".")
     if not folder.is_dir():
         raise ScenarioError(f"{path}: output folder {folder} does not exist")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from passive_haptic.metrics import METRIC_NAMES, flatten
+from passive_haptic.metrics import flatten
 
 UNITS_SCALE = {  # metric: (label, scale) for display
     "max_penetration_m": ("max penetration [mm]", 1e3),

@@ -24,7 +24,7 @@ import pytest
 import passive_haptic as ph
 from passive_haptic import cli, operators, output, runner
 from passive_haptic.controllers import Controller, registry
-from tests.test_validation import BASE, document, toml_text
+from tests.test_validation import document, toml_text
 
 FAULT_S = 0.03  # when the injected faults start
 

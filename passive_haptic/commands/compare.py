@@ -73,9 +73,7 @@ class _Progress:
 
 def main(args) -> int:
     plot = pathlib.Path(args.plot)
-    if plot.suffix.lower() != ".png":
-        raise ScenarioError(f"--plot {plot}: the figure is written as PNG; give a .png name")
-    check_target(plot)
+    check_target(plot, suffix=".png", option="--plot")
     if args.rrd:
         check_target(args.rrd)
     if args.dpi < 10 or args.dpi > 1000:

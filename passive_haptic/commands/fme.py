@@ -35,9 +35,7 @@ def add_parser(sub) -> None:
 
 def main(args) -> int:
     plot = pathlib.Path(args.plot)
-    if plot.suffix.lower() != ".png":
-        raise ScenarioError(f"--plot {plot}: the figure is written as PNG; give a .png name")
-    check_target(plot)
+    check_target(plot, suffix=".png", option="--plot")
     for name in ("theta1_deg", "theta2_deg"):
         if not math.isfinite(getattr(args, name)):
             raise ScenarioError(f"--{name.replace('_', '-')} must be a finite number")

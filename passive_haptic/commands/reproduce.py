@@ -562,8 +562,6 @@ def _gamma(ctx, studies, plt):
 
 
 def _tangential(ctx, studies, plt):
-    import numpy as np
-
     fig, ax = plt.subplots(figsize=(7, 4))
     edges = rp.GAMMA_BIN_EDGES_DEG
     mids = [(a + b) / 2 for a, b in zip(edges[:-1], edges[1:])]

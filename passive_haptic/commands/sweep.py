@@ -41,9 +41,7 @@ def add_parser(sub) -> None:
 
 def main(args) -> int:
     out = pathlib.Path(args.out)
-    if out.suffix.lower() != ".csv":
-        raise ScenarioError(f"--out {out}: the table is written as CSV; give a .csv name")
-    check_target(out)
+    check_target(out, suffix=".csv", option="--out")
     plot = out.with_suffix(".png")
     if args.workers is not None and args.workers < 1:
         raise ScenarioError(f"--workers must be ≥ 1, got {args.workers}")
