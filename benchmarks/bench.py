@@ -11,7 +11,7 @@ shared machine hurts one round, not the result):
   with both brakes at a fixed `frictionloss` (`--bare-friction-N-m`) and no hand force;
 * per controller, the full testbed run (`run_scenario`): the control loop alone (the run's
   own `wall_time_s`) and the whole call (model compile, loop, metrics);
-* per controller, the same run with the `.rrd` trace written (`passive_haptic.trace.run_traced`),
+* per controller, the same run with the `.rrd` trace written (`passive_haptic.output.trace.run_traced`),
   skipped with a note if the trace module is not available;
 * a breakdown of one run per controller: time inside `mj_step` during the run (the physics the
   run really does, contacts and slipping brakes included) versus the Python around it;
@@ -38,11 +38,11 @@ os.environ.setdefault("MUJOCO_GL", "disabled")
 
 import mujoco  # noqa: E402
 
-from passive_haptic import scenario as scenario_mod  # noqa: E402
-from passive_haptic.controllers import BUILTIN  # noqa: E402
-from passive_haptic.device import DeviceGeometry, build_physics  # noqa: E402
-from passive_haptic.output import write_json  # noqa: E402
-from passive_haptic.runner import initial_joint_angles, run_scenario  # noqa: E402
+from passive_haptic.scenario import loader as scenario_mod  # noqa: E402
+from passive_haptic.control.controllers import BUILTIN  # noqa: E402
+from passive_haptic.device.model import DeviceGeometry, build_physics  # noqa: E402
+from passive_haptic.output.files import write_json  # noqa: E402
+from passive_haptic.sim.runner import initial_joint_angles, run_scenario  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 TARGET_RATIO, LIMIT_RATIO, MIN_REAL_TIME_FACTOR = 3.0, 4.0, 50.0
@@ -142,11 +142,11 @@ def median(values):
 
 def _load_trace():
     try:
-        from passive_haptic import trace
+        from passive_haptic.output import trace
     except Exception as err:  # not written yet, or rerun missing
-        return None, f"trace skipped: passive_haptic.trace not importable ({err})"
+        return None, f"trace skipped: passive_haptic.output.trace not importable ({err})"
     if not hasattr(trace, "run_traced"):
-        return None, "trace skipped: passive_haptic.trace has no run_traced()"
+        return None, "trace skipped: passive_haptic.output.trace has no run_traced()"
     return trace, ""
 
 
@@ -205,7 +205,7 @@ def main(argv=None) -> int:
                          "us_per_step": 1e6 * bare_s / (scenario.n_ticks * scenario.substeps),
                          "friction_N_m": args.bare_friction_N_m, "all_s": bare},
         "model_build_s": median(build),
-        "trace": trace_note or "written with passive_haptic.trace.run_traced",
+        "trace": trace_note or "written with passive_haptic.output.trace.run_traced",
         "controllers": {},
     }
     header = (f"{scenario.name}: {sim_s:g} s simulated, timestep {scenario.device.timestep_s:g} s "

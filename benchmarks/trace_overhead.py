@@ -36,10 +36,10 @@ def _timed(fn):
 
 def in_process(scenario_path, controller, reps, folder, duration_s=None):
     started = time.perf_counter()
-    from passive_haptic import scenario as scenario_mod
-    from passive_haptic.runner import run_scenario
+    from passive_haptic.scenario import loader as scenario_mod
+    from passive_haptic.sim.runner import run_scenario
     base_import = time.perf_counter() - started
-    from passive_haptic import trace
+    from passive_haptic.output import trace
     started = time.perf_counter()
     import rerun  # noqa: F401  (trace imports it lazily, on the first trace)
     import rerun.blueprint  # noqa: F401

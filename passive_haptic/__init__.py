@@ -12,8 +12,8 @@ os.environ.setdefault("MUJOCO_GL", "disabled")  # headless: no renderer is used
 
 from passive_haptic.errors import ScenarioError, SimulationError  # noqa: E402
 from passive_haptic.scenario import Scenario, from_dict as scenario_from_dict, load as load_scenario  # noqa: E402
-from passive_haptic.runner import RunResult, run_scenario  # noqa: E402
-from passive_haptic.controllers import Controller, ControlState, register  # noqa: E402
+from passive_haptic.sim.runner import RunResult, run_scenario  # noqa: E402
+from passive_haptic.control.controllers import Controller, ControlState, register  # noqa: E402
 
 __all__ = ["Controller", "ControlState", "RunResult", "Scenario", "ScenarioError",
            "SimulationError", "load_scenario", "register", "run_scenario", "scenario_from_dict"]

@@ -3,7 +3,7 @@
 import pytest
 
 from passive_haptic import cli
-from passive_haptic.commands import check
+from passive_haptic.cli import check
 from tests.conftest import SCENARIO_DIR
 
 

@@ -7,7 +7,7 @@ import sys
 import pytest
 
 import passive_haptic as ph
-from passive_haptic import schema
+from passive_haptic.scenario import schema
 from tests.conftest import ROOT
 from tests.test_validation import BASE
 
@@ -15,12 +15,12 @@ PAGE = ROOT / "docs" / "scenarios.md"
 
 
 def test_page_is_the_generated_markdown():
-    # Regenerate with: python -m passive_haptic.schema > docs/scenarios.md
+    # Regenerate with: python -m passive_haptic.scenario.schema > docs/scenarios.md
     assert PAGE.read_text(encoding="utf-8") == schema.markdown()
 
 
 def test_generator_command_prints_the_page():
-    proc = subprocess.run([sys.executable, "-m", "passive_haptic.schema"], capture_output=True,
+    proc = subprocess.run([sys.executable, "-m", "passive_haptic.scenario.schema"], capture_output=True,
                           text=True, timeout=120, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout == schema.markdown()

@@ -1,4 +1,4 @@
-"""The fast control loop (`runner._loop`) against the plain reference (`passive_haptic.reference`):
+"""The fast control loop (`runner._loop`) against the plain reference (`passive_haptic.sim.reference`):
 the recorded tables must be equal bit for bit, for every built-in controller and a few
 scenarios, as MuJoCo's rollout tests compare `rollout` with a Python loop of `mj_step`."""
 
@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
-from passive_haptic.controllers import BUILTIN
-from passive_haptic.recording import SIGNALS
-from passive_haptic.reference import run_reference
+from passive_haptic.control.controllers import BUILTIN
+from passive_haptic.sim.recording import SIGNALS
+from passive_haptic.sim.reference import run_reference
 from tests.conftest import SCENARIO_DIR
 
 # Short runs that still reach the wall (and, for pull-out, leave it again), so the in-wall

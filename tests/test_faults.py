@@ -22,8 +22,11 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
-from passive_haptic import cli, operators, output, runner
-from passive_haptic.controllers import Controller, registry
+from passive_haptic import cli
+from passive_haptic.environments import operators
+from passive_haptic.output import files as output
+from passive_haptic.sim import runner
+from passive_haptic.control.controllers import Controller, registry
 from tests.test_validation import document, toml_text
 
 FAULT_S = 0.03  # when the injected faults start
@@ -244,7 +247,7 @@ def test_sigint_leaves_a_valid_trace(tmp_path):
                              str(trace)], capture_output=True, text=True, timeout=120)
     assert verify.returncode == 0, verify.stdout + verify.stderr
     # The trace holds what was reached: one value per recorded tick, up to the interrupt.
-    from passive_haptic import trace as trace_mod
+    from passive_haptic.output import trace as trace_mod
 
     times_ns, _ = trace_mod.read_scalars(trace)["controller/alpha"]
     ticks = round(metrics["sim_time_s"] * 1000)

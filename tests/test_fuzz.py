@@ -15,9 +15,9 @@ from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 
 import passive_haptic as ph
-from passive_haptic import schema
-from passive_haptic import scenario as scenario_mod
-from passive_haptic.metrics import METRIC_NAMES
+from passive_haptic.scenario import schema
+from passive_haptic.scenario import loader as scenario_mod
+from passive_haptic.analysis.metrics import METRIC_NAMES
 from tests.test_validation import BASE, toml_text
 
 MAX_PHYSICS_STEPS = 20_000  # per fuzzed run (about 10 ms of wall time per 1000)

@@ -9,7 +9,7 @@ numbers across the bounds fails CI.
 import pytest
 
 import passive_haptic as ph
-from passive_haptic.controllers import BUILTIN
+from passive_haptic.control.controllers import BUILTIN
 from tests.conftest import SCENARIO_DIR
 
 

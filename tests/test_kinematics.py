@@ -12,8 +12,8 @@ def cross2(a, b):
     return a[0] * b[1] - a[1] * b[0]
 
 import passive_haptic as ph
-from passive_haptic import fme
-from passive_haptic.device import DeviceGeometry, build_physics
+from passive_haptic.control import fme
+from passive_haptic.device.model import DeviceGeometry, build_physics
 from tests.conftest import ROOT, minimal_document
 
 

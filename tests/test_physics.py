@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
-from passive_haptic.controllers import BUILTIN
-from passive_haptic.device import build_physics
+from passive_haptic.control.controllers import BUILTIN
+from passive_haptic.device.model import DeviceGeometry, build_physics
+from passive_haptic.sim.runner import initial_joint_angles
 from tests.conftest import SHIPPED, minimal_document
 
 CASES = [(path, kind) for path in SHIPPED for kind in BUILTIN]
@@ -92,7 +93,7 @@ def _creep_m_per_s(noslip_iterations: int, push_N: float = 3.0, torque_N_m: floa
     scenario = ph.scenario_from_dict(doc)
     physics = build_physics(scenario)
     m, d = physics.model.ptr, physics.data.ptr
-    q = ph.runner.initial_joint_angles(scenario, ph.device.DeviceGeometry.from_model(m))
+    q = initial_joint_angles(scenario, DeviceGeometry.from_model(m))
     d.qpos[:] = q
     m.tendon_frictionloss[:] = torque_N_m
     mujoco.mj_forward(m, d)
@@ -131,7 +132,7 @@ def test_both_brakes_stuck_make_the_device_rigid_in_every_direction():
         scenario = ph.scenario_from_dict(doc)
         physics = build_physics(scenario)
         m, d = physics.model.ptr, physics.data.ptr
-        d.qpos[:] = ph.runner.initial_joint_angles(scenario, ph.device.DeviceGeometry.from_model(m))
+        d.qpos[:] = initial_joint_angles(scenario, DeviceGeometry.from_model(m))
         m.tendon_frictionloss[:] = 1.0
         mujoco.mj_forward(m, d)
         start = d.site_xpos[m.site("handle").id].copy()

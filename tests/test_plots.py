@@ -6,8 +6,18 @@ import sys
 import numpy as np
 import pytest
 
-from passive_haptic import cli, fme, fme_plot, plots, runner, trace
-from passive_haptic.controllers import BUILTIN
+from passive_haptic import cli
+
+from passive_haptic.control import fme
+
+from passive_haptic.output.figures import fme as fme_plot
+
+from passive_haptic.output.figures import compare as plots
+
+from passive_haptic.sim import runner
+
+from passive_haptic.output import trace
+from passive_haptic.control.controllers import BUILTIN
 from tests.conftest import SCENARIO_DIR
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

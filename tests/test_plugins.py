@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
-from passive_haptic import cli, schema
-from passive_haptic.controllers import registry
+from passive_haptic import cli
+from passive_haptic.scenario import schema
+from passive_haptic.control.controllers import registry
 from tests.conftest import SCENARIO_DIR
 
 
@@ -69,7 +70,7 @@ def test_entry_point_controller_runs_from_the_command_line(tmp_path):
     """A controller in an installed distribution's `passive_haptic.controllers` entry points
     runs by name without editing the package (a dist-info on the path is what pip installs)."""
     (tmp_path / "my_brake_law.py").write_text(textwrap.dedent("""
-        from passive_haptic.controllers import Controller
+        from passive_haptic.control.controllers import Controller
 
         class HalfAlpha(Controller):
             name = "half_alpha"

@@ -11,7 +11,13 @@ import time
 import numpy as np
 import pytest
 
-from passive_haptic import cli, metrics, runner, trace
+from passive_haptic import cli
+
+from passive_haptic.analysis import metrics
+
+from passive_haptic.sim import runner
+
+from passive_haptic.output import trace
 from passive_haptic.errors import SimulationError
 from tests.conftest import SCENARIO_DIR
 

@@ -10,7 +10,10 @@ import subprocess
 import pytest
 
 import passive_haptic as ph
-from passive_haptic import cli, schema
+from passive_haptic import cli
+
+# A small valid scenario: a 50 ms slide toward the paper's wall.
+from passive_haptic.scenario import schema
 
 # A small valid scenario: a 50 ms slide toward the paper's wall.
 BASE = {

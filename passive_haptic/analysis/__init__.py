@@ -1,0 +1,1 @@
+"""Analysis of recorded runs: the masks every consumer shares and the metrics."""

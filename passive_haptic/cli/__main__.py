@@ -1,0 +1,7 @@
+"""`python -m passive_haptic.cli`: the command line."""
+
+import sys
+
+from passive_haptic.cli.app import main
+
+sys.exit(main())

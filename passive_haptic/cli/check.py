@@ -1,0 +1,80 @@
+"""`passive-haptic check PATH...`: run scenarios against their [expect] bounds."""
+
+from __future__ import annotations
+
+import math
+import sys
+import pathlib
+
+from passive_haptic.scenario import loader as scenario_mod
+from passive_haptic.errors import ScenarioError
+from passive_haptic.analysis.metrics import flatten
+from passive_haptic.sim.runner import run_scenario
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("check", help="run scenarios against their [expect] bounds "
+                                     "(non-zero exit on any failure)")
+    p.add_argument("paths", nargs="+", metavar="PATH", help="scenario files or folders of them")
+    p.set_defaults(func=main)
+
+
+def scenario_files(paths) -> list[pathlib.Path]:
+    files = []
+    for raw in paths:
+        path = pathlib.Path(raw)
+        if path.is_dir():
+            found = sorted(p for p in path.glob("*.toml") if p.is_file())
+            if not found:
+                raise ScenarioError(f"{path}: no .toml scenario files in this folder")
+            files += found
+        elif path.is_file():
+            files.append(path)
+        else:
+            raise ScenarioError(f"{path}: no such file or folder")
+    return files
+
+
+def controllers_to_check(scenario) -> list[str]:
+    named = [k for k in scenario.expect if k != "*"]
+    return named or [scenario.controller.kind]
+
+
+def evaluate(metrics: dict, bounds: dict) -> list[tuple[str, float, str, float, bool]]:
+    """Rows (metric, value, op, bound, ok) for every bound."""
+    flat = flatten(metrics)
+    rows = []
+    for metric, bound in bounds.items():
+        value = flat.get(metric, math.nan)
+        for op, limit in bound.items():
+            ok = (value >= limit) if op == "min" else (value <= limit)
+            ok = bool(ok) and not (isinstance(value, float) and math.isnan(value))
+            rows.append((metric, value, "≥" if op == "min" else "≤", limit, ok))
+    return rows
+
+
+def main(args) -> int:
+    scenarios = [scenario_mod.load(p) for p in scenario_files(args.paths)]  # validate all first
+    failures = checked = 0
+    print(f"{'scenario':<24} {'controller':<10} {'metric':<32} {'value':>12}   bound        result")
+    for scenario in scenarios:
+        if not any(scenario.expect.values()) and len(scenario.expect) <= 1:
+            print(f"{scenario.name:<24} {'-':<10} (no [expect] table: skipped)")
+            continue
+        for kind in controllers_to_check(scenario):
+            result = run_scenario(scenario, controller=kind)
+            if not result.completed:  # Ctrl-C: a cut-short run proves nothing either way
+                print(f"interrupted during {scenario.name} / {kind}: "
+                      f"{checked - failures} passed, {failures} failed so far")
+                return 130
+            bounds = dict(scenario.expect.get("*", {})) | scenario.expect.get(kind, {})
+            for metric, value, op, limit, ok in evaluate(result.metrics, bounds):
+                checked += 1
+                failures += not ok
+                print(f"{scenario.name:<24} {kind:<10} {metric:<32} {value:>12.5g}   "
+                      f"{op} {limit:<10.4g} {'pass' if ok else 'FAIL'}")
+    print(f"{checked - failures} passed, {failures} failed")
+    if checked == 0:  # a gate that checks nothing must not pass silently
+        print("check: no [expect] bounds in any scenario given: nothing was checked", file=sys.stderr)
+        return 1
+    return 1 if failures else 0

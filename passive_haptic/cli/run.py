@@ -1,0 +1,101 @@
+"""`passive-haptic run SCENARIO [--controller KIND] [--json FILE] [--rrd FILE]`."""
+
+from __future__ import annotations
+
+import sys
+
+from passive_haptic.scenario import loader as scenario_mod
+from passive_haptic.output.files import atomic_path, check_target, write_json
+from passive_haptic.sim.runner import run_scenario
+from passive_haptic.output.summary import table
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("run", help="run one scenario headless and print its metrics")
+    p.add_argument("scenario", help="scenario TOML file")
+    p.add_argument("--controller", metavar="KIND", help="override [controller] kind")
+    p.add_argument("--json", metavar="FILE", help="write the metrics as one JSON object")
+    p.add_argument("--rrd", metavar="FILE",
+                   help="write a Rerun trace of the run (open it with `rerun FILE`)")
+    p.add_argument("--connect", metavar="URL", nargs="?", const="",
+                   help="stream the trace live to a running Rerun viewer "
+                        "(default rerun+http://127.0.0.1:9876/proxy)")
+    p.add_argument("--spawn", action="store_true",
+                   help="start a Rerun viewer and stream the trace to it live")
+    p.set_defaults(func=main)
+
+
+def main(args) -> int:
+    scenario = scenario_mod.load(args.scenario)
+    if args.json:
+        check_target(args.json)  # a bad output name fails before the run, exit 2
+    if args.rrd:
+        check_target(args.rrd)
+    progress = _progress(scenario)
+    try:
+        if args.rrd or args.connect is not None or args.spawn:
+            result = _run_traced(scenario, args, progress)
+        else:
+            result = run_scenario(scenario, controller=args.controller, progress=progress)
+    finally:
+        if progress is not None:
+            print(file=sys.stderr)
+    metrics = dict(result.metrics)
+    metrics = {"scenario": scenario.name, "controller": result.controller} | metrics
+    print(f"{scenario.name}: controller {result.controller}, "
+          f"{metrics['sim_time_s']:.3f} s simulated in {metrics['wall_time_s']:.3f} s")
+    print(table({result.controller: result.metrics}))
+    warning = jam_warning(scenario, result.metrics)
+    if warning:
+        print(f"passive-haptic: warning: {warning}", file=sys.stderr)
+    if args.json:
+        write_json(args.json, metrics)
+    if not result.completed:
+        print("interrupted: metrics cover the part that ran", file=sys.stderr)
+        return 130
+    return 0
+
+
+PROGRESS_MIN_DURATION_S = 10.0
+JAM_TRAVEL_SHARE = 0.2
+
+
+def jam_warning(scenario, metrics) -> str | None:
+    """A sentence when a slide run barely moved along the wall (both brakes holding: a passive
+    device is rigid then, e.g. when the wall normal lines up with a reference force)."""
+    op = scenario.operator
+    if op.kind != "slide":
+        return None
+    asked = op.speed_m_per_s * metrics["sim_time_s"]
+    travelled = metrics["tangential_distance_m"]
+    if asked > 1e-3 and travelled < JAM_TRAVEL_SHARE * asked:
+        stuck = ", ".join(f"brake {i + 1} {share:.0%}" for i, share in enumerate(metrics["stick_fraction"]))
+        return (f"the handle travelled {travelled * 1e3:.1f} mm along the wall of the "
+                f"{asked * 1e3:.1f} mm the hand asked for: the device jammed (stuck in contact: {stuck})")
+    return None
+
+
+def _progress(scenario):
+    """A live percentage on stderr for long runs on a terminal (None otherwise)."""
+    if scenario.duration_s < PROGRESS_MIN_DURATION_S or not sys.stderr.isatty():
+        return None
+
+    def show(fraction: float) -> None:
+        print(f"\r  {scenario.name}: {fraction:4.0%} of {scenario.duration_s:g} s simulated",
+              end="", file=sys.stderr, flush=True)
+
+    return show
+
+
+def _run_traced(scenario, args, progress=None):
+    """The run with a Rerun trace; the file appears complete under its name or not at all."""
+    from passive_haptic.output import trace  # imports rerun only when a trace is asked for
+
+    live = {"connect_url": (args.connect or trace.DEFAULT_URL) if args.connect is not None else None,
+            "spawn": args.spawn}
+    if not args.rrd:
+        return trace.run_traced(scenario, args.controller, progress=progress, **live)
+    with atomic_path(args.rrd) as tmp:
+        result = trace.run_traced(scenario, args.controller, rrd_path=tmp, progress=progress, **live)
+    print(f"trace: {args.rrd} (open it with `rerun {args.rrd}`)")
+    return result

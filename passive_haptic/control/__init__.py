@@ -1,0 +1,2 @@
+"""Control: the passive FME and passive constraint (`fme`) and the brake-control laws
+(`controllers`)."""

@@ -1,0 +1,7 @@
+"""Brake controllers (SPEC §5): `none`, `tdpc`, `direct`, `indirect`, and any registered one."""
+
+from passive_haptic.control.controllers.base import AlphaLimiter, Controller, ControlState
+from passive_haptic.control.controllers.registry import BUILTIN, get, names, register, unregister
+
+__all__ = ["AlphaLimiter", "BUILTIN", "Controller", "ControlState", "get", "names", "register",
+           "unregister"]

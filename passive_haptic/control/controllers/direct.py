@@ -1,0 +1,44 @@
+r"""`direct`: the paper's direct α-scaling law (§4.1, Eq. 14).
+
+    α = −(Fh·Fd) / (Fc·Fd),  clipped to [0, 1];  α = 0 when Fh·Fd ≥ 0,
+
+so that the resultant normal force on the handle, (Fh + α Fc)·Fd, vanishes. Fh is the F/T
+reading (the hand's force on the handle), Fd and Fc are forces displayed on the hand.
+
+When to use Eq. 14 (`direct_reading`):
+  * `literal`: when Fd·v > 0 (outward motion), α = 1 otherwise, Fd·v = 0 included;
+  * `ours` (default): unless the handle moves inward faster than `inward_threshold_m_per_s`.
+    With the literal reading a stuck brake (v = 0, α = 1) never unsticks, which contradicts the
+    paper's own result that brake 2 does not stick under direct control; and while stuck the
+    sign of Fd·v is the sign of sensor noise.
+Then |α(k) − α(k−1)| is limited (paper §5.2), see `AlphaLimiter`.
+"""
+
+from passive_haptic.control.controllers.base import AlphaLimiter, Controller, ControlState
+
+
+class Direct(Controller):
+    name = "direct"
+
+    def reset(self) -> None:
+        p = self.params
+        self.limiter = AlphaLimiter(p, self.dt_s, self.brake_response_s)
+        self.literal = p.direct_reading == "literal"
+        self.inward_threshold = p.inward_threshold_m_per_s
+
+    def alpha(self, s: ControlState) -> float:
+        if not s.in_wall:
+            return self.limiter(1.0, reset=True)
+        v_out = s.v_x * s.nd_x + s.v_y * s.nd_y
+        if self.literal:
+            use_eq14 = s.fd_x * s.v_x + s.fd_y * s.v_y > 0.0
+        else:
+            use_eq14 = v_out > -self.inward_threshold
+        if not use_eq14:
+            return self.limiter(1.0, reset=True)
+        fc_fd = s.fc_x * s.fd_x + s.fc_y * s.fd_y
+        if fc_fd <= 0.0:  # no displayable force: α has no effect, hold it
+            return self.limiter.value
+        fh_fd = s.fh_x * s.fd_x + s.fh_y * s.fd_y
+        target = 0.0 if fh_fd >= 0.0 else min(1.0, -fh_fd / fc_fd)
+        return self.limiter(target)

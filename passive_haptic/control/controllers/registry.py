@@ -1,0 +1,71 @@
+"""Controllers by name: the built-in four, entry points, and `register()` from Python.
+
+A researcher's controller runs by name like the built-ins, without editing the package:
+
+* from Python: `passive_haptic.control.controllers.register(MyController)`;
+* from an installed package: an entry point in the group `passive_haptic.controllers`, e.g. in
+  its pyproject.toml `[project.entry-points."passive_haptic.controllers"]
+  mine = "my_pkg.module:MyController"`.
+
+Scenario files only name controllers; they never import code.
+"""
+
+from __future__ import annotations
+
+from importlib import metadata
+
+from passive_haptic.control.controllers.base import Controller
+from passive_haptic.control.controllers.direct import Direct
+from passive_haptic.control.controllers.indirect import Indirect
+from passive_haptic.control.controllers.none import NoControl
+from passive_haptic.control.controllers.tdpc import TDPC
+
+ENTRY_POINT_GROUP = "passive_haptic.controllers"
+BUILTIN = ("none", "tdpc", "direct", "indirect")
+
+_registry: dict[str, type[Controller]] = {c.name: c for c in (NoControl, TDPC, Direct, Indirect)}
+_entry_points_loaded = False
+
+
+def register(cls: type[Controller], name: str | None = None) -> type[Controller]:
+    """Registers a controller class under `name` (default: `cls.name`). Usable as a decorator."""
+    if not (isinstance(cls, type) and issubclass(cls, Controller)):
+        raise TypeError(f"{cls!r} is not a subclass of passive_haptic.control.controllers.Controller")
+    key = name or cls.name
+    if not key or key == Controller.name:
+        raise ValueError(f"{cls.__name__} needs a name")
+    _registry[key] = cls
+    return cls
+
+
+def unregister(name: str) -> None:
+    if name in BUILTIN:
+        raise ValueError(f"cannot unregister the built-in controller '{name}'")
+    _registry.pop(name, None)
+
+
+def _load_entry_points() -> None:
+    global _entry_points_loaded
+    if _entry_points_loaded:
+        return
+    _entry_points_loaded = True
+    for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
+        if ep.name in _registry:
+            continue
+        try:
+            register(ep.load(), ep.name)
+        except Exception as err:  # a broken plugin must not break the built-ins
+            import warnings
+
+            warnings.warn(f"controller entry point '{ep.name}' failed to load: {err}")
+
+
+def names() -> list[str]:
+    _load_entry_points()
+    return list(_registry)
+
+
+def get(name: str) -> type[Controller]:
+    """The controller class registered under `name` (KeyError if none)."""
+    _load_entry_points()
+    return _registry[name]

@@ -1,0 +1,1 @@
+"""Virtual environments: what the handle touches (walls) and who holds it (scripted operators)."""

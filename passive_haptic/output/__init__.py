@@ -1,0 +1,1 @@
+"""Output: files written atomically, summaries, Rerun traces and figures."""

@@ -1,0 +1,1 @@
+"""Figures, drawn on `matplotlib.figure.Figure` objects (no global backend switch)."""

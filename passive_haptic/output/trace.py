@@ -1,0 +1,645 @@
+"""Rerun traces of a run: one `.rrd` file (and/or a live stream) per run, timeline `sim_time`.
+
+Entity paths mirror the architecture:
+
+  world/wall                         the wall surface (static)
+  world/arm                          the arm's links (strip base-elbow-handle) and joints
+                                     (points) at `spatial_rate_hz` (decimated; default 50 Hz)
+  world/handle                       the handle position (decimated)
+  world/handle/force/{desired,control,command,hand}
+                                     Fd, Fc, Fc' = α Fc and the hand force Fh as arrows from the
+                                     handle (decimated). Arrow length is logarithmic in the
+                                     magnitude, ARROW_M_PER_DECADE per decade of newtons, so a
+                                     3 N hand force and a 10⁴ N desired force show together; the
+                                     true values are in the scalar series.
+  world/handle/fme/{quadrants,available,reference}
+                                     the four passive FMEs at the present pose at `fme_rate_hz`
+                                     (default 10 Hz): brake torques up to the limit mapped to
+                                     handle forces, drawn at a fixed scale (m per N) chosen at
+                                     the start pose; `available` is the one the passive
+                                     constraint allows now; `reference` the arrows R1±, R2±.
+  device/brake{1,2}/torque_N_m       series: commanded, actual
+  device/brake{1,2}/shaft_speed_rad_per_s
+                                     series: measured, estimated (filtered sensor estimate)
+  device/brake{1,2}/stuck            1 while the brake holds (the `metrics` definition)
+  device/brake_energy_J
+  controller/{alpha, passivity_J, approx_angle_deg, region}
+  wall/penetration_m
+  wall/desired_force_N               series: x, y
+  operator/hand_force_N              series: x, y
+  handle/position_m                  series: x, y
+
+Scalar series are never decimated: one value per control tick, exactly the recorded arrays
+(`SCALARS` maps each entity to its series; `scalar_series` gives the values a trace holds).
+Related series share one entity (a vector's components, commanded/actual, measured/estimated)
+and so one chunk: Rerun's cost grows with the rows it gets (each row has a row id, a time and
+offsets to encode and compress), so 22 series in 15 entities send a third fewer rows than one
+entity per series.
+Styles (series names and colours, wall, FME colours and labels) are logged once, as static
+data (the run-independent ones built once per process as chunks); bulk data goes out with
+`send_columns`: in one go after the run for a file alone (the cheapest), or chunk by chunk
+while the run goes (the runner's `on_chunk`) when a viewer watches live (`--connect`,
+`--spawn`); the file and the stream then get the same messages.
+The 2-D world view shows y up through a static scale (1, −1) on `world` (Rerun's 2-D views
+draw y down); the logged coordinates are the physical ones.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import sys
+import warnings
+from typing import Callable
+
+import numpy as np
+
+from passive_haptic.control import fme
+
+from passive_haptic.analysis import metrics
+from passive_haptic.device.model import DeviceGeometry
+from passive_haptic.errors import ScenarioError
+from passive_haptic.sim.recording import Recording
+from passive_haptic.scenario import Scenario
+
+
+class _LazyModule:
+    """Imports a module on first attribute access, so importing passive_haptic.output.trace (for its
+    helpers) does not cost rerun's import (about 0.3 s) until a trace is written or read."""
+
+    def __init__(self, name: str):
+        self._name, self._module = name, None
+
+    def __getattr__(self, attr):
+        if self._module is None:
+            self._module = importlib.import_module(self._name)
+        return getattr(self._module, attr)
+
+
+rr = _LazyModule("rerun")
+rrb = _LazyModule("rerun.blueprint")
+pa = _LazyModule("pyarrow")
+
+APPLICATION_ID = "passive_haptic"
+TIMELINE = "sim_time"
+DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
+SPATIAL_RATE_HZ = 50.0
+FME_RATE_HZ = 10.0
+ARROW_M_PER_DECADE = 0.02  # arrow length per decade of force (log scale), m
+FME_EXTENT_M = 0.05  # the largest reference force at the start pose is drawn this long, m
+FME_ARC_POINTS = 12  # points per quarter arc of an FME outline
+CONNECT_TIMEOUT_S = 5.0
+SPAWN_WAIT_S = 5.0  # how long a spawned viewer may take to listen
+
+# Quadrant numbering (sign of brake 1, sign of brake 2 torque), as in passive_haptic.output.figures.fme:
+# 1 = (−, −) and 2 = (+, −) as the paper's text states; 3 and 4 continue counter-clockwise.
+QUADRANT_SIGNS = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))
+QUADRANT_COLORS = ((66, 133, 244), (52, 168, 83), (251, 188, 5), (234, 67, 53))
+REFERENCE_LABELS = ("R1+", "R1-", "R2+", "R2-")
+
+# entity: ((signal, column or None, colour, series name), ...): one entity per quantity, with
+# one series per component or variant, so that related series share one chunk (and one time
+# column): a `send_columns` call costs about the same for 1 or 8 values per row.
+SCALARS = {
+    "device/brake1/torque_N_m": (
+        ("brake_command_N_m", 0, (120, 120, 255), "commanded τ1 [N·m]"),
+        ("brake_torque_N_m", 0, (30, 30, 200), "actual τ1 [N·m]")),
+    "device/brake1/shaft_speed_rad_per_s": (
+        ("shaft_rate_rad_per_s", 0, (30, 30, 200), "ωB1 [rad/s]"),
+        ("shaft_rate_est_rad_per_s", 0, (140, 140, 230), "ωB1 est. [rad/s]")),
+    "device/brake2/torque_N_m": (
+        ("brake_command_N_m", 1, (255, 140, 120), "commanded τ2 [N·m]"),
+        ("brake_torque_N_m", 1, (200, 40, 30), "actual τ2 [N·m]")),
+    "device/brake2/shaft_speed_rad_per_s": (
+        ("shaft_rate_rad_per_s", 1, (200, 40, 30), "ωB2 [rad/s]"),
+        ("shaft_rate_est_rad_per_s", 1, (230, 140, 130), "ωB2 est. [rad/s]")),
+    "device/brake_energy_J": (("brake_energy_J", None, (90, 90, 90), "brake energy [J]"),),
+    "controller/alpha": (("alpha", None, (20, 140, 60), "α"),),
+    "controller/passivity_J": (("passivity_J", None, (120, 40, 160), "passivity W [J]"),),
+    "controller/region": (("region", None, (100, 100, 100),
+                           "region (0 none, 1 I, 2 II, 3 active)"),),
+    "wall/penetration_m": (("penetration_m", None, (200, 40, 30), "δ [m]"),),
+    "wall/desired_force_N": (("desired_force_N", 0, (230, 120, 0), "Fd x [N]"),
+                             ("desired_force_N", 1, (150, 80, 0), "Fd y [N]")),
+    "operator/hand_force_N": (("hand_force_N", 0, (0, 120, 200), "Fhx [N]"),
+                              ("hand_force_N", 1, (0, 60, 120), "Fhy [N]")),
+    "handle/position_m": (("handle_pos_m", 0, (60, 60, 60), "x [m]"),
+                          ("handle_pos_m", 1, (140, 140, 140), "y [m]")),
+}
+DERIVED = {  # entity: ((colour, series name),), computed by `scalar_series`
+    "device/brake1/stuck": (((30, 30, 200), "brake 1 stuck (1 = stuck)"),),
+    "device/brake2/stuck": (((200, 40, 30), "brake 2 stuck (1 = stuck)"),),
+    "controller/approx_angle_deg": (((230, 120, 0), "approximation angle γ [deg]"),),
+}
+FORCE_ARROWS = {  # entity: (signal, colour)
+    "world/handle/force/desired": ("desired_force_N", (230, 120, 0)),
+    "world/handle/force/control": ("control_force_N", (120, 40, 160)),
+    "world/handle/force/command": ("command_force_N", (20, 140, 60)),
+    "world/handle/force/hand": ("hand_force_N", (0, 120, 200)),
+}
+
+
+def series_names(entity: str) -> tuple[str, ...]:
+    """The series names of a scalar entity, in the order of its values' columns."""
+    if entity in SCALARS:
+        return tuple(s[3] for s in SCALARS[entity])
+    return tuple(s[1] for s in DERIVED[entity])
+
+
+_STATIC_CHUNKS: list = []
+
+
+def _styles() -> list:
+    """(entity, archetype) styles that do not depend on the run."""
+    styles = [("world", rr.Transform3D(scale=[1.0, -1.0, 1.0]))]
+    for entity, series in SCALARS.items():
+        styles.append((entity, rr.SeriesLines(colors=[s[2] for s in series],
+                                              names=[s[3] for s in series],
+                                              widths=[1.5] * len(series))))
+    for entity, series in DERIVED.items():
+        styles.append((entity, rr.SeriesLines(colors=[s[0] for s in series],
+                                              names=[s[1] for s in series],
+                                              widths=[1.5] * len(series))))
+    styles.extend([
+        ("world/arm", rr.LineStrips2D.from_fields(colors=[(140, 150, 170)], radii=[0.006])),
+        ("world/arm", rr.Points2D.from_fields(colors=[(60, 60, 60)], radii=[0.008])),
+        ("world/handle", rr.Points2D.from_fields(colors=[(230, 115, 25)], radii=[0.010])),
+        *((entity, rr.Arrows2D.from_fields(colors=[color], radii=[0.0015],
+                                           labels=[entity.rsplit("/", 1)[1]]))
+          for entity, (_, color) in FORCE_ARROWS.items()),
+        ("world/handle/fme/quadrants",
+         rr.LineStrips2D.from_fields(colors=QUADRANT_COLORS, radii=[0.0006],
+                                     labels=[f"passive FME {i + 1}" for i in range(4)])),
+        ("world/handle/fme/available",
+         rr.LineStrips2D.from_fields(colors=[(20, 20, 20)], radii=[0.0015],
+                                     labels=["available passive FME"])),
+        ("world/handle/fme/reference",
+         rr.Arrows2D.from_fields(colors=[(40, 40, 40)], radii=[0.0008],
+                                 labels=list(REFERENCE_LABELS))),
+    ])
+    return styles
+
+
+def _static_chunk(entity: str, archetype) -> "rr.chunk.Chunk":
+    """One static row of `archetype` at `entity`, as `log(..., static=True)` would send it."""
+    columns = [rr.ComponentColumn(b.component_descriptor(), b,
+                                  offsets=np.array([0, len(b.as_arrow_array())], np.int32))
+               for b in archetype.as_component_batches()]
+    return rr.chunk.Chunk.from_columns(entity, indexes=[], columns=columns)
+
+
+def _static_chunks() -> list:
+    """The styles as static chunks, built once per process and sent to every recording in one
+    call (chunks take the identity of the recording they are sent to)."""
+    if not _STATIC_CHUNKS:
+        _STATIC_CHUNKS.extend(_static_chunk(entity, style) for entity, style in _styles())
+    return _STATIC_CHUNKS
+
+
+class _Arrow:
+    """A ready arrow array as a component batch (for `rr.ComponentColumn`)."""
+
+    __slots__ = ("array",)
+
+    def __init__(self, array):
+        self.array = array
+
+    def as_arrow_array(self):
+        return self.array
+
+
+_STRIP_TYPES: list = []
+
+
+def _strips(strips: np.ndarray) -> _Arrow:
+    """(k, m, 2) points → k line strips of m points, as one arrow array (no per-strip loop)."""
+    if not _STRIP_TYPES:  # the component's arrow types, from the SDK itself
+        _STRIP_TYPES.extend([rr.components.LineStrip2DBatch([[[0.0, 0.0], [1.0, 1.0]]])
+                             .as_arrow_array().type,
+                             rr.components.Position2DBatch([[0.0, 0.0]]).as_arrow_array().type])
+    strip_type, point_type = _STRIP_TYPES
+    k, m = strips.shape[:2]
+    points = pa.FixedSizeListArray.from_arrays(
+        pa.array(np.ascontiguousarray(strips, dtype=np.float32).reshape(-1)), type=point_type)
+    offsets = pa.array(np.arange(0, k * m + 1, m, dtype=np.int32))
+    return _Arrow(pa.ListArray.from_arrays(offsets, points, type=strip_type))
+
+
+def _column(descriptor, batch, per_row: int, n: int) -> "rr.ComponentColumn":
+    """A column of n rows of `per_row` instances each from a flat component batch."""
+    return rr.ComponentColumn(descriptor, batch,
+                              offsets=np.arange(0, per_row * n + 1, per_row, dtype=np.int32))
+
+
+def stuck_mask(rec: Recording, stick_threshold_rad_per_s: float, first: int = 0,
+               end: int | None = None) -> np.ndarray:
+    """(n, 2) bool: brake i holding, as `metrics` defines it: |θ̇B| ≤ the stick threshold while
+    the brake torque exceeds STUCK_TORQUE_N_M."""
+    rate = rec["shaft_rate_rad_per_s"][first:end]
+    torque = rec["brake_torque_N_m"][first:end]
+    return (np.abs(rate) <= stick_threshold_rad_per_s) & (torque > metrics.STUCK_TORQUE_N_M)
+
+
+def approx_angle_deg(rec: Recording, first: int = 0, end: int | None = None) -> np.ndarray:
+    """(n,) angle between Fd and Fc, degrees; nan where either is zero."""
+    fd, fc = rec["desired_force_N"][first:end], rec["control_force_N"][first:end]
+    return fme.approximation_angle_deg(fd, fc)
+
+
+def scalar_series(rec: Recording, scenario: Scenario, first: int = 0,
+                  end: int | None = None) -> dict[str, np.ndarray]:
+    """The values each scalar entity of a trace holds for rows [first, end): {entity: (n,) for
+    one series, (n, k) for k series (columns in the order of `series_names`)}."""
+    out = {}
+    for entity, series in SCALARS.items():
+        if len(series) == 1:
+            signal, col = series[0][:2]
+            values = rec[signal][first:end]
+            out[entity] = values if col is None else values[:, col]
+        elif all(s[0] == series[0][0] for s in series) and [s[1] for s in series] == [0, 1]:
+            out[entity] = rec[series[0][0]][first:end]  # both columns of one (n, 2) signal
+        else:
+            out[entity] = np.column_stack([rec[s[0]][first:end, s[1]] for s in series])
+    stuck = stuck_mask(rec, scenario.device.stick_threshold_rad_per_s, first, end)
+    out["device/brake1/stuck"] = stuck[:, 0].astype(float)
+    out["device/brake2/stuck"] = stuck[:, 1].astype(float)
+    out["controller/approx_angle_deg"] = approx_angle_deg(rec, first, end)
+    return out
+
+
+def _sim_time(t_s: np.ndarray) -> rr.TimeColumn:
+    ns = np.round(np.asarray(t_s) * 1e9).astype(np.int64).astype("timedelta64[ns]")
+    return rr.TimeColumn(TIMELINE, duration=ns)
+
+
+def _arrow_vectors(force: np.ndarray) -> np.ndarray:
+    """Force (n, 2) → display vectors along F, ARROW_M_PER_DECADE·log10(1 + |F|/1 N) long."""
+    mag = np.linalg.norm(force, axis=1)
+    length = ARROW_M_PER_DECADE * np.log10(1.0 + mag)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        unit = np.where(mag[:, None] > 0.0, force / mag[:, None], 0.0)
+    return unit * length[:, None]
+
+
+def blueprint(scenario: Scenario, geometry: DeviceGeometry) -> rrb.Blueprint:
+    """The default layout: the arm and the wall (2-D) beside Fig. 8-like time series."""
+    reach = geometry.link1_m + geometry.link2_m
+    bx, by = geometry.base_m
+    world = rrb.Spatial2DView(
+        name="arm and wall (y up)", origin="/", contents=["world/**"],
+        visual_bounds=rrb.VisualBounds2D(x_range=[bx - 0.2 * reach, bx + 1.2 * reach],
+                                         y_range=[-(by + 1.1 * reach), -(by - 0.1 * reach)]))
+    series = rrb.Vertical(
+        rrb.TimeSeriesView(name="handle position [m]", origin="handle/position_m"),
+        rrb.TimeSeriesView(name="penetration δ [m]", origin="wall/penetration_m"),
+        rrb.TimeSeriesView(name="passivity W [J]", origin="controller/passivity_J"),
+        rrb.TimeSeriesView(name="α", origin="controller/alpha",
+                           axis_y=rrb.ScalarAxis(range=(0.0, 1.05))),
+        rrb.TimeSeriesView(name="hand force [N]", origin="operator/hand_force_N"),
+        rrb.TimeSeriesView(name="brake 2 speed [rad/s] and stuck",
+                           contents=["device/brake2/shaft_speed_rad_per_s", "device/brake2/stuck"]),
+        rrb.TimeSeriesView(name="approximation angle γ [deg]",
+                           origin="controller/approx_angle_deg"),
+        rrb.TimeSeriesView(name="brake torques [N·m]", origin="device",
+                           contents=["device/brake1/torque_N_m", "device/brake2/torque_N_m"]),
+        name="Fig. 8-like")
+    return rrb.Blueprint(rrb.Horizontal(world, series, column_shares=[2, 3]), collapse_panels=True)
+
+
+class TraceWriter:
+    """Sends a run's recording to a `.rrd` file and/or a live viewer, chunk by chunk.
+
+    Use `send` as the runner's `on_chunk` callback (rows arrive in order), then `close()`.
+    The file and the stream get the same messages (one recording stream teed to both sinks).
+
+    Args:
+      scenario: the scenario that runs.
+      controller: the controller name (for the recording's name).
+      geometry: the device geometry (`DeviceGeometry.from_model`).
+      rrd_path: file to write (write to a temporary name and rename: see `output.atomic_path`).
+      connect_url: a running viewer's gRPC URL to stream to (None: no stream).
+      spawn: start a viewer and stream to it.
+      spatial_rate_hz, fme_rate_hz: rates of the decimated spatial entities.
+      warn: where warnings go (a viewer that cannot be reached is a warning, not a failure).
+    """
+
+    def __init__(self, scenario: Scenario, controller: str, geometry: DeviceGeometry, *,
+                 rrd_path=None, connect_url: str | None = None, spawn: bool = False,
+                 spatial_rate_hz: float = SPATIAL_RATE_HZ, fme_rate_hz: float = FME_RATE_HZ,
+                 warn: Callable[[str], None] | None = None):
+        self.scenario, self.geometry, self.controller = scenario, geometry, controller
+        self._warn = warn or (lambda msg: print(f"passive-haptic: warning: {msg}", file=sys.stderr))
+        rate = scenario.device.control_rate_hz
+        self.spatial_every = max(1, int(round(rate / spatial_rate_hz)))
+        self.fme_every = max(1, int(round(rate / fme_rate_hz)))
+        self._Ci = np.linalg.inv(geometry.coupling)
+        self._fme_scale = None  # m per N, fixed at the first FME frame
+        self._streaming = bool(connect_url or spawn)
+        self.stream = rr.RecordingStream(APPLICATION_ID, recording_id=_new_id())
+        sinks = []
+        if rrd_path is not None:
+            sinks.append(rr.FileSink(str(rrd_path)))
+        if spawn:
+            port = 9876
+            self.stream.spawn(port=port, connect=False)
+            connect_url = connect_url or f"rerun+http://127.0.0.1:{port}/proxy"
+        if connect_url:
+            if viewer_listening(connect_url, wait_s=SPAWN_WAIT_S if spawn else 0.0):
+                sinks.append(rr.GrpcSink(connect_url))
+            elif sinks:
+                self._warn(f"no Rerun viewer listening at {connect_url}: writing the file only")
+                self._streaming = False
+            else:
+                hint = ("the spawned viewer did not start listening (no display?); start one with "
+                        "`rerun --serve-grpc` and use --connect" if spawn else
+                        "start one with `rerun` (or `rerun --serve-grpc` without a display), or use --spawn")
+                raise ScenarioError(f"no Rerun viewer listening at {connect_url} ({hint})")
+        if not sinks:
+            raise ValueError("TraceWriter needs a file, a viewer URL or spawn")
+        self.stream.set_sinks(*sinks)
+        self._send_layout()
+
+    # -- static content -------------------------------------------------------------------
+    def _send_layout(self) -> None:
+        """Sends the blueprint, the recording's name, the static styles and the wall."""
+        s, g = self.scenario, self.geometry
+        self.stream.send_blueprint(blueprint(s, g))
+        self.stream.send_recording_name(f"{s.name} / {self.controller}")
+        rr.send_chunks(_static_chunks(), recording=self.stream)
+        (px, py), (nx, ny) = s.wall.point_m, s.wall.normal  # the wall depends on the scenario
+        tx, ty = -ny, nx
+        half = 2.0 * (g.link1_m + g.link2_m)
+        surface = [[px - half * tx, py - half * ty], [px + half * tx, py + half * ty]]
+        inside = [[x - 0.01 * nx, y - 0.01 * ny] for x, y in surface]
+        self.stream.log("world/wall",
+                        rr.LineStrips2D([surface, inside], colors=[(90, 90, 90), (200, 200, 200)],
+                                        radii=[0.0015, 0.0005],
+                                        labels=["wall surface", "1 cm inside"]), static=True)
+
+    # -- bulk data --------------------------------------------------------------------------
+    def send(self, rec: Recording, first: int, end: int) -> None:
+        """Sends rows [first, end) of the recording (the runner's `on_chunk` signature)."""
+        if end <= first:
+            return
+        self.send_scalars(rec, first, end)
+        self.send_spatial(rec, first, end)
+        if self._streaming:
+            self.stream.flush(timeout_sec=0.0)  # start pushing to the viewer now
+
+    def send_scalars(self, rec: Recording, first: int, end: int) -> None:
+        """Sends rows [first, end) of every scalar entity, one `send_columns` call each."""
+        stream, n = self.stream, end - first
+        time_col = [_sim_time(rec["t_s"][first:end])]
+        scalars = rr.Scalars.descriptor_scalars()
+        for entity, values in scalar_series(rec, self.scenario, first, end).items():
+            per_row = 1 if values.ndim == 1 else values.shape[1]
+            flat = pa.array(np.ascontiguousarray(values, dtype=np.float64).reshape(-1))
+            rr.send_columns(entity, indexes=time_col,
+                            columns=[_column(scalars, _Arrow(flat), per_row, n)],
+                            recording=stream)
+
+    def send_spatial(self, rec: Recording, first: int, end: int) -> None:
+        """Sends the decimated spatial entities (arm, handle, arrows, FMEs) of rows [first, end)."""
+        self._send_arm(rec, first, end)
+        self._send_fme(rec, first, end)
+
+    def _frames(self, first: int, end: int, every: int) -> np.ndarray:
+        start = -(-first // every) * every
+        return np.arange(start, end, every)
+
+    def _send_arm(self, rec: Recording, first: int, end: int) -> None:
+        rows = self._frames(first, end, self.spatial_every)
+        n = len(rows)
+        if n == 0:
+            return
+        g, stream = self.geometry, self.stream
+        time_col = [_sim_time(rec["t_s"][rows])]
+        q = rec["q_rad"][rows]
+        handle = rec["handle_pos_m"][rows]
+        base = np.broadcast_to(np.asarray(g.base_m, float), (n, 2))
+        elbow = base + g.link1_m * np.column_stack([np.cos(q[:, 0]), np.sin(q[:, 0])])
+        points = np.stack([base, elbow, handle], axis=1)  # (n, 3, 2)
+        comps = rr.components
+        handle_batch = comps.Position2DBatch(handle)
+        rr.send_columns("world/arm", indexes=time_col,
+                        columns=[_column(rr.LineStrips2D.descriptor_strips(),
+                                         _strips(points), 1, n),
+                                 _column(rr.Points2D.descriptor_positions(),
+                                         comps.Position2DBatch(points.reshape(-1, 2)), 3, n)],
+                        recording=stream)
+        rr.send_columns("world/handle", indexes=time_col,
+                        columns=[_column(rr.Points2D.descriptor_positions(), handle_batch, 1, n)],
+                        recording=stream)
+        vectors, origins = rr.Arrows2D.descriptor_vectors(), rr.Arrows2D.descriptor_origins()
+        for entity, (signal, _) in FORCE_ARROWS.items():
+            arrows = comps.Vector2DBatch(_arrow_vectors(rec[signal][rows]))
+            rr.send_columns(entity, indexes=time_col,
+                            columns=[_column(vectors, arrows, 1, n),
+                                     _column(origins, handle_batch, 1, n)],
+                            recording=stream)
+
+    def _send_fme(self, rec: Recording, first: int, end: int) -> None:
+        rows = self._frames(first, end, self.fme_every)
+        n = len(rows)
+        if n == 0:
+            return
+        g, dev, stream = self.geometry, self.scenario.device, self.stream
+        tau_max = dev.brake_max_torque_N_m
+        q = rec["q_rad"][rows]
+        handle = rec["handle_pos_m"][rows]
+        G = jacobians(q, g.link1_m, g.link2_m) @ self._Ci  # (n, 2, 2)
+        GinvT = np.linalg.inv(G).transpose(0, 2, 1)
+        if self._fme_scale is None:
+            longest = np.linalg.norm(GinvT[0], axis=0).max() * tau_max
+            self._fme_scale = FME_EXTENT_M / longest
+        scale = self._fme_scale
+        # (n, 4, m, 2): forces G^-T τ on the quadrant outlines, drawn around the handle.
+        outlines = np.einsum("qmj,nij->nqmi", quadrant_torques(tau_max), GinvT) * scale
+        outlines += handle[:, None, None, :]
+        signs = available_signs(G, rec["shaft_rate_est_rad_per_s"][rows],
+                                rec["hand_force_meas_N"][rows], dev.stick_threshold_rad_per_s)
+        available = outlines[np.arange(n), quadrant_index(signs)]
+        r = GinvT * (tau_max * scale)  # columns: R1+, R2+
+        refs = np.stack([r[:, :, 0], -r[:, :, 0], r[:, :, 1], -r[:, :, 1]], axis=1)  # (n, 4, 2)
+        time_col = [_sim_time(rec["t_s"][rows])]
+        m = outlines.shape[2]
+        comps, strips = rr.components, rr.LineStrips2D.descriptor_strips()
+        rr.send_columns("world/handle/fme/quadrants", indexes=time_col,
+                        columns=[_column(strips, _strips(outlines.reshape(n * 4, m, 2)), 4, n)],
+                        recording=stream)
+        rr.send_columns("world/handle/fme/available", indexes=time_col,
+                        columns=[_column(strips, _strips(available), 1, n)],
+                        recording=stream)
+        rr.send_columns("world/handle/fme/reference", indexes=time_col,
+                        columns=[_column(rr.Arrows2D.descriptor_vectors(),
+                                         comps.Vector2DBatch(refs.reshape(-1, 2)), 4, n),
+                                 _column(rr.Arrows2D.descriptor_origins(),
+                                         comps.Position2DBatch(np.repeat(handle, 4, axis=0)),
+                                         4, n)],
+                        recording=stream)
+
+    def close(self) -> None:
+        """Flushes and closes every sink (the file is complete, footer included, on return)."""
+        if self._streaming:  # disconnect() flushes too, but cannot give up on a dead viewer
+            try:
+                self.stream.flush(timeout_sec=CONNECT_TIMEOUT_S)
+            except RuntimeError as err:  # a viewer that cannot be reached
+                self._warn(f"live stream incomplete: {err}")
+        self.stream.disconnect()
+
+
+def quadrant_torques(tau_max: float) -> np.ndarray:
+    """(4, FME_ARC_POINTS + 2, 2) closed outlines of the four quadrants of the brake-torque disk
+    ‖τ‖ ≤ tau_max; quadrant q has sign(τ_i) = QUADRANT_SIGNS[q][i]."""
+    out = np.zeros((4, FME_ARC_POINTS + 2, 2))
+    phi = np.linspace(0.0, math.pi / 2, FME_ARC_POINTS)
+    for i, (s1, s2) in enumerate(QUADRANT_SIGNS):
+        out[i, 1:-1] = tau_max * np.column_stack([s1 * np.cos(phi), s2 * np.sin(phi)])
+    return out
+
+
+def jacobians(q: np.ndarray, l1: float, l2: float) -> np.ndarray:
+    """(n, 2, 2) handle Jacobians for joint angles q (n, 2); rows as `fme.jacobian`."""
+    a = q[:, 0] + q[:, 1]
+    s1, c1, s12, c12 = np.sin(q[:, 0]), np.cos(q[:, 0]), np.sin(a), np.cos(a)
+    J = np.empty((len(q), 2, 2))
+    J[:, 0, 0], J[:, 0, 1] = -l1 * s1 - l2 * s12, -l2 * s12
+    J[:, 1, 0], J[:, 1, 1] = l1 * c1 + l2 * c12, l2 * c12
+    return J
+
+
+def available_signs(G: np.ndarray, shaft_rate: np.ndarray, hand_force: np.ndarray,
+                    stick_threshold: float) -> np.ndarray:
+    """(n, 2) brake torque signs the passive constraint allows (Eq. 1): opposite to the shaft
+    rate when slipping, opposite to the hand's torque Gᵀ Fh on the shaft when stuck (−1 when
+    that is zero). G (n, 2, 2), shaft_rate and hand_force (n, 2)."""
+    tau_hand = np.einsum("nji,nj->ni", G, hand_force)
+    ref = np.where(np.abs(shaft_rate) > stick_threshold, shaft_rate, tau_hand)
+    return np.where(ref >= 0.0, -1.0, 1.0)
+
+
+def quadrant_index(signs: np.ndarray) -> np.ndarray:
+    """Index into QUADRANT_SIGNS for sign pairs (n, 2)."""
+    code = (signs[:, 0] > 0).astype(int) + 2 * (signs[:, 1] > 0).astype(int)
+    return np.array([0, 1, 3, 2])[code]  # (−,−) (+,−) (−,+) (+,+) → QUADRANT_SIGNS order
+
+
+def viewer_listening(url: str, timeout_s: float = 1.0, wait_s: float = 0.0) -> bool:
+    """Whether something accepts TCP connections at a rerun+http(s)://host:port/... URL
+    (retrying for `wait_s`, e.g. while a spawned viewer starts)."""
+    import socket
+    import time
+    import urllib.parse
+
+    parsed = urllib.parse.urlparse(url.replace("rerun+", "", 1).replace("rerun://", "http://", 1))
+    if not parsed.hostname:
+        raise ScenarioError(f"--connect {url}: expected a URL like {DEFAULT_URL}")
+    port = parsed.port or (443 if parsed.scheme == "https" else 80)
+    deadline = time.monotonic() + wait_s
+    while True:
+        try:
+            with socket.create_connection((parsed.hostname, port), timeout=timeout_s):
+                return True
+        except OSError:
+            if time.monotonic() >= deadline:
+                return False
+            time.sleep(0.2)
+
+
+def _new_id() -> str:
+    import uuid
+
+    return str(uuid.uuid4())
+
+
+def write_trace(path, result, spatial_rate_hz: float = SPATIAL_RATE_HZ,
+                fme_rate_hz: float = FME_RATE_HZ) -> None:
+    """Writes a finished (or interrupted) run's trace to `path` (the caller makes it atomic)."""
+    geometry = DeviceGeometry.from_model(result.physics.model.ptr)
+    writer = TraceWriter(result.scenario, result.controller, geometry, rrd_path=path,
+                         spatial_rate_hz=spatial_rate_hz, fme_rate_hz=fme_rate_hz)
+    try:
+        writer.send(result.recording, 0, result.recording.n)
+    finally:
+        writer.close()
+
+
+def geometry_of(scenario: Scenario) -> DeviceGeometry:
+    """The device geometry, compiled from the scenario's model (one MJCF compile)."""
+    from passive_haptic.device.model import build_physics
+
+    return DeviceGeometry.from_model(build_physics(scenario).model.ptr)
+
+
+def run_traced(scenario: Scenario, controller: str | None = None, *, rrd_path=None,
+               connect_url: str | None = None, spawn: bool = False,
+               progress: Callable[[float], None] | None = None, chunk_s: float = 0.25):
+    """Runs a scenario with a trace: streamed chunk by chunk (every `chunk_s` simulated seconds)
+    if a viewer is asked for, otherwise written once after the run (fewer, larger chunks: the
+    cheapest). Either way an interrupted run's trace holds every recorded tick and the file is
+    complete when this returns.
+
+    Returns:
+      the runner's RunResult.
+    """
+    from passive_haptic.sim.runner import run_scenario
+
+    if not (connect_url or spawn):
+        result = run_scenario(scenario, controller=controller, progress=progress)
+        if rrd_path is not None:
+            write_trace(rrd_path, result)
+        return result
+    kind = controller or scenario.controller.kind
+    writer = TraceWriter(scenario, kind, geometry_of(scenario), rrd_path=rrd_path,
+                         connect_url=connect_url, spawn=spawn)
+    try:
+        chunk_ticks = max(1, int(round(chunk_s * scenario.device.control_rate_hz)))
+        result = run_scenario(scenario, controller=controller, progress=progress,
+                              on_chunk=writer.send, chunk_ticks=chunk_ticks)
+    finally:
+        writer.close()
+    return result
+
+
+def read_scalars(path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Reads a trace's scalar series back: {entity: (sim_time_ns (n,), values (n,) or (n, k))},
+    time-sorted; k > 1 series of one entity come back as columns (see `series_names`).
+
+    Works on files without a footer too (e.g. a viewer's `--save` of a live stream).
+    """
+    parts: dict[str, list] = {}
+    for chunk in _chunks(path):
+        if chunk.is_static or TIMELINE not in chunk.timeline_names:
+            continue
+        batch = chunk.to_record_batch()
+        if "Scalars:scalars" not in batch.schema.names:
+            continue
+        times = batch.column(TIMELINE).cast("int64").to_numpy()
+        column = batch.column("Scalars:scalars")
+        values = column.flatten().to_numpy(zero_copy_only=False)
+        per_row = np.unique(np.diff(column.offsets.to_numpy()))
+        if len(per_row) != 1:
+            raise ValueError(f"{path}: {chunk.entity_path}: rows with different series counts")
+        if per_row[0] != 1:
+            values = values.reshape(len(times), int(per_row[0]))
+        parts.setdefault(chunk.entity_path.lstrip("/"), []).append((times, values))
+    out = {}
+    for entity, pieces in parts.items():
+        times = np.concatenate([p[0] for p in pieces])
+        values = np.concatenate([p[1] for p in pieces])
+        order = np.argsort(times, kind="stable")
+        out[entity] = (times[order], values[order])
+    return out
+
+
+def entity_paths(path) -> set[str]:
+    """Every entity path in a trace's recording (without the leading '/')."""
+    return {chunk.entity_path.lstrip("/") for chunk in _chunks(path)}
+
+
+def _chunks(path):
+    """The chunks of a trace's first recording (a missing footer is not worth a warning here)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="RRD file has no footer")
+        reader = rr.chunk.RrdReader(str(path))
+    return reader.stream()

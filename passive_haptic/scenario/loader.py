@@ -1,0 +1,387 @@
+"""Scenario files: TOML in, a validated `Scenario` out.
+
+Every check runs before anything is simulated, and every failure raises `ScenarioError` with a
+message that names the file, the key and what was expected. The keys, types, defaults and ranges
+live in `passive_haptic.scenario.schema`.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import difflib
+import math
+import pathlib
+import tomllib
+from types import SimpleNamespace
+from typing import Any, Mapping
+
+from passive_haptic.scenario import schema
+from passive_haptic import resources
+from passive_haptic.errors import ScenarioError
+
+
+
+@dataclasses.dataclass
+class Scenario:
+    """A validated scenario.
+
+    Attributes:
+      name, description, duration_s, seed: top-level keys.
+      device, wall, operator, controller: sections as attribute namespaces, defaults filled in,
+        vectors as tuples of floats, the wall normal normalized.
+      expect: {controller kind or "*": {metric: {"min": x, "max": y}}}.
+      source: the file (or "<dict>") the scenario came from, for messages.
+      document: the raw TOML document, for overrides (sweeps) and re-validation.
+    """
+
+    name: str
+    description: str
+    duration_s: float
+    seed: int
+    device: SimpleNamespace
+    wall: SimpleNamespace
+    operator: SimpleNamespace
+    controller: SimpleNamespace
+    expect: dict
+    source: str
+    document: dict
+
+    @property
+    def control_period_s(self) -> float:
+        return 1.0 / self.device.control_rate_hz
+
+    @property
+    def substeps(self) -> int:
+        return int(round(self.control_period_s / self.device.timestep_s))
+
+    @property
+    def ticks_per_update(self) -> int:
+        return int(round(self.device.control_rate_hz / self.wall.update_rate_hz))
+
+    @property
+    def n_ticks(self) -> int:
+        return int(round(self.duration_s * self.device.control_rate_hz))
+
+    @property
+    def model_path(self) -> pathlib.Path:
+        path = pathlib.Path(self.device.model)
+        return path if path.is_absolute() else resources.models_dir() / path
+
+    def with_overrides(self, overrides: Mapping[str, Any]) -> "Scenario":
+        """Returns a new, re-validated scenario with dotted keys replaced.
+
+        Args:
+          overrides: e.g. {"wall.update_rate_hz": 20, "controller.kind": "direct"}.
+        """
+        doc = copy.deepcopy(self.document)
+        for dotted, value in overrides.items():
+            parts = dotted.split(".")
+            node = doc
+            for part in parts[:-1]:
+                node = node.setdefault(part, {})
+                if not isinstance(node, dict):
+                    raise ScenarioError(f"{self.source}: override '{dotted}': '{part}' is not a table")
+            node[parts[-1]] = value
+        return from_dict(doc, self.source)
+
+
+def load(path: str | pathlib.Path) -> Scenario:
+    """Reads and validates a scenario file.
+
+    Raises:
+      ScenarioError: the file is missing, is not valid TOML, or fails validation.
+    """
+    path = resources.resolve_scenario(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such scenario file") from None
+    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as err:
+        raise ScenarioError(f"{path}: cannot read scenario file ({err.__class__.__name__})") from None
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        detail = str(err)
+        if "(at end of document)" in detail:  # e.g. an unclosed array: name the last line
+            last = len(text.rstrip().splitlines()) or 1
+            detail = detail.replace("(at end of document)", f"(at end of document, line {last})")
+        raise ScenarioError(f"{path}: malformed TOML: {detail}") from None
+    return from_dict(document, str(path))
+
+
+def from_dict(document: Mapping[str, Any], source: str = "<dict>") -> Scenario:
+    """Validates a scenario given as a parsed TOML document."""
+    if not isinstance(document, Mapping):
+        raise ScenarioError(f"{source}: a scenario must be a table")
+    document = copy.deepcopy(dict(document))
+    known_sections = set(schema.SECTIONS) - {""} | {"expect"}
+    top_keys = {k.name for k in schema.TOP}
+    for key, value in document.items():
+        if key in top_keys or key in known_sections:
+            continue
+        raise ScenarioError(_unknown(source, key, sorted(top_keys | known_sections)))
+    for section in schema.REQUIRED_SECTIONS:
+        if section not in document:
+            raise ScenarioError(f"{source}: missing required table [{section}]")
+
+    top = _section(document, "", schema.TOP, source)
+    sections = {}
+    for section in ("device", "wall", "operator", "controller"):
+        raw = document.get(section, {})
+        if not isinstance(raw, Mapping):
+            raise ScenarioError(f"{source}: '{section}' must be a table [{section}]")
+        keys = schema.SECTIONS[section]
+        if section == "controller":
+            keys = keys + _plugin_keys(raw, source)
+        sections[section] = SimpleNamespace(**_section(raw, section, keys, source))
+
+    _check_operator_keys(document.get("operator", {}), sections["operator"].kind, source)
+    expect = _expect(document.get("expect", {}), source)
+    scenario = Scenario(
+        name=top["name"], description=top["description"], duration_s=top["duration_s"],
+        seed=top["seed"], device=sections["device"], wall=sections["wall"],
+        operator=sections["operator"], controller=sections["controller"], expect=expect,
+        source=source, document=document)
+    _cross_checks(scenario)
+    return scenario
+
+
+def _plugin_keys(raw: Mapping[str, Any], source: str) -> tuple[schema.Key, ...]:
+    """Extra [controller] keys that registered controllers declare in their PARAMETERS."""
+    from passive_haptic.control.controllers import registry
+
+    kind = raw.get("kind", "none")
+    if not isinstance(kind, str):
+        return ()
+    try:
+        registry.get(kind)
+    except KeyError:
+        known = registry.names()
+        close = difflib.get_close_matches(kind, known, n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise ScenarioError(f"{source}: 'controller.kind': unknown controller '{kind}' "
+                            f"(known: {', '.join(known)}){hint}") from None
+    # Every registered controller's keys are accepted (each validated by its own Key), so one
+    # file can carry a plugin's keys and still run under any controller (compare, check).
+    builtin = {k.name for k in schema.CONTROLLER}
+    extra: dict[str, schema.Key] = {}
+    for name in registry.names():
+        for key in getattr(registry.get(name), "PARAMETERS", ()):
+            if key.name not in builtin:
+                extra.setdefault(key.name, key)
+    return tuple(extra.values())
+
+
+def _unknown(source: str, key: str, known: list[str], where: str = "") -> str:
+    close = difflib.get_close_matches(key, known, n=1, cutoff=0.5)
+    hint = f"; did you mean '{close[0]}'?" if close else ""
+    place = f" in [{where}]" if where else ""
+    return f"{source}: unknown key '{key}'{place}{hint}"
+
+
+def _section(raw: Mapping[str, Any], section: str, keys: tuple[schema.Key, ...], source: str) -> dict:
+    by_name = {k.name: k for k in keys}
+    skip = (set(schema.SECTIONS) - {""}) | {"expect"} if section == "" else set()
+    for name in raw:
+        if name not in by_name and name not in skip:
+            raise ScenarioError(_unknown(source, name, sorted(by_name), section))
+    values = {}
+    for key in keys:
+        label = f"{section}.{key.name}" if section else key.name
+        if key.name in raw:
+            values[key.name] = _coerce(raw[key.name], key, label, source)
+        elif key.default is schema.REQUIRED:
+            where = f" in [{section}]" if section else ""
+            raise ScenarioError(f"{source}: missing required key '{key.name}'{where}")
+        elif key.default is schema.FROM_MODEL:
+            values[key.name] = None  # filled from the compiled model by _fill_from_model
+        else:
+            values[key.name] = _coerce(copy.deepcopy(key.default), key, label, source)
+    return values
+
+
+def _type_name(value: Any) -> str:
+    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
+            list: "an array", dict: "a table"}.get(type(value), type(value).__name__)
+
+
+def _number(value: Any, label: str, source: str, integer: bool = False) -> float | int:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        want = "an integer" if integer else "a number"
+        raise ScenarioError(f"{source}: '{label}' must be {want}, got {_type_name(value)} ({value!r})")
+    if integer and not isinstance(value, int):
+        raise ScenarioError(f"{source}: '{label}' must be an integer, got {value!r}")
+    if isinstance(value, int) and not -2**63 <= value < 2**63:  # TOML's range; overrides may exceed it
+        raise ScenarioError(f"{source}: '{label}' must be a 64-bit integer, got {value}")
+    if not math.isfinite(value):
+        raise ScenarioError(f"{source}: '{label}' must be finite, got {value!r}")
+    return int(value) if integer else float(value)
+
+
+def _coerce(value: Any, key: schema.Key, label: str, source: str) -> Any:
+    kind = key.kind
+    if kind == "str":
+        if not isinstance(value, str):
+            raise ScenarioError(f"{source}: '{label}' must be a string, got {_type_name(value)}")
+        if key.choices and value not in key.choices:
+            close = difflib.get_close_matches(value, key.choices, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise ScenarioError(f"{source}: '{label}' must be one of "
+                                f"{', '.join(key.choices)}; got '{value}'{hint}")
+        return value
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise ScenarioError(f"{source}: '{label}' must be true or false, got {value!r}")
+        return value
+    if kind in ("float", "int"):
+        number = _number(value, label, source, integer=(kind == "int"))
+        _range(number, key, label, source)
+        return number
+    if kind == "vec2":
+        return _vec2(value, label, source)
+    if kind == "floats":
+        if not isinstance(value, list) or not value:
+            raise ScenarioError(f"{source}: '{label}' must be a non-empty array of numbers")
+        return tuple(_number(v, f"{label}[{i}]", source) for i, v in enumerate(value))
+    if kind == "vec2s":
+        if not isinstance(value, list) or not value:
+            raise ScenarioError(f"{source}: '{label}' must be a non-empty array of [x, y] pairs")
+        return tuple(_vec2(v, f"{label}[{i}]", source) for i, v in enumerate(value))
+    raise AssertionError(kind)
+
+
+def _vec2(value: Any, label: str, source: str) -> tuple[float, float]:
+    if not isinstance(value, list) or len(value) != 2:
+        raise ScenarioError(f"{source}: '{label}' must be an array of two numbers [x, y], got {value!r}")
+    return (_number(value[0], f"{label}[0]", source), _number(value[1], f"{label}[1]", source))
+
+
+def _range(number: float, key: schema.Key, label: str, source: str) -> None:
+    if key.low is not None and (number <= key.low if key.low_open else number < key.low):
+        rel = ">" if key.low_open else "≥"
+        raise ScenarioError(f"{source}: '{label}' must be {rel} {key.low:g}, got {number:g}")
+    if key.high is not None and number > key.high:
+        raise ScenarioError(f"{source}: '{label}' must be ≤ {key.high:g}, got {number:g}")
+
+
+def _check_operator_keys(raw: Mapping[str, Any], kind: str, source: str) -> None:
+    for key in schema.OPERATOR:
+        if key.name in raw and key.applies_to and kind not in key.applies_to:
+            raise ScenarioError(f"{source}: 'operator.{key.name}' applies to operator kind "
+                                f"{' or '.join(key.applies_to)}, not '{kind}'")
+
+
+def _expect(raw: Any, source: str) -> dict:
+    from passive_haptic.control.controllers import registry
+    from passive_haptic.analysis.metrics import BOUNDABLE_METRICS
+
+    if not isinstance(raw, Mapping):
+        raise ScenarioError(f"{source}: 'expect' must be a table")
+    out: dict[str, dict] = {}
+
+    def bounds(table: Mapping, where: str, into: dict) -> None:
+        for metric, bound in table.items():
+            label = f"{where}.{metric}"
+            if metric not in BOUNDABLE_METRICS:
+                raise ScenarioError(_unknown(source, metric, sorted(BOUNDABLE_METRICS), where))
+            if not isinstance(bound, Mapping) or not bound or set(bound) - {"min", "max"}:
+                raise ScenarioError(f"{source}: '{label}' must be a table like "
+                                    "{ min = 0.0 } or { max = 0.01 } or both")
+            into[metric] = {b: _number(v, f"{label}.{b}", source) for b, v in bound.items()}
+            if "min" in bound and "max" in bound and into[metric]["min"] > into[metric]["max"]:
+                raise ScenarioError(f"{source}: '{label}': min is greater than max")
+
+    known = registry.names()
+    common = {k: v for k, v in raw.items() if not (isinstance(v, Mapping) and k in known)}
+    for name, value in common.items():  # a table that is no metric bound: a misspelt controller
+        if (isinstance(value, Mapping) and (not value or not set(value) <= {"min", "max"})
+                and name not in BOUNDABLE_METRICS):
+            close = difflib.get_close_matches(name, known, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise ScenarioError(f"{source}: [expect.{name}]: unknown controller '{name}' "
+                                f"(known: {', '.join(known)}){hint}")
+    bounds(common, "expect", out.setdefault("*", {}))
+    for kind, table in raw.items():
+        if kind in common:
+            continue
+        bounds(table, f"expect.{kind}", out.setdefault(kind, {}))
+    return out
+
+
+def _cross_checks(s: Scenario) -> None:
+    src = s.source
+    dev = s.device
+    if not s.model_path.is_file():
+        raise ScenarioError(f"{src}: 'device.model': model file not found: {s.model_path}")
+    _fill_from_model(s)
+    ratio = s.control_period_s / dev.timestep_s
+    if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+        raise ScenarioError(
+            f"{src}: 'device.timestep_s' = {dev.timestep_s:g} s does not divide the control "
+            f"period {s.control_period_s:g} s (1/control_rate_hz) into a whole number of steps")
+    if s.n_ticks < 1:
+        raise ScenarioError(f"{src}: 'duration_s' = {s.duration_s:g} s is shorter than one control "
+                            f"period ({s.control_period_s:g} s)")
+    if s.n_ticks > schema.MAX_TICKS:
+        raise ScenarioError(
+            f"{src}: 'duration_s' × 'device.control_rate_hz' = {s.n_ticks} control ticks; at most "
+            f"{schema.MAX_TICKS} are recorded (one row each): shorten the run or lower the rate")
+    ratio = dev.control_rate_hz / s.wall.update_rate_hz
+    if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+        raise ScenarioError(
+            f"{src}: 'wall.update_rate_hz' = {s.wall.update_rate_hz:g} Hz does not divide the "
+            f"control rate {dev.control_rate_hz:g} Hz into a whole number of control ticks")
+    nx, ny = s.wall.normal
+    norm = math.hypot(nx, ny)
+    if norm < 1e-9:
+        raise ScenarioError(f"{src}: 'wall.normal' must not be the zero vector")
+    s.wall.normal = (nx / norm, ny / norm)
+    start = s.operator.start_m
+    dx, dy = start[0] - dev.base_m[0], start[1] - dev.base_m[1]
+    reach = math.hypot(dx, dy)
+    l1, l2 = dev.link1_length_m, dev.link2_length_m
+    if not (abs(l1 - l2) + 1e-6 < reach < l1 + l2 - 1e-6):
+        raise ScenarioError(
+            f"{src}: 'operator.start_m' = [{start[0]:g}, {start[1]:g}] is outside the workspace "
+            f"(distance {reach:.4f} m from the base, reachable {abs(l1 - l2):.4f}..{l1 + l2:.4f} m)")
+    p0 = s.wall.point_m
+    signed = (start[0] - p0[0]) * s.wall.normal[0] + (start[1] - p0[1]) * s.wall.normal[1]
+    if signed <= 0.0:
+        raise ScenarioError(f"{src}: 'operator.start_m' is inside the wall "
+                            f"(penetration {-signed:.4g} m); start in free space")
+    op = s.operator
+    if op.kind == "profile":
+        if len(op.times_s) != len(op.force_N):
+            raise ScenarioError(f"{src}: 'operator.times_s' and 'operator.force_N' must have the "
+                                f"same length ({len(op.times_s)} vs {len(op.force_N)})")
+        if any(b <= a for a, b in zip(op.times_s, op.times_s[1:])):
+            raise ScenarioError(f"{src}: 'operator.times_s' must be strictly increasing")
+    if op.kind == "slide":
+        tx, ty = op.direction
+        t_along = tx * -s.wall.normal[1] + ty * s.wall.normal[0]
+        if abs(t_along) < 1e-9:
+            raise ScenarioError(f"{src}: 'operator.direction' is normal to the wall; its "
+                                "projection onto the wall is zero")
+
+
+def _fill_from_model(s: Scenario) -> None:
+    """Fills the [device] keys left at FROM_MODEL with the values of the compiled model.
+
+    The MJCF file is the single source of the device: a key the scenario sets edits the model
+    tree (`device.build_mjcf`), a key it leaves out is read back from the compiled model, so
+    code downstream sees one consistent set of numbers and C is never typed twice.
+    """
+    from passive_haptic.device import model as device  # device imports dm_control: keep it out of module import
+
+    missing = [k.name for k in schema.DEVICE
+               if k.default is schema.FROM_MODEL and getattr(s.device, k.name) is None]
+    if not missing:
+        return
+    try:
+        values = device.model_values(device.build_physics(s).model.ptr)
+    except ScenarioError as err:
+        message = str(err)
+        raise ScenarioError(message if message.startswith(s.source) else f"{s.source}: 'device.model': {message}") from None
+    for name in missing:
+        setattr(s.device, name, values[name])

@@ -1,0 +1,348 @@
+"""The runner: a scenario in, a `RunResult` (metrics and recorded signals) out.
+
+One control tick (1 kHz by default):
+  1. read the true state; quantized encoders → joint angles (C⁻¹) → measured handle position;
+     backward-difference, low-pass shaft rates (+ noise) → estimated handle velocity G θ̇B;
+  2. the operator's hand force from the true state; the F/T reading adds noise;
+  3. at the virtual-environment rate, Fd = k δ n from the measured position, then held;
+  4. controller.desired_force → passive constraint and region II scaling (`fme.constrain`)
+     → controller.alpha → brake commands |α Gᵀ Fc|, clipped to the brake limit;
+  5. the common passivity observer W(k) = W(k−1) + f(k−1) v(k) Δt (SPEC §5);
+  6. physics substeps: each moves the brake torques through their lag, writes them into the
+     tendons' frictionloss and calls mj_step; the hand force is held over the tick.
+The loop works on raw `mujoco` structs and Python floats; all noise is drawn before the loop.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import struct
+import time
+from typing import Callable
+
+import mujoco
+import numpy as np
+
+from passive_haptic.device import brakes as brake
+
+from passive_haptic.control import fme
+
+from passive_haptic.analysis import metrics
+
+from passive_haptic.environments import operators
+
+from passive_haptic.device import sensors
+from passive_haptic.control.controllers import ControlState, Controller, registry
+from passive_haptic.device.model import DeviceGeometry, Physics, build_physics
+from passive_haptic.errors import ScenarioError, SimulationError
+from passive_haptic.sim.recording import COLUMNS, WIDTH, Recording
+from passive_haptic.scenario import Scenario
+
+_BAD_STATE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
+                       mujoco.mjtWarning.mjWARN_BADQVEL)
+_NOISE_BLOCK_TICKS = 4096
+DIVERGENCE_SPEED_M_PER_S = 100.0  # a handle faster than this has diverged
+
+
+@dataclasses.dataclass
+class RunResult:
+    """What a run gives back.
+
+    Attributes:
+      scenario: the scenario that ran (controller kind as run).
+      controller: the controller name.
+      metrics: SPEC §7 metrics (plus `completed`, `brake_saturation_fraction`).
+      recording: the signals, `result.recording["alpha"]` etc.
+      completed: False if interrupted (the recording holds what was reached).
+      physics: the final physics (for inspection).
+    """
+
+    scenario: Scenario
+    controller: str
+    metrics: dict
+    recording: Recording
+    completed: bool
+    physics: Physics
+
+
+def make_controller(scenario: Scenario, kind: str | None = None):
+    kind = kind or scenario.controller.kind
+    try:
+        cls = registry.get(kind)
+    except KeyError:
+        raise ScenarioError(f"unknown controller '{kind}' (known: {', '.join(registry.names())})") from None
+    response = scenario.device.brake_response_time_s
+    return cls(scenario.controller, scenario.control_period_s, response)
+
+
+def initial_joint_angles(scenario: Scenario, geometry: DeviceGeometry) -> np.ndarray:
+    """Joint angles putting the handle at operator.start_m, elbow θ2 < 0."""
+    return fme.inverse(scenario.operator.start_m, geometry.base_m, geometry.link1_m,
+                       geometry.link2_m, elbow_sign=-1.0)
+
+
+def run_scenario(scenario: Scenario, controller: str | None = None,
+                 progress: Callable[[float], None] | None = None,
+                 on_chunk: Callable[[Recording, int, int], None] | None = None,
+                 chunk_ticks: int = 250) -> RunResult:
+    """Runs one scenario headless.
+
+    Args:
+      scenario: a validated scenario (`passive_haptic.scenario.load`).
+      controller: a controller name overriding `[controller] kind`.
+      progress: called with the fraction done, every `chunk_ticks` ticks.
+      on_chunk: called with (recording, first_row, end_row) every `chunk_ticks` ticks and at
+        the end (live trace streaming).
+      chunk_ticks: ticks between callbacks.
+
+    Returns:
+      RunResult. Ctrl-C stops the run cleanly: completed = False, the signals up to then kept.
+
+    Raises:
+      ScenarioError: unknown controller.
+      SimulationError: NaN, divergence or a MuJoCo warning, with the time and state.
+    """
+    if controller is not None and controller != scenario.controller.kind:
+        scenario = scenario.with_overrides({"controller.kind": controller})
+    ctrl = make_controller(scenario)
+    physics = build_physics(scenario)
+    geometry = DeviceGeometry.from_model(physics.model.ptr)
+    started = time.perf_counter()
+    rec, completed = _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks)
+    wall_time = time.perf_counter() - started
+    values = metrics.compute(rec, scenario)
+    values["sim_time_s"] = rec.n * scenario.control_period_s
+    values["wall_time_s"] = wall_time
+    values["completed"] = completed
+    return RunResult(scenario, scenario.controller.kind, values, rec, completed, physics)
+
+
+def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
+    # Bit for bit equal to the plain `passive_haptic.sim.reference.run_reference`
+    # (tests/test_fastpath.py): a change to the arithmetic here goes there too, same grouping.
+    m, d = physics.model.ptr, physics.data.ptr
+    dev, wall = scenario.device, scenario.wall
+    n_ticks = scenario.n_ticks
+    dt = scenario.control_period_s
+    substeps = scenario.substeps
+    h = m.opt.timestep
+    rec = Recording(n_ticks)
+    # Rows go straight into the table's buffer: one struct pack per tick, no numpy call.
+    pack_row, row_bytes, buffer = struct.Struct(f"{WIDTH}d").pack_into, 8 * WIDTH, rec.table.data
+
+    # Geometry and coupling, from the model.
+    bx, by = geometry.base_m
+    l1, l2 = geometry.link1_m, geometry.link2_m
+    C = geometry.coupling
+    c11, c12, c21, c22 = (float(v) for v in C.ravel())
+    Ci = np.linalg.inv(C)
+    i11, i12, i21, i22 = (float(v) for v in Ci.ravel())
+
+    # Sensors, brakes, wall, observer constants.
+    quantum = sensors.quantum_rad(dev.encoder_counts_per_rev)
+    beta = sensors.filter_gain(dev.velocity_filter_hz, dt)
+    threshold = dev.stick_threshold_rad_per_s
+    tau_max = dev.brake_max_torque_N_m
+    gain = brake.lag_gain(h, brake.time_constant_s(dev.brake_response_time_s,
+                                                    dev.brake_response_reading))
+    rng = np.random.default_rng(scenario.seed)
+    # All noise is drawn before the loop (fixed order: F/T, then velocity) and handed to the
+    # loop as Python lists one block at a time (a list of a whole long run would cost ~80 bytes
+    # per value).
+    ft_all = rng.normal(0.0, dev.ft_noise_N, size=(n_ticks, 2)) if dev.ft_noise_N > 0 else None
+    vel_all = (rng.normal(0.0, dev.velocity_noise_rad_per_s, size=(n_ticks, 2))
+               if dev.velocity_noise_rad_per_s > 0 else None)
+    ft_noise = vel_noise = None
+    block_start = block_end = 0
+    nx, ny = wall.normal
+    px, py = wall.point_m
+    k_wall = wall.stiffness_N_per_m
+    ticks_per_update = scenario.ticks_per_update
+    operator = operators.make(scenario)
+    hand = operator.force
+    state = ControlState(dt)
+    state.nd_x, state.nd_y = nx, ny  # a plane wall: Fd ∥ n always
+    desired_force, alpha_of = ctrl.desired_force, ctrl.alpha
+    # The base class's hooks return Fd and 1.0: skip the calls, same values.
+    own_desired = type(ctrl).desired_force is not Controller.desired_force
+    own_alpha = type(ctrl).alpha is not Controller.alpha
+    constrain = fme.constrain
+
+    # Initial state.
+    q0 = initial_joint_angles(scenario, geometry)
+    d.qpos[:] = q0
+    d.qvel[:] = 0.0
+    m.tendon_frictionloss[:] = 0.0
+    mujoco.mj_forward(m, d)
+    qpos, qvel, qfa = d.qpos, d.qvel, d.qfrc_applied
+    qfc, friction = d.qfrc_constraint, m.tendon_frictionloss
+    warnings = [d.warning[int(w)] for w in _BAD_STATE_WARNINGS]
+    step = mujoco.mj_step
+    sin, cos = math.sin, math.cos
+
+    q1, q2 = qpos.tolist()
+    prev1 = round((c11 * q1 + c12 * q2) / quantum) * quantum
+    prev2 = round((c21 * q1 + c22 * q2) / quantum) * quantum
+    w1 = w2 = 0.0
+    fdx = fdy = 0.0
+    in_wall = False
+    tau1 = tau2 = 0.0
+    passivity = 0.0
+    force_prev = 0.0  # −Fc'(k−1)·n_d
+    energy = 0.0
+    completed = True
+    k = 0
+    last_chunk = 0
+    try:
+        for k in range(n_ticks):
+            if k >= block_end:
+                block_start, block_end = k, min(k + _NOISE_BLOCK_TICKS, n_ticks)
+                if ft_all is not None:
+                    ft_noise = ft_all[block_start:block_end].tolist()
+                if vel_all is not None:
+                    vel_noise = vel_all[block_start:block_end].tolist()
+            t = k * dt
+            q1, q2 = qpos.tolist()
+            dq1, dq2 = qvel.tolist()
+            if not (math.isfinite(q1) and math.isfinite(q2) and math.isfinite(dq1) and math.isfinite(dq2)):
+                raise SimulationError("non-finite state", t, f"q = ({q1}, {q2}), q̇ = ({dq1}, {dq2})")
+            # True kinematics.
+            s1, co1, s12, co12 = sin(q1), cos(q1), sin(q1 + q2), cos(q1 + q2)
+            x, y = bx + l1 * co1 + l2 * co12, by + l1 * s1 + l2 * s12
+            j11, j12, j21, j22 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * co1 + l2 * co12, l2 * co12
+            vx, vy = j11 * dq1 + j12 * dq2, j21 * dq1 + j22 * dq2
+            if vx * vx + vy * vy > DIVERGENCE_SPEED_M_PER_S ** 2:
+                raise SimulationError("divergence: handle speed above "
+                                      f"{DIVERGENCE_SPEED_M_PER_S:g} m/s", t,
+                                      f"v = ({vx:.3g}, {vy:.3g}) m/s, q = ({q1:.4f}, {q2:.4f})")
+            # Encoders, measured kinematics, shaft-rate estimate.
+            m1 = round((c11 * q1 + c12 * q2) / quantum) * quantum
+            m2 = round((c21 * q1 + c22 * q2) / quantum) * quantum
+            qm1, qm2 = i11 * m1 + i12 * m2, i21 * m1 + i22 * m2
+            s1, co1, s12, co12 = sin(qm1), cos(qm1), sin(qm1 + qm2), cos(qm1 + qm2)
+            xm, ym = bx + l1 * co1 + l2 * co12, by + l1 * s1 + l2 * s12
+            a11, a12, a21, a22 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * co1 + l2 * co12, l2 * co12
+            w1 += beta * ((m1 - prev1) / dt - w1)
+            w2 += beta * ((m2 - prev2) / dt - w2)
+            prev1, prev2 = m1, m2
+            if vel_noise is not None:
+                e1, e2 = vel_noise[k - block_start]
+                we1, we2 = w1 + e1, w2 + e2
+            else:
+                we1, we2 = w1, w2
+            g11, g12 = a11 * i11 + a12 * i21, a11 * i12 + a12 * i22
+            g21, g22 = a21 * i11 + a22 * i21, a21 * i12 + a22 * i22
+            vex, vey = g11 * we1 + g12 * we2, g21 * we1 + g22 * we2
+            # Hand and F/T sensor.
+            fhx, fhy = hand(t, x, y, vx, vy)
+            if ft_noise is not None:
+                e1, e2 = ft_noise[k - block_start]
+                fmx, fmy = fhx + e1, fhy + e2
+            else:
+                fmx, fmy = fhx, fhy
+            # Virtual environment at its own rate, zero-order hold.
+            if k % ticks_per_update == 0:
+                delta = -(nx * (xm - px) + ny * (ym - py))
+                if delta > 0.0:
+                    fdx, fdy, in_wall = k_wall * delta * nx, k_wall * delta * ny, True
+                else:
+                    fdx, fdy, in_wall = 0.0, 0.0, False
+            # Controller pipeline.
+            st = state
+            st.t_s = t
+            st.fd_x, st.fd_y, st.in_wall = fdx, fdy, in_wall
+            st.v_x, st.v_y, st.fh_x, st.fh_y, st.w1, st.w2 = vex, vey, fmx, fmy, we1, we2
+            dfx, dfy = desired_force(st) if own_desired else (fdx, fdy)
+            region, fcx, fcy, t1, t2 = constrain(dfx, dfy, g11, g12, g21, g22, we1, we2,
+                                                 fmx, fmy, threshold)
+            st.fc_x, st.fc_y, st.region = fcx, fcy, region
+            alpha = alpha_of(st) if own_alpha else 1.0
+            cmd1, cmd2 = abs(alpha * t1), abs(alpha * t2)
+            if cmd1 > tau_max:
+                cmd1 = tau_max
+            if cmd2 > tau_max:
+                cmd2 = tau_max
+            # Common passivity observer along n_d, true velocity.
+            passivity += force_prev * (vx * nx + vy * ny) * dt
+            force_prev = -alpha * (fcx * nx + fcy * ny)
+            # Physics: hand force held, brake lag per physics step.
+            qfa[0] = j11 * fhx + j21 * fhy
+            qfa[1] = j12 * fhx + j22 * fhy
+            for _ in range(substeps):
+                tau1 += (cmd1 - tau1) * gain
+                tau2 += (cmd2 - tau2) * gain
+                friction[0] = tau1
+                friction[1] = tau2
+                step(m, d)
+                f1, f2 = qfc.tolist()
+                u1, u2 = qvel.tolist()
+                energy += (f1 * u1 + f2 * u2) * h
+            for w in warnings:
+                if w.number:
+                    raise SimulationError(
+                        f"MuJoCo warning {_warning_names(d)} (bad state, simulation reset)", t,
+                        f"q = ({q1:.4f}, {q2:.4f}) rad, hand force = ({fhx:.3g}, {fhy:.3g}) N, "
+                        f"brake commands = ({cmd1:.3g}, {cmd2:.3g}) N·m")
+            delta_true = -(nx * (x - px) + ny * (y - py))
+            pack_row(buffer, k * row_bytes, t, q1, q2, x, y, vx, vy, xm, ym, vex, vey,
+                     c11 * dq1 + c12 * dq2, c21 * dq1 + c22 * dq2, we1, we2,
+                     fdx, fdy, dfx, dfy, fcx, fcy, alpha * fcx, alpha * fcy,
+                     fhx, fhy, fmx, fmy, alpha, region, cmd1, cmd2, tau1, tau2,
+                     delta_true if delta_true > 0.0 else 0.0, passivity, energy)
+            if k + 1 - last_chunk >= chunk_ticks:
+                rec.n = k + 1
+                _check_finite(rec, last_chunk, k + 1)
+                if on_chunk is not None:
+                    on_chunk(rec, last_chunk, k + 1)
+                if progress is not None:
+                    progress((k + 1) / n_ticks)
+                last_chunk = k + 1
+        k = n_ticks
+    except KeyboardInterrupt:
+        completed = False
+    except (ArithmeticError, ValueError) as err:  # e.g. a division by zero in a controller
+        if isinstance(err, ScenarioError):
+            raise
+        raise SimulationError(f"numerical fault in the control loop ({type(err).__name__}: {err})",
+                              k * dt, f"tick {k}, q = ({q1:.4f}, {q2:.4f}) rad") from err
+    rec.n = k
+    _check_all_warnings(d, rec.n * dt)
+    _check_finite(rec, last_chunk, rec.n)
+    if on_chunk is not None and rec.n > last_chunk:
+        on_chunk(rec, last_chunk, rec.n)
+    return rec, completed
+
+
+def _check_finite(rec: Recording, start: int, end: int) -> None:
+    """Raises SimulationError at the first recorded tick in [start, end) holding a NaN or inf.
+
+    A NaN brake command or desired force would not stop the physics (MuJoCo ignores a NaN
+    frictionloss: the brake silently releases), so the recorded rows are scanned once per
+    chunk and the fault is reported with the time of the row it first appears in.
+    """
+    rows = rec.table[start:end]
+    bad = ~np.isfinite(rows)
+    if not bad.any():
+        return
+    i, col = (int(v) for v in np.argwhere(bad)[0])
+    name = next(n for n, c in COLUMNS.items()
+                if (col == c if isinstance(c, int) else c.start <= col < c.stop))
+    row = rows[i]
+    q, cmd = row[COLUMNS["q_rad"]], row[COLUMNS["brake_command_N_m"]]
+    rec.n = start + i
+    raise SimulationError(f"non-finite {name} (NaN or inf)", float(row[COLUMNS["t_s"]]),
+                          f"tick {start + i}, q = ({q[0]:.4f}, {q[1]:.4f}) rad, alpha = "
+                          f"{row[COLUMNS['alpha']]:.4g}, brake commands = ({cmd[0]:.3g}, "
+                          f"{cmd[1]:.3g}) N·m")
+
+
+def _warning_names(d) -> str:
+    return ", ".join(mujoco.mjtWarning(i).name for i, w in enumerate(d.warning) if w.number)
+
+
+def _check_all_warnings(d, t):
+    for i, w in enumerate(d.warning):
+        if w.number:
+            name = mujoco.mjtWarning(i).name
+            raise SimulationError(f"MuJoCo warning {name} (x{w.number}, last info {w.lastinfo})", t)

@@ -1,0 +1,396 @@
+"""Parameter sweeps: a grid of scenario overrides times controllers, run in parallel.
+
+    grid = parse_grid(["wall.update_rate_hz=20,50", "device.brake_response_time_s=0.01,0.02"])
+    tasks = expand(scenario, grid, ["direct", "indirect"])   # 2 × 2 × 2 = 8 runs
+    rows = run_sweep(tasks, workers=2)                         # or scheduler="tcp://host:8786"
+    write_csv("sweep.csv", rows, list(grid))
+
+Each run is independent and deterministic (a scenario's noise comes from its `seed`), so the
+rows do not depend on the number of workers or on where the runs execute; only `wall_time_s`
+does. Every combination is validated (`Scenario.with_overrides`) before anything runs: a bad
+key or value is bad input (`ScenarioError`). A run that fails while it runs (e.g. a
+`SimulationError`) records its error in the row's `error` column and the others go on.
+
+Execution: `workers == 1` runs in this process; more workers use a
+`concurrent.futures.ProcessPoolExecutor`; `scheduler` submits the runs to an existing Dask
+distributed cluster (the optional extra `passive_haptic[dask]`; every Dask worker needs
+`passive_haptic` installed, since tasks run `passive_haptic.studies.sweep.run_task` there). A controller
+registered from Python with `register()` exists in forked worker processes (the Linux default)
+but not in spawned ones or on Dask workers: install it as an entry point for those.
+
+Cost: runs are independent, so a sweep's wall time is (runs × cost of one run) / workers, plus
+the pool's start-up; `benchmarks/sweep_scaling.py` measures the throughput against 1 worker.
+"""
+
+from __future__ import annotations
+
+import csv
+import difflib
+import itertools
+import json
+import math
+import os
+import sys
+import time
+import tomllib
+import uuid
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from typing import Any, Callable, Iterable, Sequence
+
+from passive_haptic.errors import ScenarioError
+from passive_haptic.analysis.metrics import EXTRA_METRICS, METRIC_NAMES, PER_BRAKE, flatten
+from passive_haptic.output.files import atomic_path
+from passive_haptic.scenario import Scenario
+
+PLOT_METRICS = ("max_penetration_m", "contact_count", "passivity_min_J",
+                "mean_tangential_hand_force_N")
+Progress = Callable[[int, int, int], None]  # (done, total, failed)
+CONNECT_TIMEOUT_S = 10.0
+
+
+@dataclass(frozen=True)
+class Task:
+    """One run of a sweep.
+
+    Attributes:
+      index: position in the cartesian product (the CSV's `run` column).
+      params: the grid values of this run, {dotted key: value}.
+      controller: the controller name.
+      scenario: the validated scenario with `params` applied.
+    """
+
+    index: int
+    params: dict
+    controller: str
+    scenario: Scenario
+
+
+def _split_values(text: str) -> list[str]:
+    """Splits on commas outside brackets and quotes: `[0,1],[2,3]` → two values."""
+    parts, depth, quote, start = [], 0, "", 0
+    for i, ch in enumerate(text):
+        if quote:
+            if ch == quote:
+                quote = ""
+        elif ch in "\"'":
+            quote = ch
+        elif ch == "[":
+            depth += 1
+        elif ch == "]":
+            depth -= 1
+        elif ch == "," and depth == 0:
+            parts.append(text[start:i])
+            start = i + 1
+    parts.append(text[start:])
+    return [p.strip() for p in parts]
+
+
+def parse_value(text: str) -> Any:
+    """A grid value as TOML reads it (50 → int, 1e7 → float, true, [0.0, 0.2], "s"); a bare
+    word that is not TOML (`rise_10_90`) is a string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def parse_grid(specs: Iterable[str]) -> dict[str, list]:
+    """Parses `--grid KEY=V1,V2,...` options into {dotted key: [values]}, in the given order.
+
+    Raises:
+      ScenarioError: a spec without `=`, an empty key or value, or a key given twice.
+    """
+    grid: dict[str, list] = {}
+    for spec in specs:
+        key, sep, values = spec.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ScenarioError(f"--grid '{spec}': expected KEY=V1,V2,... (e.g. "
+                                "wall.update_rate_hz=20,50)")
+        if key in grid:
+            raise ScenarioError(f"--grid '{spec}': key '{key}' is given twice")
+        texts = _split_values(values)
+        if any(not t for t in texts):
+            raise ScenarioError(f"--grid '{spec}': empty value in '{values}'")
+        grid[key] = [parse_value(t) for t in texts]
+    return grid
+
+
+def expand(scenario: Scenario, grid: dict[str, list],
+           controllers: Sequence[str] | None = None) -> list[Task]:
+    """The cartesian product of the grid values times the controllers, every run validated.
+
+    Args:
+      scenario: the base scenario.
+      grid: {dotted key: values} (`parse_grid`).
+      controllers: controller names (default: the scenario's `[controller] kind`).
+
+    Raises:
+      ScenarioError: a key or value that does not make a valid scenario (the message names the
+        combination), an unknown controller, or `controller.kind` both in the grid and given.
+    """
+    from passive_haptic.control.controllers import registry
+
+    if controllers and "controller.kind" in grid:
+        raise ScenarioError("give the controllers either as --controllers or as "
+                            "--grid controller.kind=..., not both")
+    controllers = list(controllers) if controllers else [None]
+    known = registry.names()
+    for name in controllers:
+        if name is not None and name not in known:
+            close = difflib.get_close_matches(name, known, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise ScenarioError(f"--controllers: unknown controller '{name}' "
+                                f"(known: {', '.join(known)}){hint}")
+    keys = list(grid)
+    tasks = []
+    for values in itertools.product(*(grid[k] for k in keys)):
+        params = dict(zip(keys, values))
+        for name in controllers:
+            overrides = dict(params)
+            if name is not None:
+                overrides["controller.kind"] = name
+            try:
+                point = scenario.with_overrides(overrides)
+            except ScenarioError as err:
+                shown = ", ".join(f"{k}={_text(v)}" for k, v in params.items())
+                raise ScenarioError(f"sweep point ({shown}): {err}") from None
+            tasks.append(Task(len(tasks), params, point.controller.kind, point))
+    return tasks
+
+
+def run_task(task: Task) -> dict:
+    """Runs one task and returns its row; never raises for a failed run (see `error`)."""
+    from passive_haptic.sim.runner import run_scenario
+
+    row = {"run": task.index, **task.params, "controller": task.controller}
+    try:
+        result = run_scenario(task.scenario)
+    except Exception as err:  # a failed run is data: record it, let the sweep go on
+        row["error"] = f"{type(err).__name__}: {err}"
+        return row
+    if not result.completed:  # the runner caught Ctrl-C: stop the sweep, not just this run
+        raise KeyboardInterrupt
+    row.update(flatten(result.metrics))
+    row["error"] = ""
+    return row
+
+
+def _error_row(task: Task, err: BaseException) -> dict:
+    return {"run": task.index, **task.params, "controller": task.controller,
+            "error": f"{type(err).__name__}: {err}"}
+
+
+def run_sweep(tasks: Sequence[Task], workers: int = 1, scheduler: str | None = None,
+              progress: Progress | None = None,
+              connect_timeout_s: float = CONNECT_TIMEOUT_S) -> list[dict]:
+    """Runs every task; returns the rows in task order.
+
+    Args:
+      tasks: from `expand`.
+      workers: local worker processes (1: run in this process). Ignored with `scheduler`.
+      scheduler: a Dask distributed scheduler address (e.g. "tcp://10.0.0.5:8786").
+      progress: called with (done, total, failed) after each finished run.
+      connect_timeout_s: how long to wait for the Dask scheduler.
+
+    Returns:
+      one row per task: `run`, the parameters, `controller`, the flattened metrics, `error`.
+      Interrupted (KeyboardInterrupt): re-raised with `.rows` set to the rows finished so far.
+    """
+    rows: dict[int, dict] = {}
+    total = len(tasks)
+
+    def finished(row: dict) -> None:
+        rows[row["run"]] = row
+        if progress is not None:
+            progress(len(rows), total, sum(1 for r in rows.values() if r["error"]))
+
+    try:
+        if scheduler:
+            _run_dask(tasks, scheduler, finished, connect_timeout_s)
+        elif workers <= 1 or total <= 1:
+            for task in tasks:
+                finished(run_task(task))
+        else:
+            _run_processes(tasks, workers, finished)
+    except KeyboardInterrupt as err:
+        err.rows = [rows[i] for i in sorted(rows)]
+        raise
+    return [rows[i] for i in sorted(rows)]
+
+
+def _run_processes(tasks, workers, finished) -> None:
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)))
+    futures = {pool.submit(run_task, task): task for task in tasks}
+    recorded = set()
+    try:
+        for future in as_completed(futures):
+            recorded.add(future)
+            try:
+                finished(future.result())
+            except Exception as err:  # a worker died (BrokenProcessPool) or unpickling
+                finished(_error_row(futures[future], err))
+    except KeyboardInterrupt:
+        # Only the parent may have been interrupted (kill -INT, a CI timeout): drop the runs
+        # not started, let the running ones end, and keep every row that did finish.
+        for future in futures:
+            future.cancel()
+        pool.shutdown(wait=True)
+        for future in futures:
+            if future in recorded or future.cancelled() or not future.done():
+                continue
+            if future.exception() is None:
+                finished(future.result())
+        raise
+    finally:
+        pool.shutdown(wait=True)
+
+
+def _run_dask(tasks, scheduler, finished, timeout_s) -> None:
+    try:
+        from distributed import Client
+        from distributed import as_completed as dask_completed
+    except ImportError:
+        raise ScenarioError("--scheduler needs Dask distributed: "
+                            "pip install 'passive_haptic[dask]'") from None
+    try:
+        client = Client(scheduler, timeout=f"{timeout_s}s")
+    except (OSError, TimeoutError, ValueError) as err:
+        raise ScenarioError(f"--scheduler {scheduler}: cannot connect ({err})") from None
+    try:
+        tag = uuid.uuid4().hex[:8]
+        futures = {client.submit(run_task, task, key=f"passive-haptic-{tag}-{task.index}",
+                                 pure=False): task for task in tasks}
+        try:
+            for future in dask_completed(list(futures)):
+                try:
+                    finished(future.result())
+                except Exception as err:  # e.g. the worker lacks passive_haptic
+                    finished(_error_row(futures[future], err))
+        except KeyboardInterrupt:
+            client.cancel(list(futures))
+            raise
+    finally:
+        client.close()
+
+
+def metric_columns(rows: Sequence[dict]) -> list[str]:
+    """The metric columns, in SPEC order, then any extra ones the rows hold."""
+    ordered = []
+    for name in METRIC_NAMES + EXTRA_METRICS:
+        ordered += [f"{name}_brake{i}" for i in (1, 2)] if name in PER_BRAKE else [name]
+    present = set().union(*(r.keys() for r in rows)) if rows else set()
+    extra = sorted(present - set(ordered) - {"run", "controller", "error"})
+    return [c for c in ordered if c in present or not rows] + extra
+
+
+def _text(value) -> str:
+    if isinstance(value, (list, tuple)):
+        return json.dumps(list(value))
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return ""
+    return str(value)  # floats: repr, so they read back exactly
+
+
+def write_csv(path, rows: Sequence[dict], param_keys: Sequence[str]) -> None:
+    """Writes the rows atomically: `run`, the parameters, `controller`, metrics, `error`."""
+    params = list(param_keys)
+    metric_cols = [c for c in metric_columns(rows) if c not in params]
+    header = ["run", *params, "controller", *metric_cols, "error"]
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", newline="", encoding="utf-8") as f:
+            writer = csv.writer(f)
+            writer.writerow(header)
+            for row in rows:
+                writer.writerow([_text(row.get(col)) for col in header])
+
+
+def plot_summary(path, rows: Sequence[dict], param_keys: Sequence[str]) -> None:
+    """A PNG with a few key metrics against the first grid parameter that varies, one line per
+    controller (and per combination of the other varying parameters). Failed runs are left
+    out."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    # Parameters with a single value are constants: neither axis nor legend.
+    params = [k for k in param_keys if len({_text(r.get(k)) for r in rows}) > 1]
+    x_key = params[0] if params else "controller"
+    rest = params[1:]
+    ok = [r for r in rows if not r.get("error")]
+    x_values = []
+    for r in rows:
+        if _text(r.get(x_key)) not in x_values:
+            x_values.append(_text(r.get(x_key)))
+    numeric = all(isinstance(r.get(x_key), (int, float)) and not isinstance(r.get(x_key), bool)
+                  for r in rows)
+
+    def x_of(row):
+        return float(row[x_key]) if numeric else float(x_values.index(_text(row[x_key])))
+
+    series: dict[str, list[dict]] = {}
+    for r in ok:
+        label = ", ".join([r["controller"]] * bool(params) +
+                          [f"{k}={_text(r.get(k))}" for k in rest]) or "runs"
+        series.setdefault(label, []).append(r)
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7), squeeze=False)
+    for ax, metric in zip(axes.ravel(), PLOT_METRICS):
+        for label, group in series.items():
+            pts = sorted((x_of(r), r.get(metric, math.nan)) for r in group)
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", label=label)
+        ax.set_title(metric)
+        ax.set_xlabel(x_key)
+        if not numeric:
+            ax.set_xticks(range(len(x_values)), x_values)
+        ax.grid(True, alpha=0.3)
+    if series and len(series) <= 12:
+        axes[0, 0].legend(fontsize="small")
+    failed = len(rows) - len(ok)
+    fig.suptitle(f"sweep: {len(rows)} runs" + (f", {failed} failed (not shown)" if failed else ""))
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=100, format="png")
+    plt.close(fig)
+
+
+class ProgressBar:
+    """A one-line progress bar on stderr (a line per tenth when stderr is not a terminal)."""
+
+    def __init__(self, stream=None, width: int = 30):
+        self.stream = stream or sys.stderr
+        self.width = width
+        self.started = time.perf_counter()
+        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+        self._last_tenth = -1
+
+    def __call__(self, done: int, total: int, failed: int) -> None:
+        elapsed = time.perf_counter() - self.started
+        eta = elapsed / done * (total - done) if done else math.inf
+        filled = int(self.width * done / total) if total else self.width
+        text = (f"[{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} runs"
+                f"{f', {failed} failed' if failed else ''}, {elapsed:.1f} s"
+                f"{f', ETA {eta:.0f} s' if done < total else ''}")
+        if self.tty:
+            self.stream.write("\r" + text + ("\n" if done == total else ""))
+            self.stream.flush()
+            return
+        tenth = done * 10 // total if total else 10
+        if tenth != self._last_tenth:
+            self._last_tenth = tenth
+            print(text, file=self.stream, flush=True)
+
+
+def default_workers() -> int:
+    """The CPUs this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+__all__ = ["Task", "ProgressBar", "default_workers", "expand", "metric_columns", "parse_grid",
+           "parse_value", "plot_summary", "run_sweep", "run_task", "write_csv"]
