@@ -33,23 +33,12 @@ import math
 import numpy as np
 
 from passive_haptic.control import fme
+from passive_haptic.scenario.schema import (BOUNDABLE_METRICS, EXTRA_METRICS, METRIC_NAMES,  # noqa: F401
+                                            PER_BRAKE)
 
 CONTACT_HYSTERESIS_M = 5e-5
 SETTLE_S = 0.3
 STUCK_TORQUE_N_M = 1e-3
-
-METRIC_NAMES = (
-    "max_penetration_m", "steady_penetration_m", "contact_count", "passivity_min_J",
-    "passivity_final_J", "brake_energy_J", "stick_fraction", "mean_tangential_hand_force_N",
-    "tangential_distance_m", "approx_angle_deg_min", "approx_angle_deg_max", "alpha_mean",
-    "sim_time_s", "wall_time_s",
-)
-EXTRA_METRICS = ("brake_saturation_fraction",)
-PER_BRAKE = ("stick_fraction", "brake_saturation_fraction")
-BOUNDABLE_METRICS = tuple(
-    [m for m in METRIC_NAMES + EXTRA_METRICS if m not in PER_BRAKE]
-    + [f"{m}_brake{i}" for m in PER_BRAKE for i in (1, 2)])
-
 
 def contact_entries(penetration: np.ndarray, signed_gap: np.ndarray | None = None,
                     band: float = CONTACT_HYSTERESIS_M) -> np.ndarray:

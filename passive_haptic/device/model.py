@@ -7,6 +7,7 @@ tendons' joint coefficients); `DeviceGeometry.from_model` reads them back from t
 from __future__ import annotations
 
 import collections
+import pathlib
 import dataclasses
 import os
 
@@ -79,9 +80,9 @@ _NEEDED = "body base, geom link1_geom, body link2, geom link2_geom, body handle,
 
 
 def _user_device_keys(scenario) -> dict:
-    """The [device] keys the scenario file itself sets (the rest come from the model)."""
-    raw = scenario.document.get("device", {}) if scenario.document else {}
-    return {name: getattr(scenario.device, name) for name in _TREE_EDITS if name in raw}
+    """The [device] tree edits of the keys the scenario file itself sets (the model has the rest)."""
+    return {name: getattr(scenario.device, name) for name in _TREE_EDITS
+            if name in scenario.device_keys_set}
 
 
 def build_mjcf(scenario) -> mjcf.RootElement:
@@ -89,17 +90,32 @@ def build_mjcf(scenario) -> mjcf.RootElement:
 
     Keys the scenario leaves out keep the model file's values.
     """
+    return _mjcf_tree(scenario.model_path, _user_device_keys(scenario), scenario.source)
+
+
+def _mjcf_tree(path: pathlib.Path, edits: dict, source: str) -> mjcf.RootElement:
     try:
-        root = mjcf.from_path(str(scenario.model_path))
+        root = mjcf.from_path(str(path))
     except Exception as err:  # mjcf raises many kinds; the message is what matters
-        raise ScenarioError(f"{scenario.source}: 'device.model': cannot load {scenario.model_path}: {err}") from None
-    for name, value in _user_device_keys(scenario).items():
+        raise ScenarioError(f"{source}: 'device.model': cannot load {path}: {err}") from None
+    for name, value in edits.items():
         try:
             _TREE_EDITS[name](root, value)
         except AttributeError:
-            raise ScenarioError(f"{scenario.source}: 'device.{name}': the model {scenario.model_path} "
+            raise ScenarioError(f"{source}: 'device.{name}': the model {path} "
                                 f"lacks an element this key edits (the device needs: {_NEEDED})") from None
     return root
+
+
+def model_defaults(path: pathlib.Path, set_values: dict) -> dict:
+    """The [device] values of the model at `path` once the keys in `set_values` are applied.
+
+    What a scenario's keys left at "the model's" resolve to; the scenario loader calls this
+    while validating (compiled devices are cached, so the run that follows does not compile
+    again).
+    """
+    edits = {name: value for name, value in set_values.items() if name in _TREE_EDITS}
+    return model_values(_compiled(path, edits, str(path)).model.ptr)
 
 
 def model_values(model: mujoco.MjModel) -> dict:
@@ -132,25 +148,30 @@ def build_physics(scenario) -> Physics:
     time and the [device] section) and each call returns a copy: the runner writes the brake
     torques into the model's tendon_frictionloss, so runs never share a model.
     """
-    path = scenario.model_path
+    template = _compiled(scenario.model_path, _user_device_keys(scenario), scenario.source)
+    return template.copy(share_model=False)
+
+
+def _compiled(path: pathlib.Path, edits: dict, source: str) -> Physics:
+    """The compiled device for a model file and a set of tree edits (cached)."""
     try:
         stamp = path.stat().st_mtime_ns
     except OSError:
         stamp = None
-    key = (str(path), stamp, tuple(sorted(_user_device_keys(scenario).items())))
+    key = (str(path), stamp, tuple(sorted(edits.items())))
     template = _COMPILED.get(key)
     if template is None:
-        root = build_mjcf(scenario)
+        root = _mjcf_tree(path, edits, source)
         try:
             template = Physics.from_mjcf_model(root)
         except Exception as err:
-            raise ScenarioError(f"{scenario.source}: the device model does not compile: {err}") from None
+            raise ScenarioError(f"{source}: the device model does not compile: {err}") from None
         _COMPILED[key] = template
         while len(_COMPILED) > _COMPILED_MAX:
             _COMPILED.popitem(last=False)
     else:
         _COMPILED.move_to_end(key)
-    return template.copy(share_model=False)
+    return template
 
 
 @dataclasses.dataclass(frozen=True)

@@ -13,7 +13,6 @@ import difflib
 import math
 import pathlib
 import tomllib
-from types import SimpleNamespace
 from typing import Any, Mapping
 
 from passive_haptic.scenario import schema
@@ -22,30 +21,35 @@ from passive_haptic.errors import ScenarioError
 
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class Scenario:
-    """A validated scenario.
+    """A validated, immutable scenario.
 
     Attributes:
       name, description, duration_s, seed: top-level keys.
-      device, wall, operator, controller: sections as attribute namespaces, defaults filled in,
-        vectors as tuples of floats, the wall normal normalized.
+      device, wall, operator, controller: frozen dataclasses, one field per schema key (the
+        `schema.Key` in each field's metadata), defaults filled in, vectors as tuples of floats,
+        the wall normal normalized. [device] keys whose default is the model's hold the
+        compiled model's value.
       expect: {controller kind or "*": {metric: {"min": x, "max": y}}}.
       source: the file (or "<dict>") the scenario came from, for messages.
       document: the raw TOML document, for overrides (sweeps) and re-validation.
+      device_keys_set: the [device] keys the document itself sets (the model supplies the rest);
+        the device layer edits the model tree for these only.
     """
 
     name: str
     description: str
     duration_s: float
     seed: int
-    device: SimpleNamespace
-    wall: SimpleNamespace
-    operator: SimpleNamespace
-    controller: SimpleNamespace
+    device: Any
+    wall: Any
+    operator: Any
+    controller: Any
     expect: dict
     source: str
     document: dict
+    device_keys_set: frozenset = frozenset()
 
     @property
     def control_period_s(self) -> float:
@@ -65,8 +69,7 @@ class Scenario:
 
     @property
     def model_path(self) -> pathlib.Path:
-        path = pathlib.Path(self.device.model)
-        return path if path.is_absolute() else resources.models_dir() / path
+        return model_path(self.device.model)
 
     def with_overrides(self, overrides: Mapping[str, Any]) -> "Scenario":
         """Returns a new, re-validated scenario with dotted keys replaced.
@@ -134,15 +137,31 @@ def from_dict(document: Mapping[str, Any], source: str = "<dict>") -> Scenario:
         keys = schema.SECTIONS[section]
         if section == "controller":
             keys = keys + _plugin_keys(raw, source)
-        sections[section] = SimpleNamespace(**_section(raw, section, keys, source))
+        sections[section] = (keys, _section(raw, section, keys, source))
 
-    _check_operator_keys(document.get("operator", {}), sections["operator"].kind, source)
+    _check_operator_keys(document.get("operator", {}), sections["operator"][1]["kind"], source)
+    wall = sections["wall"][1]
+    nx, ny = wall["normal"]
+    norm = math.hypot(nx, ny)
+    if norm < 1e-9:
+        raise ScenarioError(f"{source}: 'wall.normal' must not be the zero vector")
+    wall["normal"] = (nx / norm, ny / norm)
     expect = _expect(document.get("expect", {}), source)
+    device_set = frozenset(document.get("device", {}))
+    device_keys, device_values = sections["device"]
+    model_keys = [k.name for k in device_keys if k.default is schema.FROM_MODEL]
+    if any(device_values[name] is None for name in model_keys):
+        device_values.update(_model_values(device_values, device_set, source))
+
+    def typed(section: str):
+        keys, values = sections[section]
+        return schema.section_type(section, keys)(**values)
+
     scenario = Scenario(
         name=top["name"], description=top["description"], duration_s=top["duration_s"],
-        seed=top["seed"], device=sections["device"], wall=sections["wall"],
-        operator=sections["operator"], controller=sections["controller"], expect=expect,
-        source=source, document=document)
+        seed=top["seed"], device=typed("device"), wall=typed("wall"),
+        operator=typed("operator"), controller=typed("controller"), expect=expect,
+        source=source, document=document, device_keys_set=device_set)
     _cross_checks(scenario)
     return scenario
 
@@ -274,7 +293,6 @@ def _check_operator_keys(raw: Mapping[str, Any], kind: str, source: str) -> None
 
 def _expect(raw: Any, source: str) -> dict:
     from passive_haptic.control.controllers import registry
-    from passive_haptic.analysis.metrics import BOUNDABLE_METRICS
 
     if not isinstance(raw, Mapping):
         raise ScenarioError(f"{source}: 'expect' must be a table")
@@ -283,8 +301,8 @@ def _expect(raw: Any, source: str) -> dict:
     def bounds(table: Mapping, where: str, into: dict) -> None:
         for metric, bound in table.items():
             label = f"{where}.{metric}"
-            if metric not in BOUNDABLE_METRICS:
-                raise ScenarioError(_unknown(source, metric, sorted(BOUNDABLE_METRICS), where))
+            if metric not in schema.BOUNDABLE_METRICS:
+                raise ScenarioError(_unknown(source, metric, sorted(schema.BOUNDABLE_METRICS), where))
             if not isinstance(bound, Mapping) or not bound or set(bound) - {"min", "max"}:
                 raise ScenarioError(f"{source}: '{label}' must be a table like "
                                     "{ min = 0.0 } or { max = 0.01 } or both")
@@ -296,7 +314,7 @@ def _expect(raw: Any, source: str) -> dict:
     common = {k: v for k, v in raw.items() if not (isinstance(v, Mapping) and k in known)}
     for name, value in common.items():  # a table that is no metric bound: a misspelt controller
         if (isinstance(value, Mapping) and (not value or not set(value) <= {"min", "max"})
-                and name not in BOUNDABLE_METRICS):
+                and name not in schema.BOUNDABLE_METRICS):
             close = difflib.get_close_matches(name, known, n=1)
             hint = f"; did you mean '{close[0]}'?" if close else ""
             raise ScenarioError(f"{source}: [expect.{name}]: unknown controller '{name}' "
@@ -310,11 +328,11 @@ def _expect(raw: Any, source: str) -> dict:
 
 
 def _cross_checks(s: Scenario) -> None:
+    """Rules between keys. Raises ScenarioError; changes nothing."""
     src = s.source
     dev = s.device
     if not s.model_path.is_file():
         raise ScenarioError(f"{src}: 'device.model': model file not found: {s.model_path}")
-    _fill_from_model(s)
     ratio = s.control_period_s / dev.timestep_s
     if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
         raise ScenarioError(
@@ -332,11 +350,6 @@ def _cross_checks(s: Scenario) -> None:
         raise ScenarioError(
             f"{src}: 'wall.update_rate_hz' = {s.wall.update_rate_hz:g} Hz does not divide the "
             f"control rate {dev.control_rate_hz:g} Hz into a whole number of control ticks")
-    nx, ny = s.wall.normal
-    norm = math.hypot(nx, ny)
-    if norm < 1e-9:
-        raise ScenarioError(f"{src}: 'wall.normal' must not be the zero vector")
-    s.wall.normal = (nx / norm, ny / norm)
     start = s.operator.start_m
     dx, dy = start[0] - dev.base_m[0], start[1] - dev.base_m[1]
     reach = math.hypot(dx, dy)
@@ -365,23 +378,29 @@ def _cross_checks(s: Scenario) -> None:
                                 "projection onto the wall is zero")
 
 
-def _fill_from_model(s: Scenario) -> None:
-    """Fills the [device] keys left at FROM_MODEL with the values of the compiled model.
+def _model_values(device_values: dict, device_set: frozenset, source: str) -> dict:
+    """The [device] values the scenario leaves to the model, read from the compiled model.
 
     The MJCF file is the single source of the device: a key the scenario sets edits the model
-    tree (`device.build_mjcf`), a key it leaves out is read back from the compiled model, so
-    code downstream sees one consistent set of numbers and C is never typed twice.
+    tree, a key it leaves out is read back from the compiled model, so code downstream sees one
+    consistent set of numbers and C is never typed twice. Compiling is the device layer's job
+    (`passive_haptic.device.model.model_defaults`); this is the one call validation makes into
+    it, imported here so that loading the schema does not import dm_control.
     """
-    from passive_haptic.device import model as device  # device imports dm_control: keep it out of module import
+    from passive_haptic.device import model as device
 
-    missing = [k.name for k in schema.DEVICE
-               if k.default is schema.FROM_MODEL and getattr(s.device, k.name) is None]
-    if not missing:
-        return
+    path = model_path(device_values["model"])
+    if not path.is_file():
+        raise ScenarioError(f"{source}: 'device.model': model file not found: {path}")
     try:
-        values = device.model_values(device.build_physics(s).model.ptr)
+        return device.model_defaults(path, {k: device_values[k] for k in device_set})
     except ScenarioError as err:
         message = str(err)
-        raise ScenarioError(message if message.startswith(s.source) else f"{s.source}: 'device.model': {message}") from None
-    for name in missing:
-        setattr(s.device, name, values[name])
+        raise ScenarioError(message if message.startswith(source)
+                            else f"{source}: 'device.model': {message}") from None
+
+
+def model_path(model: str) -> pathlib.Path:
+    """The MJCF scene a [device] model key names (relative to the shipped models folder)."""
+    path = pathlib.Path(model)
+    return path if path.is_absolute() else resources.models_dir() / path

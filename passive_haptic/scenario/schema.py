@@ -69,6 +69,47 @@ _UNIT_SUFFIXES = (
 )
 
 
+_PY_TYPES: dict[str, Any] = {
+    "float": float, "int": int, "str": str, "bool": bool, "vec2": tuple[float, float],
+    "floats": tuple[float, ...], "vec2s": tuple[tuple[float, float], ...],
+}
+
+
+_SECTION_TYPES: dict[tuple[str, tuple[str, ...]], type] = {}
+
+
+def section_type(section: str, keys: tuple[Key, ...]) -> type:
+    """A frozen dataclass for one section, one field per key (the `Key` in its metadata).
+
+    A key whose default is FROM_MODEL is `None` until the device layer fills it from the
+    compiled model. The type is cached per key set (the [controller] section grows by the
+    keys registered controllers declare).
+    """
+    cache_key = (section, tuple(key.name for key in keys))
+    cached = _SECTION_TYPES.get(cache_key)
+    if cached is not None:
+        return cached
+    fields = []
+    for key in keys:
+        kind = _PY_TYPES[key.kind]
+        if key.default is FROM_MODEL:
+            kind = kind | None
+        fields.append((key.name, kind, dataclasses.field(metadata={"key": key})))
+    title = "".join(part.capitalize() for part in (section or "top").split("_")) + "Section"
+    def __reduce__(self):  # a generated class pickles by its keys (sweeps send scenarios to workers)
+        return _rebuild_section, (section, keys, dataclasses.astuple(self))
+
+    cls = dataclasses.make_dataclass(title, fields, frozen=True,
+                                     namespace={"__reduce__": __reduce__})
+    cls.__module__ = __name__
+    _SECTION_TYPES[cache_key] = cls
+    return cls
+
+
+def _rebuild_section(section: str, keys: tuple[Key, ...], values: tuple) -> Any:
+    return section_type(section, keys)(*values)
+
+
 def _k(*args, **kwargs) -> Key:
     return Key(*args, **kwargs)
 
@@ -199,6 +240,20 @@ SECTIONS: dict[str, tuple[Key, ...]] = {
     "operator": OPERATOR,
     "controller": CONTROLLER,
 }
+
+# Metric names (SPEC §7), fixed: the [expect] tables bound them, the analysis layer computes them.
+METRIC_NAMES = (
+    "max_penetration_m", "steady_penetration_m", "contact_count", "passivity_min_J",
+    "passivity_final_J", "brake_energy_J", "stick_fraction", "mean_tangential_hand_force_N",
+    "tangential_distance_m", "approx_angle_deg_min", "approx_angle_deg_max", "alpha_mean",
+    "sim_time_s", "wall_time_s",
+)
+EXTRA_METRICS = ("brake_saturation_fraction",)
+PER_BRAKE = ("stick_fraction", "brake_saturation_fraction")  # lists in brake order
+MAX_BRAKES = 8  # per-brake bounds are named `<metric>_brake1` … `<metric>_brake8`
+BOUNDABLE_METRICS = tuple(
+    [m for m in METRIC_NAMES + EXTRA_METRICS if m not in PER_BRAKE]
+    + [f"{m}_brake{i}" for m in PER_BRAKE for i in range(1, MAX_BRAKES + 1)])
 
 REQUIRED_SECTIONS = ("wall", "operator")
 MAX_TICKS = 5_000_000  # recorded rows of one run (one float64 row per control tick, ~1.5 GB)
