@@ -173,8 +173,11 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
         vel_est = mat_vec(G, rate_est)
         # The hand and the F/T sensor.
         hand = operator.force(t, pos[0], pos[1], vel[0], vel[1])
-        hand_meas = (hand if ft_noise is None else
-                     tuple(hand[i] + float(ft_noise[k, i]) for i in range(2)))
+        bias = dev.ft_bias_N
+        hand_biased = (hand if bias[0] == 0.0 and bias[1] == 0.0 else
+                       tuple(hand[i] + bias[i] for i in range(2)))
+        hand_meas = (hand_biased if ft_noise is None else
+                     tuple(hand_biased[i] + float(ft_noise[k, i]) for i in range(2)))
         # Virtual wall, sampled at its update rate and held.
         if k % scenario.ticks_per_update == 0:
             p0 = wall.point_m
@@ -190,6 +193,10 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
         state.v_x, state.v_y = vel_est
         state.fh_x, state.fh_y = hand_meas
         state.w1, state.w2 = rate_est
+        state.stick_threshold_rad_per_s = dev.stick_threshold_rad_per_s
+        (state.g11, state.g12), (state.g21, state.g22) = G
+        p0 = wall.point_m
+        state.gap_m = n[0] * (pos_meas[0] - p0[0]) + n[1] * (pos_meas[1] - p0[1])
         ctrl_fd = ctrl.desired_force(state)
         region, fc, tau_c = passive_constraint(ctrl_fd, G, rate_est, hand_meas,
                                                dev.stick_threshold_rad_per_s)

@@ -3,7 +3,7 @@
 One control tick (1 kHz by default):
   1. read the true state; quantized encoders → joint angles (C⁻¹) → measured handle position;
      backward-difference, low-pass shaft rates (+ noise) → estimated handle velocity G θ̇B;
-  2. the operator's hand force from the true state; the F/T reading adds noise;
+  2. the operator's hand force from the true state; the F/T reading adds bias, then noise;
   3. at the virtual-environment rate, Fd = k δ n from the measured position, then held;
   4. controller.desired_force → passive constraint and region II scaling (`fme.constrain`)
      → controller.alpha → brake commands |α Gᵀ Fc|, clipped to the brake limit;
@@ -146,6 +146,8 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
     vel_all = (rng.normal(0.0, dev.velocity_noise_rad_per_s, size=(n_ticks, 2))
                if dev.velocity_noise_rad_per_s > 0 else None)
     ft_noise = vel_noise = None
+    bias_x, bias_y = dev.ft_bias_N
+    has_bias = bias_x != 0.0 or bias_y != 0.0
     block_start = block_end = 0
     nx, ny = wall.normal
     px, py = wall.point_m
@@ -155,6 +157,7 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
     hand = operator.force
     state = ControlState(dt)
     state.nd_x, state.nd_y = nx, ny  # a plane wall: Fd ∥ n always
+    state.stick_threshold_rad_per_s = dev.stick_threshold_rad_per_s
     desired_force, alpha_of = ctrl.desired_force, ctrl.alpha
     # The base class's hooks return Fd and 1.0: skip the calls, same values.
     own_desired = type(ctrl).desired_force is not Controller.desired_force
@@ -228,11 +231,10 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
             vex, vey = g11 * we1 + g12 * we2, g21 * we1 + g22 * we2
             # Hand and F/T sensor.
             fhx, fhy = hand(t, x, y, vx, vy)
+            fmx, fmy = (fhx + bias_x, fhy + bias_y) if has_bias else (fhx, fhy)
             if ft_noise is not None:
                 e1, e2 = ft_noise[k - block_start]
-                fmx, fmy = fhx + e1, fhy + e2
-            else:
-                fmx, fmy = fhx, fhy
+                fmx, fmy = fmx + e1, fmy + e2
             # Virtual environment at its own rate, zero-order hold.
             if k % ticks_per_update == 0:
                 delta = -(nx * (xm - px) + ny * (ym - py))
@@ -245,6 +247,8 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
             st.t_s = t
             st.fd_x, st.fd_y, st.in_wall = fdx, fdy, in_wall
             st.v_x, st.v_y, st.fh_x, st.fh_y, st.w1, st.w2 = vex, vey, fmx, fmy, we1, we2
+            st.g11, st.g12, st.g21, st.g22 = g11, g12, g21, g22
+            st.gap_m = nx * (xm - px) + ny * (ym - py)
             dfx, dfy = desired_force(st) if own_desired else (fdx, fdy)
             region, fcx, fcy, t1, t2 = constrain(dfx, dfy, g11, g12, g21, g22, we1, we2,
                                                  fmx, fmy, threshold)

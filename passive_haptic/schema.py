@@ -124,6 +124,8 @@ DEVICE = (
        low=0.0, high=1e3, low_open=True),
     _k("ft_noise_N", "float", 0.05, doc="Gaussian noise (std, per axis) of the F/T sensor.",
        low=0.0, high=1e3),
+    _k("ft_bias_N", "vec2", [0.0, 0.0],
+       doc="Constant bias of the F/T sensor (x, y), added before the noise."),
 )
 
 WALL = (
@@ -175,8 +177,9 @@ CONTROLLER = (
        doc="The period the rate limit is per: one control tick or one brake response time.",
        choices=("control_tick", "brake_response")),
     _k("alpha_rate_limit_mode", "str", "symmetric",
-       doc="Limit both directions, or only increases of α (decreases act at once).",
-       choices=("symmetric", "increase_only")),
+       doc="`symmetric`: |Δα| ≤ limit both ways; `increase_only`: decreases act at once; "
+           "`relative`: |Δ ln α| ≤ ln(1 + limit), α ≥ 1e-7.",
+       choices=("symmetric", "increase_only", "relative")),
     _k("alpha_reset", "str", "rate_limited",
        doc="Whether Eq. 24's (and Eq. 14's) `else 1` goes through the rate limit or is immediate.",
        choices=("rate_limited", "immediate")),

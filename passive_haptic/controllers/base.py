@@ -12,6 +12,7 @@ both hooks, and is registered (see `passive_haptic.controllers.registry`).
 
 from __future__ import annotations
 
+import math
 from types import SimpleNamespace
 
 
@@ -29,10 +30,16 @@ class ControlState:
       region: region code of Fc (`passive_haptic.fme.REGION_*`).
       w1, w2: estimated brake shaft rates, rad/s.
       in_wall: the held VE sample was inside the wall (Fd ≠ 0).
+      g11, g12, g21, g22: G = J C⁻¹ at the measured joint angles (v = G θ̇B, τB = Gᵀ F).
+      gap_m: signed distance of the measured handle position outside the wall surface,
+        n·(x_meas − p0), at the control rate (< 0 inside; the VE itself samples it at its own
+        rate). Peers that act in a band near the surface read it.
+      stick_threshold_rad_per_s: the device's stick threshold (the passive constraint's).
     """
 
     __slots__ = ("t_s", "dt_s", "fd_x", "fd_y", "nd_x", "nd_y", "v_x", "v_y", "fh_x", "fh_y",
-                 "fc_x", "fc_y", "region", "w1", "w2", "in_wall")
+                 "fc_x", "fc_y", "region", "w1", "w2", "in_wall", "g11", "g12", "g21", "g22",
+                 "gap_m", "stick_threshold_rad_per_s")
 
     def __init__(self, dt_s: float):
         self.dt_s = dt_s
@@ -42,6 +49,9 @@ class ControlState:
         self.nd_x, self.nd_y = 0.0, -1.0
         self.region = 0
         self.in_wall = False
+        self.g11, self.g12, self.g21, self.g22 = 1.0, 0.0, 0.0, 1.0
+        self.gap_m = math.inf
+        self.stick_threshold_rad_per_s = 0.05
 
 
 class Controller:
@@ -78,21 +88,42 @@ class Controller:
         return 1.0
 
 
-class AlphaLimiter:
-    """|α(k) − α(k−1)| ≤ limit, in the reading the scenario chooses (SPEC §5 open questions).
+ALPHA_FLOOR = 1e-7
+"""Smallest α under `alpha_rate_limit_mode = relative`: a multiplicative limit cannot leave 0,
+so targets below the floor are raised to it. Against the largest desired force the shipped
+walls produce (k δ ≈ 1e7 N/m × 5 mm = 5e4 N) it leaves at most 5 mN, a tenth of the default
+F/T noise, and it is three decades below the α the direct law uses in contact (≈ 1e-4)."""
 
-    alpha_rate_limit is per control tick (`control_tick`) or per brake response time
-    (`brake_response`, i.e. limit · Δt / t_response per tick); `symmetric` limits both
-    directions, `increase_only` lets α fall at once. `alpha_reset = immediate` makes the
-    "else 1" branches jump to 1 instead of rising through the limit.
+
+class AlphaLimiter:
+    """Limits the change of α per step, in the reading the scenario chooses (SPEC §5).
+
+    `alpha_rate_limit` L is per control tick (`control_tick`) or per brake response time
+    (`brake_response`, i.e. scaled by Δt / t_response per tick). `alpha_rate_limit_mode`:
+
+      * `symmetric`:     |α(k) − α(k−1)| ≤ L (the paper's §5.2, read absolutely);
+      * `increase_only`: α(k) − α(k−1) ≤ L, decreases act at once;
+      * `relative`:      |ln α(k) − ln α(k−1)| ≤ ln(1 + L), i.e.
+                         α(k−1) / (1 + L) ≤ α(k) ≤ α(k−1) (1 + L),
+        so the limit means the same at α = 1e-4 as at α = 1 (L = 0.01: at most 1 % per tick).
+        Targets are first raised to `ALPHA_FLOOR` (a ratio bound never reaches 0). With the
+        brake-response period, ln(1 + L) is scaled by Δt / t_response.
+
+    `alpha_reset = immediate` makes the "else 1" branches jump to 1 instead of going through
+    the limit.
     """
 
     def __init__(self, params: SimpleNamespace, dt_s: float, brake_response_s: float):
-        step = params.alpha_rate_limit
+        scale = 1.0
         if params.alpha_rate_limit_period == "brake_response":
-            step *= dt_s / brake_response_s
-        self.step = step
-        self.symmetric = params.alpha_rate_limit_mode == "symmetric"
+            scale = dt_s / brake_response_s
+        self.step = params.alpha_rate_limit * scale
+        mode = params.alpha_rate_limit_mode
+        self.relative = mode == "relative"
+        self.symmetric = mode == "symmetric"
+        # Largest |Δ ln α| per tick, and the matching ratio bound.
+        self.log_step = math.log1p(params.alpha_rate_limit) * scale
+        self.ratio = math.exp(self.log_step)
         self.immediate_reset = params.alpha_reset == "immediate"
         self.value = 1.0
 
@@ -100,6 +131,11 @@ class AlphaLimiter:
         previous = self.value
         if reset and self.immediate_reset:
             self.value = target
+        elif self.relative:
+            if target < ALPHA_FLOOR:
+                target = ALPHA_FLOOR
+            high, low = previous * self.ratio, previous / self.ratio
+            self.value = high if target > high else low if target < low else target
         elif target > previous + self.step:
             self.value = previous + self.step
         elif self.symmetric and target < previous - self.step:

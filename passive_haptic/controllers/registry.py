@@ -1,4 +1,4 @@
-"""Controllers by name: the built-in four, entry points, and `register()` from Python.
+"""Controllers by name: the built-ins, entry points, and `register()` from Python.
 
 A researcher's controller runs by name like the built-ins, without editing the package:
 
@@ -14,16 +14,20 @@ from __future__ import annotations
 
 from importlib import metadata
 
+from passive_haptic.controllers.band import Band
 from passive_haptic.controllers.base import Controller
 from passive_haptic.controllers.direct import Direct
+from passive_haptic.controllers.direct_impedance import DirectImpedance
 from passive_haptic.controllers.indirect import Indirect
 from passive_haptic.controllers.none import NoControl
+from passive_haptic.controllers.sdof import SDOF
 from passive_haptic.controllers.tdpc import TDPC
 
 ENTRY_POINT_GROUP = "passive_haptic.controllers"
-BUILTIN = ("none", "tdpc", "direct", "indirect")
+BUILTIN = ("none", "tdpc", "direct", "indirect", "direct_impedance", "sdof", "band")
 
-_registry: dict[str, type[Controller]] = {c.name: c for c in (NoControl, TDPC, Direct, Indirect)}
+_registry: dict[str, type[Controller]] = {
+    c.name: c for c in (NoControl, TDPC, Direct, Indirect, DirectImpedance, SDOF, Band)}
 _entry_points_loaded = False
 
 

@@ -1,0 +1,66 @@
+r"""`band`: one brake near the surface, after Sakaguchi et al. (a peer the paper cites, §1).
+
+Their paper is not at hand; this module states every choice made in its place. The idea (as
+the seed paper reports it): inside a small band near the wall surface only one brake is active,
+as in the SDOF controller; deeper, the device renders the wall normally.
+
+Choices:
+
+* **Band**: 0 < δ ≤ `band_depth_m` (default 1 mm), δ = −n·(x_meas − p0) the penetration at the
+  control rate, while the held VE sample is in the wall (Fd ≠ 0). 1 mm is the order of the
+  uncontrolled first-contact penetration at 50 Hz (1–2 mm): the sliding contact lives in the
+  band, the deep first impact is rendered with both brakes.
+* **Which brake**: the one whose reference force R_i = G⁻ᵀ e_i is most nearly normal to the
+  wall, max |R_i·n| / |R_i|, re-chosen every tick (it changes slowly with the configuration).
+  One brake alone can only push along ±R_i; the most normal one pushes least along the wall.
+* **Force**: Fd's region II approximation by that brake alone, F = R_i |Fd|² / (R_i·Fd) (the
+  component along Fd kept equal to |Fd|, the paper's §4.1 scaling), handed to the passive
+  constraint, which releases the brake when the torque is not realizable (then nothing is
+  displayed, as in the active region). α = 1.
+* Deeper than the band, and outside the wall: Fd itself (the `none` pipeline).
+
+Expected weakness (the seed paper's remark): while one brake is active, motion that this brake
+resists is blocked in every direction that turns its shaft, including toward free space.
+"""
+
+from __future__ import annotations
+
+import math
+
+from passive_haptic.controllers.base import Controller, ControlState
+from passive_haptic.controllers.sdof import handle_force
+from passive_haptic.schema import Key
+
+
+def normal_brake(s: ControlState) -> int:
+    """Index of the brake whose reference force G⁻ᵀ e_i is most nearly along the wall normal."""
+    best, best_cos = 0, -1.0
+    for i in range(2):
+        rx, ry = handle_force(s, 1.0, 0.0) if i == 0 else handle_force(s, 0.0, 1.0)
+        c = abs(rx * s.nd_x + ry * s.nd_y) / math.hypot(rx, ry)
+        if c > best_cos:
+            best, best_cos = i, c
+    return best
+
+
+class Band(Controller):
+    name = "band"
+    PARAMETERS = (
+        Key("band_depth_m", "float", 0.001,
+            doc="band: depth inside the surface within which only one brake is active.",
+            low=0.0, high=0.1),
+    )
+
+    def reset(self) -> None:
+        self.band_m = self.params.band_depth_m
+
+    def desired_force(self, s: ControlState) -> tuple[float, float]:
+        if not s.in_wall or -s.gap_m > self.band_m:
+            return s.fd_x, s.fd_y
+        i = normal_brake(s)
+        rx, ry = handle_force(s, 1.0, 0.0) if i == 0 else handle_force(s, 0.0, 1.0)
+        along = rx * s.fd_x + ry * s.fd_y
+        if along == 0.0:
+            return s.fd_x, s.fd_y
+        scale = (s.fd_x * s.fd_x + s.fd_y * s.fd_y) / along  # sign makes R·F > 0
+        return rx * scale, ry * scale

@@ -1,0 +1,93 @@
+r"""`direct_impedance`: an extension of the direct law (not the paper's method).
+
+The paper's Eq. 13 asks for the α that makes the normal resultant on the handle vanish; Eq. 14
+solves it, α = −(Fh·Fd)/(Fc·Fd), so α Fc·n = −Fh·n and the handle has neither stiffness nor
+damping along the wall normal: it is held only neutrally, and any error in Fh (F/T noise, bias)
+becomes a drift. This law puts the normal dynamics back: α is chosen so that the normal
+resultant is a passive impedance.
+
+Signs. n is the wall's outward unit normal (into free space); Fh is the hand's force on the
+handle (F/T reading: pushing into the wall is Fh·n < 0); Fc is the force the brakes display on
+the hand after the passive constraint (in the wall Fc·n > 0, outward). v_n = v·n is the estimated
+normal velocity (> 0 leaving the wall) and δ = −n·(x_meas − p0) the penetration at the control
+rate (> 0 inside). The handle's normal coordinate is −δ, so a spring toward the reference depth
+δ_ref exerts −k_s(−δ − (−δ_ref)) = +k_s (δ − δ_ref) along n (deeper than δ_ref: pushed out).
+The law asks for
+
+    (Fh + α Fc)·n = −b v_n + k_s (δ − δ_ref),
+
+i.e. the handle along n feels a damper b ≥ 0 and a spring k_s ≥ 0 about δ_ref — a passive
+impedance (its power −b v_n² ≤ 0 plus the exchange with a spring's stored energy). Solving,
+
+    α = (−b v_n + k_s (δ − δ_ref) − Fh·n) / (Fc·n),   clipped to [0, 1],
+
+applied on every tick with Fd ≠ 0 (no α = 1 branch, no Eq. 14 switch); α is held when
+Fc·n ≤ 0 (nothing displayable) and set to 1 outside the wall, where it has no effect (Fc = 0).
+(The issue's form "−k_s(δ − δ_ref)" with δ a penetration would be a negative stiffness, which
+is not passive: with δ measured inward the spring term is +k_s(δ − δ_ref).)
+
+Why the terms, and the defaults (`[controller]` keys):
+
+* `normal_damping_N_s_per_m` b = 20 N·s/m: the hand's own damping in the shipped operator
+  model (20 N·s/m), i.e. the wall adds about as much damping as a relaxed arm has. It turns an
+  F/T error e into a drift speed e/b rather than an acceleration e/m (e = 0.05 N: 2.5 mm/s).
+* `normal_stiffness_N_per_m` k_s = 300 N/m: the hand's stiffness in the shipped operator
+  (300 N/m). A constant F/T bias e then shifts the rest depth by e/k_s (0.05 N → 0.17 mm)
+  instead of drifting without bound; with k_s = 0 a bias drifts the handle either out of the
+  wall (re-entries) or in to the hand's reference depth (no wall at all).
+* `reference_depth_m` δ_ref = 0.5 mm: the depth the spring holds. It must exceed the contact
+  hysteresis (0.05 mm) plus the bias offset above and the encoder's position resolution
+  (≈ 0.04 mm at the handle), so the handle does not cross the surface; and it should stay well
+  inside the first-contact penetration without control (≈ 1–2 mm, set by the VE hold), so the
+  wall is no softer than the uncontrolled one.
+
+The α rate limit of §5.2 is not applied: the impedance itself removes the jumps it was meant to
+smooth, and an absolute 0.01 per tick is ~100× the α in use (≈ 1e-4).
+
+Limits: α Fc is what a slipping brake displays; a stuck brake gives its reaction instead (≤ its
+command), so the impedance holds only while the brakes slip or the reaction matches. α ≤ 1
+bounds the resisting force to Fc; α ≥ 0 means the law cannot pull the handle in.
+"""
+
+from passive_haptic.controllers.base import Controller, ControlState
+from passive_haptic.schema import Key
+
+
+class DirectImpedance(Controller):
+    name = "direct_impedance"
+    PARAMETERS = (
+        Key("normal_damping_N_s_per_m", "float", 20.0,
+            doc="direct_impedance: damping b of the normal resultant, (Fh + αFc)·n = "
+                "−b v_n + k_s(δ − δ_ref).", low=0.0, high=1e5),
+        Key("normal_stiffness_N_per_m", "float", 300.0,
+            doc="direct_impedance: stiffness k_s about the reference depth.", low=0.0,
+            high=1e7),
+        Key("reference_depth_m", "float", 0.0005,
+            doc="direct_impedance: depth δ_ref the spring holds (inside the surface).",
+            low=0.0, high=0.1),
+    )
+
+    def reset(self) -> None:
+        p = self.params
+        self.b = p.normal_damping_N_s_per_m
+        self.k_s = p.normal_stiffness_N_per_m
+        self.depth_ref = p.reference_depth_m
+        self.value = 1.0
+
+    def target_normal_force_N(self, s: ControlState) -> float:
+        """The normal resultant the law asks for, −b v_n + k_s (δ − δ_ref), along n."""
+        v_n = s.v_x * s.nd_x + s.v_y * s.nd_y
+        depth = -s.gap_m
+        return -self.b * v_n + self.k_s * (depth - self.depth_ref)
+
+    def alpha(self, s: ControlState) -> float:
+        if not s.in_wall:
+            self.value = 1.0
+            return 1.0
+        fc_n = s.fc_x * s.nd_x + s.fc_y * s.nd_y
+        if fc_n <= 0.0:  # nothing displayable along n: α has no effect, hold it
+            return self.value
+        fh_n = s.fh_x * s.nd_x + s.fh_y * s.nd_y
+        a = (self.target_normal_force_N(s) - fh_n) / fc_n
+        self.value = 0.0 if a < 0.0 else 1.0 if a > 1.0 else a
+        return self.value
