@@ -44,6 +44,19 @@ Why the terms, and the defaults (`[controller]` keys):
 The α rate limit of §5.2 is not applied: the impedance itself removes the jumps it was meant to
 smooth, and an absolute 0.01 per tick is ~100× the α in use (≈ 1e-4).
 
+Where it fails, and why (measured, plain_wall_50hz turned −8°, seed 0: one contact, but max
+penetration 2.58 mm against no control's 1.36 mm, brake 2 stuck 45 % of contact): near −2.5°
+the wall normal lines up with R2 (R2 ⟂ G e1), so brake 1's free line G e1 is the wall tangent
+and sliding along the wall barely turns shaft 2. At −8° the line is ~5° off the tangent: after
+the first contact brake 2 holds (the hand's torque on shaft 2 is below its command) and the
+handle follows brake 1's line, 1.2 mm further in and back out over 1.7 s, until brake 2 slips
+again at δ ≈ δ_ref. While brake 2 is stuck its reaction, not α Fc, sets the normal force, and
+the law's only lever along brake 1's line is brake 1's small share of Fc: the damping term
+then raises α, which holds brake 2 harder. Capping a stuck brake's command below the hand's
+torque on its shaft (tried: 0.9×) let the handle sink deeper (3.4 mm) and was dropped. Larger b
+(100 N·s/m) or k_s (3000 N/m) change the −8° depth by < 0.2 mm; k_s = 0 (the prototype) sticks
+less but sinks deeper everywhere (1.6–2.8 mm steady).
+
 Limits: α Fc is what a slipping brake displays; a stuck brake gives its reaction instead (≤ its
 command), so the impedance holds only while the brakes slip or the reaction matches. α ≤ 1
 bounds the resisting force to Fc; α ≥ 0 means the law cannot pull the handle in.
