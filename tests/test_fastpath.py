@@ -57,8 +57,10 @@ def test_fast_loop_equals_reference_bit_for_bit(name, kind):
     assert not np.isnan(a).any(), "the fast loop left rows or columns unwritten"
     diff = first_difference(a, b)
     assert diff is None, f"first difference at (tick, signal) {diff}"
-    # The run did reach the wall, so the comparison covered the in-wall code.
-    assert (fast.recording["desired_force_N"] != 0.0).any()
+    # The run did reach the wall (or, for `sdof`, which locks a brake 1 mm before the surface
+    # and may stop there, its band), so the comparison covered the controller's active code.
+    assert ((fast.recording["desired_force_N"] != 0.0).any()
+            or (fast.recording["controller_desired_force_N"] != 0.0).any())
 
 
 def test_comparison_detects_a_one_ulp_change():
