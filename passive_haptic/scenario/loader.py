@@ -384,7 +384,7 @@ def _model_values(device_values: dict, device_set: frozenset, source: str) -> di
     The MJCF file is the single source of the device: a key the scenario sets edits the model
     tree, a key it leaves out is read back from the compiled model, so code downstream sees one
     consistent set of numbers and C is never typed twice. Compiling is the device layer's job
-    (`passive_haptic.device.model.model_defaults`); this is the one call validation makes into
+    (`passive_haptic.device.model_defaults`); this is the one call validation makes into
     it, imported here so that loading the schema does not import dm_control.
     """
     from passive_haptic.device import model as device
