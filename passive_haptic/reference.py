@@ -190,6 +190,9 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
         state.v_x, state.v_y = vel_est
         state.fh_x, state.fh_y = hand_meas
         state.w1, state.w2 = rate_est
+        state.x_meas_m, state.y_meas_m = pos_meas
+        state.depth_meas_m = -(n[0] * (pos_meas[0] - wall.point_m[0])
+                               + n[1] * (pos_meas[1] - wall.point_m[1]))
         ctrl_fd = ctrl.desired_force(state)
         region, fc, tau_c = passive_constraint(ctrl_fd, G, rate_est, hand_meas,
                                                dev.stick_threshold_rad_per_s)

@@ -245,6 +245,8 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
             st.t_s = t
             st.fd_x, st.fd_y, st.in_wall = fdx, fdy, in_wall
             st.v_x, st.v_y, st.fh_x, st.fh_y, st.w1, st.w2 = vex, vey, fmx, fmy, we1, we2
+            st.x_meas_m, st.y_meas_m = xm, ym
+            st.depth_meas_m = -(nx * (xm - px) + ny * (ym - py))
             dfx, dfy = desired_force(st) if own_desired else (fdx, fdy)
             region, fcx, fcy, t1, t2 = constrain(dfx, dfy, g11, g12, g21, g22, we1, we2,
                                                  fmx, fmy, threshold)

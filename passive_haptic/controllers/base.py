@@ -29,16 +29,21 @@ class ControlState:
       region: region code of Fc (`passive_haptic.fme.REGION_*`).
       w1, w2: estimated brake shaft rates, rad/s.
       in_wall: the held VE sample was inside the wall (Fd ≠ 0).
+      x_meas_m, y_meas_m: this tick's handle position from the quantized encoders.
+      depth_meas_m: this tick's penetration −n·(x_meas − p0) from the quantized encoders
+        (signed: negative outside the wall), updated every control tick, not held.
     """
 
     __slots__ = ("t_s", "dt_s", "fd_x", "fd_y", "nd_x", "nd_y", "v_x", "v_y", "fh_x", "fh_y",
-                 "fc_x", "fc_y", "region", "w1", "w2", "in_wall")
+                 "fc_x", "fc_y", "region", "w1", "w2", "in_wall", "x_meas_m", "y_meas_m",
+                 "depth_meas_m")
 
     def __init__(self, dt_s: float):
         self.dt_s = dt_s
         self.t_s = 0.0
         self.fd_x = self.fd_y = self.v_x = self.v_y = self.fh_x = self.fh_y = 0.0
         self.fc_x = self.fc_y = self.w1 = self.w2 = 0.0
+        self.x_meas_m = self.y_meas_m = self.depth_meas_m = 0.0
         self.nd_x, self.nd_y = 0.0, -1.0
         self.region = 0
         self.in_wall = False

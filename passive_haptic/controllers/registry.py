@@ -17,13 +17,15 @@ from importlib import metadata
 from passive_haptic.controllers.base import Controller
 from passive_haptic.controllers.direct import Direct
 from passive_haptic.controllers.indirect import Indirect
+from passive_haptic.controllers.indirect_robust import IndirectRobust
 from passive_haptic.controllers.none import NoControl
 from passive_haptic.controllers.tdpc import TDPC
 
 ENTRY_POINT_GROUP = "passive_haptic.controllers"
-BUILTIN = ("none", "tdpc", "direct", "indirect")
+BUILTIN = ("none", "tdpc", "direct", "indirect", "indirect_robust")
 
-_registry: dict[str, type[Controller]] = {c.name: c for c in (NoControl, TDPC, Direct, Indirect)}
+_registry: dict[str, type[Controller]] = {c.name: c for c in (NoControl, TDPC, Direct, Indirect,
+                                                               IndirectRobust)}
 _entry_points_loaded = False
 
 
