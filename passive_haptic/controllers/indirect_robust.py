@@ -60,9 +60,10 @@ PARAMETERS = (
         doc="indirect_robust: δ_ref = ratio × the first contact's deepest penetration "
             "(below 1 keeps the servoed depth shallower than no control's).",
         low=0.0, high=1.0, low_open=True),
-    Key("initial_force_N", "float", 1.0,
-        doc="indirect_robust: F̂ when the servo starts (the paper's hand pushes with 'under "
-            "about 3 N'); the integral adapts it by e-fold per integral_time_s per unit error.",
+    Key("initial_force_N", "float", 3.0,
+        doc="indirect_robust: F̂ when the servo starts: a bound on the hand's normal push (the "
+            "paper's 'under about 3 N'), so the brake first holds, and the anti-jam release "
+            "lowers F̂ (e-fold per integral_time_s) until the handle slides.",
         low=0.0, high=1e3, low_open=True),
     Key("integral_time_s", "float", 0.05,
         doc="indirect_robust: T_i of the multiplicative integral on ln F̂.",
@@ -88,6 +89,7 @@ PARAMETERS = (
 # A handle sinking at 0.06 mm/s or more reaches a new encoder count (≈ 0.3 µm of δ) within this;
 # slower than that, the first contact is over.
 PEAK_HOLD_S = 0.005
+RELEASE_DEPTH_RATIO = 1.0  # release a stuck handle only while no deeper than the first contact
 FORCE_SPAN = 1e3  # F̂ stays within [F0 / FORCE_SPAN, F0 · FORCE_SPAN]
 
 
@@ -146,7 +148,17 @@ class IndirectRobust(Controller):
         # only resists): with it stuck, the integral runs as if the handle were at the surface
         # (e = −1), so F̂ falls until a brake slips and the hand slides the handle on.
         self.stuck = speed < self.stuck_speed
-        drive = -1.0 if self.stuck else e
+        # Conditional integration: while δ already moves toward δ_ref (e · δ̇ < 0) the error is
+        # being corrected, and more force would only wind up (a stuck brake 2 moves the
+        # handle out at its own pace; more torque does not speed that up, it keeps it stuck).
+        # Deeper than the first contact, a stuck handle is held (no release): the wall must
+        # stay a wall, even at the cost of a jam.
+        if self.stuck and depth <= RELEASE_DEPTH_RATIO * self.depth_peak_m:
+            drive = -1.0
+        elif e * depth_rate < 0.0:
+            drive = 0.0
+        else:
+            drive = e
         log_force = self.log_force + self.dt_s * drive / self.integral_time_s
         self.log_force = min(self.log_high, max(self.log_low, log_force))
         force_hat = math.exp(self.log_force)
