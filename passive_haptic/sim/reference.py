@@ -203,6 +203,7 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
         (state.g11, state.g12), (state.g21, state.g22) = G
         p0 = wall.point_m
         state.gap_m = n[0] * (pos_meas[0] - p0[0]) + n[1] * (pos_meas[1] - p0[1])
+        state.x_meas_m, state.y_meas_m = pos_meas
         ctrl_fd = ctrl.desired_force(state)
         region, fc, tau_c = passive_constraint(ctrl_fd, G, rate_est, hand_meas,
                                                dev.stick_threshold_rad_per_s)

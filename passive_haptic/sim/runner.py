@@ -257,6 +257,7 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
             st.v_x, st.v_y, st.fh_x, st.fh_y, st.w1, st.w2 = vex, vey, fmx, fmy, we1, we2
             st.g11, st.g12, st.g21, st.g22 = g11, g12, g21, g22
             st.gap_m = nx * (xm - px) + ny * (ym - py)
+            st.x_meas_m, st.y_meas_m = xm, ym
             dfx, dfy = desired_force(st) if own_desired else (fdx, fdy)
             region, fcx, fcy, t1, t2 = constrain(dfx, dfy, g11, g12, g21, g22, we1, we2,
                                                  fmx, fmy, threshold)

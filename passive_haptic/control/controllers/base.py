@@ -35,17 +35,19 @@ class ControlState:
         n·(x_meas − p0), at the control rate (< 0 inside; the VE itself samples it at its own
         rate). Peers that act in a band near the surface read it.
       stick_threshold_rad_per_s: the device's stick threshold (the passive constraint's).
+      x_meas_m, y_meas_m: this tick's handle position from the quantized encoders.
     """
 
     __slots__ = ("t_s", "dt_s", "fd_x", "fd_y", "nd_x", "nd_y", "v_x", "v_y", "fh_x", "fh_y",
                  "fc_x", "fc_y", "region", "w1", "w2", "in_wall", "g11", "g12", "g21", "g22",
-                 "gap_m", "stick_threshold_rad_per_s")
+                 "gap_m", "stick_threshold_rad_per_s", "x_meas_m", "y_meas_m")
 
     def __init__(self, dt_s: float):
         self.dt_s = dt_s
         self.t_s = 0.0
         self.fd_x = self.fd_y = self.v_x = self.v_y = self.fh_x = self.fh_y = 0.0
         self.fc_x = self.fc_y = self.w1 = self.w2 = 0.0
+        self.x_meas_m = self.y_meas_m = 0.0
         self.nd_x, self.nd_y = 0.0, -1.0
         self.region = 0
         self.in_wall = False

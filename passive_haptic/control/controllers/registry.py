@@ -19,15 +19,21 @@ from passive_haptic.control.controllers.base import Controller
 from passive_haptic.control.controllers.direct import Direct
 from passive_haptic.control.controllers.direct_impedance import DirectImpedance
 from passive_haptic.control.controllers.indirect import Indirect
+from passive_haptic.control.controllers.indirect_robust import IndirectRobust
 from passive_haptic.control.controllers.none import NoControl
 from passive_haptic.control.controllers.sdof import SDOF
 from passive_haptic.control.controllers.tdpc import TDPC
 
 ENTRY_POINT_GROUP = "passive_haptic.controllers"
-BUILTIN = ("none", "tdpc", "direct", "indirect", "direct_impedance", "sdof", "band")
+# The paper's four, then the extensions (ours), then the peers the paper cites (SPEC §8).
+PAPER = ("none", "tdpc", "direct", "indirect")
+EXTENSIONS = ("direct_impedance", "indirect_robust")
+PEERS = ("sdof", "band")
+BUILTIN = PAPER + EXTENSIONS + PEERS
 
 _registry: dict[str, type[Controller]] = {
-    c.name: c for c in (NoControl, TDPC, Direct, Indirect, DirectImpedance, SDOF, Band)}
+    c.name: c for c in (NoControl, TDPC, Direct, Indirect, DirectImpedance, IndirectRobust, SDOF,
+                        Band)}
 _entry_points_loaded = False
 
 
