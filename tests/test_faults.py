@@ -23,7 +23,7 @@ import pytest
 
 import passive_haptic as ph
 from passive_haptic import cli
-from passive_haptic.environments import operators
+from passive_haptic.environments import hand
 from passive_haptic.output import files as output
 from passive_haptic.sim import runner
 from passive_haptic.control.controllers import Controller, registry
@@ -140,15 +140,15 @@ def test_fault_time_is_an_attribute_of_the_error(faulty_controllers):
 
 def test_non_finite_hand_force_is_reported_at_its_tick(monkeypatch):
     # Monkeypatch the operator: from FAULT_S on the hand pushes with an infinite force.
-    make = operators.make
+    make = hand.make
 
-    def broken(scenario):
-        op = make(scenario)
+    def broken(scenario, wall=None):
+        op = make(scenario, wall)
         force = op.force
         op.force = lambda t, *state: (math.inf, 0.0) if t >= FAULT_S else force(t, *state)
         return op
 
-    monkeypatch.setattr(operators, "make", broken)
+    monkeypatch.setattr(hand, "make", broken)
     scenario = ph.scenario_from_dict(document(duration_s=0.5))
     with pytest.raises(ph.SimulationError) as info:
         ph.run_scenario(scenario)

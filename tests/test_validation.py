@@ -268,7 +268,7 @@ def test_start_outside_the_workspace(tmp_path, capsys, start):
 
 def test_start_inside_the_wall(tmp_path, capsys):
     assert_bad_input(tmp_path, capsys, document(**{"operator.start_m": [0.055, 0.23]}),
-                     "'operator.start_m' is inside the wall", "penetration 0.005 m")
+                     "'operator.start_m' is inside the wall", "0.005 m deep")
 
 
 def test_start_on_the_surface_counts_as_inside(tmp_path, capsys):
@@ -308,7 +308,7 @@ def test_unknown_operator(tmp_path, capsys):
 def test_operator_key_of_another_operator_kind(tmp_path, capsys):
     doc = document(**{"operator.kind": "pullout", "operator.speed_m_per_s": 0.03})
     assert_bad_input(tmp_path, capsys, doc,
-                     "'operator.speed_m_per_s' applies to operator kind slide, not 'pullout'")
+                     "'operator.speed_m_per_s' applies to operator kind slide or contour, not 'pullout'")
 
 
 def test_profile_breakpoints_must_increase(tmp_path, capsys):

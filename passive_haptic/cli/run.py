@@ -5,6 +5,8 @@ from __future__ import annotations
 import sys
 
 from passive_haptic.scenario import loader as scenario_mod
+from passive_haptic.analysis import run_warnings
+from passive_haptic.analysis.run_warnings import jam_warning  # noqa: F401
 from passive_haptic.output.files import atomic_path, check_target, write_json
 from passive_haptic.sim.runner import run_scenario
 from passive_haptic.output.summary import table
@@ -31,6 +33,9 @@ def main(args) -> int:
         check_target(args.json)  # a bad output name fails before the run, exit 2
     if args.rrd:
         check_target(args.rrd)
+    reach = run_warnings.reach_warning(scenario)
+    if reach:
+        print(f"passive-haptic: warning: {reach}", file=sys.stderr)
     progress = _progress(scenario)
     try:
         if args.rrd or args.connect is not None or args.spawn:
@@ -45,7 +50,7 @@ def main(args) -> int:
     print(f"{scenario.name}: controller {result.controller}, "
           f"{metrics['sim_time_s']:.3f} s simulated in {metrics['wall_time_s']:.3f} s")
     print(table({result.controller: result.metrics}))
-    warning = jam_warning(scenario, result.metrics)
+    warning = None if reach else run_warnings.jam_warning(scenario, result.metrics)
     if warning:
         print(f"passive-haptic: warning: {warning}", file=sys.stderr)
     if args.json:
@@ -57,22 +62,6 @@ def main(args) -> int:
 
 
 PROGRESS_MIN_DURATION_S = 10.0
-JAM_TRAVEL_SHARE = 0.2
-
-
-def jam_warning(scenario, metrics) -> str | None:
-    """A sentence when a slide run barely moved along the wall (both brakes holding: a passive
-    device is rigid then, e.g. when the wall normal lines up with a reference force)."""
-    op = scenario.operator
-    if op.kind != "slide":
-        return None
-    asked = op.speed_m_per_s * metrics["sim_time_s"]
-    travelled = metrics["tangential_distance_m"]
-    if asked > 1e-3 and travelled < JAM_TRAVEL_SHARE * asked:
-        stuck = ", ".join(f"brake {i + 1} {share:.0%}" for i, share in enumerate(metrics["stick_fraction"]))
-        return (f"the handle travelled {travelled * 1e3:.1f} mm along the wall of the "
-                f"{asked * 1e3:.1f} mm the hand asked for: the device jammed (stuck in contact: {stuck})")
-    return None
 
 
 def _progress(scenario):

@@ -115,6 +115,3 @@ class Profile(Operator):
 
 KINDS = {"slide": Slide, "pullout": Pullout, "profile": Profile}
 
-
-def make(scenario) -> Operator:
-    return KINDS[scenario.operator.kind](scenario.operator, scenario.wall)

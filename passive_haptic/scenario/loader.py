@@ -17,6 +17,7 @@ from typing import Any, Mapping
 
 from passive_haptic.scenario import schema
 from passive_haptic import resources
+from passive_haptic.environments import walls
 from passive_haptic.errors import ScenarioError
 
 
@@ -139,7 +140,10 @@ def from_dict(document: Mapping[str, Any], source: str = "<dict>") -> Scenario:
             keys = keys + _plugin_keys(raw, source)
         sections[section] = (keys, _section(raw, section, keys, source))
 
-    _check_operator_keys(document.get("operator", {}), sections["operator"][1]["kind"], source)
+    _check_kind_keys(document.get("operator", {}), "operator", schema.OPERATOR,
+                     sections["operator"][1]["kind"], source)
+    _check_kind_keys(document.get("wall", {}), "wall", schema.WALL, sections["wall"][1]["kind"],
+                     source)
     wall = sections["wall"][1]
     nx, ny = wall["normal"]
     norm = math.hypot(nx, ny)
@@ -284,10 +288,12 @@ def _range(number: float, key: schema.Key, label: str, source: str) -> None:
         raise ScenarioError(f"{source}: '{label}' must be ≤ {key.high:g}, got {number:g}")
 
 
-def _check_operator_keys(raw: Mapping[str, Any], kind: str, source: str) -> None:
-    for key in schema.OPERATOR:
+def _check_kind_keys(raw: Mapping[str, Any], section: str, keys: tuple[schema.Key, ...],
+                     kind: str, source: str) -> None:
+    """A key that applies to other kinds of the section is an error (a typo'd kind, a stale key)."""
+    for key in keys:
         if key.name in raw and key.applies_to and kind not in key.applies_to:
-            raise ScenarioError(f"{source}: 'operator.{key.name}' applies to operator kind "
+            raise ScenarioError(f"{source}: '{section}.{key.name}' applies to {section} kind "
                                 f"{' or '.join(key.applies_to)}, not '{kind}'")
 
 
@@ -358,12 +364,17 @@ def _cross_checks(s: Scenario) -> None:
         raise ScenarioError(
             f"{src}: 'operator.start_m' = [{start[0]:g}, {start[1]:g}] is outside the workspace "
             f"(distance {reach:.4f} m from the base, reachable {abs(l1 - l2):.4f}..{l1 + l2:.4f} m)")
-    p0 = s.wall.point_m
-    signed = (start[0] - p0[0]) * s.wall.normal[0] + (start[1] - p0[1]) * s.wall.normal[1]
-    if signed <= 0.0:
-        raise ScenarioError(f"{src}: 'operator.start_m' is inside the wall "
-                            f"(penetration {-signed:.4g} m); start in free space")
+    try:
+        wall = walls.make_wall(s.wall)
+        wall.validate()
+        walls.check_start(wall, start)
+    except ValueError as err:
+        raise ScenarioError(f"{src}: {err}") from None
     op = s.operator
+    if op.kind in ("slide", "pullout") and s.wall.kind != "plane":
+        raise ScenarioError(f"{src}: 'operator.kind' = '{op.kind}' needs a plane wall; use "
+                            f"kind = \"contour\" to follow a {s.wall.kind}")
+    _check_operator(s, wall)
     if op.kind == "profile":
         if len(op.times_s) != len(op.force_N):
             raise ScenarioError(f"{src}: 'operator.times_s' and 'operator.force_N' must have the "
@@ -376,6 +387,16 @@ def _cross_checks(s: Scenario) -> None:
         if abs(t_along) < 1e-9:
             raise ScenarioError(f"{src}: 'operator.direction' is normal to the wall; its "
                                 "projection onto the wall is zero")
+
+
+def _check_operator(s: Scenario, wall) -> None:
+    """The operator can be built (a replay file parses); its reach is checked before a run."""
+    from passive_haptic.environments import hand
+
+    try:
+        hand.make(s, wall)
+    except ValueError as err:
+        raise ScenarioError(f"{s.source}: {err}") from None
 
 
 def _model_values(device_values: dict, device_set: frozenset, source: str) -> dict:

@@ -169,31 +169,56 @@ DEVICE = (
        doc="Constant bias of the F/T sensor (x, y), added before the noise."),
 )
 
+WALL_KINDS = ("plane", "circle", "polygon")
+WALL_SIDES = ("outside", "inside")
 WALL = (
-    _k("point_m", "vec2", [0.0, 0.225], doc="A point p0 on the wall surface."),
-    _k("normal", "vec2", [0.0, -1.0], doc="Outward normal n (into free space); normalized."),
+    _k("kind", "str", "plane", doc="Wall surface: a half-plane, a circle or a polygon.",
+        choices=WALL_KINDS),
+    _k("point_m", "vec2", [0.0, 0.225], doc="A point p0 on the wall surface.",
+       applies_to=("plane",)),
+    _k("normal", "vec2", [0.0, -1.0], doc="Outward normal n (into free space); normalized.",
+       applies_to=("plane",)),
     _k("stiffness_N_per_m", "float", 1.0e7, doc="Wall stiffness k: Fd = k δ n.", low=0.0,
        high=1e12, low_open=True),
     _k("update_rate_hz", "float", 50.0,
        doc="Virtual-environment update rate (zero-order hold); must divide the control rate.",
        low=0.0, high=1e5, low_open=True),
+
+    _k("center_m", "vec2", [0.11, 0.255], doc="Circle centre.", applies_to=("circle",)),
+    _k("radius_m", "float", 0.03, doc="Circle radius.", low=0.0, high=10.0, low_open=True,
+        applies_to=("circle",)),
+    _k("vertices_m", "vec2s", [[0.09, 0.225], [0.13, 0.225], [0.13, 0.265], [0.09, 0.265]],
+        doc="Polygon vertices, counter-clockwise, simple (no self-intersection), no repeats.",
+        applies_to=("polygon",)),
+    _k("side", "str", "outside",
+        doc="`outside`: the shape is the wall (an obstacle; free space outside it); "
+            "`inside`: the shape is the free space (a hole, a box, a channel).",
+        choices=WALL_SIDES, applies_to=("circle", "polygon")),
+    _k("damping_N_s_per_m", "float", 0.0,
+        doc="Normal damping b while inside: F_n = max(0, k δ − b v_n).", low=0.0, high=1e9),
+    _k("friction_coefficient", "float", 0.0,
+        doc="Coulomb friction μ on the surface: −μ F_n t̂ against the tangential motion.",
+        low=0.0, high=10.0),
+    _k("friction_regularization_m_per_s", "float", 1e-3,
+        doc="Tangential speed ε below which friction is viscous (−μ F_n v_t/ε): no stiction.",
+        low=0.0, high=10.0, low_open=True),
 )
 
-OPERATOR_KINDS = ("slide", "pullout", "profile")
+OPERATOR_KINDS = ("slide", "pullout", "profile", "contour", "replay")
 OPERATOR = (
     _k("kind", "str", doc="Scripted hand.", choices=OPERATOR_KINDS),
     _k("start_m", "vec2", [0.055, 0.215], doc="Handle start position."),
     _k("max_force_N", "float", 3.0, doc="Bound on the hand force magnitude.", low=0.0,
        high=1e3, low_open=True),
     _k("stiffness_N_per_m", "float", 300.0, doc="Hand impedance stiffness.", low=0.0, high=1e6,
-       applies_to=("slide", "pullout")),
+       applies_to=("slide", "pullout", "contour", "replay")),
     _k("damping_N_s_per_m", "float", 20.0, doc="Hand impedance damping.", low=0.0, high=1e4),
     _k("speed_m_per_s", "float", 0.04, doc="Reference speed along the wall.", low=0.0,
-       high=10.0, applies_to=("slide",)),
+       high=10.0, applies_to=("slide", "contour")),
     _k("direction", "vec2", [1.0, 0.0], doc="Direction of travel, projected onto the wall.",
        applies_to=("slide",)),
     _k("depth_m", "float", 0.005, doc="How far beyond the surface the reference runs.",
-       low=0.0, high=1.0, applies_to=("slide", "pullout")),
+       low=0.0, high=1.0, applies_to=("slide", "pullout", "contour")),
     _k("press_duration_s", "float", 1.0, doc="Time spent pressing before withdrawing.",
        low=0.0, high=600.0, applies_to=("pullout",)),
     _k("withdraw_speed_m_per_s", "float", 0.05, doc="Speed of the withdrawing reference.",
@@ -206,6 +231,13 @@ OPERATOR = (
     _k("force_N", "vec2s", [[0.0, 0.0], [0.0, 0.0]],
        doc="Hand force at each breakpoint, linear in between, held after the last.",
        applies_to=("profile",)),
+
+    _k("sense", "str", "ccw", doc="Contour direction about the shape: counter-clockwise or "
+        "clockwise (on a plane, ccw is the normal turned +90°: +x on the paper's wall).",
+        choices=("ccw", "cw"), applies_to=("contour",)),
+    _k("file", "str", "", doc="CSV to replay, relative to the scenario file: columns "
+        "`t_s, x_m, y_m` (reference path) or `t_s, fx_N, fy_N` (hand force).",
+        applies_to=("replay",)),
 )
 
 CONTROLLER = (

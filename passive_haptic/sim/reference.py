@@ -21,17 +21,10 @@ import math
 import mujoco
 import numpy as np
 
-from passive_haptic.device import brakes as brake
-
 from passive_haptic.control import fme
-
-from passive_haptic.environments import operators
-
-from passive_haptic.device import sensors
 from passive_haptic.control.controllers import ControlState
-from passive_haptic.device.model import DeviceGeometry, build_physics
+from passive_haptic.sim import setup
 from passive_haptic.sim.recording import COLUMNS, Recording
-from passive_haptic.sim.runner import initial_joint_angles, make_controller
 
 
 def mat_vec(a, v):
@@ -118,33 +111,17 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
       scenario: a validated scenario.
       controller: a controller name overriding `[controller] kind`.
     """
-    if controller is not None and controller != scenario.controller.kind:
-        scenario = scenario.with_overrides({"controller.kind": controller})
-    dev, wall = scenario.device, scenario.wall
-    ctrl = make_controller(scenario)
-    physics = build_physics(scenario)
-    model, data = physics.model.ptr, physics.data.ptr
-    geometry = DeviceGeometry.from_model(model)
+    run = setup.prepare(scenario, controller)
+    scenario, ctrl, geometry, wall = run.scenario, run.controller, run.geometry, run.wall
+    dev = scenario.device
+    model, data = run.physics.model.ptr, run.physics.data.ptr
     n_ticks, dt, h = scenario.n_ticks, scenario.control_period_s, model.opt.timestep
-
     C = tuple(tuple(float(v) for v in row) for row in geometry.coupling)
     C_inv = tuple(tuple(float(v) for v in row) for row in np.linalg.inv(geometry.coupling))
-    quantum = sensors.quantum_rad(dev.encoder_counts_per_rev)
-    beta = sensors.filter_gain(dev.velocity_filter_hz, dt)
-    lag = brake.lag_gain(h, brake.time_constant_s(dev.brake_response_time_s,
-                                                   dev.brake_response_reading))
-    # All noise is drawn before the loop, F/T first (the runner's documented order).
-    rng = np.random.default_rng(scenario.seed)
-    ft_noise = rng.normal(0.0, dev.ft_noise_N, size=(n_ticks, 2)) if dev.ft_noise_N > 0 else None
-    vel_noise = (rng.normal(0.0, dev.velocity_noise_rad_per_s, size=(n_ticks, 2))
-                 if dev.velocity_noise_rad_per_s > 0 else None)
-    n = wall.normal
-    operator = operators.make(scenario)
-
-    data.qpos[:] = initial_joint_angles(scenario, geometry)
-    data.qvel[:] = 0.0
-    model.tendon_frictionloss[:] = 0.0
-    mujoco.mj_forward(model, data)
+    quantum, beta, lag = run.quantum_rad, run.filter_gain, run.lag_gain
+    ft_noise, vel_noise = run.ft_noise_N, run.velocity_noise_rad_per_s
+    operator = run.operator
+    _, *n = wall.evaluate(*scenario.operator.start_m)
 
     q = (float(data.qpos[0]), float(data.qpos[1]))
     encoder_prev = tuple(quantize(a, quantum) for a in mat_vec(C, q))
@@ -186,11 +163,9 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
                      tuple(hand_biased[i] + float(ft_noise[k, i]) for i in range(2)))
         # Virtual wall, sampled at its update rate and held.
         if k % scenario.ticks_per_update == 0:
-            p0 = wall.point_m
-            depth = -(n[0] * (pos_meas[0] - p0[0]) + n[1] * (pos_meas[1] - p0[1]))
+            depth, *n = wall.evaluate(pos_meas[0], pos_meas[1])
             in_wall = depth > 0.0
-            stiffness = wall.stiffness_N_per_m
-            fd = (stiffness * depth * n[0], stiffness * depth * n[1]) if in_wall else (0.0, 0.0)
+            fd = wall.desired_force(pos_meas[0], pos_meas[1], *vel_est) if in_wall else (0.0, 0.0)
         # Controller: desired force → passive constraint → α.
         state = ControlState(dt)
         state.t_s = t
@@ -201,8 +176,7 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
         state.w1, state.w2 = rate_est
         state.stick_threshold_rad_per_s = dev.stick_threshold_rad_per_s
         (state.g11, state.g12), (state.g21, state.g22) = G
-        p0 = wall.point_m
-        state.gap_m = n[0] * (pos_meas[0] - p0[0]) + n[1] * (pos_meas[1] - p0[1])
+        state.gap_m = wall.gap(pos_meas[0], pos_meas[1])
         state.x_meas_m, state.y_meas_m = pos_meas
         ctrl_fd = ctrl.desired_force(state)
         region, fc, tau_c = passive_constraint(ctrl_fd, G, rate_est, hand_meas,
@@ -222,7 +196,7 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
             mujoco.mj_step(model, data)
             brake_energy += (float(data.qfrc_constraint[0]) * float(data.qvel[0])
                              + float(data.qfrc_constraint[1]) * float(data.qvel[1])) * h
-        depth_true = -(n[0] * (pos[0] - wall.point_m[0]) + n[1] * (pos[1] - wall.point_m[1]))
+        depth_true = -wall.gap(pos[0], pos[1])
         rows.append({
             "t_s": t, "q_rad": q, "handle_pos_m": pos, "handle_vel_m_per_s": vel,
             "handle_pos_meas_m": pos_meas, "handle_vel_est_m_per_s": vel_est,

@@ -24,20 +24,15 @@ from typing import Callable
 import mujoco
 import numpy as np
 
-from passive_haptic.device import brakes as brake
-
-from passive_haptic.control import fme
-
 from passive_haptic.analysis import metrics
-
-from passive_haptic.environments import operators
-
-from passive_haptic.device import sensors
-from passive_haptic.control.controllers import ControlState, Controller, registry
-from passive_haptic.device.model import DeviceGeometry, Physics, build_physics
+from passive_haptic.control import fme
+from passive_haptic.control.controllers import ControlState, Controller
+from passive_haptic.device.model import Physics
 from passive_haptic.errors import ScenarioError, SimulationError
-from passive_haptic.sim.recording import COLUMNS, WIDTH, Recording
 from passive_haptic.scenario import Scenario
+from passive_haptic.sim import setup
+from passive_haptic.sim.recording import COLUMNS, WIDTH, Recording
+from passive_haptic.sim.setup import initial_joint_angles, make_controller  # noqa: F401
 
 _BAD_STATE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
                        mujoco.mjtWarning.mjWARN_BADQVEL)
@@ -66,22 +61,6 @@ class RunResult:
     physics: Physics
 
 
-def make_controller(scenario: Scenario, kind: str | None = None):
-    kind = kind or scenario.controller.kind
-    try:
-        cls = registry.get(kind)
-    except KeyError:
-        raise ScenarioError(f"unknown controller '{kind}' (known: {', '.join(registry.names())})") from None
-    response = scenario.device.brake_response_time_s
-    return cls(scenario.controller, scenario.control_period_s, response)
-
-
-def initial_joint_angles(scenario: Scenario, geometry: DeviceGeometry) -> np.ndarray:
-    """Joint angles putting the handle at operator.start_m, elbow θ2 < 0."""
-    return fme.inverse(scenario.operator.start_m, geometry.base_m, geometry.link1_m,
-                       geometry.link2_m, elbow_sign=-1.0)
-
-
 def run_scenario(scenario: Scenario, controller: str | None = None,
                  progress: Callable[[float], None] | None = None,
                  on_chunk: Callable[[Recording, int, int], None] | None = None,
@@ -103,13 +82,10 @@ def run_scenario(scenario: Scenario, controller: str | None = None,
       ScenarioError: unknown controller.
       SimulationError: NaN, divergence or a MuJoCo warning, with the time and state.
     """
-    if controller is not None and controller != scenario.controller.kind:
-        scenario = scenario.with_overrides({"controller.kind": controller})
-    ctrl = make_controller(scenario)
-    physics = build_physics(scenario)
-    geometry = DeviceGeometry.from_model(physics.model.ptr)
+    run = setup.prepare(scenario, controller)
+    scenario, physics = run.scenario, run.physics
     started = time.perf_counter()
-    rec, completed = _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks)
+    rec, completed = _loop(run, progress, on_chunk, chunk_ticks)
     wall_time = time.perf_counter() - started
     values = metrics.compute(rec, scenario)
     values["sim_time_s"] = rec.n * scenario.control_period_s
@@ -118,11 +94,12 @@ def run_scenario(scenario: Scenario, controller: str | None = None,
     return RunResult(scenario, scenario.controller.kind, values, rec, completed, physics)
 
 
-def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
+def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
     # Bit for bit equal to the plain `passive_haptic.sim.reference.run_reference`
     # (tests/test_fastpath.py): a change to the arithmetic here goes there too, same grouping.
-    m, d = physics.model.ptr, physics.data.ptr
-    dev, wall = scenario.device, scenario.wall
+    scenario, geometry, ctrl = run.scenario, run.geometry, run.controller
+    m, d = run.physics.model.ptr, run.physics.data.ptr
+    dev = scenario.device
     n_ticks = scenario.n_ticks
     dt = scenario.control_period_s
     substeps = scenario.substeps
@@ -140,44 +117,32 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
     i11, i12, i21, i22 = (float(v) for v in Ci.ravel())
 
     # Sensors, brakes, wall, observer constants.
-    quantum = sensors.quantum_rad(dev.encoder_counts_per_rev)
-    beta = sensors.filter_gain(dev.velocity_filter_hz, dt)
+    quantum = run.quantum_rad
+    beta = run.filter_gain
     threshold = dev.stick_threshold_rad_per_s
     tau_max = dev.brake_max_torque_N_m
-    gain = brake.lag_gain(h, brake.time_constant_s(dev.brake_response_time_s,
-                                                    dev.brake_response_reading))
-    rng = np.random.default_rng(scenario.seed)
-    # All noise is drawn before the loop (fixed order: F/T, then velocity) and handed to the
-    # loop as Python lists one block at a time (a list of a whole long run would cost ~80 bytes
-    # per value).
-    ft_all = rng.normal(0.0, dev.ft_noise_N, size=(n_ticks, 2)) if dev.ft_noise_N > 0 else None
-    vel_all = (rng.normal(0.0, dev.velocity_noise_rad_per_s, size=(n_ticks, 2))
-               if dev.velocity_noise_rad_per_s > 0 else None)
+    gain = run.lag_gain
+    # The noise (drawn in `setup`) goes to the loop as Python lists one block at a time (a list
+    # of a whole long run would cost ~80 bytes per value).
+    ft_all, vel_all = run.ft_noise_N, run.velocity_noise_rad_per_s
     ft_noise = vel_noise = None
+    block_start = block_end = 0
     bias_x, bias_y = dev.ft_bias_N
     has_bias = bias_x != 0.0 or bias_y != 0.0
-    block_start = block_end = 0
-    nx, ny = wall.normal
-    px, py = wall.point_m
-    k_wall = wall.stiffness_N_per_m
+    # The wall at the VE rate (a method call 50 times a second); its gap at the control rate.
+    wall_evaluate, wall_force, wall_gap = run.wall.evaluate, run.wall.desired_force, run.wall.gap
     ticks_per_update = scenario.ticks_per_update
-    operator = operators.make(scenario)
-    hand = operator.force
+    hand = run.operator.force
     state = ControlState(dt)
-    state.nd_x, state.nd_y = nx, ny  # a plane wall: Fd ∥ n always
-    state.stick_threshold_rad_per_s = dev.stick_threshold_rad_per_s
+    state.stick_threshold_rad_per_s = threshold
+    _, nx, ny = wall_evaluate(*scenario.operator.start_m)  # n_d while Fd = 0: the nearest normal
+    state.nd_x, state.nd_y = nx, ny
     desired_force, alpha_of = ctrl.desired_force, ctrl.alpha
     # The base class's hooks return Fd and 1.0: skip the calls, same values.
     own_desired = type(ctrl).desired_force is not Controller.desired_force
     own_alpha = type(ctrl).alpha is not Controller.alpha
     constrain = fme.constrain
 
-    # Initial state.
-    q0 = initial_joint_angles(scenario, geometry)
-    d.qpos[:] = q0
-    d.qvel[:] = 0.0
-    m.tendon_frictionloss[:] = 0.0
-    mujoco.mj_forward(m, d)
     qpos, qvel, qfa = d.qpos, d.qvel, d.qfrc_applied
     qfc, friction = d.qfrc_constraint, m.tendon_frictionloss
     warnings = [d.warning[int(w)] for w in _BAD_STATE_WARNINGS]
@@ -243,20 +208,22 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
             if ft_noise is not None:
                 e1, e2 = ft_noise[k - block_start]
                 fmx, fmy = fmx + e1, fmy + e2
-            # Virtual environment at its own rate, zero-order hold.
+            # Virtual environment at its own rate, zero-order hold (force and its normal n_d).
             if k % ticks_per_update == 0:
-                delta = -(nx * (xm - px) + ny * (ym - py))
+                delta, nx, ny = wall_evaluate(xm, ym)
                 if delta > 0.0:
-                    fdx, fdy, in_wall = k_wall * delta * nx, k_wall * delta * ny, True
+                    fdx, fdy = wall_force(xm, ym, vex, vey)
+                    in_wall = True
                 else:
                     fdx, fdy, in_wall = 0.0, 0.0, False
+                state.nd_x, state.nd_y = nx, ny
             # Controller pipeline.
             st = state
             st.t_s = t
             st.fd_x, st.fd_y, st.in_wall = fdx, fdy, in_wall
             st.v_x, st.v_y, st.fh_x, st.fh_y, st.w1, st.w2 = vex, vey, fmx, fmy, we1, we2
             st.g11, st.g12, st.g21, st.g22 = g11, g12, g21, g22
-            st.gap_m = nx * (xm - px) + ny * (ym - py)
+            st.gap_m = wall_gap(xm, ym)
             st.x_meas_m, st.y_meas_m = xm, ym
             dfx, dfy = desired_force(st) if own_desired else (fdx, fdy)
             region, fcx, fcy, t1, t2 = constrain(dfx, dfy, g11, g12, g21, g22, we1, we2,
@@ -289,7 +256,7 @@ def _loop(scenario, physics, geometry, ctrl, progress, on_chunk, chunk_ticks):
                         f"MuJoCo warning {_warning_names(d)} (bad state, simulation reset)", t,
                         f"q = ({q1:.4f}, {q2:.4f}) rad, hand force = ({fhx:.3g}, {fhy:.3g}) N, "
                         f"brake commands = ({cmd1:.3g}, {cmd2:.3g}) N·m")
-            delta_true = -(nx * (x - px) + ny * (y - py))
+            delta_true = -wall_gap(x, y)
             pack_row(buffer, k * row_bytes, t, q1, q2, x, y, vx, vy, xm, ym, vex, vey,
                      c11 * dq1 + c12 * dq2, c21 * dq1 + c22 * dq2, we1, we2,
                      fdx, fdy, dfx, dfy, fcx, fcy, alpha * fcx, alpha * fcy,
