@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from passive_haptic.studies.reproduction import report
+import sys
+import time
 
 
 def add_parser(sub) -> None:
@@ -12,4 +13,16 @@ def add_parser(sub) -> None:
                    help="report is PATH.md, figures go to PATH/ (default: docs/reproduction)")
     p.add_argument("--claims", metavar="N,N,...",
                    help="only these claim numbers (default: all); the report says so")
-    p.set_defaults(func=report.main)
+    p.set_defaults(func=main)
+
+
+def main(args) -> int:
+    from passive_haptic.studies.reproduction import build
+
+    started = time.perf_counter()
+
+    def progress(message: str) -> None:
+        print(f"[{time.perf_counter() - started:6.1f} s] {message}", file=sys.stderr, flush=True)
+
+    build.build(args.out, args.claims, progress)
+    return 0

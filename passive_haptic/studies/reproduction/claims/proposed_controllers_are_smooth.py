@@ -1,0 +1,232 @@
+"""TODO docstring."""
+
+from __future__ import annotations
+
+import math
+
+from passive_haptic.analysis import metrics
+from passive_haptic.studies.reproduction.context import Context, robustness_variants, seeded
+from passive_haptic.studies.reproduction.criteria import (
+    MIN_TRAVEL_RATIO, PROPOSED, QUIET_FT, SMOOTH_MAX_REENTRIES, STICK2_MAX_SMOOTH, WIDE_INWARD)
+from passive_haptic.studies.reproduction.formatting import md_table
+from passive_haptic.studies.reproduction.measures import EXIT_LOOKBACK_S, is_smooth
+from passive_haptic.studies.reproduction.results import ClaimResult, count_holding, verdict_from
+
+
+CLAIM4_VARIANTS = (
+    ("defaults (F/T noise 0.05 N)", {}),
+    ("F/T noise 0", {"device.ft_noise_N": 0.0}),
+    ("F/T noise 0.01 N", {"device.ft_noise_N": 0.01}),
+    ("F/T noise 0.02 N", {"device.ft_noise_N": 0.02}),
+    ("F/T noise 0.2 N", {"device.ft_noise_N": 0.2}),
+    ("alpha_reset = immediate", {"controller.alpha_reset": "immediate"}),
+    ("alpha_rate_limit_mode = increase_only",
+     {"controller.alpha_rate_limit_mode": "increase_only"}),
+    ("alpha_rate_limit_period = brake_response",
+     {"controller.alpha_rate_limit_period": "brake_response"}),
+    ("increase_only + brake_response", {"controller.alpha_rate_limit_mode": "increase_only",
+                                        "controller.alpha_rate_limit_period": "brake_response"}),
+    ("direct inward threshold 5 mm/s", {"controller.inward_threshold_m_per_s": 0.005}),
+    ("direct inward threshold 10 mm/s", {"controller.inward_threshold_m_per_s": 0.01}),
+    ("direct inward threshold 5 mm/s, F/T noise 0.2 N",
+     {"controller.inward_threshold_m_per_s": 0.005, "device.ft_noise_N": 0.2}),
+    ("direct_reading = literal", {"controller.direct_reading": "literal"}),
+    ("direct_reading = literal, F/T noise 0", {"controller.direct_reading": "literal",
+                                               "device.ft_noise_N": 0.0}),
+    ("stick threshold 0.01 rad/s", {"device.stick_threshold_rad_per_s": 0.01}),
+    ("stick threshold 0.2 rad/s", {"device.stick_threshold_rad_per_s": 0.2}),
+    ("stick threshold 0.01 rad/s, F/T noise 0", {"device.stick_threshold_rad_per_s": 0.01,
+                                                  "device.ft_noise_N": 0.0}),
+    ("indirect K = 1e-4", {"controller.K": 1e-4}),
+    ("indirect K = 1e-4, alpha_reset = immediate", {"controller.K": 1e-4,
+                                                    "controller.alpha_reset": "immediate"}),
+)
+
+
+
+# Direct's inward-threshold readings measured seed by seed (claim 4): (label, scenario, overrides).
+SEED_TABLE_RUNS = (
+    ("50 Hz, inward threshold 2 mm/s (default)", "plain_wall_50hz", {}),
+    ("50 Hz, inward threshold 5 mm/s", "plain_wall_50hz", WIDE_INWARD),
+    ("50 Hz, inward threshold 10 mm/s", "plain_wall_50hz",
+     {"controller.inward_threshold_m_per_s": 0.01}),
+    ("20 Hz, inward threshold 5 mm/s", "plain_wall_20hz", WIDE_INWARD),
+)
+# The rows of SEED_TABLE_RUNS whose chattering seeds `exit_drift` examines.
+DRIFT_RUNS = SEED_TABLE_RUNS[1:3]
+
+
+def _drift_text(ctx: Context) -> tuple[str, str]:
+    """(table, sentence): what precedes the first exit, per seed, under DRIFT_RUNS (claim 4)."""
+    rows, chat, stay = [], [], []
+    chat_seeds = set()
+    for label, name, over in DRIFT_RUNS:
+        for seed in ctx.seeds:
+            s = ctx.summary(name, "direct", seeded(over, seed))
+            d = s["exit_drift"]
+            smooth = is_smooth(s)
+            (stay if smooth else chat).append(d)
+            if not smooth:
+                chat_seeds.add(seed)
+            rows.append([label, seed, s["contact_count"], smooth, d["exit_t_s"],
+                         d["start_penetration_m"] * 1e3, d["exit_speed_m_per_s"] * 1e3,
+                         d["noise_impulse_min_N_s"] * 1e3, d["noise_max_N"], d["alpha_steps"],
+                         d["alpha_median"], d["resultant_noise_corr"]])
+    table = md_table(["reading", "seed", "contacts", "smooth", "first exit [s]",
+                    "δ at settling [mm]", "outward speed before exit [mm/s]",
+                    "min running F/T-noise impulse [mN·s]", "largest F/T-noise sample [N]",
+                    f"full α steps in the {EXIT_LOOKBACK_S:g} s before exit", "median α",
+                    "corr((Fh + αFc)·n, noise·n)"], rows)
+    exits = [d for d in chat if not math.isnan(d["exit_t_s"])]
+    if not exits or not stay:
+        return table, ("Every seed behaves alike under these readings, so there is no "
+                       "difference between seeds to explain." if not exits else
+                       "No seed stays smooth under these readings.")
+    corr = [d["resultant_noise_corr"] for d in chat + stay]
+    imp_c = [1e3 * d["noise_impulse_min_N_s"] for d in exits]
+    imp_s = [1e3 * d["noise_impulse_min_N_s"] for d in stay]
+    max_c = max(d["noise_max_N"] for d in exits)
+    max_s = [d["noise_max_N"] for d in stay]
+    steps = [d["alpha_steps"] for d in exits]
+    step_pen = max((d["step_penetration_max_m"] for d in exits if d["alpha_steps"]),
+                   default=math.nan)
+    pen0 = [1e3 * d["start_penetration_m"] for d in exits]
+    speed = [1e3 * d["exit_speed_m_per_s"] for d in exits]
+    separated = max(imp_c) < min(imp_s)
+    sentence = (
+        f"What differs in the seeds where direct still chatters at 5–10 mm/s (seed"
+        f"{'s' if len(chat_seeds) > 1 else ''} "
+        f"{', '.join(str(x) for x in sorted(chat_seeds))}; figure seed_drift.png), measured on the signals: the commanded "
+        f"normal resultant (Fh + αFc)·n is minus the F/T noise along n (correlation "
+        f"{min(corr):.2f} to {max(corr):.2f} in every seed): Eq. 14 cancels the measured hand "
+        "force, so the command leaves the handle nothing along n but the sensor's error, and "
+        "the handle drifts with it. The first exit is then a slow outward drift, not one event: δ "
+        f"falls from {min(pen0):.2f}–{max(pen0):.2f} mm to 0 at {min(speed):.1f}–"
+        f"{max(speed):.1f} mm/s outward, while the running F/T-noise impulse (the reading "
+        f"overstating the hand's push) reaches {min(imp_c):.1f} to {max(imp_c):.1f} mN·s, "
+        + (f"against no lower than {min(imp_s):.1f} mN·s in the seeds that stay in; "
+           if separated else
+           f"overlapping the {min(imp_s):.1f} to {max(imp_s):.1f} mN·s of the seeds that stay in; ")
+        + f"no single F/T excursion triggers it (largest sample {max_c:.2f} N, "
+        + ("no larger than" if max_c <= max(max_s) else "larger than")
+        + f" the {min(max_s):.2f}–{max(max_s):.2f} N of the seeds that stay in), and α "
+        + (f"takes no full rate-limit step in the {EXIT_LOOKBACK_S:g} s before the exit"
+           if max(steps) == 0 else
+           f"takes {min(steps)}–{max(steps)} full rate-limit steps in the {EXIT_LOOKBACK_S:g} s "
+           f"before the exit, all at δ ≤ {1e3 * step_pen:.3f} mm, i.e. when the handle is "
+           "already at the surface")
+        + ".")
+    return table, sentence
+
+
+def measure(ctx: Context) -> ClaimResult:
+    rows, smooth = [], {c: {} for c in PROPOSED}
+    for label, over in CLAIM4_VARIANTS:
+        if label.startswith("direct"):
+            controllers = ("direct",)
+        elif "K =" in label:
+            controllers = ("indirect",)
+        else:
+            controllers = PROPOSED
+        for c in controllers:
+            s = ctx.summary("plain_wall_50hz", c, over)
+            ok = ctx.seeds_for(is_smooth, "plain_wall_50hz", c, over)
+            smooth[c][label] = ok
+            rows.append([label, c, s["contact_count"], s["stick2"], s["passivity_min_J"],
+                         s["alpha_median_contact"], s["steady_penetration_m"] * 1e3,
+                         is_smooth(s), str(ok)])
+    # Robustness of the two readings under which direct is smooth at the nominal point.
+    rob, rob_tables = {}, []
+    for name, extra in (("noiseless F/T sensor (`device.ft_noise_N = 0`)", QUIET_FT),
+                        ("inward threshold 5 mm/s (`controller.inward_threshold_m_per_s = "
+                         "0.005`), default F/T noise", WIDE_INWARD)):
+        rob_rows, ok = [], []
+        for label, over in robustness_variants():
+            s = ctx.summary("plain_wall_50hz", "direct", {**over, **extra})
+            count = ctx.seeds_for(is_smooth, "plain_wall_50hz", "direct", {**over, **extra})
+            ok.append(count)
+            rob_rows.append([label, s["contact_count"], s["stick2"], s["passivity_min_J"],
+                             s["steady_penetration_m"] * 1e3, is_smooth(s), str(count)])
+        rob[name] = ok
+        rob_tables.append(f"Direct with a {name}, over the robustness range (figures of seed "
+                          "0):\n\n" + md_table(
+                              ["variant", "contacts", "brake 2 stuck", "passivity min [J]",
+                               "steady penetration [mm]", "smooth (seed 0)",
+                               "smooth for seeds"], rob_rows))
+    seed_rows = []
+    for label, name, over in SEED_TABLE_RUNS:
+        cells = []
+        for s in ctx.seed_summaries(name, "direct", over):
+            cells.append(f"{s['contact_count']}/{s['stick2']:.2f}/{s['passivity_min_J']:.1f}")
+        seed_rows.append([label] + cells
+                         + [str(ctx.seeds_for(is_smooth, name, "direct", over))])
+    drift_table, drift_sentence = _drift_text(ctx)
+    d, i = smooth["direct"], smooth["indirect"]
+    default = CLAIM4_VARIANTS[0][0]
+    verdict = verdict_from(d[default].holds and i[default].holds,
+                       any(v.holds for v in d.values()) or any(v.holds for v in i.values()))
+    nd = ctx.summary("plain_wall_50hz", "direct")
+    nq = ctx.summary("plain_wall_50hz", "direct", QUIET_FT)
+    nw = ctx.summary("plain_wall_50hz", "direct", WIDE_INWARD)
+    ni = ctx.summary("plain_wall_50hz", "indirect")
+    rq, rw = (count_holding(v) for v in rob.values())
+    n_rob = len(next(iter(rob.values())))
+    wide = d["direct inward threshold 5 mm/s"]
+    wider = d["direct inward threshold 10 mm/s"]
+    holding = [label for label, v in d.items() if v.holds]
+    expl = (f"At the defaults neither proposed controller is smooth (direct "
+            f"{nd['contact_count']} contacts, brake 2 stuck {100 * nd['stick2']:.0f}%, smooth "
+            f"for {d[default].phrase()}; indirect {ni['contact_count']}, "
+            f"{100 * ni['stick2']:.0f}%, {i[default].phrase()}). Direct is smooth "
+            f"({nq['contact_count']} contact, brake 2 stuck {100 * nq['stick2']:.0f}%) with a "
+            f"noiseless F/T sensor ({d['F/T noise 0'].phrase()}; {rq} of {n_rob} robustness "
+            "variants for all seeds)"
+            + (", the only reading varied here that holds across seeds" if holding ==
+               ["F/T noise 0"] else "")
+            + f". With our reading's inward threshold raised from 2 to 5 mm/s it is smooth at "
+            f"seed 0 ({nw['contact_count']} contact, steady penetration "
+            f"{1e3 * nw['steady_penetration_m']:.1f} mm) but only for {wide.phrase()} "
+            f"(10 mm/s: {wider.k} of {wider.n}; over the robustness range {rw} of {n_rob} "
+            "variants are smooth for all seeds), so it does not count. "
+            "Eq. 14 makes the normal resultant zero, so the handle has no normal stiffness and "
+            "drifts under F/T noise; at the default 2 mm/s an inward drift that the velocity "
+            "estimate sees above the threshold triggers one +0.01 step of α (about 100 times "
+            "the α in use), brake 2 saturates, kicks the handle out and sticks. "
+            f"{drift_sentence} Indirect stays at α = 1 whenever v·fc1 ≥ 0 (inward or still) and "
+            "chatters like no control in every reading and K tried.")
+    details = (f"Criterion (smooth): at most {SMOOTH_MAX_REENTRIES} re-entry after the first "
+               f"contact, brake 2 stuck at most {100 * STICK2_MAX_SMOOTH:.0f}% of the contact "
+               f"time, and the handle covering at least {100 * MIN_TRAVEL_RATIO:.0f}% of the "
+               "hand's travel (not jammed). Scenario `plain_wall_50hz`, one parameter or "
+               "reading changed per row; figures of seed 0, the last column for how many "
+               "noise seeds the criterion holds.\n\n")
+    details += md_table(["variant", "controller", "contacts", "brake 2 stuck", "passivity min [J]",
+                       "median α in contact", "steady penetration [mm]", "smooth (seed 0)",
+                       "smooth for seeds"], rows)
+    details += "\n\n" + "\n\n".join(rob_tables)
+    details += ("\n\nDirect seed by seed: contacts / brake 2 stuck / passivity min [J] for each "
+                "noise seed.\n\n")
+    details += md_table(["reading"] + [f"seed {seed}" for seed in ctx.seeds]
+                      + ["smooth for seeds"], seed_rows)
+    details += ("\n\nWhat precedes the first exit from the wall after the first contact has "
+                f"settled ({metrics.SETTLE_S:g} s), direct, per seed (`exit_drift`: noise = F/T "
+                "reading − true hand force along the outward normal n; the running impulse is "
+                "∫ noise dt from settling to the exit, or to the end of the run if the handle "
+                "stays in; negative = the reading overstates the hand's push):\n\n")
+    details += drift_table
+    return ClaimResult(
+        4, "§5.2",
+        "Direct and indirect control: a smooth path after the first contact, and brake 2 does "
+        "not stick.",
+        "`plain_wall_50hz` with `--controller direct` / `indirect`, readings of SPEC §5 and "
+        f"sensor noise varied, seeds {ctx.seeds[0]}–{ctx.seeds[-1]}",
+        {"contacts direct/indirect": f"{nd['contact_count']}/{ni['contact_count']}",
+         "direct, noiseless F/T": f"{nq['contact_count']} contact, stuck "
+                                  f"{100 * nq['stick2']:.0f}%, smooth for "
+                                  f"{d['F/T noise 0'].phrase()}",
+         "direct, inward threshold 5 mm/s": f"{nw['contact_count']} contact, stuck "
+                                            f"{100 * nw['stick2']:.0f}% at seed 0; smooth for "
+                                            f"{wide.phrase()}"},
+        verdict, expl, details, ["plain_wall_paths.png", "plain_wall_signals.png",
+                                 "ft_noise.png", "seed_drift.png"],
+        {"smooth": smooth, "robust": rob})
