@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from passive_haptic.control import fme
-from passive_haptic.studies.reproduction import claims as rp
+from passive_haptic.studies import reproduction as rp
+from passive_haptic.studies.reproduction import claims as claims_pkg
 
 VARIANTS = rp.robustness_variants()
 IDS = [label for label, _ in VARIANTS]
@@ -41,8 +42,8 @@ def test_seed_count_holds_only_for_every_seed():
     assert not rp.SeedCount(0, 0).holds
     assert str(rp.SeedCount(4, 6)) == "4 of 6"
     assert rp.SeedCount(6, 6, identical=True).phrase() == "6 of 6 seeds (identical runs)"
-    assert rp._verdict(rp.SeedCount(6, 6).holds, True) == rp.REPRODUCED
-    assert rp._verdict(bool(rp.SeedCount(5, 6)), bool(rp.SeedCount(6, 6))) == rp.PARTLY
+    assert rp.verdict_from(rp.SeedCount(6, 6).holds, True) == rp.REPRODUCED
+    assert rp.verdict_from(bool(rp.SeedCount(5, 6)), bool(rp.SeedCount(6, 6))) == rp.PARTLY
 
 
 def test_context_counts_seeds_and_shares_the_shipped_seed_run():
@@ -157,7 +158,7 @@ def test_claim11_indirect_run_unchanged_by_ft_noise(short_ctx):
     assert np.array_equal(quiet.recording["alpha"], noisy.recording["alpha"])
     assert np.array_equal(quiet.recording["handle_pos_m"], noisy.recording["handle_pos_m"])
     # ... for every seed (the whole recording but the sensor readings):
-    same = short_ctx.over_seeds(rp._same_run, [
+    same = short_ctx.over_seeds(claims_pkg.indirect_needs_no_force_magnitude._same_run, [
         ("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.05}),
         ("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.0})])
     assert same.holds, str(same)
@@ -281,7 +282,7 @@ def test_reproduce_command_interrupted_writes_nothing(tmp_path, monkeypatch):
     def interrupted(ctx):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(rp, "CLAIMS", (interrupted,) + rp.CLAIMS[1:])
+    monkeypatch.setattr(claims_pkg, "CLAIMS", (interrupted,) + claims_pkg.CLAIMS[1:])
     assert cli.main(["reproduce", "--out", str(tmp_path / "r"), "--claims", "1"]) == 130
     assert list(tmp_path.iterdir()) == []
 
@@ -290,11 +291,15 @@ def test_committed_report_is_current_for_the_fast_claims(ctx):
     """docs/reproduction.md is the command's output: its verdicts must match fresh runs."""
     import re
 
-    report = rp.SCENARIO_DIR.parent / "docs" / "reproduction.md"
-    if not report.is_file():
-        pytest.skip("docs/reproduction.md not generated yet")
+    from tests.conftest import ROOT
+
+    report = ROOT / "docs" / "reproduction.md"
+    assert report.is_file(), "docs/reproduction.md is committed: regenerate it, do not skip"
     text = report.read_text(encoding="utf-8")
-    for claim in (rp.claim_1, rp.claim_3, rp.claim_7, rp.claim_11):
+    for claim in (claims_pkg.fme_regions_display_nearest_reference.measure,
+                  claims_pkg.no_control_chatters.measure,
+                  claims_pkg.approximation_angle_grows.measure,
+                  claims_pkg.indirect_needs_no_force_magnitude.measure):
         result = claim(ctx)
         row = re.search(rf"^\| \[{result.number}\]\(#claim-{result.number}\) \|.*$", text,
                         re.MULTILINE)

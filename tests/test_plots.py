@@ -62,12 +62,48 @@ def test_compare_figure_has_fig8_rows_and_shared_scales(two_runs):
         assert "[" in axes[row, 0].get_ylabel(), key  # units on every row
     assert axes[-1, 0].get_xlabel() == "sim time t [s]"
     assert fig.legends and len(fig.legends[0].get_texts()) >= 4
-    # Row 2 draws the recorded penetration in mm, row 7 brake 2's shaft speed.
+    # Row 1 draws the path in mm, row 2 the recorded penetration in mm, the last row every
+    # brake's shaft speed.
     rec = two_runs["direct"].recording
+    np.testing.assert_array_equal(axes[0, 1].lines[0].get_ydata(), rec["handle_pos_m"][:, 1] * 1e3)
     np.testing.assert_array_equal(axes[1, 1].lines[0].get_ydata(), rec["penetration_m"] * 1e3)
-    np.testing.assert_array_equal(axes[6, 1].lines[0].get_ydata(),
-                                  rec["shaft_rate_rad_per_s"][:, 1])
-    plots.plt.close(fig)
+    speed = axes[plots.ROWS.index("brake_speed"), 1]
+    for b in range(plots.brake_count(rec)):
+        assert any(np.array_equal(line.get_ydata(), rec["shaft_rate_rad_per_s"][:, b])
+                   for line in speed.lines), b
+
+
+def test_brake_torque_row_draws_command_and_torque_of_every_brake_and_shades_saturation(two_runs):
+    fig = plots.compare_figure(two_runs)
+    axes = np.array(fig.axes[: len(plots.ROWS) * 2]).reshape(len(plots.ROWS), 2)
+    result = two_runs["none"]
+    rec, limit = result.recording, result.scenario.device.brake_max_torque_N_m
+    ax = axes[plots.ROWS.index("brake_torque"), 0]
+    ys = [line.get_ydata() for line in ax.lines]
+    for b in range(plots.brake_count(rec)):
+        assert any(np.array_equal(y, rec["brake_command_N_m"][:, b]) for y in ys), b
+        assert any(np.array_equal(y, rec["brake_torque_N_m"][:, b]) for y in ys), b
+    assert any(np.allclose(y, limit) for y in ys)  # the limit line
+    sat = sum(plots.saturated(rec, result.scenario, b).sum() for b in range(plots.brake_count(rec)))
+    assert sat > 0  # no control saturates brake 2 at every contact
+    assert len(ax.patches) == sum(len(plots.stuck_intervals(rec["t_s"], plots.saturated(
+        rec, result.scenario, b), result.scenario.control_period_s)) for b in range(2))
+    # The legend names every brake in the colour its lines are drawn in.
+    legend = {t.get_text(): h for t, h in zip(fig.legends[0].get_texts(),
+                                               fig.legends[0].legend_handles)}
+    for b in range(plots.brake_count(rec)):
+        assert legend[f"brake {b + 1}"].get_color() == plots.BRAKE_COLORS[b]
+        assert any(line.get_color() == plots.BRAKE_COLORS[b] for line in ax.lines)
+
+
+def test_compare_y_labels_do_not_overlap(two_runs):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig = plots.compare_figure(two_runs)
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    boxes = [ax.yaxis.label.get_window_extent(renderer) for ax in fig.axes[::2]]
+    for a, b in zip(boxes, boxes[1:]):
+        assert not a.overlaps(b)
 
 
 def test_stuck_shading_follows_the_metrics_definition(two_runs):
@@ -142,7 +178,6 @@ def test_fme_fig2_labels_the_four_reference_forces():
     tips = [tuple(np.round(a.xy, 12)) for a in fig.axes[1].texts if hasattr(a, "xy")]
     for r in fme.reference_forces(case.G).values():
         assert tuple(np.round(r, 12)) in tips
-    plots.plt.close(fig)
 
 
 def test_fme_fig3_labels_the_samples_with_the_regions_fme_computes(tmp_path, capsys):
@@ -161,7 +196,6 @@ def test_fme_fig3_labels_the_samples_with_the_regions_fme_computes(tmp_path, cap
     # The paper's reading of Fig. 3: Fd1 region I, Fd2 region II, Fd3 active; FME 2 available.
     assert [s.region for s in samples] == [fme.REGION_I, fme.REGION_II, fme.REGION_ACTIVE]
     assert fme_plot.available_quadrant(rates) == 1
-    plots.plt.close(fig)
     out = tmp_path / "fig3.png"
     assert cli.main(["fme", "--theta1-deg", "45", "--theta2-deg", "90", "--velocity", "0", "-0.05",
                      "--plot", str(out)]) == 0

@@ -1,38 +1,44 @@
-"""The compare figure: one column per controller, rows like the paper's Fig. 8.
+"""The compare figure: one column per controller, rows like the paper's Fig. 8, plus the brakes.
 
-Rows: handle path against the wall, penetration δ, passivity W, α, hand force x and y, brake 2
-shaft speed with its stuck intervals shaded (stuck as in `passive_haptic.analysis.metrics`: |θ̇B| ≤ the
-stick threshold while the brake torque exceeds STUCK_TORQUE_N_M). Every row shares its scales
-across the columns, so controllers compare at a glance. Matplotlib runs headless (Agg).
+Rows: handle path against the wall (mm, like the penetration row), penetration δ, passivity W,
+α, hand force x and y, every brake's torque (commanded dashed, actual solid, the torque limit
+dotted and the ticks where the command saturates at `device.brake_max_torque_N_m` shaded), and
+every brake's shaft speed with its stuck intervals shaded (stuck as in
+`passive_haptic.analysis.metrics`: |θ̇B| ≤ the stick threshold while the brake torque exceeds
+STUCK_TORQUE_N_M). Each signal row is drawn in one colour and its y-label carries that colour;
+the brake rows draw brake i in BRAKE_COLORS[i], as the legend says. Every row shares its scales
+across the columns, so controllers compare at a glance. Drawn on a `matplotlib.figure.Figure`
+(no pyplot, no backend switch); `save_figure` writes it with Agg.
 """
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
-matplotlib.use("Agg")
+from passive_haptic.analysis import metrics
+from passive_haptic.output.files import atomic_path
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
-
-from passive_haptic.analysis import metrics  # noqa: E402
-from passive_haptic.output.files import atomic_path  # noqa: E402
-
-ROWS = ("path", "penetration", "passivity", "alpha", "hand_x", "hand_y", "brake2")
+ROWS = ("path", "penetration", "passivity", "alpha", "hand_x", "hand_y", "brake_torque",
+        "brake_speed")
 ROW_LABELS = {
-    "path": "handle y [m]",
-    "penetration": "penetration δ [mm]",
-    "passivity": "passivity W [J]",
-    "alpha": "α [-]",
-    "hand_x": "hand force Fhx [N]",
-    "hand_y": "hand force Fhy [N]",
-    "brake2": "brake 2 speed ωB2 [rad/s]",
+    "path": "handle y\n[mm]",
+    "penetration": "penetration\nδ [mm]",
+    "passivity": "passivity\nW [J]",
+    "alpha": "α\n[-]",
+    "hand_x": "hand force\nFhx [N]",
+    "hand_y": "hand force\nFhy [N]",
+    "brake_torque": "brake torque\nτB [N·m]",
+    "brake_speed": "shaft speed\nωB [rad/s]",
 }
 COLORS = {"path": "tab:blue", "wall": "0.25", "contact": "tab:red", "penetration": "tab:red",
-          "passivity": "tab:purple", "alpha": "tab:green", "hand_x": "tab:blue",
-          "hand_y": "navy", "brake2": "tab:red", "stuck": "gold"}
+          "passivity": "tab:purple", "alpha": "tab:green", "hand_x": "tab:brown",
+          "hand_y": "navy", "stuck": "gold", "saturated": "tab:red"}
+BRAKE_COLORS = ("tab:orange", "tab:cyan", "tab:olive", "tab:pink", "tab:gray", "tab:purple")
+SATURATION_TOL = 1e-9  # a command within this share of the limit counts as saturated
 
 
 def stuck_intervals(t_s: np.ndarray, stuck: np.ndarray, dt_s: float) -> list[tuple[float, float]]:
@@ -46,21 +52,33 @@ def stuck_intervals(t_s: np.ndarray, stuck: np.ndarray, dt_s: float) -> list[tup
 
 
 def brake_stuck(rec, scenario, brake: int) -> np.ndarray:
-    """(n,) bool: brake `brake` (0 or 1) stuck, metrics' definition."""
+    """(n,) bool: brake `brake` stuck, metrics' definition."""
+    # TODO(lead): analysis.masks — one stuck mask for metrics, trace, figures and report.
     rate = np.abs(rec["shaft_rate_rad_per_s"][:, brake])
     torque = rec["brake_torque_N_m"][:, brake]
     return (rate <= scenario.device.stick_threshold_rad_per_s) & (torque > metrics.STUCK_TORQUE_N_M)
 
 
-def compare_figure(results: dict, title: str | None = None):
+def brake_count(rec) -> int:
+    """The number of brakes in a recording (columns of `brake_torque_N_m`)."""
+    return int(np.asarray(rec["brake_torque_N_m"]).reshape(rec.n, -1).shape[1])
+
+
+def saturated(rec, scenario, brake: int) -> np.ndarray:
+    """(n,) bool: brake `brake`'s command at the torque limit `device.brake_max_torque_N_m`."""
+    limit = scenario.device.brake_max_torque_N_m
+    return rec["brake_command_N_m"][:, brake] >= limit * (1.0 - SATURATION_TOL)
+
+
+def compare_figure(results: dict, title: str | None = None) -> Figure:
     """The Fig. 8-like figure for {controller: RunResult} (same scenario). Returns the Figure."""
     names = list(results)
     if not names:
         raise ValueError("compare_figure needs at least one run")
     ncol, nrow = len(names), len(ROWS)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(3.4 * ncol + 1.2, 1.75 * nrow + 1.0),
-                             sharey="row", squeeze=False)
-    for row in range(1, nrow):  # time rows share the time axis; the path row shares x [m]
+    fig = Figure(figsize=(3.4 * ncol + 1.4, 1.6 * nrow + 1.4))
+    axes = fig.subplots(nrow, ncol, sharey="row", squeeze=False)
+    for row in range(1, nrow):  # time rows share the time axis; the path row shares x [mm]
         for col in range(ncol):
             axes[row, col].sharex(axes[1, 0])
     for col in range(1, ncol):
@@ -69,22 +87,35 @@ def compare_figure(results: dict, title: str | None = None):
         _column(axes[:, col], results[name], name)
     _zoom_on_wall(axes[0, 0], results)
     for row, key in enumerate(ROWS):
-        axes[row, 0].set_ylabel(ROW_LABELS[key])
+        axes[row, 0].set_ylabel(ROW_LABELS[key], fontsize=8, color=COLORS.get(key, "black"))
     for col in range(ncol):
-        axes[0, col].set_xlabel("handle x [m]")
+        axes[0, col].set_xlabel("handle x [mm]", fontsize=8)
         axes[-1, col].set_xlabel("sim time t [s]")
         for row in range(1, nrow - 1):
             axes[row, col].tick_params(labelbottom=False)
-    handles = [Line2D([], [], color=COLORS["path"], label="handle path / signal"),
+    for ax in axes.ravel():
+        ax.tick_params(labelsize=7)
+    first = next(iter(results.values()))
+    brakes = brake_count(first.recording)
+    limit = first.scenario.device.brake_max_torque_N_m
+    handles = [Line2D([], [], color=COLORS["path"], label="handle path"),
                Line2D([], [], color=COLORS["wall"], lw=2, label="wall surface"),
                Line2D([], [], color=COLORS["contact"], marker="x", ls="", label="wall entries"),
-               Patch(color="0.85", label="inside the wall"),
-               Patch(color=COLORS["stuck"], alpha=0.5, label="brake 2 stuck"),
-               Line2D([], [], color="0.5", ls=":", label="zero")]
-    fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False)
+               Patch(color="0.85", label="inside the wall")]
+    handles += [Line2D([], [], color=BRAKE_COLORS[b % len(BRAKE_COLORS)], label=f"brake {b + 1}")
+                for b in range(brakes)]
+    handles += [Line2D([], [], color="black", ls="--", lw=0.8, label="commanded torque"),
+                Line2D([], [], color="black", lw=0.8, label="actual torque"),
+                Line2D([], [], color=COLORS["saturated"], ls=":", lw=0.8,
+                       label=f"torque limit {limit:g} N·m"),
+                Patch(color=COLORS["saturated"], alpha=0.15, label="command saturated"),
+                Patch(color=COLORS["stuck"], alpha=0.5, label="brake stuck")]
+    fig.legend(handles=handles, loc="lower center", ncol=(len(handles) + 1) // 2,
+               frameon=False, fontsize=8)
     if title:
         fig.suptitle(title)
-    fig.tight_layout(rect=(0, 0.03, 1, 0.97 if title else 1))
+    fig.tight_layout(rect=(0, 0.05, 1, 0.97 if title else 1))
+    fig.align_ylabels(axes[:, 0])
     return fig
 
 
@@ -92,49 +123,67 @@ def _column(axes, result, name):
     rec, scenario = result.recording, result.scenario
     n = rec.n
     t = rec["t_s"]
-    pos = rec["handle_pos_m"]
-    dt = scenario.control_period_s
+    pos_mm = rec["handle_pos_m"] * 1e3
     m = result.metrics
     axes[0].set_title(f"{name}\nmax δ {m['max_penetration_m'] * 1e3:.3g} mm, "
                       f"{m['contact_count']} entries", fontsize=9)
-    # Path against the wall (the wall line through p0 along its tangent).
-    (px, py), (nx, ny) = scenario.wall.point_m, scenario.wall.normal
+    # Path against the wall (the wall line through p0 along its tangent), in mm.
+    (px, py), (nx, ny) = (np.asarray(scenario.wall.point_m) * 1e3), scenario.wall.normal
     ax = axes[0]
-    ax.plot(pos[:, 0], pos[:, 1], color=COLORS["path"], lw=1)
+    ax.plot(pos_mm[:, 0], pos_mm[:, 1], color=COLORS["path"], lw=1)
     if n:
-        xs = np.array([pos[:, 0].min(), pos[:, 0].max()])
+        xs = np.array([pos_mm[:, 0].min(), pos_mm[:, 0].max()])
         if abs(ny) > 1e-9:  # y of the surface at x: n·(x − p0) = 0
             ax.plot(xs, py - nx * (xs - px) / ny, color=COLORS["wall"], lw=2)
         else:
             ax.axvline(px, color=COLORS["wall"], lw=2)
         entries = metrics.contact_entries(rec["penetration_m"],
-                                          (pos[:, 0] - px) * nx + (pos[:, 1] - py) * ny)
-        ax.plot(pos[entries, 0], pos[entries, 1], "x", color=COLORS["contact"], ms=5)
+                                          ((pos_mm[:, 0] - px) * nx + (pos_mm[:, 1] - py) * ny)
+                                          * 1e-3)
+        ax.plot(pos_mm[entries, 0], pos_mm[entries, 1], "x", color=COLORS["contact"], ms=5)
     # Time series.
     series = {"penetration": rec["penetration_m"] * 1e3, "passivity": rec["passivity_J"],
               "alpha": rec["alpha"], "hand_x": rec["hand_force_N"][:, 0],
-              "hand_y": rec["hand_force_N"][:, 1], "brake2": rec["shaft_rate_rad_per_s"][:, 1]}
+              "hand_y": rec["hand_force_N"][:, 1]}
     for ax, key in zip(axes[1:], ROWS[1:]):
-        ax.plot(t, series[key], color=COLORS[key], lw=0.8)
+        if key in series:
+            ax.plot(t, series[key], color=COLORS[key], lw=0.8)
         ax.axhline(0.0, color="0.5", ls=":", lw=0.6)
         ax.grid(True, lw=0.3, alpha=0.5)
-    for a, b in stuck_intervals(t, brake_stuck(rec, scenario, 1), dt):
-        axes[-1].axvspan(a, b, color=COLORS["stuck"], alpha=0.5, lw=0)
+    _brake_rows(axes[ROWS.index("brake_torque")], axes[ROWS.index("brake_speed")], result)
     axes[0].grid(True, lw=0.3, alpha=0.5)
     if not result.completed:
         axes[0].text(0.02, 0.05, "interrupted", transform=axes[0].transAxes, color="red")
+
+
+def _brake_rows(ax_torque, ax_speed, result) -> None:
+    """Every brake's torque (commanded dashed, actual solid, saturation shaded) and shaft speed
+    (every brake's stuck intervals shaded gold)."""
+    rec, scenario = result.recording, result.scenario
+    t, dt = rec["t_s"], scenario.control_period_s
+    limit = scenario.device.brake_max_torque_N_m
+    ax_torque.axhline(limit, color=COLORS["saturated"], ls=":", lw=0.8)
+    for b in range(brake_count(rec)):
+        color = BRAKE_COLORS[b % len(BRAKE_COLORS)]
+        ax_torque.plot(t, rec["brake_command_N_m"][:, b], color=color, ls="--", lw=0.7)
+        ax_torque.plot(t, rec["brake_torque_N_m"][:, b], color=color, lw=0.9)
+        for a, e in stuck_intervals(t, saturated(rec, scenario, b), dt):
+            ax_torque.axvspan(a, e, color=COLORS["saturated"], alpha=0.15, lw=0)
+        ax_speed.plot(t, rec["shaft_rate_rad_per_s"][:, b], color=color, lw=0.8)
+        for a, e in stuck_intervals(t, brake_stuck(rec, scenario, b), dt):
+            ax_speed.axvspan(a, e, color=COLORS["stuck"], alpha=0.5, lw=0)
 
 
 def _zoom_on_wall(ax, results) -> None:
     """Limits the path row's normal axis to the wall's neighbourhood (shared by every column),
     so millimetre penetrations show; the wall's inside is shaded."""
     scenario = next(iter(results.values())).scenario
-    (px, py), (nx, ny) = scenario.wall.point_m, scenario.wall.normal
+    (px, py), (nx, ny) = np.asarray(scenario.wall.point_m) * 1e3, scenario.wall.normal
     deepest = max((r.metrics["max_penetration_m"] for r in results.values()
                    if r.recording.n), default=0.0)
-    margin = max(2e-3, 2.0 * (deepest if np.isfinite(deepest) else 0.0))
+    margin = 1e3 * max(2e-3, 2.0 * (deepest if np.isfinite(deepest) else 0.0))  # mm
     if abs(ny) >= abs(nx):  # a wall seen edge-on in y: zoom y around the surface
-        xs = np.concatenate([r.recording["handle_pos_m"][:, 0] for r in results.values()])
+        xs = np.concatenate([1e3 * r.recording["handle_pos_m"][:, 0] for r in results.values()])
         if len(xs) == 0:
             return
         ys = py - nx * (np.array([xs.min(), xs.max()]) - px) / ny
@@ -145,7 +194,7 @@ def _zoom_on_wall(ax, results) -> None:
             axis.fill_between(np.array([xs.min(), xs.max()]), ys, inside_hi, color="0.85",
                               zorder=0, lw=0)
     else:
-        ys = np.concatenate([r.recording["handle_pos_m"][:, 1] for r in results.values()])
+        ys = np.concatenate([1e3 * r.recording["handle_pos_m"][:, 1] for r in results.values()])
         if len(ys) == 0:
             return
         xs = px - ny * (np.array([ys.min(), ys.max()]) - py) / nx
@@ -153,9 +202,8 @@ def _zoom_on_wall(ax, results) -> None:
 
 
 def save_figure(fig, path, dpi: int = 100) -> None:
-    """Writes a figure as PNG atomically (temporary name, then rename) and closes it."""
-    try:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=dpi, format="png")
-    finally:
-        plt.close(fig)
+    """Writes a figure as PNG atomically (temporary name, then rename)."""
+    if not isinstance(fig.canvas, FigureCanvasAgg):
+        FigureCanvasAgg(fig)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, format="png")

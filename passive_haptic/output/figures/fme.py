@@ -24,15 +24,11 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Polygon
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import Polygon  # noqa: E402
-
-from passive_haptic.control import fme  # noqa: E402
+from passive_haptic.control import fme
 
 PAPER_LINK_M = 0.2  # l1 = l2 = l in Figs. 2-3; the shapes do not depend on l, the force scale does
 QUADRANT_SIGNS = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))
@@ -148,8 +144,8 @@ def figure(case: FmeCase, velocity_m_per_s=None):
     G = case.G
     Ginv_T = np.linalg.inv(G).T
     refs = fme.reference_forces(G)
-    fig, (ax_t, ax_f, ax_arm) = plt.subplots(1, 3, figsize=(15.5, 5.2),
-                                             gridspec_kw={"width_ratios": [1, 1.6, 0.9]})
+    fig = Figure(figsize=(15.5, 5.2))
+    ax_t, ax_f, ax_arm = fig.subplots(1, 3, gridspec_kw={"width_ratios": [1, 1.6, 0.9]})
     available = samples = None
     if velocity_m_per_s is not None:
         rates = shaft_rates(case, velocity_m_per_s)

@@ -1,4 +1,6 @@
-"""TODO docstring."""
+"""The run cache (`Context`): runs each scenario variant once and keeps its summary, and the
+overrides that build the robustness variants.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,6 @@
-"""TODO docstring."""
+"""The reproduction's criteria: every threshold a verdict rests on, the noise seeds, the
+robustness range, the shared variants and the sensitivity-study grids (constants only).
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""TODO docstring."""
+"""Number and Markdown-table formatting shared by the claims' prose and the report."""
 
 from __future__ import annotations
 

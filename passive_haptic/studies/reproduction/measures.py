@@ -1,4 +1,6 @@
-"""TODO docstring."""
+"""Measurements on one RunResult (first contact, γ, pull-out forces, exit drift, ...) and
+`summarize`, which the run cache keeps per run; the per-run criteria of the claims.
+"""
 
 from __future__ import annotations
 

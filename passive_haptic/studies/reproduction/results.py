@@ -1,4 +1,4 @@
-"""TODO docstring."""
+"""A claim's result as data (`ClaimResult`), per-seed counts (`SeedCount`) and the verdict rule."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""TODO docstring."""
+"""The sensitivity studies and open-question tables, as data (each cached on the Context)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""TODO docstring."""
+"""Claim 6 (§5.2): α stays near zero during contact."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""TODO docstring."""
+"""Claim 7 (§5.2): the approximation angle grows along +x, from about 3° to about 33°."""
 
 from __future__ import annotations
 

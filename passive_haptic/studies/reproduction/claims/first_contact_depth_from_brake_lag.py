@@ -1,4 +1,6 @@
-"""TODO docstring."""
+"""Claim 5 (§5.2): the first contact is deep because of the brake's response time; a faster
+brake or a slower approach reduces it.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,6 @@
-"""TODO docstring."""
+"""Claim 1 (§2, Fig. 3): region I forces are displayed exactly, region II forces by the nearest
+usable reference force; a force with F·v > 0 cannot be displayed.
+"""
 
 from __future__ import annotations
 

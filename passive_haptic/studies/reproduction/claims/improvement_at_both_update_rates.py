@@ -1,4 +1,4 @@
-"""TODO docstring."""
+"""Claim 10 (§6): the improvement holds at both VE update rates (50 Hz and 20 Hz)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""TODO docstring."""
+"""Claim 11 (§4.2): the indirect method needs no F/T force magnitude, only its signs."""
 
 from __future__ import annotations
 from passive_haptic.studies.reproduction.criteria import NOT_REPRODUCED, PARTLY, REPRODUCED

@@ -1,4 +1,4 @@
-"""TODO docstring."""
+"""Claim 3 (§5.2): without control, contact and non-contact alternate and brake 2 sticks."""
 
 from __future__ import annotations
 

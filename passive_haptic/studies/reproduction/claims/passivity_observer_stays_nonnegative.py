@@ -1,4 +1,6 @@
-"""TODO docstring."""
+"""Claim 9 (§5.2, §6): the passivity observer goes negative without control, never with direct
+or indirect.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,6 @@
-"""TODO docstring."""
+"""Claim 4 (§5.2): direct and indirect give a smooth path after the first contact, brake 2 not
+stuck; with the investigation of what makes direct's seeds differ (`exit_drift`).
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,6 @@
-"""TODO docstring."""
+"""Claim 8 (§5.2, §6): the retarding tangential force grows with γ and is smaller under the
+proposed controllers.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""TODO docstring."""
+"""Claim 2 (§3): TDPC on a brake device retards pulling out of the wall; direct and indirect do not."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""TODO docstring."""
+"""Claim 12 (§6): velocity noise degrades the indirect method."""
 
 from __future__ import annotations
 from passive_haptic.studies.reproduction.criteria import NOT_REPRODUCED, PARTLY, REPRODUCED
