@@ -128,7 +128,7 @@ def test_claim7_approximation_angle_grows_along_x(ctx, label, overrides):
 
 # Claim 11 [§4.2]: the indirect method needs no F/T force magnitude.
 def test_claim11_indirect_alpha_ignores_hand_force_magnitude():
-    assert rp.indirect_alpha_ignores_hand_force_magnitude(samples=300, seed=1)
+    assert claims_pkg.indirect_needs_no_force_magnitude.indirect_alpha_ignores_hand_force_magnitude(samples=300, seed=1)
 
 
 def test_claim11_direct_alpha_does_read_the_magnitude():
@@ -170,7 +170,7 @@ def test_claim11_indirect_run_unchanged_by_ft_noise(short_ctx):
 
 # Parts of "partly" claims that hold: guarded so the report's verdicts stay honest.
 def test_claim1_fig3_region_i_exact_and_region_ii_along_one_reference():
-    d = rp.fig3_classification(360)
+    d = claims_pkg.fme_regions_display_nearest_reference.fig3_classification(360)
     assert d["counts"]["I"] > 0 and d["counts"]["II"] > 0 and d["counts"]["active"] > 0
     assert d["exact_in_I"] and d["along_single_reference"] and d["nearest_reference"]
     # Every displayed force is passive (Fc·v ≤ 0), whatever Fd·v is.

@@ -1,8 +1,10 @@
 """docs/scenarios.md is generated from the schema the validator uses, so the two cannot drift."""
 
 import copy
+import re
 import subprocess
 import sys
+import tomllib
 
 import pytest
 
@@ -32,14 +34,50 @@ def _rows():
             yield section, key
 
 
+def _page_tables() -> dict[str, dict[str, list[str]]]:
+    """{section: {key name: the row's cells}} parsed from the committed page itself (not from
+    the generator), the section read from the `## [section]` / `## Top level` headings."""
+    tables: dict[str, dict[str, list[str]]] = {}
+    section = None
+    for line in PAGE.read_text(encoding="utf-8").splitlines():
+        if line.startswith("## "):
+            m = re.match(r"## \[(\w+)\]", line)
+            section = m.group(1) if m else ("" if line.startswith("## Top level") else None)
+            continue
+        m = re.match(r"\| `(\w+)` \|", line)
+        if m and section is not None:
+            cells = [c.strip() for c in re.split(r"(?<!\\)\|", line)[1:-1]]
+            assert m.group(1) not in tables.setdefault(section, {}), f"duplicate row {line}"
+            tables[section][m.group(1)] = cells
+    return tables
+
+
 @pytest.mark.parametrize("section, key", list(_rows()),
                          ids=lambda v: v if isinstance(v, str) else v.name)
-def test_every_key_has_a_row_with_unit_default_and_range(section, key):
-    default = ("required" if key.default is schema.REQUIRED else
-               "the model's" if key.default is schema.FROM_MODEL else f"`{schema._toml(key.default)}`")
-    row = (f"| `{key.name}` | {key.kind} | {key.unit_text()} | {default} | {key.range_text()} | ")
-    assert row in schema.markdown()
-    assert key.doc, "every key needs a line of documentation"
+def test_every_key_has_one_row_whose_default_parses_back_to_the_schemas(section, key):
+    cells = _page_tables().get(section, {}).get(key.name)
+    assert cells is not None, f"no row for {section}.{key.name} in docs/scenarios.md"
+    assert cells[1] == key.kind
+    assert key.doc and cells[-1], "every key needs a line of documentation"
+    default = cells[3]
+    if key.default is schema.REQUIRED:
+        assert default == "required"
+    elif key.default is schema.FROM_MODEL:
+        assert default == "the model's"
+    else:  # the cell is TOML: a real TOML parser must read back the schema's default
+        value = tomllib.loads(f"v = {default.strip('`')}")["v"]
+        assert value == (list(key.default) if isinstance(key.default, tuple) else key.default)
+
+
+def test_documented_units_and_ranges_of_known_keys():
+    # Written out by hand from the physics, not rebuilt with the schema's helpers.
+    t = _page_tables()
+    assert t["wall"]["stiffness_N_per_m"][2:5] == ["N/m", "`1e+07`", "> 0, ≤ 1e+12"]
+    assert t["operator"]["stiffness_N_per_m"][2] == "N/m"
+    assert t["controller"]["K"][2] == "W·J"
+    assert t["controller"]["inward_threshold_m_per_s"][2:4] == ["m/s", "`0.002`"]
+    assert t["wall"]["normal"][2] == "—"
+    assert t["device"]["brake_max_torque_N_m"][2] == "N·m"
 
 
 @pytest.mark.parametrize("section, key", [(s, k) for s, k in _rows()
