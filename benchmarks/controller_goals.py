@@ -19,7 +19,8 @@ import argparse
 import concurrent.futures as cf
 
 import passive_haptic as ph
-from passive_haptic.studies.reproduction.claims import ROBUSTNESS_RANGE, plain_wall_overrides
+from passive_haptic.studies.reproduction.context import plain_wall_overrides
+from passive_haptic.studies.reproduction.criteria import ROBUSTNESS_RANGE
 
 SCENARIOS = ("plain_wall_50hz", "plain_wall_20hz")
 ROTATIONS_DEG = (-8.0, -3.0, 0.0, 3.0, 8.0)

@@ -35,14 +35,14 @@ CRITERIA = ("contacts", "passivity", "stick2", "travel", "steady", "max_pen")
 
 
 def variants(base):
-    from passive_haptic.studies.reproduction import claims as rp
+    from passive_haptic.studies.reproduction import context as rp, criteria
 
     out = []
     for rot in ROTATIONS_DEG:
         label = f"wall {rot:+g}°"
         out.append((label, rp.plain_wall_overrides(wall_rotation_deg=rot, base=base) if rot else {}))
     for key in ("speed_m_per_s", "depth_m", "max_force_N"):
-        for end in rp.ROBUSTNESS_RANGE[key]:
+        for end in criteria.ROBUSTNESS_RANGE[key]:
             out.append((f"{key}={end:g}", rp.plain_wall_overrides(**{key: end}, base=base)))
     return out
 

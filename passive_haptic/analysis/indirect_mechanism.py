@@ -144,7 +144,7 @@ if __name__ == "__main__":  # python -m passive_haptic.analysis.indirect_mechani
     import passive_haptic as ph
 
     name = sys.argv[1] if len(sys.argv) > 1 else "plain_wall_50hz"
-    from passive_haptic.studies.reproduction.claims import load_shipped
+    from passive_haptic.studies.reproduction.context import load_shipped
 
     base = load_shipped(name)
     for K in (1e-4, 1e-2, 1.0):

@@ -1,0 +1,37 @@
+<mujoco model="five_bar_scene">
+  <!-- Five-bar with two brakes, one on each base joint: theta_B = C q, C = k I with the
+       reduction ratio k = 4 (the arm's). noslip_iterations: see README (creep). -->
+  <option timestep="0.0005" integrator="implicitfast" noslip_iterations="10" gravity="0 0 -9.81"/>
+  <include file="five_bar.xml"/>
+
+  <default>
+    <default class="brake">
+      <!-- armature: brake rotor inertia, kg m^2 on the brake shaft. frictionloss is
+           overwritten every physics step with the brake's present torque. -->
+      <!-- solimpfriction: the brake's impedance in MuJoCo's main solve. With the default
+           (0.9, 0.95) the main solve lets a stuck brake creep and the noslip pass then cancels
+           the creep by changing the friction force alone, leaving the loop closure (solved
+           before) a force mismatch that opens the loop by 1.7 um under a 3 N push; 0.9999
+           makes the main solve's friction nearly hard: 4 nm (README, creep).
+           solreffriction: the friction row tracks a reference deceleration -b v with
+           b = 2 / timeconst; when the hand decelerates the shaft faster than that, MuJoCo's
+           friction pushes along the motion (an active brake: 0.05 W measured with the default
+           0.02 s). 1 ms (2 x timestep) brings it to < 1e-6 W (tests/test_five_bar_physics.py). -->
+      <tendon frictionloss="0" armature="1e-5" solimpfriction="0.9999 0.9999 0.001 0.5 2"
+              solreffriction="0.001 1"/>
+    </default>
+  </default>
+
+  <tendon>
+    <fixed name="brake1" class="brake">
+      <joint joint="j1" coef="4"/>
+    </fixed>
+    <fixed name="brake2" class="brake">
+      <joint joint="j2" coef="4"/>
+    </fixed>
+  </tendon>
+
+  <worldbody>
+    <light name="top_light" pos="0.115 0.1 1" dir="0 0 -1"/>
+  </worldbody>
+</mujoco>
