@@ -1,6 +1,5 @@
 """`direct_impedance`: the law's invariants, its promised impedance, and CI guards."""
 
-import math
 from types import SimpleNamespace
 
 import numpy as np

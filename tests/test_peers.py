@@ -1,6 +1,5 @@
 """`sdof` and `band`: the peers' rules on hand-built states, and physics invariants in a run."""
 
-import math
 
 import numpy as np
 import pytest

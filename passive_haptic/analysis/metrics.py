@@ -33,6 +33,7 @@ import math
 import numpy as np
 
 from passive_haptic.control import fme
+from passive_haptic.environments import walls
 from passive_haptic.scenario.schema import (BOUNDABLE_METRICS, EXTRA_METRICS, METRIC_NAMES,  # noqa: F401
                                             PER_BRAKE)
 
@@ -67,10 +68,8 @@ def compute(rec, scenario) -> dict:
         return {name: math.nan for name in METRIC_NAMES} | {"stick_fraction": [0.0, 0.0],
                                                             "brake_saturation_fraction": [0.0, 0.0],
                                                             "contact_count": 0}
-    nx, ny = scenario.wall.normal
-    px, py = scenario.wall.point_m
     pos = rec["handle_pos_m"]
-    gap = (pos[:, 0] - px) * nx + (pos[:, 1] - py) * ny
+    gap = walls.make_wall(scenario.wall).signed_gap(pos)  # > 0 in free space, any wall kind
     pen = rec["penetration_m"]
     t = rec["t_s"]
     out["max_penetration_m"] = float(pen.max())
@@ -97,10 +96,9 @@ def compute(rec, scenario) -> dict:
     else:
         out["stick_fraction"] = [0.0, 0.0]
 
-    tangent = _travel_tangent(scenario)
-    fh_t = rec["hand_force_N"] @ tangent
+    fh_t, distance = _along_surface(rec, scenario, pos)
     out["mean_tangential_hand_force_N"] = float(fh_t[contact].mean()) if contact.any() else 0.0
-    out["tangential_distance_m"] = float((pos[-1] - pos[0]) @ tangent)
+    out["tangential_distance_m"] = distance
 
     # γ measures force approximation: the force the controller asked the passive constraint
     # for (Fd, or tdpc's damped force) against what the brakes can make of it.
@@ -118,6 +116,24 @@ def compute(rec, scenario) -> dict:
     out["brake_saturation_fraction"] = [float((rec["brake_command_N_m"][:, i] >= limit).mean())
                                         for i in range(2)]
     return out
+
+
+def _along_surface(rec, scenario, pos: np.ndarray) -> tuple[np.ndarray, float]:
+    """The hand force along the surface per tick and the distance covered along it.
+
+    A plane: along its tangent in the direction of travel. A circle or polygon: along the
+    tangent at the nearest surface point (counter-clockwise about the shape, or clockwise for a
+    `contour` operator with `sense = "cw"`), and the arc length covered, unwrapped.
+    """
+    if scenario.wall.kind == "plane":
+        tangent = _travel_tangent(scenario)
+        return rec["hand_force_N"] @ tangent, float((pos[-1] - pos[0]) @ tangent)
+    wall = walls.make_wall(scenario.wall)
+    op = scenario.operator
+    sign = -1.0 if op.kind == "contour" and op.sense == "cw" else 1.0
+    fh_t = sign * np.sum(rec["hand_force_N"] * wall.tangent(pos), axis=1)
+    arc = wall.arc_length(pos)
+    return fh_t, float(sign * (arc[-1] - arc[0]))
 
 
 def _travel_tangent(scenario) -> np.ndarray:

@@ -167,3 +167,44 @@ def constrain(fdx, fdy, g11, g12, g21, g22, w1, w2, fhx, fhy, threshold):
         return REGION_ACTIVE, 0.0, 0.0, 0.0, 0.0
     scale = (fdx * fdx + fdy * fdy) / along
     return REGION_II, rx * scale, ry * scale, t1 * scale, t2 * scale
+
+
+# Vectorized FME geometry (traces, figures, analysis): the one source of the quadrants.
+QUADRANT_SIGNS = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))  # sign(τ1), sign(τ2)
+FME_ARC_POINTS = 12  # points per quarter arc of an FME outline
+
+
+def quadrant_torques(tau_max: float) -> np.ndarray:
+    """(4, FME_ARC_POINTS + 2, 2) closed outlines of the four quadrants of the brake-torque disk
+    ‖τ‖ ≤ tau_max; quadrant q has sign(τ_i) = QUADRANT_SIGNS[q][i]."""
+    out = np.zeros((4, FME_ARC_POINTS + 2, 2))
+    phi = np.linspace(0.0, math.pi / 2, FME_ARC_POINTS)
+    for i, (s1, s2) in enumerate(QUADRANT_SIGNS):
+        out[i, 1:-1] = tau_max * np.column_stack([s1 * np.cos(phi), s2 * np.sin(phi)])
+    return out
+
+
+def jacobians(q: np.ndarray, l1: float, l2: float) -> np.ndarray:
+    """(n, 2, 2) handle Jacobians for joint angles q (n, 2); rows as `fme.jacobian`."""
+    a = q[:, 0] + q[:, 1]
+    s1, c1, s12, c12 = np.sin(q[:, 0]), np.cos(q[:, 0]), np.sin(a), np.cos(a)
+    J = np.empty((len(q), 2, 2))
+    J[:, 0, 0], J[:, 0, 1] = -l1 * s1 - l2 * s12, -l2 * s12
+    J[:, 1, 0], J[:, 1, 1] = l1 * c1 + l2 * c12, l2 * c12
+    return J
+
+
+def available_signs(G: np.ndarray, shaft_rate: np.ndarray, hand_force: np.ndarray,
+                    stick_threshold: float) -> np.ndarray:
+    """(n, 2) brake torque signs the passive constraint allows (Eq. 1): opposite to the shaft
+    rate when slipping, opposite to the hand's torque Gᵀ Fh on the shaft when stuck (−1 when
+    that is zero). G (n, 2, 2), shaft_rate and hand_force (n, 2)."""
+    tau_hand = np.einsum("nji,nj->ni", G, hand_force)
+    ref = np.where(np.abs(shaft_rate) > stick_threshold, shaft_rate, tau_hand)
+    return np.where(ref >= 0.0, -1.0, 1.0)
+
+
+def quadrant_index(signs: np.ndarray) -> np.ndarray:
+    """Index into QUADRANT_SIGNS for sign pairs (n, 2)."""
+    code = (signs[:, 0] > 0).astype(int) + 2 * (signs[:, 1] > 0).astype(int)
+    return np.array([0, 1, 3, 2])[code]  # (−,−) (+,−) (−,+) (+,+) → QUADRANT_SIGNS order

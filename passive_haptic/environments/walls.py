@@ -58,6 +58,7 @@ from typing import Any
 
 import numpy as np
 
+from passive_haptic.environments.polygon_checks import segments_intersect as _segments_intersect, cross as _cross  # noqa: E501
 from passive_haptic.scenario.schema import WALL, WALL_KINDS as KINDS, WALL_SIDES as SIDES
 
 
@@ -560,27 +561,6 @@ class Polygon(Wall):
         u = (s - cum[i]) / length
         return (ax + u * ex, ay + u * ey, sign * ex / length, sign * ey / length,
                 self._s * nx, self._s * ny)
-
-
-def _cross(o, a, b) -> float:
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-
-def _on_segment(p, q, r) -> bool:
-    """r collinear with p-q lies within its bounding box."""
-    return (min(p[0], q[0]) <= r[0] <= max(p[0], q[0]) and
-            min(p[1], q[1]) <= r[1] <= max(p[1], q[1]))
-
-
-def _segments_intersect(a, b, c, d) -> bool:
-    """Closed segments ab and cd share a point (crossing, touching or collinear overlap)."""
-    d1, d2 = _cross(c, d, a), _cross(c, d, b)
-    d3, d4 = _cross(a, b, c), _cross(a, b, d)
-    if ((d1 > 0) != (d2 > 0)) and d1 != 0 and d2 != 0 and ((d3 > 0) != (d4 > 0)) and d3 != 0 \
-            and d4 != 0:
-        return True
-    return ((d1 == 0 and _on_segment(c, d, a)) or (d2 == 0 and _on_segment(c, d, b)) or
-            (d3 == 0 and _on_segment(a, b, c)) or (d4 == 0 and _on_segment(a, b, d)))
 
 
 _CLASSES = {"plane": Plane, "circle": Circle, "polygon": Polygon}

@@ -47,14 +47,13 @@ draw y down); the logged coordinates are the physical ones.
 from __future__ import annotations
 
 import importlib
-import math
 import sys
-import warnings
 from typing import Callable
 
 import numpy as np
 
 from passive_haptic.control import fme
+from passive_haptic.output.trace_read import TIMELINE, entity_paths, read_scalars  # noqa: F401
 
 from passive_haptic.analysis import metrics
 from passive_haptic.device.model import DeviceGeometry
@@ -81,19 +80,17 @@ rrb = _LazyModule("rerun.blueprint")
 pa = _LazyModule("pyarrow")
 
 APPLICATION_ID = "passive_haptic"
-TIMELINE = "sim_time"
 DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
 SPATIAL_RATE_HZ = 50.0
 FME_RATE_HZ = 10.0
 ARROW_M_PER_DECADE = 0.02  # arrow length per decade of force (log scale), m
 FME_EXTENT_M = 0.05  # the largest reference force at the start pose is drawn this long, m
-FME_ARC_POINTS = 12  # points per quarter arc of an FME outline
 CONNECT_TIMEOUT_S = 5.0
 SPAWN_WAIT_S = 5.0  # how long a spawned viewer may take to listen
 
 # Quadrant numbering (sign of brake 1, sign of brake 2 torque), as in passive_haptic.output.figures.fme:
 # 1 = (−, −) and 2 = (+, −) as the paper's text states; 3 and 4 continue counter-clockwise.
-QUADRANT_SIGNS = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))
+QUADRANT_SIGNS = fme.QUADRANT_SIGNS
 QUADRANT_COLORS = ((66, 133, 244), (52, 168, 83), (251, 188, 5), (234, 67, 53))
 REFERENCE_LABELS = ("R1+", "R1-", "R2+", "R2-")
 
@@ -447,18 +444,18 @@ class TraceWriter:
         tau_max = dev.brake_max_torque_N_m
         q = rec["q_rad"][rows]
         handle = rec["handle_pos_m"][rows]
-        G = jacobians(q, g.link1_m, g.link2_m) @ self._Ci  # (n, 2, 2)
+        G = fme.jacobians(q, g.link1_m, g.link2_m) @ self._Ci  # (n, 2, 2)
         GinvT = np.linalg.inv(G).transpose(0, 2, 1)
         if self._fme_scale is None:
             longest = np.linalg.norm(GinvT[0], axis=0).max() * tau_max
             self._fme_scale = FME_EXTENT_M / longest
         scale = self._fme_scale
         # (n, 4, m, 2): forces G^-T τ on the quadrant outlines, drawn around the handle.
-        outlines = np.einsum("qmj,nij->nqmi", quadrant_torques(tau_max), GinvT) * scale
+        outlines = np.einsum("qmj,nij->nqmi", fme.quadrant_torques(tau_max), GinvT) * scale
         outlines += handle[:, None, None, :]
-        signs = available_signs(G, rec["shaft_rate_est_rad_per_s"][rows],
+        signs = fme.available_signs(G, rec["shaft_rate_est_rad_per_s"][rows],
                                 rec["hand_force_meas_N"][rows], dev.stick_threshold_rad_per_s)
-        available = outlines[np.arange(n), quadrant_index(signs)]
+        available = outlines[np.arange(n), fme.quadrant_index(signs)]
         r = GinvT * (tau_max * scale)  # columns: R1+, R2+
         refs = np.stack([r[:, :, 0], -r[:, :, 0], r[:, :, 1], -r[:, :, 1]], axis=1)  # (n, 4, 2)
         time_col = [_sim_time(rec["t_s"][rows])]
@@ -486,42 +483,6 @@ class TraceWriter:
             except RuntimeError as err:  # a viewer that cannot be reached
                 self._warn(f"live stream incomplete: {err}")
         self.stream.disconnect()
-
-
-def quadrant_torques(tau_max: float) -> np.ndarray:
-    """(4, FME_ARC_POINTS + 2, 2) closed outlines of the four quadrants of the brake-torque disk
-    ‖τ‖ ≤ tau_max; quadrant q has sign(τ_i) = QUADRANT_SIGNS[q][i]."""
-    out = np.zeros((4, FME_ARC_POINTS + 2, 2))
-    phi = np.linspace(0.0, math.pi / 2, FME_ARC_POINTS)
-    for i, (s1, s2) in enumerate(QUADRANT_SIGNS):
-        out[i, 1:-1] = tau_max * np.column_stack([s1 * np.cos(phi), s2 * np.sin(phi)])
-    return out
-
-
-def jacobians(q: np.ndarray, l1: float, l2: float) -> np.ndarray:
-    """(n, 2, 2) handle Jacobians for joint angles q (n, 2); rows as `fme.jacobian`."""
-    a = q[:, 0] + q[:, 1]
-    s1, c1, s12, c12 = np.sin(q[:, 0]), np.cos(q[:, 0]), np.sin(a), np.cos(a)
-    J = np.empty((len(q), 2, 2))
-    J[:, 0, 0], J[:, 0, 1] = -l1 * s1 - l2 * s12, -l2 * s12
-    J[:, 1, 0], J[:, 1, 1] = l1 * c1 + l2 * c12, l2 * c12
-    return J
-
-
-def available_signs(G: np.ndarray, shaft_rate: np.ndarray, hand_force: np.ndarray,
-                    stick_threshold: float) -> np.ndarray:
-    """(n, 2) brake torque signs the passive constraint allows (Eq. 1): opposite to the shaft
-    rate when slipping, opposite to the hand's torque Gᵀ Fh on the shaft when stuck (−1 when
-    that is zero). G (n, 2, 2), shaft_rate and hand_force (n, 2)."""
-    tau_hand = np.einsum("nji,nj->ni", G, hand_force)
-    ref = np.where(np.abs(shaft_rate) > stick_threshold, shaft_rate, tau_hand)
-    return np.where(ref >= 0.0, -1.0, 1.0)
-
-
-def quadrant_index(signs: np.ndarray) -> np.ndarray:
-    """Index into QUADRANT_SIGNS for sign pairs (n, 2)."""
-    code = (signs[:, 0] > 0).astype(int) + 2 * (signs[:, 1] > 0).astype(int)
-    return np.array([0, 1, 3, 2])[code]  # (−,−) (+,−) (−,+) (+,+) → QUADRANT_SIGNS order
 
 
 def viewer_listening(url: str, timeout_s: float = 1.0, wait_s: float = 0.0) -> bool:
@@ -599,47 +560,3 @@ def run_traced(scenario: Scenario, controller: str | None = None, *, rrd_path=No
     finally:
         writer.close()
     return result
-
-
-def read_scalars(path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Reads a trace's scalar series back: {entity: (sim_time_ns (n,), values (n,) or (n, k))},
-    time-sorted; k > 1 series of one entity come back as columns (see `series_names`).
-
-    Works on files without a footer too (e.g. a viewer's `--save` of a live stream).
-    """
-    parts: dict[str, list] = {}
-    for chunk in _chunks(path):
-        if chunk.is_static or TIMELINE not in chunk.timeline_names:
-            continue
-        batch = chunk.to_record_batch()
-        if "Scalars:scalars" not in batch.schema.names:
-            continue
-        times = batch.column(TIMELINE).cast("int64").to_numpy()
-        column = batch.column("Scalars:scalars")
-        values = column.flatten().to_numpy(zero_copy_only=False)
-        per_row = np.unique(np.diff(column.offsets.to_numpy()))
-        if len(per_row) != 1:
-            raise ValueError(f"{path}: {chunk.entity_path}: rows with different series counts")
-        if per_row[0] != 1:
-            values = values.reshape(len(times), int(per_row[0]))
-        parts.setdefault(chunk.entity_path.lstrip("/"), []).append((times, values))
-    out = {}
-    for entity, pieces in parts.items():
-        times = np.concatenate([p[0] for p in pieces])
-        values = np.concatenate([p[1] for p in pieces])
-        order = np.argsort(times, kind="stable")
-        out[entity] = (times[order], values[order])
-    return out
-
-
-def entity_paths(path) -> set[str]:
-    """Every entity path in a trace's recording (without the leading '/')."""
-    return {chunk.entity_path.lstrip("/") for chunk in _chunks(path)}
-
-
-def _chunks(path):
-    """The chunks of a trace's first recording (a missing footer is not worth a warning here)."""
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="RRD file has no footer")
-        reader = rr.chunk.RrdReader(str(path))
-    return reader.stream()

@@ -25,13 +25,14 @@ import dataclasses
 import math
 
 import numpy as np
+
+from passive_haptic.control.fme import QUADRANT_SIGNS
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
 from passive_haptic.control import fme
 
 PAPER_LINK_M = 0.2  # l1 = l2 = l in Figs. 2-3; the shapes do not depend on l, the force scale does
-QUADRANT_SIGNS = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))
 QUADRANT_COLORS = ("#4285f4", "#34a853", "#fbbc05", "#ea4335")
 ARC_POINTS = 48
 STICK_THRESHOLD_RAD_PER_S = 0.0  # the figure: any non-zero shaft rate is slip

@@ -1,0 +1,42 @@
+"""`passive-haptic list`: the shipped scenarios, the controllers and the models."""
+
+from __future__ import annotations
+
+import tomllib
+
+from passive_haptic import resources
+from passive_haptic.control.controllers import registry
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("list", help="list the shipped scenarios, controllers and models",
+                       description="Lists what runs by name: shipped scenarios (for `run NAME`), "
+                                   "controllers (for `--controller`) and device models "
+                                   "(for `[device] model`).")
+    p.set_defaults(func=main)
+
+
+def main(args) -> int:
+    root = resources.scenarios_dir()
+    print("scenarios (passive-haptic run NAME):")
+    for name, path in resources.shipped_scenarios().items():
+        with path.open("rb") as f:
+            description = tomllib.load(f).get("description", "")
+        folder = path.parent.relative_to(root).as_posix()
+        print(f"  {name:20s} {folder if folder != '.' else '':6s} {_short(description)}")
+    print("controllers (--controller KIND):")
+    kinds = {**{k: "the paper's" for k in registry.PAPER},
+             **{k: "extension (ours, not the paper's)" for k in registry.EXTENSIONS},
+             **{k: "peer the paper cites" for k in registry.PEERS}}
+    for name in registry.names():
+        print(f"  {name:20s} {kinds.get(name, 'registered plugin')}")
+    print("models ([device] model = \"DEVICE/scene.xml\"):")
+    models = resources.models_dir()
+    for name, path in resources.shipped_models().items():
+        print(f"  {name:20s} {path.relative_to(models).as_posix()}")
+    return 0
+
+
+def _short(text: str, width: int = 72) -> str:
+    text = " ".join(text.split()).removeprefix("Suite: ")
+    return text if len(text) <= width else text[: width - 1] + "…"

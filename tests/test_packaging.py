@@ -1,0 +1,155 @@
+"""The package as users install it: the wheel carries the models and scenarios, the package
+list in pyproject.toml matches the tree, and imports run one way down the layers."""
+
+from __future__ import annotations
+
+import ast
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import sysconfig
+import tomllib
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+PACKAGE = ROOT / "passive_haptic"
+
+# Lower layers never import higher ones. Data flows scenario → device → runner → recording →
+# analysis → trace / figures / report; walls and hands are geometry and scripts the loader
+# validates against, so they sit below it.
+LAYERS = (
+    ("passive_haptic.errors", "passive_haptic.resources"),
+    ("passive_haptic.scenario.schema",),
+    ("passive_haptic.environments.walls", "passive_haptic.environments.polygon_checks"),
+    ("passive_haptic.environments",),
+    ("passive_haptic.scenario",),
+    ("passive_haptic.device",),
+    ("passive_haptic.control",),
+    ("passive_haptic.sim.recording",),
+    ("passive_haptic.analysis",),
+    ("passive_haptic.sim",),
+    ("passive_haptic.output",),
+    ("passive_haptic.studies",),
+    ("passive_haptic.cli", "passive_haptic.__init__", "passive_haptic.__main__"),
+)
+# Imports inside a function that go up on purpose, each with its reason.
+ALLOWED_UPWARD = {
+    # Validation resolves "the model's" [device] values by compiling the model (device layer).
+    ("passive_haptic.scenario.loader", "passive_haptic.device.model"),
+    # Validation accepts the [controller] keys registered controllers declare.
+    ("passive_haptic.scenario.loader", "passive_haptic.control.controllers"),
+    # A measuring helper that loads a shipped scenario for its own command-line entry.
+    ("passive_haptic.analysis.indirect_mechanism", "passive_haptic.studies.reproduction.context"),
+}
+
+
+def _module_name(path: pathlib.Path) -> str:
+    parts = path.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" and len(parts) > 2 else parts)
+
+
+def _rank(module: str) -> int:
+    best, rank = -1, None
+    for i, prefixes in enumerate(LAYERS):
+        for prefix in prefixes:
+            if (module == prefix or module.startswith(prefix + ".")) and len(prefix) > best:
+                best, rank = len(prefix), i
+    assert rank is not None, f"{module} is in no layer of tests/test_packaging.py"
+    return rank
+
+
+def _imports(path: pathlib.Path):
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("passive_haptic"):
+            names = [f"{node.module}.{a.name}" for a in node.names]
+            yield node.module, names
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name.startswith("passive_haptic"):
+                    yield a.name, [a.name]
+
+
+def _resolved(module: str, names: list[str]) -> list[str]:
+    """`from passive_haptic.x import y`: y's module when y is a submodule, else x."""
+    out = []
+    for name in names:
+        as_path = ROOT / pathlib.Path(*name.split("."))
+        out.append(name if as_path.with_suffix(".py").is_file() or as_path.is_dir() else module)
+    return out
+
+
+def test_imports_run_down_the_layers():
+    upward = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        importer = _module_name(path)
+        for module, names in _imports(path):
+            for imported in _resolved(module, names):
+                if imported == "passive_haptic" or imported.startswith(importer + "."):
+                    continue
+                if _rank(imported) > _rank(importer) and not any(
+                        importer == a and (imported == b or imported.startswith(b + "."))
+                        for a, b in ALLOWED_UPWARD):
+                    upward.append(f"{importer} imports {imported}")
+    assert not upward, "imports up the layers:\n" + "\n".join(upward)
+
+
+def test_the_layer_check_catches_an_upward_import():
+    assert _rank("passive_haptic.sim.runner") > _rank("passive_haptic.device.model")
+    assert _rank("passive_haptic.scenario.schema") < _rank("passive_haptic.scenario.loader")
+
+
+def test_pyproject_lists_every_package():
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    tree = {".".join(p.parent.relative_to(ROOT).parts) for p in PACKAGE.rglob("__init__.py")}
+    assert tree | {"passive_haptic.models", "passive_haptic.scenarios"} == listed
+
+
+def test_no_module_is_over_600_lines():
+    long = {str(p.relative_to(ROOT)): n for p in PACKAGE.rglob("*.py")
+            if (n := len(p.read_text(encoding="utf-8").splitlines())) > 600}
+    assert not long, long
+
+
+@pytest.mark.slow
+def test_wheel_runs_a_shipped_scenario_by_name_from_an_empty_folder(tmp_path):
+    """Build the wheel, install it into a fresh environment outside the checkout (dependencies
+    borrowed from this one through a path file, so nothing is downloaded), and run from an empty
+    folder: the models and scenarios must come from the wheel."""
+    wheels = tmp_path / "wheels"
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
+                    "-q", "-w", str(wheels), str(ROOT)], check=True, capture_output=True)
+    wheel = next(wheels.glob("passive_haptic-*.whl"))
+    env_dir = tmp_path / "env"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(env_dir)], check=True)
+    python = env_dir / "bin" / "python"
+    site = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                          check=True, capture_output=True, text=True).stdout.strip()
+    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", site,
+                    str(wheel)], check=True, capture_output=True)
+    # This environment's dependencies, but not its editable passive_haptic (a path added by a
+    # .pth line is not scanned for further .pth files, so the editable finder stays off).
+    (pathlib.Path(site) / "deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"} | {"MUJOCO_GL": "disabled"}
+
+    def cli(*args):
+        return subprocess.run([str(python), "-m", "passive_haptic", *args], cwd=empty, env=env,
+                              capture_output=True, text=True, timeout=300)
+
+    where = subprocess.run([str(python), "-c", "import passive_haptic; print(passive_haptic.__file__)"],
+                           cwd=empty, env=env, capture_output=True, text=True, check=True).stdout
+    assert where.startswith(site), where
+    listing = cli("list")
+    assert listing.returncode == 0, listing.stderr
+    assert "plain_wall_50hz" in listing.stdout and "square_corners" in listing.stdout
+    assert "five_bar/scene_pter" in listing.stdout
+    run = cli("run", "plain_wall_50hz", "--controller", "direct", "--json", "m.json")
+    assert run.returncode == 0, run.stderr
+    metrics = json.loads((empty / "m.json").read_text())
+    assert metrics["completed"] and metrics["max_penetration_m"] > 0.0
+    assert sorted(p.name for p in empty.iterdir()) == ["m.json"]
