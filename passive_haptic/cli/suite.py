@@ -1,0 +1,142 @@
+"""`passive-haptic suite [DIR] [--controllers a,b] [--seeds 0-5] [--workers N]
+[--scheduler ADDR] --out results.csv [--plot board.png]`.
+
+Runs every task (scenario file in DIR, default the shipped `scenarios/suite`) × controller × seed
+through the sweep machinery (`passive_haptic.studies.sweep`: processes or Dask, a progress bar on
+stderr), always including the `none` runs the leaderboard's references need. Writes one CSV row
+per run (`run, task, seed, controller`, metrics, `error`; atomically) and prints the leaderboard
+(`passive_haptic.studies.leaderboard`). Exit 0 when every run succeeded, 1 when any failed,
+2 for bad input (unknown controller, bad --seeds, a folder without tasks), 130 when interrupted.
+"""
+
+from __future__ import annotations
+
+import pathlib
+import re
+import sys
+import time
+
+from passive_haptic import resources
+from passive_haptic.cli.check import scenario_files
+from passive_haptic.errors import ScenarioError
+from passive_haptic.output.files import atomic_path, check_target
+from passive_haptic.scenario import loader as scenario_mod
+from passive_haptic.studies import leaderboard, sweep
+
+DEFAULT_SEEDS = "0-5"
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("suite", help="run the task suite × controllers × seeds and print "
+                                     "the leaderboard",
+                       description="Every task in DIR × controller × seed, in parallel; one CSV "
+                                   "row per run and a leaderboard (smooth/passive/bounded/free).")
+    p.add_argument("dir", nargs="?", default=None, metavar="DIR",
+                   help="folder of task scenario files (default: the shipped scenarios/suite)")
+    p.add_argument("--controllers", metavar="A,B",
+                   help="comma-separated controllers (default: every registered one); "
+                        "`none` always runs as the reference")
+    p.add_argument("--seeds", default=DEFAULT_SEEDS, metavar="SPEC",
+                   help=f"seeds: ranges and lists, e.g. 0-5 or 0,3,7-9 (default {DEFAULT_SEEDS})")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="local worker processes (default: the CPUs available)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on a Dask distributed cluster instead, e.g. tcp://10.0.0.5:8786")
+    p.add_argument("--out", required=True, metavar="FILE.csv", help="the results table")
+    p.add_argument("--plot", metavar="FILE.png", help="also write the leaderboard bar figure")
+    p.set_defaults(func=main)
+
+
+def parse_seeds(spec: str) -> list[int]:
+    """`0-5` → [0..5]; `0,3,7-9` → [0, 3, 7, 8, 9] (order kept, duplicates dropped).
+
+    Raises:
+      ScenarioError: anything else (negative numbers, a reversed range, empty parts).
+    """
+    seeds: list[int] = []
+    for part in spec.split(","):
+        part = part.strip()
+        m = re.fullmatch(r"(\d+)(?:-(\d+))?", part)
+        if not m:
+            raise ScenarioError(f"--seeds '{spec}': expected non-negative integers and ranges "
+                                "like 0-5 or 0,3,7-9")
+        lo, hi = int(m[1]), int(m[2] if m[2] is not None else m[1])
+        if hi < lo:
+            raise ScenarioError(f"--seeds '{spec}': range {part} is reversed")
+        seeds += [s for s in range(lo, hi + 1) if s not in seeds]
+    return seeds
+
+
+def parse_controllers(text: str | None) -> list[str]:
+    """The controllers to run, `none` first (the reference) whatever was asked."""
+    from passive_haptic.control.controllers import registry
+
+    if text is None:
+        names = list(registry.names())
+    else:
+        names = [c.strip() for c in text.split(",")]
+        if not all(names):
+            raise ScenarioError(f"--controllers '{text}': empty controller name")
+    ordered = [leaderboard.REFERENCE] + [n for n in names if n != leaderboard.REFERENCE]
+    return list(dict.fromkeys(ordered))
+
+
+def build_tasks(scenarios, controllers, seeds) -> list[sweep.Task]:
+    """Every task × seed × controller as sweep tasks, numbered across tasks, with a `task`
+    parameter (the scenario name) ahead of `seed`."""
+    tasks: list[sweep.Task] = []
+    for scenario in scenarios:
+        for t in sweep.expand(scenario, {"seed": seeds}, controllers):
+            tasks.append(sweep.Task(len(tasks), {"task": scenario.name, **t.params},
+                                    t.controller, t.scenario))
+    return tasks
+
+
+def main(args) -> int:
+    out = pathlib.Path(args.out)
+    check_target(out, suffix=".csv", option="--out")
+    if args.plot:
+        check_target(pathlib.Path(args.plot), suffix=".png", option="--plot")
+    if args.workers is not None and args.workers < 1:
+        raise ScenarioError(f"--workers must be ≥ 1, got {args.workers}")
+    workers = args.workers or sweep.default_workers()
+    folder = pathlib.Path(args.dir) if args.dir else resources.scenarios_dir() / "suite"
+    if not folder.is_dir():
+        raise ScenarioError(f"{folder}: no such folder (the suite is a folder of task files)")
+    seeds = parse_seeds(args.seeds)
+    controllers = parse_controllers(args.controllers)
+    scenarios = [scenario_mod.load(p) for p in scenario_files([folder])]  # validate all first
+    names = [s.name for s in scenarios]
+    if len(set(names)) != len(names):
+        raise ScenarioError(f"{folder}: two task files share a scenario name")
+    tasks = build_tasks(scenarios, controllers, seeds)
+    where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{workers} worker(s)"
+    print(f"suite {folder}: {len(scenarios)} tasks × {len(controllers)} controllers × "
+          f"{len(seeds)} seeds = {len(tasks)} runs on {where}", file=sys.stderr)
+    started = time.perf_counter()
+    interrupted = False
+    try:
+        rows = sweep.run_sweep(tasks, workers=workers, scheduler=args.scheduler,
+                               progress=sweep.ProgressBar())
+    except KeyboardInterrupt as err:
+        rows, interrupted = getattr(err, "rows", []), True
+    elapsed = time.perf_counter() - started
+    sweep.write_csv(out, rows, ["task", "seed"])
+    board = leaderboard.leaderboard(rows, {s.name: s.expect for s in scenarios})
+    print(leaderboard.format_board(board))
+    if args.plot:
+        from passive_haptic.output.figures.suite import board_figure
+
+        fig = board_figure(board, title=f"suite: {len(scenarios)} tasks, seeds {args.seeds}")
+        with atomic_path(args.plot) as tmp:
+            fig.savefig(tmp, dpi=100, format="png")
+    failed = [r for r in rows if r["error"]]
+    print(f"{len(rows)} runs in {elapsed:.1f} s, {len(failed)} failed: {out}"
+          + (f", {args.plot}" if args.plot else ""), file=sys.stderr)
+    for row in failed[:10]:
+        print(f"  {row['task']} seed {row['seed']} ({row['controller']}): {row['error']}",
+              file=sys.stderr)
+    if interrupted:
+        print(f"interrupted: {len(rows)} of {len(tasks)} runs written", file=sys.stderr)
+        return 130
+    return 1 if failed else 0

@@ -1,0 +1,34 @@
+"""The suite leaderboard as a bar figure: per controller, the share of runs meeting each
+criterion (`passive_haptic.studies.leaderboard.CRITERIA`), and the mean tangential hand force."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from passive_haptic.studies.leaderboard import CRITERIA, BoardRow
+
+
+def board_figure(board: list[BoardRow], title: str = "suite leaderboard") -> Figure:
+    """Grouped bars: left, the shares (%) of smooth/passive/bounded/free runs per controller;
+    right, the mean tangential hand force (N) per controller. No pyplot state is touched."""
+    fig = Figure(figsize=(11, 4.5))
+    ax_share, ax_force = fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 1]})
+    names = [r.controller for r in board]
+    x = np.arange(len(names))
+    width = 0.8 / len(CRITERIA)
+    for i, criterion in enumerate(CRITERIA):
+        ax_share.bar(x + (i - (len(CRITERIA) - 1) / 2) * width,
+                     [100 * r.shares[criterion] for r in board], width, label=criterion)
+    ax_share.set_xticks(x, names, rotation=30, ha="right")
+    ax_share.set_ylabel("runs meeting the criterion (%)")
+    ax_share.set_ylim(0, 105)
+    ax_share.legend(fontsize="small", ncols=len(CRITERIA), loc="upper center")
+    ax_share.grid(True, axis="y", alpha=0.3)
+    ax_force.bar(x, [r.mean_tangential_hand_force_N for r in board], color="#777777")
+    ax_force.set_xticks(x, names, rotation=30, ha="right")
+    ax_force.set_ylabel("mean tangential hand force (N)")
+    ax_force.grid(True, axis="y", alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
