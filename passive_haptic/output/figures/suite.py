@@ -22,7 +22,7 @@ def board_figure(board: list[BoardRow], title: str = "suite leaderboard") -> Fig
                      [100 * r.shares[criterion] for r in board], width, label=criterion)
     ax_share.set_xticks(x, names, rotation=30, ha="right")
     ax_share.set_ylabel("runs meeting the criterion (%)")
-    ax_share.set_ylim(0, 105)
+    ax_share.set_ylim(0, 118)  # room for the legend above 100 %
     ax_share.legend(fontsize="small", ncols=len(CRITERIA), loc="upper center")
     ax_share.grid(True, axis="y", alpha=0.3)
     ax_force.bar(x, [r.mean_tangential_hand_force_N for r in board], color="#777777")
