@@ -212,7 +212,7 @@ def test_suite_has_the_nine_tasks():
 @pytest.mark.parametrize("path", SUITE_FILES, ids=lambda p: p.stem)
 def test_suite_geometry_in_reach_and_link1_never_vertical(path):
     doc, wall, section, o = suite_operator(path)
-    assert "expect" not in doc  # bounds come from measured runs later
+    # [expect] bounds are set from measured runs (tests/test_suite.py checks their shape)
     W.check_start(wall, section.start_m)
     reference = O.reference_of(o)
     duration = doc["duration_s"]
