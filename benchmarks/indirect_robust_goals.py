@@ -103,7 +103,7 @@ def main(argv=None) -> int:
         results = list(pool.map(run_one, jobs, chunksize=4))
 
     worst = {c: None for c in CRITERIA}
-    rows, records, i = [], [], 0
+    records, i = [], 0
     print(f"{args.controller} vs none, seeds {seeds[0]}–{seeds[-1]}; a cell shows failures/runs "
           "and the worst margin (> 0 inside the bound)")
     header = f"{'scenario':16} {'variant':22} {'vel,ft':10} " + " ".join(f"{c:>16}" for c in CRITERIA)

@@ -6,9 +6,7 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 
-import numpy as np
 
 import passive_haptic as ph
 from passive_haptic.analysis import mechanisms as mech

@@ -4,9 +4,7 @@ suite task under `none`."""
 
 import csv
 import math
-import pathlib
 import re
-import shutil
 
 import numpy as np
 import pytest

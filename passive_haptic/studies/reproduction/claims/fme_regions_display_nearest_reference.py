@@ -22,8 +22,8 @@ def fig3_classification(n_directions: int = 720) -> dict:
     passive constraint. Returns counts per region and checks on the approximations.
     """
     q = np.radians([45.0, 90.0])
-    l = 0.2
-    G = fme.force_map(q, l, l, np.eye(2))
+    link_m = 0.2
+    G = fme.force_map(q, link_m, link_m, np.eye(2))
     v = np.array([0.0, -0.05])
     shaft_rate = np.linalg.solve(G, v)
     refs = fme.reference_forces(G)
