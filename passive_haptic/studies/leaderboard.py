@@ -109,7 +109,9 @@ def judge(row: Mapping, reference: Mapping | None,
         "smooth": _num(row, "contact_count") <= SMOOTH_MAX_CONTACTS,
         "passive": _num(row, "passivity_min_J") >= PASSIVE_MIN_J,
         "bounded": p_max <= max_bound and p_steady <= steady_bound,
-        "free": _num(row, "tangential_distance_m") >= FREE_FRACTION * ref_distance,
+        # With no forward travel under no control there is no distance to keep up with.
+        "free": (_num(row, "tangential_distance_m") >= FREE_FRACTION * ref_distance
+                 if not ref_distance <= 0.0 else True),
     }
 
 
