@@ -125,7 +125,7 @@ def main(args) -> int:
     board = leaderboard.leaderboard(rows, {s.name: s.expect for s in scenarios})
     print(leaderboard.format_board(board))
     if args.plot:
-        from passive_haptic.output.figures.suite import board_figure
+        from passive_haptic.studies.leaderboard_figure import board_figure
 
         fig = board_figure(board, title=f"suite: {len(scenarios)} tasks, seeds {args.seeds}")
         with atomic_path(args.plot) as tmp:
