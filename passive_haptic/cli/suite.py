@@ -14,7 +14,6 @@ from __future__ import annotations
 import pathlib
 import re
 import sys
-import time
 
 from passive_haptic import resources
 from passive_haptic.cli.check import scenario_files
@@ -113,14 +112,7 @@ def main(args) -> int:
     where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{workers} worker(s)"
     print(f"suite {folder}: {len(scenarios)} tasks × {len(controllers)} controllers × "
           f"{len(seeds)} seeds = {len(tasks)} runs on {where}", file=sys.stderr)
-    started = time.perf_counter()
-    interrupted = False
-    try:
-        rows = sweep.run_sweep(tasks, workers=workers, scheduler=args.scheduler,
-                               progress=sweep.ProgressBar())
-    except KeyboardInterrupt as err:
-        rows, interrupted = getattr(err, "rows", []), True
-    elapsed = time.perf_counter() - started
+    rows, interrupted, elapsed = sweep.run_with_progress(tasks, workers, args.scheduler)
     sweep.write_csv(out, rows, ["task", "seed"])
     board = leaderboard.leaderboard(rows, {s.name: s.expect for s in scenarios})
     print(leaderboard.format_board(board))

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import pathlib
 import sys
-import time
 
 from passive_haptic.scenario import loader as scenario_mod
 from passive_haptic.studies import sweep
@@ -56,14 +55,7 @@ def main(args) -> int:
     tasks = sweep.expand(base, grid, controllers)
     where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{workers} worker(s)"
     print(f"{base.name}: {len(tasks)} runs on {where}", file=sys.stderr)
-    started = time.perf_counter()
-    interrupted = False
-    try:
-        rows = sweep.run_sweep(tasks, workers=workers, scheduler=args.scheduler,
-                               progress=sweep.ProgressBar())
-    except KeyboardInterrupt as err:
-        rows, interrupted = getattr(err, "rows", []), True
-    elapsed = time.perf_counter() - started
+    rows, interrupted, elapsed = sweep.run_with_progress(tasks, workers, args.scheduler)
     sweep.write_csv(out, rows, list(grid))
     sweep.plot_summary(plot, rows, list(grid))
     failed = [r for r in rows if r["error"]]

@@ -394,3 +394,18 @@ def default_workers() -> int:
 
 __all__ = ["Task", "ProgressBar", "default_workers", "expand", "metric_columns", "parse_grid",
            "parse_value", "plot_summary", "run_sweep", "run_task", "write_csv"]
+
+
+def run_with_progress(tasks, workers: int, scheduler: str | None) -> tuple[list[dict], bool, float]:
+    """`run_sweep` with a progress bar on stderr; Ctrl-C keeps the rows that finished.
+
+    Returns:
+      (rows, interrupted, elapsed wall time in s).
+    """
+    started = time.perf_counter()
+    interrupted = False
+    try:
+        rows = run_sweep(tasks, workers=workers, scheduler=scheduler, progress=ProgressBar())
+    except KeyboardInterrupt as err:
+        rows, interrupted = getattr(err, "rows", []), True
+    return rows, interrupted, time.perf_counter() - started
