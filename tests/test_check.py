@@ -94,3 +94,11 @@ def test_a_jammed_slide_is_warned_about_and_a_free_one_is_not(tmp_path, capsys):
         path.write_text(text)
         assert cli.main(["run", str(path)]) == 0
         assert ("the device jammed" in capsys.readouterr().err) is jammed
+
+
+def test_a_folder_is_searched_recursively(tmp_path, capsys):
+    sub = tmp_path / "suite"
+    sub.mkdir()
+    _write(sub, "[expect]\nmax_penetration_m = { max = 1.0 }\n", name="nested.toml")
+    assert cli.main(["check", str(tmp_path)]) == 0
+    assert "1 passed" in capsys.readouterr().out

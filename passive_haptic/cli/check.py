@@ -15,7 +15,7 @@ from passive_haptic.sim.runner import run_scenario
 def add_parser(sub) -> None:
     p = sub.add_parser("check", help="run scenarios against their [expect] bounds "
                                      "(non-zero exit on any failure)")
-    p.add_argument("paths", nargs="+", metavar="PATH", help="scenario files or folders of them")
+    p.add_argument("paths", nargs="+", metavar="PATH", help="scenario files or folders of them (searched recursively)")
     p.set_defaults(func=main)
 
 
@@ -24,7 +24,7 @@ def scenario_files(paths) -> list[pathlib.Path]:
     for raw in paths:
         path = pathlib.Path(raw)
         if path.is_dir():
-            found = sorted(p for p in path.glob("*.toml") if p.is_file())
+            found = sorted(p for p in path.rglob("*.toml") if p.is_file())  # subfolders too (suite/)
             if not found:
                 raise ScenarioError(f"{path}: no .toml scenario files in this folder")
             files += found
