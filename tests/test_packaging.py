@@ -31,6 +31,7 @@ LAYERS = (
     ("passive_haptic.sim.recording",),
     ("passive_haptic.analysis",),
     ("passive_haptic.sim",),
+    ("passive_haptic.suite_env",),
     ("passive_haptic.output",),
     ("passive_haptic.studies",),
     ("passive_haptic.cli", "passive_haptic.__init__", "passive_haptic.__main__"),
@@ -43,6 +44,9 @@ ALLOWED_UPWARD = {
     ("passive_haptic.scenario.loader", "passive_haptic.control.controllers"),
     # A measuring helper that loads a shipped scenario for its own command-line entry.
     ("passive_haptic.analysis.indirect_mechanism", "passive_haptic.studies.reproduction.context"),
+    # `environments.load(task)` (the dm_control.suite.load shape) builds the dm_env task, which
+    # runs the control tick of the sim layer.
+    ("passive_haptic.environments", "passive_haptic.suite_env"),
 }
 
 

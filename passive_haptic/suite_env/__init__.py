@@ -1,0 +1,56 @@
+"""Suite tasks as `dm_env` environments, the way `dm_control.suite.load` gives its tasks.
+
+    from passive_haptic import environments
+    env = environments.load("disc_convex", seed=3)
+    ts = env.reset()
+    while not ts.last():
+        ts = env.step(np.ones(env.action_spec().shape))   # α = 1: the `none` controller
+
+This subpackage sits above `sim` (it runs the control tick); `passive_haptic.environments.load`
+reaches it through an import inside the function (tests/test_packaging.py, ALLOWED_UPWARD).
+"""
+
+from __future__ import annotations
+
+import pathlib
+from typing import Any, Mapping
+
+from passive_haptic import resources
+from passive_haptic.errors import ScenarioError
+from passive_haptic.scenario import loader
+from passive_haptic.suite_env.env import BrakeEnv
+from passive_haptic.suite_env.policies import ControllerPolicy, control_state
+
+__all__ = ["BrakeEnv", "ControllerPolicy", "control_state", "load", "suite_tasks"]
+
+
+def suite_tasks() -> tuple[str, ...]:
+    """The bare names of the shipped suite's tasks (`scenarios/suite/*.toml`), sorted."""
+    return tuple(sorted(p.stem for p in (resources.scenarios_dir() / "suite").glob("*.toml")))
+
+
+def load(task: str | pathlib.Path, seed: int | None = None,
+         overrides: Mapping[str, Any] | None = None, ticks_per_step: int = 1,
+         **reward: float) -> BrakeEnv:
+    """A suite task (bare name, any shipped scenario's name, or a scenario file) as an env.
+
+    Args:
+      task: e.g. "disc_convex", or a path to a scenario TOML file.
+      seed: the scenario's seed (sensor noise); default: the file's.
+      overrides: dotted keys as `Scenario.with_overrides` (validated like a file).
+      ticks_per_step: control ticks per step (the action is held over them).
+      **reward: the reward's constants (`BrakeEnv`): penetration_scale_m, entry_cost,
+        energy_scale_J, drag_cost.
+
+    Raises:
+      ScenarioError: no such task or file, or an invalid override.
+    """
+    scenario = loader.load(task)
+    values = dict(overrides or {})
+    if seed is not None:
+        if isinstance(seed, bool) or int(seed) != seed:
+            raise ScenarioError(f"seed: expected a whole number, got {seed!r}")
+        values["seed"] = int(seed)
+    if values:
+        scenario = scenario.with_overrides(values)
+    return BrakeEnv(scenario, ticks_per_step, **reward)
