@@ -6,6 +6,7 @@ import math
 import sys
 import pathlib
 
+from passive_haptic.cli import overrides
 from passive_haptic.scenario import loader as scenario_mod
 from passive_haptic.errors import ScenarioError
 from passive_haptic.analysis.metrics import flatten
@@ -16,6 +17,7 @@ def add_parser(sub) -> None:
     p = sub.add_parser("check", help="run scenarios against their [expect] bounds "
                                      "(non-zero exit on any failure)")
     p.add_argument("paths", nargs="+", metavar="PATH", help="scenario files or folders of them")
+    overrides.add_set_argument(p)
     p.set_defaults(func=main)
 
 
@@ -54,7 +56,8 @@ def evaluate(metrics: dict, bounds: dict) -> list[tuple[str, float, str, float, 
 
 
 def main(args) -> int:
-    scenarios = [scenario_mod.load(p) for p in scenario_files(args.paths)]  # validate all first
+    sets = overrides.parse_sets(args.set)
+    scenarios = [overrides.apply(scenario_mod.load(p), sets) for p in scenario_files(args.paths)]  # validate all first
     failures = checked = 0
     print(f"{'scenario':<24} {'controller':<10} {'metric':<32} {'value':>12}   bound        result")
     for scenario in scenarios:

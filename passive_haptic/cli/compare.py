@@ -15,7 +15,7 @@ import sys
 import tempfile
 import time
 
-from passive_haptic.scenario import loader as scenario_mod
+from passive_haptic.cli import overrides
 from passive_haptic.control.controllers import BUILTIN, registry
 from passive_haptic.errors import ScenarioError, SimulationError
 from passive_haptic.output.files import atomic_path, check_target
@@ -34,6 +34,7 @@ def add_parser(sub) -> None:
     p.add_argument("--controllers", metavar="A,B",
                    help=f"comma-separated controllers (default: {','.join(BUILTIN)})")
     p.add_argument("--dpi", type=int, default=100, help="figure resolution (default 100)")
+    overrides.add_set_argument(p)
     p.set_defaults(func=main)
 
 
@@ -78,7 +79,7 @@ def main(args) -> int:
         check_target(args.rrd)
     if args.dpi < 10 or args.dpi > 1000:
         raise ScenarioError(f"--dpi must be within 10..1000, got {args.dpi}")
-    scenario = scenario_mod.load(args.scenario)
+    scenario = overrides.load(args.scenario, args.set)
     names = _controllers(args.controllers)
     from passive_haptic.output.figures import compare as plots  # matplotlib only when the command runs
 

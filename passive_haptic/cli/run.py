@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import sys
 
-from passive_haptic.scenario import loader as scenario_mod
+from passive_haptic.cli import overrides
 from passive_haptic.analysis import run_warnings
 from passive_haptic.analysis.run_warnings import jam_warning  # noqa: F401
 from passive_haptic.output.files import atomic_path, check_target, write_json
+from passive_haptic.output.signals import check_signals_target, write_signals
 from passive_haptic.sim.runner import run_scenario
 from passive_haptic.output.summary import table
 
@@ -24,15 +25,21 @@ def add_parser(sub) -> None:
                         "(default rerun+http://127.0.0.1:9876/proxy)")
     p.add_argument("--spawn", action="store_true",
                    help="start a Rerun viewer and stream the trace to it live")
+    p.add_argument("--signals", metavar="FILE.csv|FILE.parquet",
+                   help="write every recorded signal, one row per control tick, units in the "
+                        "column names (Parquet needs pyarrow)")
+    overrides.add_set_argument(p)
     p.set_defaults(func=main)
 
 
 def main(args) -> int:
-    scenario = scenario_mod.load(args.scenario)
+    scenario = overrides.load(args.scenario, args.set)
     if args.json:
         check_target(args.json)  # a bad output name fails before the run, exit 2
     if args.rrd:
         check_target(args.rrd)
+    if args.signals:
+        check_signals_target(args.signals)
     reach = run_warnings.reach_warning(scenario)
     if reach:
         print(f"passive-haptic: warning: {reach}", file=sys.stderr)
@@ -55,6 +62,8 @@ def main(args) -> int:
         print(f"passive-haptic: warning: {warning}", file=sys.stderr)
     if args.json:
         write_json(args.json, metrics)
+    if args.signals:
+        write_signals(args.signals, result.recording)
     if not result.completed:
         print("interrupted: metrics cover the part that ran", file=sys.stderr)
         return 130

@@ -16,6 +16,7 @@ import re
 import sys
 
 from passive_haptic import resources
+from passive_haptic.cli import overrides
 from passive_haptic.cli.check import scenario_files
 from passive_haptic.errors import ScenarioError
 from passive_haptic.output.files import atomic_path, check_target
@@ -43,6 +44,7 @@ def add_parser(sub) -> None:
                    help="run on a Dask distributed cluster instead, e.g. tcp://10.0.0.5:8786")
     p.add_argument("--out", required=True, metavar="FILE.csv", help="the results table")
     p.add_argument("--plot", metavar="FILE.png", help="also write the leaderboard bar figure")
+    overrides.add_set_argument(p)
     p.set_defaults(func=main)
 
 
@@ -104,7 +106,8 @@ def main(args) -> int:
         raise ScenarioError(f"{folder}: no such folder (the suite is a folder of task files)")
     seeds = parse_seeds(args.seeds)
     controllers = parse_controllers(args.controllers)
-    scenarios = [scenario_mod.load(p) for p in scenario_files([folder])]  # validate all first
+    sets = overrides.parse_sets(args.set)
+    scenarios = [overrides.apply(scenario_mod.load(p), sets) for p in scenario_files([folder])]  # validate all first
     names = [s.name for s in scenarios]
     if len(set(names)) != len(names):
         raise ScenarioError(f"{folder}: two task files share a scenario name")

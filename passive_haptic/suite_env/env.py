@@ -68,7 +68,6 @@ from dm_env import specs
 from passive_haptic.analysis import metrics
 from passive_haptic.analysis.metrics import CONTACT_HYSTERESIS_M
 from passive_haptic.control import fme, fme_m
-from passive_haptic.control.controllers import ControlState
 from passive_haptic.errors import SimulationError
 from passive_haptic.scenario import Scenario
 from passive_haptic.sim import setup
