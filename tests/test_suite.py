@@ -208,9 +208,15 @@ def test_suite_task_under_none_keeps_the_physics_invariants(none_runs, path):
 
 # Measured (`none`, seed 0): the per-tick brake work rises by up to 3.4e-10 J (disc_convex),
 # 6.9e-11 J (hole_concave), 4.0e-8 J (replay_hand) and 1.6e-7 J (square_corners) on some ticks,
-# while the net work stays ≤ 0 (test above). Far above the 1e-11 J discretization bound
-# tests/test_physics.py allows, so not explained there: an open finding for the wall/operator
-# work, marked strict so the fix shows up here.
+# while the net work stays ≤ 0 (test above). Cause, measured per physics step
+# (docs/brake-work.md): MuJoCo's regularized friction row, not the brake lag's arithmetic:
+# square_corners/replay_hand: brake 1 slipping at −0.03 rad/s while its torque ramps up through
+# the lag, the shaft decelerating (~9 rad/s²) faster than the row's reference deceleration
+# (2/solreffriction timeconst × |θ̇| ≈ 3 rad/s²), so the row pushes along the motion;
+# disc_convex/hole_concave: a stuck brake at its 1 N·m limit holding ~0.16 N·m while creeping
+# 0.4–2 µm/s in the direction of its own force (the noslip residual). The five-bar's remedy
+# (solreffriction 1 ms, solimpfriction 0.9999) changes the arm's plain-wall runs (contacts 21 →
+# 31 under none) and is not applied; marked strict so a fix shows up here.
 PER_TICK_OPEN = {"disc_convex", "hole_concave", "replay_hand", "square_corners"}
 
 
