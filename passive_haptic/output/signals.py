@@ -96,5 +96,7 @@ def write_signals(path: str | pathlib.Path, rec: Recording) -> None:
 
 def read_csv(path: str | pathlib.Path) -> dict[str, np.ndarray]:
     """A --signals CSV back as {column: values} (for tests and quick looks)."""
-    data = np.genfromtxt(path, delimiter=",", names=True, dtype=np.float64)
-    return {name: np.atleast_1d(data[name]) for name in data.dtype.names}
+    with open(path, encoding="utf-8") as f:
+        names = next(csv.reader(f))
+    values = np.atleast_2d(np.loadtxt(path, delimiter=",", skiprows=1, dtype=np.float64))
+    return {name: values[:, i] for i, name in enumerate(names)}

@@ -31,7 +31,7 @@ def suite_tasks() -> tuple[str, ...]:
 
 def load(task: str | pathlib.Path, seed: int | None = None,
          overrides: Mapping[str, Any] | None = None, ticks_per_step: int = 1,
-         **reward: float) -> BrakeEnv:
+         **reward: Any) -> BrakeEnv:
     """A suite task (bare name, any shipped scenario's name, or a scenario file) as an env.
 
     Args:

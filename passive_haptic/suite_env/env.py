@@ -59,6 +59,7 @@ warning, a non-finite state or a diverging handle raise `SimulationError`, as in
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import dm_env
 import mujoco
@@ -135,7 +136,7 @@ class BrakeEnv(dm_env.Environment):
         self.n_joints = 2
         self.n_ticks = self.scenario.n_ticks
         self.n_steps = -(-self.n_ticks // self.ticks_per_step)
-        self._run = None
+        self._run: Any = None  # the episode's setup.RunSetup, made by reset()
         self._pending_reset = True
         self.recording: Recording | None = None
 
