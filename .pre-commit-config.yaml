@@ -1,5 +1,6 @@
-# `pre-commit install` once; then ruff and mypy run on every commit (the same checks as .ci/run,
-# mypy over the layers that are clean today: see README "Development").
+# `pre-commit install` once; then ruff and mypy run on every commit (the same checks as .ci/run:
+# ruff check, ruff format --check, mypy over the whole package). Until the formatting pass is in,
+# `SKIP=ruff-format git commit ...` (the tree is not formatted yet; .ci/run has the check off).
 repos:
   - repo: local
     hooks:
@@ -8,8 +9,13 @@ repos:
         entry: ruff check
         language: system
         types: [python]
+      - id: ruff-format
+        name: ruff format --check
+        entry: ruff format --check
+        language: system
+        types: [python]
       - id: mypy
-        name: mypy (clean layers)
-        entry: mypy --follow-imports=silent passive_haptic/sim/runner.py passive_haptic/sim/setup.py passive_haptic/control/fme.py passive_haptic/errors.py passive_haptic/resources.py
+        name: mypy (the package)
+        entry: mypy --follow-imports=silent passive_haptic
         language: system
         pass_filenames: false

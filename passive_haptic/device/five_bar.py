@@ -58,10 +58,10 @@ class FiveBarGeometry:
     """
 
     base_m: np.ndarray
-    proximal_m: tuple[float, float]
-    distal_m: tuple[float, float]
-    theta0_rad: tuple[float, float]
-    elbow_side: tuple[float, float]
+    proximal_m: tuple[float, ...]  # one per chain
+    distal_m: tuple[float, ...]  # one per chain
+    theta0_rad: tuple[float, ...]  # one per chain
+    elbow_side: tuple[float, ...]  # one per chain
     home_handle_m: np.ndarray
     branch: float
     coupling: np.ndarray
@@ -153,7 +153,7 @@ class FiveBarGeometry:
         p = self.forward(q)
         e = self.elbows(q)
         d1, d2 = p - e[0], p - e[1]
-        c = float(d1 @ d2) / (np.linalg.norm(d1) * np.linalg.norm(d2))
+        c = float(d1 @ d2 / (np.linalg.norm(d1) * np.linalg.norm(d2)))
         return math.degrees(math.acos(max(-1.0, min(1.0, c))))
 
 

@@ -453,10 +453,11 @@ class Polygon(Wall):
         # test), and its unit vector (n_d exactly on a vertex).
         bis = []
         for j in range(n):
-            p, q = edges[j - 1], edges[j]
-            sx, sy = p[5] + q[5], p[6] + q[6]
+            before, after = edges[j - 1], edges[j]
+            sx, sy = before[5] + after[5], before[6] + after[6]
             norm = math.sqrt(sx * sx + sy * sy)
-            bis.append((sx, sy, sx / norm, sy / norm) if norm > 0 else (sx, sy, p[5], p[6]))
+            bis.append((sx, sy, sx / norm, sy / norm) if norm > 0 else
+                       (sx, sy, before[5], before[6]))
         self._bisectors = tuple(bis)
         self._A = np.array(verts)
         self._E = np.array([(e[2], e[3]) for e in edges])
@@ -563,7 +564,7 @@ class Polygon(Wall):
                 self._s * nx, self._s * ny)
 
 
-_CLASSES = {"plane": Plane, "circle": Circle, "polygon": Polygon}
+_CLASSES: dict[str, type[Plane | Circle | Polygon]] = {"plane": Plane, "circle": Circle, "polygon": Polygon}
 
 
 def make_wall(section: Any) -> Wall:

@@ -48,7 +48,7 @@ from __future__ import annotations
 
 import importlib
 import sys
-from typing import Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
@@ -75,9 +75,14 @@ class _LazyModule:
         return getattr(self._module, attr)
 
 
-rr = _LazyModule("rerun")
-rrb = _LazyModule("rerun.blueprint")
-pa = _LazyModule("pyarrow")
+if TYPE_CHECKING:  # the real modules for the type checker; at run time they load on first use
+    import pyarrow as pa
+    import rerun as rr
+    import rerun.blueprint as rrb
+else:
+    rr = _LazyModule("rerun")
+    rrb = _LazyModule("rerun.blueprint")
+    pa = _LazyModule("pyarrow")
 
 APPLICATION_ID = "passive_haptic"
 DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
@@ -148,15 +153,15 @@ _STATIC_CHUNKS: list = []
 
 def _styles() -> list:
     """(entity, archetype) styles that do not depend on the run."""
-    styles = [("world", rr.Transform3D(scale=[1.0, -1.0, 1.0]))]
+    styles: list[tuple[str, Any]] = [("world", rr.Transform3D(scale=[1.0, -1.0, 1.0]))]
     for entity, series in SCALARS.items():
         styles.append((entity, rr.SeriesLines(colors=[s[2] for s in series],
                                               names=[s[3] for s in series],
                                               widths=[1.5] * len(series))))
-    for entity, series in DERIVED.items():
-        styles.append((entity, rr.SeriesLines(colors=[s[0] for s in series],
-                                              names=[s[1] for s in series],
-                                              widths=[1.5] * len(series))))
+    for entity, derived in DERIVED.items():
+        styles.append((entity, rr.SeriesLines(colors=[s[0] for s in derived],
+                                              names=[s[1] for s in derived],
+                                              widths=[1.5] * len(derived))))
     styles.extend([
         ("world/arm", rr.LineStrips2D.from_fields(colors=[(140, 150, 170)], radii=[0.006])),
         ("world/arm", rr.Points2D.from_fields(colors=[(60, 60, 60)], radii=[0.008])),
@@ -333,7 +338,7 @@ class TraceWriter:
         self._fme_scale = None  # m per N, fixed at the first FME frame
         self._streaming = bool(connect_url or spawn)
         self.stream = rr.RecordingStream(APPLICATION_ID, recording_id=_new_id())
-        sinks = []
+        sinks: list[rr.FileSink | rr.GrpcSink] = []
         if rrd_path is not None:
             sinks.append(rr.FileSink(str(rrd_path)))
         if spawn:

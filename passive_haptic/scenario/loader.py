@@ -165,7 +165,7 @@ def from_dict(document: Mapping[str, Any], source: str = "<dict>") -> Scenario:
         name=top["name"], description=top["description"], duration_s=top["duration_s"],
         seed=top["seed"], device=typed("device"), wall=typed("wall"),
         operator=typed("operator"), controller=typed("controller"), expect=expect,
-        source=source, document=document, device_keys_set=device_set)
+        source=source, document=dict(document), device_keys_set=device_set)
     _cross_checks(scenario)
     return scenario
 

@@ -19,7 +19,7 @@ import dataclasses
 import math
 import struct
 import time
-from typing import Callable
+from typing import Any, Callable
 
 import mujoco
 import numpy as np
@@ -55,7 +55,7 @@ class RunResult:
 
     scenario: Scenario
     controller: str
-    metrics: dict
+    metrics: dict[str, Any]
     recording: Recording
     completed: bool
     physics: Physics

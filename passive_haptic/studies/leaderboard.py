@@ -57,7 +57,9 @@ class BoardRow:
     failing_tasks: dict[str, list[str]] = field(default_factory=dict)
 
 
-def _num(row: Mapping, key: str) -> float:
+def _num(row: Mapping | None, key: str) -> float:
+    if row is None:
+        return math.nan
     value = row.get(key)
     if value is None or value == "":
         return math.nan
@@ -139,7 +141,7 @@ def leaderboard(rows: Iterable[Mapping],
             order.append(name)
             judged[name] = []
         ref = references.get((row.get("task"), str(row.get("seed"))))
-        judged[name].append((row, judge(row, ref, expects.get(row.get("task")))))
+        judged[name].append((row, judge(row, ref, expects.get(str(row.get("task"))))))
     board = []
     for name in order:
         entries = judged[name]

@@ -135,19 +135,19 @@ def expand(scenario: Scenario, grid: dict[str, list],
     if controllers and "controller.kind" in grid:
         raise ScenarioError("give the controllers either as --controllers or as "
                             "--grid controller.kind=..., not both")
-    controllers = list(controllers) if controllers else [None]
+    names: list[str | None] = list(controllers) if controllers else [None]
     known = registry.names()
-    for name in controllers:
+    for name in names:
         if name is not None and name not in known:
             close = difflib.get_close_matches(name, known, n=1)
             hint = f"; did you mean '{close[0]}'?" if close else ""
             raise ScenarioError(f"--controllers: unknown controller '{name}' "
                                 f"(known: {', '.join(known)}){hint}")
     keys = list(grid)
-    tasks = []
+    tasks: list[Task] = []
     for values in itertools.product(*(grid[k] for k in keys)):
         params = dict(zip(keys, values))
-        for name in controllers:
+        for name in names:
             overrides = dict(params)
             if name is not None:
                 overrides["controller.kind"] = name
@@ -215,7 +215,7 @@ def run_sweep(tasks: Sequence[Task], workers: int = 1, scheduler: str | None = N
         else:
             _run_processes(tasks, workers, finished)
     except KeyboardInterrupt as err:
-        err.rows = [rows[i] for i in sorted(rows)]
+        setattr(err, "rows", [rows[i] for i in sorted(rows)])  # the rows so far ride on it
         raise
     return [rows[i] for i in sorted(rows)]
 

@@ -13,7 +13,7 @@ both hooks, and is registered (see `passive_haptic.control.controllers.registry`
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
+from typing import Any
 
 
 class ControlState:
@@ -60,7 +60,8 @@ class Controller:
     """Base class: passive constraint and force approximation only (α = 1).
 
     Args:
-      params: the scenario's [controller] section (attribute access).
+      params: the scenario's [controller] section (a frozen dataclass; anything with the keys
+        as attributes, e.g. a SimpleNamespace, will do).
       dt_s: control period.
       brake_response_s: the brake's response time (for the rate limit read per response).
 
@@ -72,7 +73,7 @@ class Controller:
     name = "base"
     PARAMETERS: tuple = ()
 
-    def __init__(self, params: SimpleNamespace, dt_s: float, brake_response_s: float):
+    def __init__(self, params: Any, dt_s: float, brake_response_s: float):
         self.params = params
         self.dt_s = dt_s
         self.brake_response_s = brake_response_s
@@ -115,7 +116,7 @@ class AlphaLimiter:
     the limit.
     """
 
-    def __init__(self, params: SimpleNamespace, dt_s: float, brake_response_s: float):
+    def __init__(self, params: Any, dt_s: float, brake_response_s: float):
         scale = 1.0
         if params.alpha_rate_limit_period == "brake_response":
             scale = dt_s / brake_response_s

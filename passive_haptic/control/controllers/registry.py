@@ -13,6 +13,7 @@ Scenario files only name controllers; they never import code.
 from __future__ import annotations
 
 from importlib import metadata
+from typing import TypeVar
 
 from passive_haptic.control.controllers.band import Band
 from passive_haptic.control.controllers.base import Controller
@@ -35,9 +36,10 @@ _registry: dict[str, type[Controller]] = {
     c.name: c for c in (NoControl, TDPC, Direct, Indirect, DirectImpedance, IndirectRobust, SDOF,
                         Band)}
 _entry_points_loaded = False
+C = TypeVar("C", bound=type[Controller])
 
 
-def register(cls: type[Controller], name: str | None = None) -> type[Controller]:
+def register(cls: C, name: str | None = None) -> C:
     """Registers a controller class under `name` (default: `cls.name`). Usable as a decorator."""
     if not (isinstance(cls, type) and issubclass(cls, Controller)):
         raise TypeError(f"{cls!r} is not a subclass of passive_haptic.control.controllers.Controller")

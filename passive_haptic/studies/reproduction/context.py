@@ -71,16 +71,18 @@ def robustness_variants(beyond: bool = False) -> list[tuple[str, dict]]:
     Args:
       beyond: also the BEYOND_RANGE points (labelled "(beyond range)").
     """
-    variants = [("nominal", {})]
+    variants: list[tuple[str, dict]] = [("nominal", {})]
     for key, ends in ROBUSTNESS_RANGE.items():
         for end in ends:
             label = f"{key} = {end:g} {ROBUSTNESS_UNITS[key]}"
-            variants.append((label, plain_wall_overrides(**{key: end})))
+            point: dict[str, Any] = {key: end}  # one keyword of plain_wall_overrides
+            variants.append((label, plain_wall_overrides(**point)))
     if beyond:
         for key, ends in BEYOND_RANGE.items():
             for end in ends:
                 label = f"{key} = {end:g} {ROBUSTNESS_UNITS[key]} (beyond range)"
-                variants.append((label, plain_wall_overrides(**{key: end})))
+                point = {key: end}
+                variants.append((label, plain_wall_overrides(**point)))
     return variants
 
 

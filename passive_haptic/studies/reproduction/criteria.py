@@ -53,7 +53,7 @@ ROBUSTNESS_UNITS = {"speed_m_per_s": "m/s", "depth_m": "m", "max_force_N": "N",
 QUIET_FT = {"device.ft_noise_N": 0.0}
 WIDE_INWARD = {"controller.inward_threshold_m_per_s": 0.005}
 
-PASSIVITY_VARIANTS = (
+PASSIVITY_VARIANTS: tuple[tuple[str, dict, tuple[str, ...]], ...] = (
     ("defaults", {}, ("none",) + PROPOSED),
     ("F/T noise 0", QUIET_FT, ("none",) + PROPOSED),
     ("inward threshold 5 mm/s", WIDE_INWARD, ("direct",)),

@@ -51,7 +51,7 @@ def _fig3(d: dict) -> Figure:
     ax.plot(ell[0], ell[1], "k-", lw=1, label="FME ‖Gᵀ F‖ = 1")
     for name, r in d["references"].items():
         ax.annotate("", xy=r, xytext=(0, 0), arrowprops=dict(arrowstyle="->", lw=1.6))
-        ax.text(*(r * 1.08), name, ha="center", va="center")
+        ax.text(r[0] * 1.08, r[1] * 1.08, name, ha="center", va="center")
     scale = d["scale"]
     vv = d["v"] / np.linalg.norm(d["v"]) * scale * 0.6
     ax.annotate("", xy=vv, xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="blue", lw=2))

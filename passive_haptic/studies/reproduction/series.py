@@ -24,7 +24,7 @@ PULLOUT_SPEED_M_PER_S = 0.05  # the withdraw speed the pull-out figure shows
 PULLOUT_WINDOW_S = (-0.05, 0.3)  # around the end of the press
 # (controller, overrides, label) of the plain-wall runs the path, signal, tangential-force and
 # passivity figures compare.
-PLAIN_WALL_RUNS = (("none", {}, "none"), ("direct", {}, "direct"), ("indirect", {}, "indirect"),
+PLAIN_WALL_RUNS: tuple[tuple[str, dict, str], ...] = (("none", {}, "none"), ("direct", {}, "direct"), ("indirect", {}, "indirect"),
                    ("direct", QUIET_FT, "direct, F/T noise 0"))
 FIG3_DIRECTIONS = 360
 
@@ -87,7 +87,7 @@ def _tangential(ctx: Context) -> dict:
 
 
 def _passivity(ctx: Context) -> dict:
-    out = {}
+    out: dict[str, list] = {}
     for name in ("plain_wall_50hz", "plain_wall_20hz"):
         out[name] = []
         for c, over, label in PLAIN_WALL_RUNS:

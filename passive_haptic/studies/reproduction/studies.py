@@ -154,7 +154,7 @@ def direct_reading_study(ctx: Context) -> list:
 
 
 # (scenario, controller, label, overrides) whose seed dependence the report states.
-SEED_DEPENDENCE_RUNS = (
+SEED_DEPENDENCE_RUNS: tuple[tuple[str, str, str, dict], ...] = (
     ("plain_wall_50hz", "none", "defaults", {}),
     ("plain_wall_50hz", "direct", "defaults", {}),
     ("plain_wall_50hz", "direct", "F/T noise 0", QUIET_FT),

@@ -12,10 +12,11 @@ from passive_haptic.studies.reproduction.criteria import (
     MIN_TRAVEL_RATIO, PROPOSED, QUIET_FT, SMOOTH_MAX_REENTRIES, STICK2_MAX_SMOOTH, WIDE_INWARD)
 from passive_haptic.studies.reproduction.formatting import md_table
 from passive_haptic.studies.reproduction.measures import EXIT_LOOKBACK_S, is_smooth
-from passive_haptic.studies.reproduction.results import ClaimResult, count_holding, verdict_from
+from passive_haptic.studies.reproduction.results import (
+    ClaimResult, SeedCount, count_holding, verdict_from)
 
 
-CLAIM4_VARIANTS = (
+CLAIM4_VARIANTS: tuple[tuple[str, dict], ...] = (
     ("defaults (F/T noise 0.05 N)", {}),
     ("F/T noise 0", {"device.ft_noise_N": 0.0}),
     ("F/T noise 0.01 N", {"device.ft_noise_N": 0.01}),
@@ -47,7 +48,7 @@ CLAIM4_VARIANTS = (
 
 
 # Direct's inward-threshold readings measured seed by seed (claim 4): (label, scenario, overrides).
-SEED_TABLE_RUNS = (
+SEED_TABLE_RUNS: tuple[tuple[str, str, dict], ...] = (
     ("50 Hz, inward threshold 2 mm/s (default)", "plain_wall_50hz", {}),
     ("50 Hz, inward threshold 5 mm/s", "plain_wall_50hz", WIDE_INWARD),
     ("50 Hz, inward threshold 10 mm/s", "plain_wall_50hz",
@@ -60,7 +61,9 @@ DRIFT_RUNS = SEED_TABLE_RUNS[1:3]
 
 def _drift_text(ctx: Context) -> tuple[str, str]:
     """(table, sentence): what precedes the first exit, per seed, under DRIFT_RUNS (claim 4)."""
-    rows, chat, stay = [], [], []
+    rows: list[list] = []
+    chat: list[dict] = []
+    stay: list[dict] = []
     chat_seeds = set()
     for label, name, over in DRIFT_RUNS:
         for seed in ctx.seeds:
@@ -122,10 +125,11 @@ def _drift_text(ctx: Context) -> tuple[str, str]:
 
 
 def measure(ctx: Context) -> ClaimResult:
-    rows, smooth = [], {c: {} for c in PROPOSED}
+    rows: list[list] = []
+    smooth: dict[str, dict[str, SeedCount]] = {c: {} for c in PROPOSED}
     for label, over in CLAIM4_VARIANTS:
         if label.startswith("direct"):
-            controllers = ("direct",)
+            controllers: tuple[str, ...] = ("direct",)
         elif "K =" in label:
             controllers = ("indirect",)
         else:
@@ -142,14 +146,15 @@ def measure(ctx: Context) -> ClaimResult:
     for name, extra in (("noiseless F/T sensor (`device.ft_noise_N = 0`)", QUIET_FT),
                         ("inward threshold 5 mm/s (`controller.inward_threshold_m_per_s = "
                          "0.005`), default F/T noise", WIDE_INWARD)):
-        rob_rows, ok = [], []
+        rob_rows: list[list] = []
+        counts: list[SeedCount] = []
         for label, over in robustness_variants():
             s = ctx.summary("plain_wall_50hz", "direct", {**over, **extra})
             count = ctx.seeds_for(is_smooth, "plain_wall_50hz", "direct", {**over, **extra})
-            ok.append(count)
+            counts.append(count)
             rob_rows.append([label, s["contact_count"], s["stick2"], s["passivity_min_J"],
                              s["steady_penetration_m"] * 1e3, is_smooth(s), str(count)])
-        rob[name] = ok
+        rob[name] = counts
         rob_tables.append(f"Direct with a {name}, over the robustness range (figures of seed "
                           "0):\n\n" + md_table(
                               ["variant", "contacts", "brake 2 stuck", "passivity min [J]",

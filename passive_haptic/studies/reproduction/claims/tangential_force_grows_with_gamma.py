@@ -28,7 +28,7 @@ def tangential_less(s: dict, s_none: dict) -> bool:
 
 def measure(ctx: Context) -> ClaimResult:
     rows, grows, less = [], {}, {}
-    variants = (("defaults", {}), ("F/T noise 0", QUIET_FT))
+    variants: tuple[tuple[str, dict], ...] = (("defaults", {}), ("F/T noise 0", QUIET_FT))
     for label, over in variants:
         for c in ("none",) + PROPOSED:
             s = ctx.summary("plain_wall_50hz", c, over)

@@ -7,7 +7,8 @@ from __future__ import annotations
 from passive_haptic.studies.reproduction.context import Context
 from passive_haptic.studies.reproduction.criteria import CONTROLLERS, PROPOSED
 from passive_haptic.studies.reproduction.formatting import md_table
-from passive_haptic.studies.reproduction.results import ClaimResult, count_holding, verdict_from
+from passive_haptic.studies.reproduction.results import (
+    ClaimResult, SeedCount, count_holding, verdict_from)
 
 
 def _tdpc_retards(s_tdpc: dict, s_none: dict) -> bool:
@@ -20,7 +21,8 @@ def _less_than_tdpc(s_ctrl: dict, s_tdpc: dict) -> bool:
 
 def measure(ctx: Context) -> ClaimResult:
     rows, values, seed_rows = [], {}, []
-    holds_tdpc, holds_proposed = [], {c: [] for c in PROPOSED}
+    holds_tdpc: list[SeedCount] = []
+    holds_proposed: dict[str, list[SeedCount]] = {c: [] for c in PROPOSED}
     for name in ("pullout_50hz", "pullout_20hz"):
         for speed in (0.02, 0.05, 0.1):
             over = {"operator.withdraw_speed_m_per_s": speed}
