@@ -57,7 +57,7 @@ def main(args) -> int:
     print(f"{base.name}: {len(tasks)} runs on {where}", file=sys.stderr)
     rows, interrupted, elapsed = sweep.run_with_progress(tasks, workers, args.scheduler)
     sweep.write_csv(out, rows, list(grid))
-    sweep.plot_summary(plot, rows, list(grid))
+    sweep.plot_summary(plot, rows, list(grid), base.name)
     failed = [r for r in rows if r["error"]]
     print(f"{len(rows)} runs in {elapsed:.1f} s ({len(rows) / elapsed if elapsed else 0:.2f} "
           f"runs/s), {len(failed)} failed: {out}, {plot}")

@@ -43,8 +43,6 @@ from passive_haptic.analysis.metrics import EXTRA_METRICS, METRIC_NAMES, PER_BRA
 from passive_haptic.output.files import atomic_path
 from passive_haptic.scenario import Scenario
 
-PLOT_METRICS = ("max_penetration_m", "contact_count", "passivity_min_J",
-                "mean_tangential_hand_force_N")
 Progress = Callable[[int, int, int], None]  # (done, total, failed)
 CONNECT_TIMEOUT_S = 10.0
 
@@ -308,53 +306,13 @@ def write_csv(path, rows: Sequence[dict], param_keys: Sequence[str]) -> None:
                 writer.writerow([_text(row.get(col)) for col in header])
 
 
-def plot_summary(path, rows: Sequence[dict], param_keys: Sequence[str]) -> None:
-    """A PNG with a few key metrics against the first grid parameter that varies, one line per
-    controller (and per combination of the other varying parameters). Failed runs are left
-    out."""
-    import matplotlib
+def plot_summary(path, rows: Sequence[dict], param_keys: Sequence[str],
+                 scenario_name: str = "") -> None:
+    """Writes the sweep figure (`passive_haptic.output.figures.sweep`) as a PNG, atomically."""
+    from passive_haptic.output.figures.compare import save_figure
+    from passive_haptic.output.figures.sweep import sweep_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    # Parameters with a single value are constants: neither axis nor legend.
-    params = [k for k in param_keys if len({_text(r.get(k)) for r in rows}) > 1]
-    x_key = params[0] if params else "controller"
-    rest = params[1:]
-    ok = [r for r in rows if not r.get("error")]
-    x_values = []
-    for r in rows:
-        if _text(r.get(x_key)) not in x_values:
-            x_values.append(_text(r.get(x_key)))
-    numeric = all(isinstance(r.get(x_key), (int, float)) and not isinstance(r.get(x_key), bool)
-                  for r in rows)
-
-    def x_of(row):
-        return float(row[x_key]) if numeric else float(x_values.index(_text(row[x_key])))
-
-    series: dict[str, list[dict]] = {}
-    for r in ok:
-        label = ", ".join([r["controller"]] * bool(params) +
-                          [f"{k}={_text(r.get(k))}" for k in rest]) or "runs"
-        series.setdefault(label, []).append(r)
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7), squeeze=False)
-    for ax, metric in zip(axes.ravel(), PLOT_METRICS):
-        for label, group in series.items():
-            pts = sorted((x_of(r), r.get(metric, math.nan)) for r in group)
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", label=label)
-        ax.set_title(metric)
-        ax.set_xlabel(x_key)
-        if not numeric:
-            ax.set_xticks(range(len(x_values)), x_values)
-        ax.grid(True, alpha=0.3)
-    if series and len(series) <= 12:
-        axes[0, 0].legend(fontsize="small")
-    failed = len(rows) - len(ok)
-    fig.suptitle(f"sweep: {len(rows)} runs" + (f", {failed} failed (not shown)" if failed else ""))
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=100, format="png")
-    plt.close(fig)
+    save_figure(sweep_figure(rows, param_keys, scenario_name), path)
 
 
 class ProgressBar:
