@@ -31,6 +31,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
 from passive_haptic.control import fme
+from passive_haptic.output.figures import labels as arrow_labels
 
 PAPER_LINK_M = 0.2  # l1 = l2 = l in Figs. 2-3; the shapes do not depend on l, the force scale does
 QUADRANT_COLORS = ("#4285f4", "#34a853", "#fbbc05", "#ea4335")
@@ -153,13 +154,14 @@ def figure(case: FmeCase, velocity_m_per_s=None):
         available = available_quadrant(rates)
         samples = sample_forces(case, velocity_m_per_s)
     _torque_panel(ax_t, case, available, rates if available is not None else None)
-    _force_panel(ax_f, case, Ginv_T, refs, available, samples)
+    pending, fixed = _force_panel(ax_f, case, Ginv_T, refs, available, samples)
     _arm_panel(ax_arm, case, velocity_m_per_s)
     deg = np.degrees(case.q_rad)
     what = "Fig. 3: force approximation" if samples else "Fig. 2: a set of passive FMEs"
     fig.suptitle(f"{what} — θ1 = {deg[0]:g}°, θ2 = {deg[1]:g}°, {case.name} coupling "
                  f"(l1 = {case.link1_m:g} m, l2 = {case.link2_m:g} m)")
     fig.tight_layout()
+    arrow_labels.place(ax_f, pending, obstacles=fixed)  # R1±, R2±, Fd, Fc clear of each other
     return fig, samples or []
 
 
@@ -192,7 +194,11 @@ def _torque_panel(ax, case, available, rates):
 
 
 def _force_panel(ax, case, Ginv_T, refs, available, samples):
+    """Draws panel (b); returns (arrow labels to place once the layout is final, the fixed
+    texts they must not cover)."""
     extent = 0.0
+    pending: list[arrow_labels.ArrowLabel] = []
+    fixed = []
     for i, signs in enumerate(QUADRANT_SIGNS):
         poly = quadrant_polygon(Ginv_T, signs)
         extent = max(extent, np.abs(poly).max())
@@ -203,17 +209,19 @@ def _force_panel(ax, case, Ginv_T, refs, available, samples):
                              label=f"passive FME {i + 1}"
                              + (" (available)" if available == i else "")))
         tag = Ginv_T @ (0.85 * np.array(signs) / math.sqrt(2))  # mid-arc, inside the outline
-        ax.text(tag[0], tag[1], str(i + 1), ha="center", va="center", fontsize=11,
-                fontweight="bold", color="0.3")
+        fixed.append(ax.text(tag[0], tag[1], str(i + 1), ha="center", va="center", fontsize=11,
+                             fontweight="bold", color="0.3"))
+    origin = np.zeros(2)
     for name, r in refs.items():
         ax.annotate("", xy=r, xytext=(0, 0), arrowprops=dict(arrowstyle="-|>", color="k", lw=1.2))
-        ax.text(*(r * 1.08), name, ha="center", va="center", fontsize=10, fontweight="bold")
+        pending.append(arrow_labels.ArrowLabel(name, np.asarray(r, float), origin,
+                                               dict(fontsize=10, fontweight="bold")))
     if samples:
         extent = max([extent] + [np.abs(x).max() for smp in samples
                                  for x in (smp.desired_N, smp.control_N)])
         colors = ("tab:green", "tab:orange", "tab:red")
         for smp, color in zip(samples, colors):
-            _sample_arrows(ax, smp, color, 0.07 * extent)
+            pending += _sample_arrows(ax, smp, color)
         lines = []
         for smp in samples:
             line = f"{smp.label} → {smp.region_name}"
@@ -222,9 +230,11 @@ def _force_panel(ax, case, Ginv_T, refs, available, samples):
                 line += f" (Fc{smp.label[2:]}: force approximation, γ = {gamma:.0f}°)"
             lines.append(line)
         for k, (line, color) in enumerate(zip(lines, colors)):
-            ax.text(0.02, 0.03 + 0.055 * (len(lines) - 1 - k), line, transform=ax.transAxes,
-                    color=color, fontsize=8, fontweight="bold", va="bottom",
-                    bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.8))
+            fixed.append(ax.text(0.02, 0.03 + 0.055 * (len(lines) - 1 - k), line,
+                                 transform=ax.transAxes, color=color, fontsize=8,
+                                 fontweight="bold", va="bottom",
+                                 bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none",
+                                           alpha=0.8)))
     lim = 1.25 * extent
     ax.set_ylim(-lim, lim)
     ax.set_aspect("equal", adjustable="datalim")  # fill the panel's width, keep 1:1
@@ -236,26 +246,22 @@ def _force_panel(ax, case, Ginv_T, refs, available, samples):
                  + ("\nsample desired forces, labelled with fme.approximate's region" if samples
                     else ""), fontsize=9)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=7, frameon=False)
+    return pending, fixed
 
 
-def _unit_perp(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v)
-    return np.array([-v[1], v[0]]) / n if n else np.zeros(2)
-
-
-def _sample_arrows(ax, smp, color, offset):
-    """A sample Fd (and its Fc in region II), tagged at the tips; the regions go in a legend box."""
+def _sample_arrows(ax, smp, color) -> list[arrow_labels.ArrowLabel]:
+    """Draws a sample Fd (and its Fc in region II); returns their tip labels to place."""
     fd, fc = smp.desired_N, smp.control_N
-    side = 1.0
+    origin = np.zeros(2)
+    out = [arrow_labels.ArrowLabel(smp.label, np.asarray(fd, float), origin,
+                                   dict(color=color, fontsize=9, fontweight="bold"))]
     if smp.region == fme.REGION_II:
-        side = -1.0 if fd[0] * fc[1] - fd[1] * fc[0] > 0 else 1.0  # Fd tag away from Fc
         ax.annotate("", xy=fc, xytext=(0, 0),
                     arrowprops=dict(arrowstyle="-|>", color=color, lw=1.2, ls="--"))
-        at = fc + _unit_perp(fc) * offset * -side
-        ax.text(*at, f"Fc{smp.label[2:]}", color=color, fontsize=8, ha="center", va="center")
+        out.append(arrow_labels.ArrowLabel(f"Fc{smp.label[2:]}", np.asarray(fc, float), origin,
+                                           dict(color=color, fontsize=8)))
     ax.annotate("", xy=fd, xytext=(0, 0), arrowprops=dict(arrowstyle="-|>", color=color, lw=2.0))
-    at = fd + _unit_perp(fd) * offset * side
-    ax.text(*at, smp.label, color=color, ha="center", va="center", fontsize=9, fontweight="bold")
+    return out
 
 
 def _arm_panel(ax, case, velocity):
