@@ -197,7 +197,7 @@ def _force_panel(ax, case, Ginv_T, refs, available, samples):
     """Draws panel (b); returns (arrow labels to place once the layout is final, the fixed
     texts they must not cover)."""
     extent = 0.0
-    pending: list[arrow_labels.ArrowLabel] = []
+    pending = []  # arrow_labels.ArrowLabel
     fixed = []
     for i, signs in enumerate(QUADRANT_SIGNS):
         poly = quadrant_polygon(Ginv_T, signs)
