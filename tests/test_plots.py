@@ -112,8 +112,6 @@ def test_stuck_shading_follows_the_metrics_definition(two_runs):
         stuck = plots.brake_stuck(rec, result.scenario, 1)
         contact = rec["penetration_m"] > 0
         assert stuck[contact].mean() == pytest.approx(result.metrics["stick_fraction"][1])
-        threshold = result.scenario.device.stick_threshold_rad_per_s
-        np.testing.assert_array_equal(stuck, trace.stuck_mask(rec, threshold)[:, 1])
         spans = plots.stuck_intervals(rec["t_s"], stuck, result.scenario.control_period_s)
         covered = sum(b - a for a, b in spans)
         assert covered == pytest.approx(stuck.sum() * result.scenario.control_period_s)

@@ -6,7 +6,7 @@ so the report, the benchmarks and the tests share one definition of every number
 Definitions used throughout:
   in-wall tick   the held VE sample is inside the wall (Fd ≠ 0).
   stuck          brake i's true shaft rate |θ̇B_i| ≤ the stick threshold while its lagged
-                 torque exceeds `metrics.STUCK_TORQUE_N_M` (the `stick_fraction` definition).
+                 torque exceeds `masks.STUCK_TORQUE_N_M` (`masks.stuck`, as `stick_fraction`).
   outward speed  v·n with the true handle velocity (> 0 leaving the wall).
   exit           a tick at which the true penetration goes from > 0 to 0.
 """
@@ -17,15 +17,13 @@ import dataclasses
 
 import numpy as np
 
-from passive_haptic.analysis.metrics import STUCK_TORQUE_N_M
+from passive_haptic.analysis import masks
 
 
 def stuck_mask(result, brake: int) -> np.ndarray:
-    """Per tick: brake `brake` (0-based) is stuck (the `stick_fraction` definition)."""
-    rec, dev = result.recording, result.scenario.device
-    rate = np.abs(rec["shaft_rate_rad_per_s"][:, brake])
-    return (rate <= dev.stick_threshold_rad_per_s) & (rec["brake_torque_N_m"][:, brake]
-                                                       > STUCK_TORQUE_N_M)
+    """Per tick: brake `brake` (0-based) is stuck (`masks.stuck`, the `stick_fraction` one)."""
+    rec = result.recording
+    return masks.stuck_of(rec, result.scenario.device.stick_threshold_rad_per_s)[:, brake]
 
 
 def in_wall_mask(result) -> np.ndarray:

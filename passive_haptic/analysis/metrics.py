@@ -12,7 +12,7 @@ Definitions (SI units):
                          f = −Fc'·n_d and the true handle velocity (SPEC §5): ≥ 0 passive.
   brake_energy_J         Σ τ_brake·θ̇B dt of MuJoCo's friction constraint forces (≤ 0).
   stick_fraction         per brake: share of in-contact time (δ > 0) with the brake holding
-                         (|θ̇B| ≤ stick threshold while its torque exceeds STUCK_TORQUE_N_M).
+                         (`masks.stuck`: |θ̇B| ≤ stick threshold, torque > STUCK_TORQUE_N_M).
   mean_tangential_hand_force_N
                          mean hand force along the direction of travel while in contact: the
                          retarding force the operator overcomes (positive: pushing forward).
@@ -32,14 +32,14 @@ import math
 
 import numpy as np
 
+from passive_haptic.analysis import masks
+from passive_haptic.analysis.masks import SETTLE_S, STUCK_TORQUE_N_M  # noqa: F401 (re-exported)
 from passive_haptic.control import fme
 from passive_haptic.environments import walls
 from passive_haptic.scenario.schema import (BOUNDABLE_METRICS, EXTRA_METRICS, METRIC_NAMES,  # noqa: F401
                                             PER_BRAKE)
 
 CONTACT_HYSTERESIS_M = 5e-5
-SETTLE_S = 0.3
-STUCK_TORQUE_N_M = 1e-3
 
 def contact_entries(penetration: np.ndarray, signed_gap: np.ndarray | None = None,
                     band: float = CONTACT_HYSTERESIS_M) -> np.ndarray:
@@ -76,8 +76,7 @@ def compute(rec, scenario) -> dict:
     entries = contact_entries(pen, gap)
     out["contact_count"] = int(len(entries))
     if len(entries):
-        first = np.argmax(pen > 0.0)
-        late = t > t[first] + SETTLE_S
+        late = masks.settled(t, pen)
         out["steady_penetration_m"] = float(pen[late].max()) if late.any() else 0.0
     else:
         out["steady_penetration_m"] = 0.0
@@ -86,11 +85,8 @@ def compute(rec, scenario) -> dict:
     out["passivity_final_J"] = float(W[-1])
     out["brake_energy_J"] = float(rec["brake_energy_J"][-1])
 
-    contact = pen > 0.0
-    rate = np.abs(rec["shaft_rate_rad_per_s"])
-    torque = rec["brake_torque_N_m"]
-    threshold = scenario.device.stick_threshold_rad_per_s
-    stuck = (rate <= threshold) & (torque > STUCK_TORQUE_N_M)
+    contact = masks.contact(pen)
+    stuck = masks.stuck_of(rec, scenario.device.stick_threshold_rad_per_s)
     if contact.any():
         out["stick_fraction"] = [float(stuck[contact, i].mean()) for i in range(2)]
     else:

@@ -55,7 +55,7 @@ import numpy as np
 from passive_haptic.control import fme
 from passive_haptic.output.trace_read import TIMELINE, entity_paths, read_scalars  # noqa: F401
 
-from passive_haptic.analysis import metrics
+from passive_haptic.analysis import masks
 from passive_haptic.device.model import DeviceGeometry
 from passive_haptic.errors import ScenarioError
 from passive_haptic.sim.recording import Recording
@@ -235,11 +235,8 @@ def _column(descriptor, batch, per_row: int, n: int) -> "rr.ComponentColumn":
 
 def stuck_mask(rec: Recording, stick_threshold_rad_per_s: float, first: int = 0,
                end: int | None = None) -> np.ndarray:
-    """(n, 2) bool: brake i holding, as `metrics` defines it: |θ̇B| ≤ the stick threshold while
-    the brake torque exceeds STUCK_TORQUE_N_M."""
-    rate = rec["shaft_rate_rad_per_s"][first:end]
-    torque = rec["brake_torque_N_m"][first:end]
-    return (np.abs(rate) <= stick_threshold_rad_per_s) & (torque > metrics.STUCK_TORQUE_N_M)
+    """(n, m) bool: brake i holding (`passive_haptic.analysis.masks.stuck`)."""
+    return masks.stuck_of(rec, stick_threshold_rad_per_s, first, end)
 
 
 def approx_angle_deg(rec: Recording, first: int = 0, end: int | None = None) -> np.ndarray:

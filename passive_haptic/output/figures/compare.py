@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from passive_haptic.analysis import metrics
+from passive_haptic.analysis import masks, metrics
 from passive_haptic.output.files import atomic_path
 
 ROWS = ("path", "penetration", "passivity", "alpha", "hand_x", "hand_y", "brake_torque",
@@ -52,11 +52,8 @@ def stuck_intervals(t_s: np.ndarray, stuck: np.ndarray, dt_s: float) -> list[tup
 
 
 def brake_stuck(rec, scenario, brake: int) -> np.ndarray:
-    """(n,) bool: brake `brake` stuck, metrics' definition."""
-    # TODO(lead): analysis.masks — one stuck mask for metrics, trace, figures and report.
-    rate = np.abs(rec["shaft_rate_rad_per_s"][:, brake])
-    torque = rec["brake_torque_N_m"][:, brake]
-    return (rate <= scenario.device.stick_threshold_rad_per_s) & (torque > metrics.STUCK_TORQUE_N_M)
+    """(n,) bool: brake `brake` stuck (`passive_haptic.analysis.masks.stuck`)."""
+    return masks.stuck_of(rec, scenario.device.stick_threshold_rad_per_s)[:, brake]
 
 
 def brake_count(rec) -> int:

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from passive_haptic.analysis import metrics
+from passive_haptic.analysis import masks, metrics
 from passive_haptic.control import fme
 from passive_haptic.sim.runner import RunResult
 from passive_haptic.studies.reproduction.criteria import (
@@ -37,14 +37,8 @@ def first_contact(result: RunResult) -> dict:
 
 
 def steady_contact_mask(result: RunResult) -> np.ndarray:
-    """Ticks in contact (δ > 0) later than metrics.SETTLE_S after the first contact."""
-    rec = result.recording
-    pen = rec["penetration_m"]
-    t = rec["t_s"]
-    inside = np.nonzero(pen > 0.0)[0]
-    if not len(inside):
-        return np.zeros(len(pen), dtype=bool)
-    return (pen > 0.0) & (t > t[inside[0]] + metrics.SETTLE_S)
+    """Ticks in steady contact (`passive_haptic.analysis.masks.steady_contact`)."""
+    return masks.steady_contact_of(result.recording)
 
 
 def gamma_deg(result: RunResult) -> tuple[np.ndarray, np.ndarray]:
@@ -170,9 +164,7 @@ def unstick_events(result: RunResult, brake: int = 1) -> dict:
     was zero (the handle had left the wall)}. Stuck as in `passive_haptic.analysis.metrics`.
     """
     rec, sc = result.recording, result.scenario
-    rate = np.abs(rec["shaft_rate_rad_per_s"][:, brake])
-    stuck = ((rate <= sc.device.stick_threshold_rad_per_s)
-             & (rec["brake_torque_N_m"][:, brake] > metrics.STUCK_TORQUE_N_M))
+    stuck = masks.stuck_of(rec, sc.device.stick_threshold_rad_per_s)[:, brake]
     ends = np.nonzero(stuck[:-1] & ~stuck[1:])[0]
     held = np.any(rec["desired_force_N"] != 0.0, axis=1)
     return {"count": int(len(ends)),
@@ -224,7 +216,7 @@ def exit_drift(result: RunResult) -> dict:
                 "resultant_noise_corr": nan, "alpha_steps": 0, "step_penetration_max_m": nan,
                 "alpha_median": nan,
                 "start_penetration_m": nan, "exit_speed_m_per_s": nan}
-    settled = t > t[inside[0]] + metrics.SETTLE_S
+    settled = masks.settled(t, pen)
     start = int(np.argmax(settled)) if settled.any() else len(t) - 1
     out = np.nonzero(settled & (pen <= 0.0))[0]
     end = int(out[0]) if len(out) else len(t) - 1

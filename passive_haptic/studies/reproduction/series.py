@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from passive_haptic.analysis import metrics
+from passive_haptic.analysis import masks
 from passive_haptic.control import fme
 from passive_haptic.studies.reproduction import studies as st
 from passive_haptic.studies.reproduction.claims.fme_regions_display_nearest_reference import (
@@ -104,8 +104,7 @@ def _seed_drift(ctx: Context) -> dict:
         rec = r.recording
         t = rec["t_s"]
         noise = (rec["hand_force_meas_N"] - rec["hand_force_N"]) @ np.asarray(r.scenario.wall.normal)
-        inside = np.nonzero(rec["penetration_m"] > 0.0)[0]
-        start = int(np.argmax(t > t[inside[0]] + metrics.SETTLE_S)) if len(inside) else 0
+        start = int(np.argmax(masks.settled(t, rec["penetration_m"])))  # 0 without contact
         impulse = np.full(len(t), np.nan)
         impulse[start:] = np.cumsum(noise[start:]) * r.scenario.control_period_s
         smooth = is_smooth(ctx.summary(name, "direct", seeded(over, seed)))
