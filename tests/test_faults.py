@@ -196,24 +196,50 @@ def _default_sigint():
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
+READY_TIMEOUT_S = 120.0  # import, compile and the first progress update, on a loaded machine
+
+
+def wait_for_line(proc: subprocess.Popen, needle: str, timeout_s: float = READY_TIMEOUT_S) -> str:
+    """Reads proc's stderr (text, line-buffered) until a line holds `needle`; returns what it
+    read. Fails if the process ends or the timeout passes first."""
+    import selectors
+
+    seen = []
+    deadline = time.monotonic() + timeout_s
+    with selectors.DefaultSelector() as sel:
+        sel.register(proc.stderr, selectors.EVENT_READ)
+        while time.monotonic() < deadline:
+            if not sel.select(timeout=max(0.0, deadline - time.monotonic())):
+                continue
+            line = proc.stderr.readline()
+            if not line:  # EOF: the process ended before it was ready
+                pytest.fail(f"ended before '{needle}': {''.join(seen)!r}")
+            seen.append(line)
+            if needle in line:
+                return "".join(seen)
+    pytest.fail(f"no '{needle}' within {timeout_s:g} s: {''.join(seen)!r}")
+
+
 def _interrupt(tmp_path, extra=()):
-    """Starts a long `passive-haptic run`, sends SIGINT once it is in the control loop."""
+    """Starts a long `passive-haptic run --progress`, sends SIGINT once its first progress line
+    shows the control loop running."""
     path = tmp_path / "long.toml"
     # 100 physics steps per tick and 120 s simulated: the run lasts far longer than the test.
     path.write_text(toml_text(document(duration_s=120.0, **{"device.timestep_s": 1e-5})))
     target = tmp_path / "m.json"
-    for delay_s in (2.0, 6.0):  # a loaded machine may need longer to import and build
-        proc = subprocess.Popen(["passive-haptic", "run", str(path), "--json", str(target), *extra],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                preexec_fn=_default_sigint)
-        time.sleep(delay_s)
-        assert proc.poll() is None, proc.communicate()
-        proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=120)
-        if target.exists() or "interrupted: metrics" in err:
-            return proc.returncode, out, err, target
-        assert err == "passive-haptic: interrupted\n", err  # interrupted before the loop began
-    pytest.fail("the run never reached its control loop")
+    proc = subprocess.Popen(["passive-haptic", "run", str(path), "--json", str(target),
+                             "--progress", *extra],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=1,
+                            preexec_fn=_default_sigint)
+    try:
+        before = wait_for_line(proc, "s simulated")
+    except BaseException:
+        proc.kill()
+        proc.communicate()
+        raise
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    return proc.returncode, out, before + err, target
 
 
 def test_sigint_leaves_a_json_marked_incomplete_and_exits_130(tmp_path):
@@ -228,15 +254,8 @@ def test_sigint_leaves_a_json_marked_incomplete_and_exits_130(tmp_path):
     assert _files(tmp_path) == {"long.toml", "m.json"}
 
 
-def _has_rrd_option() -> bool:
-    proc = subprocess.run(["passive-haptic", "run", "--help"], capture_output=True, text=True,
-                          timeout=120)
-    return "--rrd" in proc.stdout
-
-
+@pytest.mark.slow
 def test_sigint_leaves_a_valid_trace(tmp_path):
-    if not _has_rrd_option():
-        pytest.skip("`passive-haptic run --rrd` is not available yet")
     trace = tmp_path / "t.rrd"
     code, out, err, target = _interrupt(tmp_path, ("--rrd", str(trace)))
     assert code == 130, err

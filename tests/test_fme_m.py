@@ -47,6 +47,7 @@ def _random_case(rng):
     return J, C, rng.normal(size=2), 0.3 * rng.normal(size=2), rng.normal(size=2)
 
 
+@pytest.mark.slow
 def test_two_brakes_give_todays_results_on_random_samples():
     rng = np.random.default_rng(12)
     for _ in range(5000):

@@ -128,6 +128,7 @@ FUZZ = settings(max_examples=120, deadline=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 
+@pytest.mark.slow
 @FUZZ
 @given(st.lists(mutation(), min_size=1, max_size=4))
 @example([("set", "wall", "update_rate_hz", 1.1125369292536007e-308)])  # found: 1000/1e-308 = inf

@@ -41,6 +41,7 @@ def two_runs(plain_wall_50hz):
     return {name: runner.run_scenario(scenario, controller=name) for name in ("none", "direct")}
 
 
+@pytest.mark.slow
 def test_compare_runs_every_controller_and_writes_one_png(tmp_path, capsys):
     out = tmp_path / "cmp.png"
     assert cli.main(["compare", str(_scenario_file(tmp_path)), "--plot", str(out)]) == 0
@@ -84,10 +85,16 @@ def test_brake_torque_row_draws_command_and_torque_of_every_brake_and_shades_sat
         assert any(np.array_equal(y, rec["brake_command_N_m"][:, b]) for y in ys), b
         assert any(np.array_equal(y, rec["brake_torque_N_m"][:, b]) for y in ys), b
     assert any(np.allclose(y, limit) for y in ys)  # the limit line
-    sat = sum(plots.saturated(rec, result.scenario, b).sum() for b in range(plots.brake_count(rec)))
-    assert sat > 0  # no control saturates brake 2 at every contact
-    assert len(ax.patches) == sum(len(plots.stuck_intervals(rec["t_s"], plots.saturated(
-        rec, result.scenario, b), result.scenario.control_period_s)) for b in range(2))
+    # Saturated = the command at the limit (derived here, not with the figure's helpers): one
+    # shaded span per run of saturated ticks, covering exactly those ticks.
+    dt = result.scenario.control_period_s
+    sat = rec["brake_command_N_m"] >= limit * (1.0 - 1e-9)
+    assert sat.sum() > 0  # no control saturates brake 2 at every contact
+    runs = sum(int(np.count_nonzero(np.diff(np.r_[0, sat[:, b].astype(int)]) == 1))
+               for b in range(sat.shape[1]))
+    assert len(ax.patches) == runs
+    widths = [p.get_width() for p in ax.patches]
+    assert sum(widths) == pytest.approx(sat.sum() * dt)
     # The legend names every brake in the colour its lines are drawn in.
     legend = {t.get_text(): h for t, h in zip(fig.legends[0].get_texts(),
                                                fig.legends[0].legend_handles)}
@@ -124,6 +131,7 @@ def test_stuck_intervals_are_the_contiguous_runs():
     assert plots.stuck_intervals(t, np.zeros(8, bool), 0.5) == []
 
 
+@pytest.mark.slow
 def test_compare_rrd_holds_one_recording_per_controller(tmp_path):
     out, rrd = tmp_path / "cmp.png", tmp_path / "cmp.rrd"
     assert cli.main(["compare", str(_scenario_file(tmp_path, 0.5)), "--plot", str(out),

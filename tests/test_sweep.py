@@ -207,8 +207,9 @@ def test_cli_exit_2_for_a_non_csv_output(tmp_path, capsys):
     assert ".csv" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_the_same_rows(short, tmp_path):
-    distributed = pytest.importorskip("distributed")
+    import distributed  # the test extra installs it (pyproject [test]): missing is a defect
     tasks = sweep.expand(short, {"wall.update_rate_hz": [20, 50]}, ["none", "direct"])
     serial = sweep.run_sweep(tasks, workers=1)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
@@ -222,8 +223,8 @@ def test_dask_local_cluster_gives_the_same_rows(short, tmp_path):
     assert len(_read_csv(out)) == 2
 
 
+@pytest.mark.slow
 def test_dask_unreachable_scheduler_is_bad_input(short):
-    pytest.importorskip("distributed")
     tasks = sweep.expand(short, {"seed": [0]})
     with pytest.raises(ScenarioError, match="cannot connect"):
         sweep.run_sweep(tasks, scheduler="tcp://127.0.0.1:1", connect_timeout_s=1.0)
@@ -260,6 +261,7 @@ def test_cli_ctrl_c_writes_the_finished_runs_and_exits_130(tmp_path):
     assert all(r["error"] == "" and r["completed"] == "true" for r in rows)
 
 
+@pytest.mark.slow
 def test_sigint_to_the_parent_alone_keeps_the_runs_that_finished(tmp_path):
     """`kill -INT` on the parent (a CI timeout, not a terminal's Ctrl-C): workers finish what
     they run, and every finished row is written."""
@@ -278,7 +280,10 @@ def test_sigint_to_the_parent_alone_keeps_the_runs_that_finished(tmp_path):
             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline and " 1/300 runs" not in log.read_text():
-            time.sleep(0.05)
+            time.sleep(0.05)  # poll the progress line the sweep prints (its readiness line)
+        if " 1/300 runs" not in log.read_text():
+            proc.kill()
+            pytest.fail(f"no progress line within 60 s: {log.read_text()!r}")
         proc.send_signal(signal.SIGINT)  # the parent only
         proc.wait(timeout=120)
     assert proc.returncode == 130, log.read_text()

@@ -177,8 +177,19 @@ def _free_port():
         return s.getsockname()[1]
 
 
-@pytest.mark.skipif(not os.path.exists(RERUN), reason="rerun CLI not installed")
+def _complete(path, ticks: int) -> bool:
+    """The saved stream holds `ticks` values of every scalar entity (readable now)."""
+    try:
+        series = trace.read_scalars(path)
+    except Exception:  # not written yet, or a chunk half-written
+        return False
+    return (set(series) == set(trace.SCALARS) | set(trace.DERIVED)
+            and all(len(values) == ticks for _, values in series.values()))
+
+
 def test_live_stream_and_file_hold_the_same_data(tmp_path):
+    # rerun-sdk (a dependency) ships the `rerun` CLI: its absence is a broken install.
+    assert os.path.exists(RERUN), f"rerun CLI missing at {RERUN}"
     port = _free_port()
     saved = tmp_path / "stream.rrd"
     viewer = subprocess.Popen([RERUN, "--port", str(port), "--save", str(saved)],
@@ -191,7 +202,9 @@ def test_live_stream_and_file_hold_the_same_data(tmp_path):
         out = tmp_path / "file.rrd"
         assert cli.main(["run", str(_scenario_file(tmp_path, 0.6)), "--rrd", str(out),
                          "--connect", f"rerun+http://127.0.0.1:{port}/proxy"]) == 0
-        time.sleep(1.0)
+        deadline = time.monotonic() + 30  # the viewer writes what it receives as it comes
+        while not _complete(saved, 600) and time.monotonic() < deadline:
+            time.sleep(0.05)
     finally:
         viewer.send_signal(signal.SIGINT)
         viewer.wait(timeout=20)

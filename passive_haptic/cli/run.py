@@ -24,6 +24,9 @@ def add_parser(sub) -> None:
                         "(default rerun+http://127.0.0.1:9876/proxy)")
     p.add_argument("--spawn", action="store_true",
                    help="start a Rerun viewer and stream the trace to it live")
+    p.add_argument("--progress", action="store_true",
+                   help="print the simulated share on stderr for any run, one line per update "
+                        "when stderr is not a terminal (logs; tests wait for it)")
     p.set_defaults(func=main)
 
 
@@ -36,14 +39,14 @@ def main(args) -> int:
     reach = run_warnings.reach_warning(scenario)
     if reach:
         print(f"passive-haptic: warning: {reach}", file=sys.stderr)
-    progress = _progress(scenario)
+    progress = _progress(scenario, getattr(args, "progress", False))
     try:
         if args.rrd or args.connect is not None or args.spawn:
             result = _run_traced(scenario, args, progress)
         else:
             result = run_scenario(scenario, controller=args.controller, progress=progress)
     finally:
-        if progress is not None:
+        if progress is not None and sys.stderr.isatty():
             print(file=sys.stderr)
     metrics = dict(result.metrics)
     metrics = {"scenario": scenario.name, "controller": result.controller} | metrics
@@ -64,14 +67,17 @@ def main(args) -> int:
 PROGRESS_MIN_DURATION_S = 10.0
 
 
-def _progress(scenario):
-    """A live percentage on stderr for long runs on a terminal (None otherwise)."""
-    if scenario.duration_s < PROGRESS_MIN_DURATION_S or not sys.stderr.isatty():
+def _progress(scenario, always: bool = False):
+    """A live percentage on stderr for long runs on a terminal, or for any run with `always`
+    (`--progress`; a line per update when stderr is not a terminal). None otherwise."""
+    tty = sys.stderr.isatty()
+    if not always and (scenario.duration_s < PROGRESS_MIN_DURATION_S or not tty):
         return None
 
     def show(fraction: float) -> None:
-        print(f"\r  {scenario.name}: {fraction:4.0%} of {scenario.duration_s:g} s simulated",
-              end="", file=sys.stderr, flush=True)
+        text = f"  {scenario.name}: {fraction:4.0%} of {scenario.duration_s:g} s simulated"
+        print("\r" + text if tty else text, end="" if tty else "\n", file=sys.stderr,
+              flush=True)
 
     return show
 
