@@ -11,7 +11,9 @@ from passive_haptic.studies.reproduction.results import ClaimResult, verdict_fro
 
 
 def measure(ctx: Context) -> ClaimResult:
-    rows, ok = [], {}
+    """Runs and judges the claim (data only); `render` writes its text."""
+    rows: list[list] = []
+    ok = {}
     for c in PROPOSED:
         for label, over in (("defaults", {}), ("F/T noise 0", {"device.ft_noise_N": 0.0})):
             s = ctx.summary("plain_wall_50hz", c, over)
@@ -26,6 +28,13 @@ def measure(ctx: Context) -> ClaimResult:
     verdict = verdict_from(direct_ok and indirect_ok, direct_ok or indirect_ok)
     sd = ctx.summary("plain_wall_50hz", "direct")
     si = ctx.summary("plain_wall_50hz", "indirect")
+    return render({"rows": rows, "ok": ok, "fd_default_N": fd_default, "direct": sd,
+                   "indirect": si, "verdict": verdict})
+
+
+def render(d: dict) -> ClaimResult:
+    """The claim's text from `measure`'s data (no runs)."""
+    rows, ok, fd_default, sd, si = d["rows"], d["ok"], d["fd_default_N"], d["direct"], d["indirect"]
     expl = (f"Direct's α in steady contact has median {sd['alpha_median_contact']:.2g} against "
             f"|Fd| ≈ {fd_default:.2g} N and hand forces ≤ 3 N, as the paper says (below "
             f"{ALPHA_NEAR_ZERO:g} for {ok[('direct', 'defaults')].phrase()}); indirect's "
@@ -42,5 +51,5 @@ def measure(ctx: Context) -> ClaimResult:
         {"median α direct/indirect": f"{sd['alpha_median_contact']:.2g}/"
                                      f"{si['alpha_median_contact']:.2g}",
          "median |Fd| [N]": f"{fd_default:.3g}"},
-        verdict, expl, details, ["plain_wall_signals.png", "indirect_gain.png"],
+        d["verdict"], expl, details, ["plain_wall_signals.png", "indirect_gain.png"],
         {k: v.holds for k, v in ok.items()})

@@ -13,6 +13,7 @@ from passive_haptic.studies.reproduction.results import ClaimResult, count_holdi
 
 
 def measure(ctx: Context) -> ClaimResult:
+    """Runs and judges the claim (data only); `render` writes its text."""
     cols = [("γ near x = 0.06 m [°]", lambda s: s["gamma_start_deg"]),
             ("γ near x = 0.17 m [°]", lambda s: s["gamma_end_deg"]),
             ("γ min..max [°]", lambda s: f"{s['approx_angle_deg_min']:.1f}.."
@@ -23,6 +24,13 @@ def measure(ctx: Context) -> ClaimResult:
     s = ctx.summary("plain_wall_50hz", "none")
     match = ctx.seeds_for(gamma_matches, "plain_wall_50hz", "none")
     verdict = verdict_from(match.holds and all(holds), match.holds or any(holds))
+    return render({"summary": s, "match": match, "holds": holds, "header": header, "rows": rows,
+                   "verdict": verdict})
+
+
+def render(d: dict) -> ClaimResult:
+    """The claim's text from `measure`'s data (no runs)."""
+    s, match, holds = d["summary"], d["match"], d["holds"]
     expl = (f"γ grows along +x from {s['gamma_start_deg']:.1f}° near x = 0.06 m to "
             f"{s['gamma_end_deg']:.1f}° near x = 0.17 m (paper: 3° and 33°; criterion ±"
             f"{GAMMA_TOLERANCE_DEG:g}°, met for {match.phrase()}) and grows over the whole "
@@ -35,5 +43,5 @@ def measure(ctx: Context) -> ClaimResult:
         "`passive-haptic run scenarios/plain_wall_50hz.toml --controller none`, γ median over "
         f"contact ticks within ±{X_BAND_M * 1e3:g} mm of each x",
         {"γ at 0.06 / 0.17 m": f"{s['gamma_start_deg']:.1f}° / {s['gamma_end_deg']:.1f}°"},
-        verdict, expl, md_table(header, rows), ["approximation_angle.png"],
+        d["verdict"], expl, md_table(d["header"], d["rows"]), ["approximation_angle.png"],
         {"holds": holds, "matches": match.holds})

@@ -69,11 +69,19 @@ def fig3_classification(n_directions: int = 720) -> dict:
 
 
 def measure(ctx: Context) -> ClaimResult:
+    """Classifies Fig. 3's directions and judges the claim (data only); `render` writes the text."""
     d = fig3_classification()
     share_pos = d["fv_positive_shown"] / d["fv_positive"]
     exact = d["exact_in_I"] and d["along_single_reference"] and d["nearest_reference"]
     literal_ok = share_pos == 0.0
     verdict = REPRODUCED if exact and literal_ok else (PARTLY if exact else NOT_REPRODUCED)
+    return render(d, verdict)
+
+
+def render(d: dict, verdict: str) -> ClaimResult:
+    """The claim's text from `measure`'s data (no computation beyond formatting)."""
+    share_pos = d["fv_positive_shown"] / d["fv_positive"]
+    literal_ok = share_pos == 0.0
     c = d["counts"]
     expl = ("Region I forces are displayed exactly and region II forces by the single nearest "
             "usable reference force (R2− for the paper's Fd2), as the paper says; ")

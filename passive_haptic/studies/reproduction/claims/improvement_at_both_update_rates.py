@@ -24,7 +24,9 @@ def _rates_text(flags) -> str:
 
 
 def measure(ctx: Context) -> ClaimResult:
-    rows, better = [], {}
+    """Runs and judges the claim (data only); `render` writes its text."""
+    rows: list[list] = []
+    better = {}
     for rate_name in ("plain_wall_50hz", "plain_wall_20hz"):
         for label, over, controllers in PASSIVITY_VARIANTS:
             sn = ctx.summary(rate_name, "none", over)
@@ -37,6 +39,13 @@ def measure(ctx: Context) -> ClaimResult:
                              improvement(s, sn), str(ok)])
     defaults = [v for k, v in better.items() if k[1] == "defaults"]
     verdict = verdict_from(all(defaults), any(better.values()))
+    return render({"rows": rows, "better": better, "verdict": verdict, "seeds": ctx.seeds})
+
+
+def render(d: dict) -> ClaimResult:
+    """The claim's text from `measure`'s data (no runs)."""
+    rows, better, seeds = d["rows"], d["better"], d["seeds"]
+    defaults = [v for k, v in better.items() if k[1] == "defaults"]
     rates = ("plain_wall_50hz", "plain_wall_20hz")
     direct_quiet = [better[(r, "F/T noise 0", "direct")] for r in rates]
     indirect_quiet = [better[(r, "F/T noise 0", "indirect")] for r in rates]
@@ -62,6 +71,6 @@ def measure(ctx: Context) -> ClaimResult:
         10, "§6",
         "The improvement holds for both virtual-environment update rates (50 Hz and 20 Hz).",
         "`plain_wall_50hz`, `plain_wall_20hz`; update-rate study 20, 50, 100, 1000 Hz; seeds "
-        f"{ctx.seeds[0]}–{ctx.seeds[-1]}",
+        f"{seeds[0]}–{seeds[-1]}",
         {"improves at defaults for all seeds": f"{count_holding(defaults)}/{len(defaults)}"},
-        verdict, expl, details, ["update_rate.png"], {k: v.holds for k, v in better.items()})
+        d["verdict"], expl, details, ["update_rate.png"], {k: v.holds for k, v in better.items()})
