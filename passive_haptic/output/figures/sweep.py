@@ -2,8 +2,9 @@
 
 One panel per metric (title and unit, metres shown in mm), x = the first varying grid key (its
 unit from the schema), one line per combination of the others: colour encodes the next
-varying key (the controller when several run), line style the one after; further keys are
-folded into the line style. The legend sits below the panels, never over the data; the title
+varying key (the controller when several run), line style (and marker) the one after; further
+keys are folded into the line style. Earlier colours are drawn wider, so coinciding lines
+both show. The legend sits below the panels, never over the data; the title
 names the scenario and the run count, the subtitle the grid keys held constant. Failed runs
 (`error` set) are left out and counted in the title.
 
@@ -116,14 +117,17 @@ def sweep_figure(rows: Sequence[Mapping], param_keys: Sequence[str],
         for (color, style), group in groups.items():
             pts = sorted((x_of(r), _scaled(r.get(metric), factor)) for r in group)
             ci, si = colors.index(color), styles.index(style)
+            # Earlier colours drawn wider, so a line that coincides with a later one shows.
+            width = 1.4 + 1.8 * (len(colors) - 1 - ci) / max(1, len(colors) - 1)
             ax.plot([p[0] for p in pts], [p[1] for p in pts], color=COLORS[ci % len(COLORS)],
                     linestyle=LINESTYLES[si % len(LINESTYLES)],
-                    marker=MARKERS[si % len(MARKERS)], markersize=5, lw=1.5)
+                    marker=MARKERS[si % len(MARKERS)], markersize=4 + width, lw=width)
         ax.set_title(title)
         ax.set_ylabel(ylabel)
         ax.set_xlabel(axis_label(x_key))
         if not numeric:
             ax.set_xticks(range(len(x_values)), x_values)
+            ax.margins(x=0.2)  # room for the outer tick labels
         ax.grid(True, alpha=0.3)
     failed = len(rows) - len(ok)
     fig.suptitle(f"sweep of {scenario_name or 'a scenario'}: {len(rows)} runs"
@@ -132,7 +136,7 @@ def sweep_figure(rows: Sequence[Mapping], param_keys: Sequence[str],
     fixed = ", ".join(f"{k} = {value_text(rows[0].get(k))}" for k in constant) if rows else ""
     bottom = 0.13 if handles else 0.06
     if handles:
-        fig.legend(handles=handles, loc="lower center", ncol=min(4, len(handles)),
+        fig.legend(handles=handles, loc="lower center", ncol=min(6, len(handles)),
                    fontsize="small", frameon=False, bbox_to_anchor=(0.5, 0.0))
     if fixed:
         fig.text(0.5, 0.935, f"held constant: {fixed}", ha="center", fontsize="small",
