@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from passive_haptic.analysis import metrics
+from passive_haptic.analysis import masks
 from passive_haptic.control import fme
 from passive_haptic.studies.reproduction import studies as st
 from passive_haptic.studies.reproduction.claims.fme_regions_display_nearest_reference import (
@@ -24,7 +24,7 @@ PULLOUT_SPEED_M_PER_S = 0.05  # the withdraw speed the pull-out figure shows
 PULLOUT_WINDOW_S = (-0.05, 0.3)  # around the end of the press
 # (controller, overrides, label) of the plain-wall runs the path, signal, tangential-force and
 # passivity figures compare.
-PLAIN_WALL_RUNS = (("none", {}, "none"), ("direct", {}, "direct"), ("indirect", {}, "indirect"),
+PLAIN_WALL_RUNS: tuple[tuple[str, dict, str], ...] = (("none", {}, "none"), ("direct", {}, "direct"), ("indirect", {}, "indirect"),
                    ("direct", QUIET_FT, "direct, F/T noise 0"))
 FIG3_DIRECTIONS = 360
 
@@ -87,7 +87,7 @@ def _tangential(ctx: Context) -> dict:
 
 
 def _passivity(ctx: Context) -> dict:
-    out = {}
+    out: dict[str, list] = {}
     for name in ("plain_wall_50hz", "plain_wall_20hz"):
         out[name] = []
         for c, over, label in PLAIN_WALL_RUNS:
@@ -104,8 +104,7 @@ def _seed_drift(ctx: Context) -> dict:
         rec = r.recording
         t = rec["t_s"]
         noise = (rec["hand_force_meas_N"] - rec["hand_force_N"]) @ np.asarray(r.scenario.wall.normal)
-        inside = np.nonzero(rec["penetration_m"] > 0.0)[0]
-        start = int(np.argmax(t > t[inside[0]] + metrics.SETTLE_S)) if len(inside) else 0
+        start = int(np.argmax(masks.settled(t, rec["penetration_m"])))  # 0 without contact
         impulse = np.full(len(t), np.nan)
         impulse[start:] = np.cumsum(noise[start:]) * r.scenario.control_period_s
         smooth = is_smooth(ctx.summary(name, "direct", seeded(over, seed)))
