@@ -16,7 +16,7 @@ from passive_haptic.sim.runner import run_scenario
 def add_parser(sub) -> None:
     p = sub.add_parser("check", help="run scenarios against their [expect] bounds "
                                      "(non-zero exit on any failure)")
-    p.add_argument("paths", nargs="+", metavar="PATH", 
+    p.add_argument("paths", nargs="+", metavar="PATH",
                    help="scenario files or folders of them (searched recursively)")
     overrides.add_set_argument(p)
     p.set_defaults(func=main)
