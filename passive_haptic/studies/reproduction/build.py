@@ -22,7 +22,8 @@ from typing import Callable
 from passive_haptic.errors import ScenarioError
 from passive_haptic.output.files import atomic_path
 from passive_haptic.studies.reproduction import claims as claims_pkg
-from passive_haptic.studies.reproduction import figures, render, series, studies
+from passive_haptic.studies.reproduction import (
+    beyond, figures, mechanisms_report, render, series, studies)
 from passive_haptic.studies.reproduction.context import Context
 from passive_haptic.studies.reproduction.criteria import NOT_REPRODUCED, PARTLY, REPRODUCED
 from passive_haptic.studies.reproduction.results import ClaimResult
@@ -80,11 +81,16 @@ def compute(numbers: list[int], progress: Callable[[str], None],
     if not partial:
         progress("sensitivity studies")
         computed = studies.compute_all(ctx)
+        progress("mechanisms (issue 10 §1)")
+        computed["mechanisms"] = mechanisms_report.compute(ctx)
+        computed["beyond"] = beyond.compute(ctx, progress)
     wanted = {image for r in results for image in r.images}
     if computed is not None:
         wanted |= set(series.STUDY_FIGURES)
     progress("figure data")
     data = series.figure_data(ctx, wanted)
+    if computed is not None:
+        data.update({f"beyond_{k}.png": v for k, v in computed["beyond"]["figures"].items()})
     return Reproduction(results, computed, data, partial, ctx.run_count, ctx.sim_time_s)
 
 

@@ -301,3 +301,12 @@ DRAWERS = {
     "indirect_gain.png": _gain, "velocity_noise.png": _velocity_noise,
     "seed_drift.png": _seed_drift,
 }
+
+
+def _add_beyond() -> None:
+    from passive_haptic.studies.reproduction import beyond_figures
+
+    DRAWERS.update(beyond_figures.drawers())
+
+
+_add_beyond()

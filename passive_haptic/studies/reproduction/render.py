@@ -154,7 +154,21 @@ def render(results, studies, fig_folder: str, partial: bool = False, run_count: 
             lines += [f"![{image}]({fig_folder}/{image})", ""]
     if studies is not None:
         lines += _studies_section(studies, fig_folder)
+        lines += extra_sections(studies, fig_folder)
     return "\n".join(lines).rstrip() + "\n"
+
+
+def extra_sections(studies, fig_folder: str) -> list[str]:
+    """The sections computed outside `studies.compute_all`: mechanisms (issue 10 §1) and
+    "Beyond the paper" (extensions and peers), when present."""
+    from passive_haptic.studies.reproduction import beyond, mechanisms_report
+
+    lines: list[str] = []
+    if "mechanisms" in studies:
+        lines += mechanisms_report.render(studies["mechanisms"])
+    if "beyond" in studies:
+        lines += beyond.render(studies["beyond"], fig_folder)
+    return lines
 
 
 def _jam_sentence(studies) -> str:
@@ -231,11 +245,11 @@ def _studies_section(studies, fig_folder: str) -> list[str]:
                  "brake 2 stuck", "passivity min [J]", "passivity final [J]", "smooth"],
                 studies["alpha_readings"]), ""]
     lines += [
-        "### Indirect at v = 0", "",
-        "In pure stick the estimated velocity is (up to encoder quantization) zero, so "
-        "v·fc1 = 0 and Eq. 24 gives α = 1: the brake is commanded to the full (saturated) "
-        "torque and stays stuck. Nothing in the law unsticks it. How brake 2 does unstick, "
-        "counted over its stuck-to-slip transitions in the `plain_wall_50hz` runs:", "",
+        "### Indirect: how brake 2 unsticks", "",
+        "An earlier version said \"in pure stick v = 0, so Eq. 24 gives α = 1 and nothing "
+        "unsticks the brake\"; the handle is in fact almost never still in the wall (see "
+        "\"Mechanisms, measured\" for the shares and the real mechanism). How brake 2 does "
+        "unstick, counted over its stuck-to-slip transitions in the `plain_wall_50hz` runs:", "",
         t(["controller", "transitions", "with the command at 0", "after the handle left the "
            "wall (held Fd = 0)"],
           [[c, u["count"], u["released"], u["outside"]] for c, u in studies["unstick"].items()]),
@@ -251,8 +265,10 @@ def _studies_section(studies, fig_folder: str) -> list[str]:
         "mm/s by default). `plain_wall_50hz`, direct:", "",
         t(["direct_reading", "variant", "contacts", "brake 2 stuck", "passivity min [J]",
            "median α in contact", "smooth"], studies["direct_reading"]), "",
-        "With the literal reading a stuck brake 2 sees v ≈ 0, so Fd·v ≤ 0 and α = 1: the "
-        "brake stays saturated until the handle has left the wall, as without control.", "",
+        "The literal reading fails, but not because a stuck brake never unsticks: with brake "
+        "2 stuck the handle moves outward (Fd·v > 0), Eq. 14 applies and the brake unsticks "
+        "in contact; the handle then drifts out under zero normal force (\"Mechanisms, "
+        "measured\").", "",
         "## Defaults worth a second look (measured both ways; no default was changed)", "",
         "`plain_wall_50hz`, one key changed per row (first value: the shipped default). "
         "The lead decides; what the rows show: the direct controller's outcome hinges on the "

@@ -30,7 +30,8 @@ def measure(ctx: Context) -> ClaimResult:
             f"|Fd| ≈ {fd_default:.2g} N and hand forces ≤ 3 N, as the paper says (below "
             f"{ALPHA_NEAR_ZERO:g} for {ok[('direct', 'defaults')].phrase()}); indirect's "
             f"median is {si['alpha_median_contact']:.2g} with K = 1 W·J: Eq. 24 gives α = 1 "
-            "whenever the handle is still or moving in, and its value otherwise scales with K, "
+            "whenever v·fc1 ≥ 0 or Wc ≥ 0 (the handle is almost never still in the wall; see "
+            "\"Mechanisms, measured\"), and its formula value K/(v fc1 Wc) scales with K, "
             "which the paper does not give (see the K study).")
     details = md_table(["controller", "variant", "median α in steady contact", "α mean (Fd ≠ 0)",
                       "median |Fd| [N]", f"median α < {ALPHA_NEAR_ZERO:g} for seeds"], rows)
