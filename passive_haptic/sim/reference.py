@@ -126,6 +126,10 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
     q = (float(data.qpos[0]), float(data.qpos[1]))
     encoder_prev = tuple(quantize(a, quantum) for a in mat_vec(C, q))
     rate_filtered = (0.0, 0.0)
+    estimators = run.rate_estimators  # None: the default filtered difference, inline below
+    if estimators is not None:
+        for est, start in zip(estimators, encoder_prev):
+            est.update(start)
     fd = (0.0, 0.0)
     in_wall = False
     brake_torque = [0.0, 0.0]
@@ -148,8 +152,11 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
         G = mat_mul(handle_jacobian(q_meas, geometry), C_inv)
         # Shaft rates: backward difference, low-pass, noise.
         raw_rate = tuple((encoder[i] - encoder_prev[i]) / dt for i in range(2))
-        rate_filtered = tuple(rate_filtered[i] + beta * (raw_rate[i] - rate_filtered[i])
-                              for i in range(2))
+        if estimators is None:
+            rate_filtered = tuple(rate_filtered[i] + beta * (raw_rate[i] - rate_filtered[i])
+                                  for i in range(2))
+        else:
+            rate_filtered = tuple(est.update(encoder[i]) for i, est in enumerate(estimators))
         encoder_prev = encoder
         rate_est = (rate_filtered if vel_noise is None else
                     tuple(rate_filtered[i] + float(vel_noise[k, i]) for i in range(2)))

@@ -17,7 +17,7 @@ import numpy as np
 
 from passive_haptic.control.controllers import Controller, registry
 from passive_haptic.control import fme
-from passive_haptic.device import brakes, sensors
+from passive_haptic.device import brakes, sensors, velocity
 from passive_haptic.device.model import DeviceGeometry, Physics, build_physics
 from passive_haptic.environments import hand, walls
 from passive_haptic.errors import ScenarioError
@@ -41,6 +41,8 @@ class RunSetup:
       ft_noise_N: (n_ticks, 2) F/T noise, or None without noise.
       velocity_noise_rad_per_s: (n_ticks, 2) shaft-rate noise, or None.
       q0_rad: the start joint angles.
+      rate_estimators: one shaft-rate estimator per brake (`device.velocity`), or None for the
+        default `filtered_difference`, which the loops compute inline with `filter_gain`.
     """
 
     scenario: Scenario
@@ -55,6 +57,7 @@ class RunSetup:
     ft_noise_N: np.ndarray | None
     velocity_noise_rad_per_s: np.ndarray | None
     q0_rad: np.ndarray
+    rate_estimators: tuple | None = None
 
 
 def make_controller(scenario: Scenario, kind: str | None = None) -> Controller:
@@ -109,4 +112,19 @@ def prepare(scenario: Scenario, controller: str | None = None) -> RunSetup:
         filter_gain=sensors.filter_gain(dev.velocity_filter_hz, scenario.control_period_s),
         lag_gain=brakes.lag_gain(m.opt.timestep, brakes.time_constant_s(
             dev.brake_response_time_s, dev.brake_response_reading)),
-        ft_noise_N=ft, velocity_noise_rad_per_s=vel, q0_rad=q0)
+        ft_noise_N=ft, velocity_noise_rad_per_s=vel, q0_rad=q0,
+        rate_estimators=rate_estimators(scenario))
+
+
+def rate_estimators(scenario: Scenario) -> tuple | None:
+    """Two fresh shaft-rate estimators for `device.velocity_estimator`, or None for the default
+    (inline) filtered difference."""
+    dev = scenario.device
+    if dev.velocity_estimator == "filtered_difference":
+        return None
+    quantum = sensors.quantum_rad(dev.encoder_counts_per_rev)
+    return tuple(velocity.make(dev.velocity_estimator, scenario.control_period_s,
+                               band=dev.velocity_foaw_band_counts * quantum,
+                               max_window=dev.velocity_foaw_max_window,
+                               accel_bound=dev.velocity_levant_accel_bound_rad_per_s2)
+                 for _ in range(2))

@@ -1,0 +1,83 @@
+"""`device.velocity_estimator`: the fast loop and the reference loop use the same estimator (bit
+for bit), the default is today's inline filtered difference, and each estimator is what the
+loop actually uses (its recorded estimate equals the estimator fed the recorded encoders)."""
+
+import numpy as np
+import pytest
+
+import passive_haptic as ph
+from passive_haptic.device import velocity
+from passive_haptic.errors import ScenarioError
+from passive_haptic.scenario import schema
+from passive_haptic.sim import setup as sim_setup
+from passive_haptic.sim.reference import run_reference
+from tests.conftest import SCENARIO_DIR
+from tests.test_fastpath import first_difference
+
+ESTIMATORS = [k for k in velocity.ESTIMATORS]
+
+
+def _scenario(estimator: str, **extra):
+    return ph.load_scenario(SCENARIO_DIR / "plain_wall_50hz.toml").with_overrides(
+        {"duration_s": 0.8, "device.velocity_estimator": estimator, **extra})
+
+
+def test_schema_choices_are_the_device_estimators():
+    key = next(k for k in schema.DEVICE if k.name == "velocity_estimator")
+    assert tuple(key.choices) == velocity.ESTIMATORS
+    assert key.default == "filtered_difference"
+
+
+def test_default_uses_no_estimator_object():
+    assert sim_setup.rate_estimators(_scenario("filtered_difference")) is None
+    kinds = [type(e).__name__ for e in sim_setup.rate_estimators(_scenario("foaw"))]
+    assert kinds == ["FOAW", "FOAW"]
+
+
+@pytest.mark.parametrize("kind", ["direct", "indirect_robust"])
+@pytest.mark.parametrize("estimator", ESTIMATORS)
+def test_fast_loop_equals_reference_for_each_estimator(estimator, kind):
+    scenario = _scenario(estimator, **{"device.velocity_noise_rad_per_s": 0.05, "seed": 2})
+    fast = ph.run_scenario(scenario, controller=kind)
+    ref = run_reference(scenario, controller=kind)
+    a, b = fast.recording.table[: fast.recording.n], ref.table[: ref.n]
+    assert first_difference(a, b) is None
+
+
+def test_explicit_default_is_bit_for_bit_the_implicit_one():
+    base = ph.load_scenario(SCENARIO_DIR / "plain_wall_50hz.toml").with_overrides(
+        {"duration_s": 0.8})
+    a = ph.run_scenario(base, controller="direct").recording.table
+    b = ph.run_scenario(_scenario("filtered_difference"), controller="direct").recording.table
+    assert first_difference(a, b) is None
+
+
+@pytest.mark.parametrize("estimator", ["foaw", "levant"])
+def test_recorded_estimate_is_the_estimator_of_the_recorded_encoders(estimator):
+    """Without velocity noise the recorded shaft-rate estimate is the estimator applied to the
+    quantized shaft angles C q (recomputed here from the recorded true joint angles)."""
+    scenario = _scenario(estimator)
+    r = ph.run_scenario(scenario, controller="none")
+    run = sim_setup.prepare(scenario)
+    C = run.geometry.coupling
+    quantum = run.quantum_rad
+    q0 = np.asarray(run.q0_rad)
+    enc = np.round((r.recording["q_rad"] @ C.T) / quantum) * quantum
+    start = np.round((C @ q0) / quantum) * quantum
+    for i, est in enumerate(sim_setup.rate_estimators(scenario)):
+        est.update(float(start[i]))
+        expected = np.array([est.update(float(v)) for v in enc[:, i]])
+        np.testing.assert_allclose(r.recording["shaft_rate_est_rad_per_s"][:, i], expected,
+                                   rtol=0, atol=1e-9)
+
+
+def test_estimators_differ_from_the_default():
+    a = ph.run_scenario(_scenario("filtered_difference"), controller="none").recording
+    for estimator in ("foaw", "levant"):
+        b = ph.run_scenario(_scenario(estimator), controller="none").recording
+        assert not np.array_equal(a["shaft_rate_est_rad_per_s"], b["shaft_rate_est_rad_per_s"])
+
+
+def test_unknown_estimator_names_the_key():
+    with pytest.raises(ScenarioError, match="velocity_estimator"):
+        _scenario("kalman")
