@@ -25,7 +25,8 @@ from passive_haptic import resources
 from passive_haptic.scenario import load
 from passive_haptic.studies import leaderboard as lb
 from passive_haptic.studies import sweep
-from passive_haptic.studies.reproduction.context import Context, load_shipped
+from passive_haptic.analysis import slide_geometry
+from passive_haptic.studies.reproduction.context import Context, load_shipped, plain_wall_overrides
 from passive_haptic.studies.reproduction.formatting import md_table
 
 PAPER = ("none", "tdpc", "direct", "indirect")
@@ -36,6 +37,9 @@ PLAIN_WALLS = ("plain_wall_50hz", "plain_wall_20hz", "plain_wall_p8_50hz", "plai
                "plain_wall_p8_20hz", "plain_wall_m8_20hz")
 FIGURE_SCENARIOS = ("plain_wall_50hz", "plain_wall_m8_50hz")
 FIGURE_CONTROLLERS = ("direct", "indirect", "direct_impedance", "indirect_robust", "sdof", "band")
+SLIDE_ROTATIONS_DEG = (-8.0, -3.0, 0.0, 3.0, 8.0)
+STICK2_GOAL = 0.2  # issue 10 §3: brake 2 stuck less than this share of contact (strict)
+STICK2_NAME = f"brake 2 stuck < {STICK2_GOAL:g}"
 FIGURE_DECIMATE = 5  # every 5th control tick in the figures' data
 LABEL = {c: "paper" for c in PAPER} | {c: "extension" for c in EXTENSIONS} | {
     c: "peer" for c in PEERS}
@@ -86,7 +90,13 @@ def compute(ctx: Context, progress=None, workers: int | None = None) -> dict:
         verdict = lb.judge(r, refs.get((r["task"], r["seed"])), expects.get(r["task"]))
         judged.append({**{k: r.get(k) for k in keep}, **verdict})
     board = lb.leaderboard(rows, expects)
+    geometry = {}
+    for rot in SLIDE_ROTATIONS_DEG:
+        sc = load_shipped("plain_wall_50hz")
+        sc = sc.with_overrides(plain_wall_overrides(wall_rotation_deg=rot, base=sc))
+        geometry[rot] = slide_geometry.stick_share(sc, brake=1)
     return {"seeds": list(ctx.seeds), "scenarios": list(scenarios), "rows": judged,
+            "slide_stick_share": geometry,
             "board": [{"controller": b.controller, "runs": b.runs, "shares": b.shares,
                        "force": b.mean_tangential_hand_force_N} for b in board],
             "figures": figure_data(ctx)}
@@ -184,6 +194,7 @@ def render(d: dict, fig_folder: str) -> list[str]:
                   "tangential hand force [N] (none's)", "all four"], table_rows(d)), "",
         _force_sentence(d), "",
     ]
+    lines += _gaps(d)
     for name in FIGURE_SCENARIOS:
         lines += [f"![beyond_{name}.png]({fig_folder}/beyond_{name}.png)", ""]
     return lines
@@ -211,6 +222,76 @@ def _force_sentence(d: dict) -> str:
             "lets the handle sink is held by the hand's spring, not the wall; a lower mean is "
             "not by itself better, which is why the table puts it beside contacts and "
             "penetration.")
+
+
+def _margins(r: dict, ref: dict | None) -> dict:
+    """Per goal: the margin (≥ 0 met) in the goal's own unit, against no control's run."""
+    out = {"contacts ≤ 2": lb.SMOOTH_MAX_CONTACTS - float(r["contact_count"]),
+           "passivity ≥ 0 [J]": float(r["passivity_min_J"]),
+           STICK2_NAME: STICK2_GOAL - float(r["stick_fraction_brake2"])}
+    if ref is not None and not ref["error"]:
+        rmax = float(ref["max_penetration_m"])
+        out["steady pen. ≤ none's max [mm]"] = 1e3 * (rmax - float(r["steady_penetration_m"]))
+        out["max pen. ≤ 1.1 none's + 0.1 mm [mm]"] = 1e3 * (
+            lb.REFERENCE_MAX_FACTOR * rmax + lb.REFERENCE_MAX_MARGIN_M
+            - float(r["max_penetration_m"]))
+        out["travel ≥ 0.9 none's [mm]"] = 1e3 * (
+            float(r["tangential_distance_m"]) - lb.FREE_FRACTION
+            * float(ref["tangential_distance_m"]))
+    return out
+
+
+def gap_rows(d: dict, controllers=EXTENSIONS, scenarios=PLAIN_WALLS) -> list[list]:
+    """(scenario, controller, goal, failing seeds, worst margin) where a goal of issue 10 §3 is
+    missed on some seed."""
+    refs = {(r["task"], r["seed"]): r for r in d["rows"] if r["controller"] == lb.REFERENCE}
+    out = []
+    for name in scenarios:
+        for c in controllers:
+            rs = [r for r in d["rows"] if r["task"] == name and r["controller"] == c]
+            per = [_margins(r, refs.get((name, r["seed"]))) for r in rs if not r["error"]]
+            for goal in (per[0] if per else {}):
+                vals = [m[goal] for m in per if goal in m]
+                bad = [r["seed"] for r, m in zip(rs, per)
+                       if goal in m and (m[goal] <= 0.0 if goal == STICK2_NAME else m[goal] < 0.0)]
+                if bad:
+                    out.append([name, c, goal, f"{len(bad)}/{len(rs)} (seeds "
+                                + ",".join(str(b) for b in bad) + ")", f"{min(vals):+.3g}"])
+    return out
+
+
+def _gaps(d: dict) -> list[str]:
+    rows = gap_rows(d)
+    share = d.get("slide_stick_share", {})
+    geo = ", ".join(f"{rot:+g}°: {100 * v:.0f} %" for rot, v in share.items())
+    return [
+        "### Where the extensions miss the goals of issue 10 §3 (plain walls)", "",
+        "Margins in each goal's unit (negative: missed by that much), worst over the seeds "
+        "that miss it:", "",
+        md_table(["scenario", "controller", "goal", "missed on", "worst margin"], rows)
+        if rows else "Every goal is met on every plain wall and seed.", "",
+        "Why, from the signals (`passive_haptic/analysis/slide_geometry.py`, and the laws' "
+        "docstrings): on walls turned toward −8° the slide itself needs almost no turn of "
+        "brake 2's shaft, and it reverses along the path; on an *ideal* slide at 0.5 mm depth "
+        f"|θ̇B2| is below the stick threshold on this share of the path: {geo}. A law that "
+        "keeps any torque on brake 2 there counts as stuck, so the brake-2 goal cannot be met "
+        "at −8° by holding the wall with brake 2. While brake 2 holds, the handle moves on "
+        "brake 1's free line, a few degrees into the wall, and the region-II force "
+        "approximation gives brake 1 almost no share of Fc, so a scalar α cannot resist the "
+        "sinking: `direct_impedance` then sinks (its max penetration above no control's), and "
+        "`indirect_robust`, which holds a stuck handle rather than release it deeper than the "
+        "first contact, stays at the first contact's depth (its steady penetration a few "
+        "hundredths of a mm above no control's max at 20 Hz). `direct_impedance`'s passivity "
+        "misses are of −1e-5 to −2e-3 J: after the first contact its spring term "
+        "k_s(δ − δ_ref) pushes the handle back out toward δ_ref with an outward command while "
+        "it moves out, which the common observer (along n_d, from t = 0, with little stored "
+        "since α is small from the first in-wall tick) books as returned energy. An energy "
+        "bound on the law's own observer (α capped so that Ŵ stays ≥ 0 when pushing out on an "
+        "outward-moving handle) was tried and dropped: it left W_min at −2e-3 J at 20 Hz (the "
+        "law's estimated velocity is not the observer's true one) and raised brake 2's stuck "
+        "share there from 0.19 to 0.32. Neither law was changed here: the tilted-wall misses "
+        "need a command beyond α Fc (loading brake 1 along its free line), not a retuned "
+        "constant.", ""]
 
 
 DRAWN = tuple(f"beyond_{name}.png" for name in FIGURE_SCENARIOS)
