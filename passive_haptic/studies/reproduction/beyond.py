@@ -40,6 +40,17 @@ FIGURE_CONTROLLERS = ("direct", "indirect", "direct_impedance", "indirect_robust
 SLIDE_ROTATIONS_DEG = (-8.0, -3.0, 0.0, 3.0, 8.0)
 STICK2_GOAL = 0.2  # issue 10 §3: brake 2 stuck less than this share of contact (strict)
 STICK2_NAME = f"brake 2 stuck < {STICK2_GOAL:g}"
+# Issue 10 §3's sensor goals: direct_impedance under F/T noise and bias, indirect_robust under
+# velocity noise (with the F/T noise too: it must hold "with any F/T noise").
+SENSOR_VARIANTS = (
+    ("direct_impedance", "F/T noise 0.2 N", {"device.ft_noise_N": 0.2}),
+    ("direct_impedance", "F/T bias +0.05 N", {"device.ft_bias_N": [0.05, 0.05]}),
+    ("direct_impedance", "F/T bias −0.05 N", {"device.ft_bias_N": [-0.05, -0.05]}),
+    ("indirect_robust", "velocity noise 0.3 rad/s", {"device.velocity_noise_rad_per_s": 0.3}),
+    ("indirect_robust", "velocity noise 0.3 rad/s, F/T noise 0.2 N",
+     {"device.velocity_noise_rad_per_s": 0.3, "device.ft_noise_N": 0.2}),
+)
+SENSOR_SCENARIOS = ("plain_wall_50hz", "plain_wall_20hz")
 FIGURE_DECIMATE = 5  # every 5th control tick in the figures' data
 LABEL = {c: "paper" for c in PAPER} | {c: "extension" for c in EXTENSIONS} | {
     c: "peer" for c in PEERS}
@@ -75,6 +86,12 @@ def compute(ctx: Context, progress=None, workers: int | None = None) -> dict:
         for t in sweep.expand(sc, {"seed": list(ctx.seeds)}, CONTROLLERS):
             tasks.append(sweep.Task(len(tasks), {"task": name, **t.params}, t.controller,
                                     t.scenario))
+    for name in SENSOR_SCENARIOS:
+        for controller, label, over in SENSOR_VARIANTS:
+            point = scenarios[name].with_overrides(over)
+            for t in sweep.expand(point, {"seed": list(ctx.seeds)}, [controller, lb.REFERENCE]):
+                tasks.append(sweep.Task(len(tasks), {"task": f"{name} | {label}", **t.params},
+                                        t.controller, t.scenario))
     if progress is not None:
         progress(f"beyond the paper: {len(tasks)} runs in worker processes")
     rows = sweep.run_sweep(tasks, workers=workers or _workers())
@@ -89,14 +106,16 @@ def compute(ctx: Context, progress=None, workers: int | None = None) -> dict:
     for r in rows:
         verdict = lb.judge(r, refs.get((r["task"], r["seed"])), expects.get(r["task"]))
         judged.append({**{k: r.get(k) for k in keep}, **verdict})
-    board = lb.leaderboard(rows, expects)
+    sensor_rows = [r for r in judged if " | " in str(r["task"])]
+    judged = [r for r in judged if " | " not in str(r["task"])]
+    board = lb.leaderboard([r for r in rows if " | " not in str(r["task"])], expects)
     geometry = {}
     for rot in SLIDE_ROTATIONS_DEG:
         sc = load_shipped("plain_wall_50hz")
         sc = sc.with_overrides(plain_wall_overrides(wall_rotation_deg=rot, base=sc))
         geometry[rot] = slide_geometry.stick_share(sc, brake=1)
     return {"seeds": list(ctx.seeds), "scenarios": list(scenarios), "rows": judged,
-            "slide_stick_share": geometry,
+            "slide_stick_share": geometry, "sensor_rows": sensor_rows,
             "board": [{"controller": b.controller, "runs": b.runs, "shares": b.shares,
                        "force": b.mean_tangential_hand_force_N} for b in board],
             "figures": figure_data(ctx)}
@@ -195,6 +214,7 @@ def render(d: dict, fig_folder: str) -> list[str]:
         _force_sentence(d), "",
     ]
     lines += _gaps(d)
+    lines += _sensor(d)
     for name in FIGURE_SCENARIOS:
         lines += [f"![beyond_{name}.png]({fig_folder}/beyond_{name}.png)", ""]
     return lines
@@ -258,6 +278,33 @@ def gap_rows(d: dict, controllers=EXTENSIONS, scenarios=PLAIN_WALLS) -> list[lis
                     out.append([name, c, goal, f"{len(bad)}/{len(rs)} (seeds "
                                 + ",".join(str(b) for b in bad) + ")", f"{min(vals):+.3g}"])
     return out
+
+
+def _sensor(d: dict) -> list[str]:
+    """Issue 10 §3's sensor goals, per scenario and variant: every goal met on k of N seeds,
+    and the goals missed with their worst margin."""
+    rows_in = d.get("sensor_rows", [])
+    if not rows_in:
+        return []
+    tasks = sorted({r["task"] for r in rows_in}, key=lambda t: [r["task"] for r in rows_in]
+                   .index(t))
+    rows = []
+    for task in tasks:
+        name, label = task.split(" | ")
+        controller = next(c for c, lab, _ in SENSOR_VARIANTS if lab == label)
+        sub = {"rows": [{**r, "task": name} for r in rows_in if r["task"] == task]}
+        gaps = gap_rows(sub, controllers=(controller,), scenarios=(name,))
+        n = sum(1 for r in sub["rows"] if r["controller"] == controller)
+        missed = set()
+        for g in gaps:
+            missed |= {int(x) for x in g[3].split("seeds ")[1].rstrip(")").split(",")}
+        rows.append([name, controller, label, f"{n - len(missed)}/{n}",
+                     "; ".join(f"{g[2]}: {g[3]}, worst {g[4]}" for g in gaps) or "–"])
+    return ["### Sensor goals of issue 10 §3", "",
+            "Every goal (contacts ≤ 2, passivity ≥ 0, brake 2 stuck < 0.2, penetrations and "
+            "travel against no control under the same sensor) per seed:", "",
+            md_table(["scenario", "controller", "sensor", "all goals met on", "missed (seeds, "
+                      "worst margin)"], rows), ""]
 
 
 def _gaps(d: dict) -> list[str]:
