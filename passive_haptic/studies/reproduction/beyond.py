@@ -57,6 +57,12 @@ LABEL = {c: "paper" for c in PAPER} | {c: "extension" for c in EXTENSIONS} | {
 LABEL["none"] = "reference"
 
 
+def _mean(values) -> float:
+    """Mean over the finite values (nan when there is none, without numpy's warning)."""
+    vals = [float(v) for v in values if v is not None and math.isfinite(float(v))]
+    return sum(vals) / len(vals) if vals else math.nan
+
+
 def suite_files() -> list:
     """The suite's task files, sorted by name."""
     return sorted((resources.scenarios_dir() / "suite").glob("*.toml"))
@@ -156,7 +162,7 @@ def table_rows(d: dict) -> list[list]:
     out = []
     for name in d["scenarios"]:
         ref = by.get((name, lb.REFERENCE), [])
-        ref_force = np.nanmean([float(r["mean_tangential_hand_force_N"] or math.nan)
+        ref_force = _mean([float(r["mean_tangential_hand_force_N"] or math.nan)
                                 for r in ref]) if ref else math.nan
         for c in CONTROLLERS:
             rs = by.get((name, c), [])
@@ -165,7 +171,7 @@ def table_rows(d: dict) -> list[list]:
             n = len(rs)
             ok = lambda key: sum(bool(r[key]) for r in rs)  # noqa: E731
             every = sum(all(r[k] for k in lb.CRITERIA) for r in rs)
-            force = np.nanmean([float(r["mean_tangential_hand_force_N"] or math.nan)
+            force = _mean([float(r["mean_tangential_hand_force_N"] or math.nan)
                                 for r in rs])
             out.append([name, c, LABEL[c],
                         _cell_range([r["contact_count"] for r in rs], fmt="{:.0f}"),
@@ -231,7 +237,7 @@ def _force_sentence(d: dict) -> str:
     for r in d["rows"]:
         if r["task"] in PLAIN_WALLS and not r["error"]:
             by.setdefault(r["controller"], []).append(r)
-    mean = {c: float(np.nanmean([float(r["mean_tangential_hand_force_N"]) for r in rs]))
+    mean = {c: float(_mean([float(r["mean_tangential_hand_force_N"]) for r in rs]))
             for c, rs in by.items()}
     ref = mean.get(lb.REFERENCE, math.nan)
     parts = ", ".join(f"{c} {mean[c]:.2f} N" for c in CONTROLLERS if c in mean)
