@@ -154,11 +154,13 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
     prev2 = round((c21 * q1 + c22 * q2) / quantum) * quantum
     w1 = w2 = 0.0
     # A non-default shaft-rate estimator (`device.velocity_estimator`), primed with the start.
-    est1 = est2 = None
+    estimate: Callable[[float, float], tuple[float, float]] | None = None
     if run.rate_estimators is not None:
         est1, est2 = run.rate_estimators
         est1.update(prev1)
         est2.update(prev2)
+        update1, update2 = est1.update, est2.update
+        estimate = lambda a, b: (update1(a), update2(b))  # noqa: E731
     fdx = fdy = 0.0
     in_wall = False
     tau1 = tau2 = 0.0
@@ -197,11 +199,11 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
             s1, co1, s12, co12 = sin(qm1), cos(qm1), sin(qm1 + qm2), cos(qm1 + qm2)
             xm, ym = bx + l1 * co1 + l2 * co12, by + l1 * s1 + l2 * s12
             a11, a12, a21, a22 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * co1 + l2 * co12, l2 * co12
-            if est1 is None:
+            if estimate is None:
                 w1 += beta * ((m1 - prev1) / dt - w1)
                 w2 += beta * ((m2 - prev2) / dt - w2)
             else:
-                w1, w2 = est1.update(m1), est2.update(m2)
+                w1, w2 = estimate(m1, m2)
             prev1, prev2 = m1, m2
             if vel_noise is not None:
                 e1, e2 = vel_noise[k - block_start]

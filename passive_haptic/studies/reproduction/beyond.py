@@ -156,7 +156,7 @@ def _cell_range(values, scale: float = 1.0, fmt: str = "{:.2f}") -> str:
 
 def table_rows(d: dict) -> list[list]:
     """One row per scenario × controller, over the seeds."""
-    by = {}
+    by: dict[tuple, list] = {}
     for r in d["rows"]:
         by.setdefault((r["task"], r["controller"]), []).append(r)
     out = []
@@ -233,7 +233,7 @@ def _all_share(d: dict, controller: str) -> float:
 
 def _force_sentence(d: dict) -> str:
     """The tangential hand force against no control's, and why a lower mean is not better."""
-    by = {}
+    by: dict[str, list] = {}
     for r in d["rows"]:
         if r["task"] in PLAIN_WALLS and not r["error"]:
             by.setdefault(r["controller"], []).append(r)

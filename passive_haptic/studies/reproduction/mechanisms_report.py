@@ -92,8 +92,8 @@ def compute(ctx: Context) -> dict:
         out["indirect"][K] = [imech.measure(r) for r in _seed_results(ctx, base, "indirect", over)]
     for name in SCENARIOS:
         for c in ("direct", "indirect"):
-            for label, over in (("symmetric (default)", {}), ("relative", RELATIVE)):
-                ss = ctx.seed_summaries(name, c, over)
+            for label, mode in (("symmetric (default)", {}), ("relative", RELATIVE)):
+                ss = ctx.seed_summaries(name, c, mode)
                 out["relative"][(name, c, label)] = [
                     {"contacts": s["contact_count"], "stick2": s["stick2"],
                      "passivity_min_J": s["passivity_min_J"],
