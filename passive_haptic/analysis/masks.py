@@ -32,6 +32,14 @@ class Signals(Protocol):
     def __getitem__(self, name: str) -> np.ndarray: ...
 
 
+def below_stick_threshold(shaft_rate_rad_per_s: Any, stick_threshold_rad_per_s: float) -> np.ndarray:
+    """Shaft slow enough to count as stuck if its brake holds: |θ̇B| ≤ stick_threshold_rad_per_s.
+
+    The kinematic half of `stuck`, for paths with no brake torque (an ideal slide's shaft rates).
+    """
+    return np.abs(np.asarray(shaft_rate_rad_per_s, float)) <= stick_threshold_rad_per_s
+
+
 def stuck(shaft_rate_rad_per_s: Any, brake_torque_N_m: Any,
           stick_threshold_rad_per_s: float) -> np.ndarray:
     """Brake holding: |θ̇B| ≤ stick_threshold_rad_per_s and τB > STUCK_TORQUE_N_M.
@@ -44,9 +52,9 @@ def stuck(shaft_rate_rad_per_s: Any, brake_torque_N_m: Any,
     Returns:
       bool array of that shape.
     """
-    rate = np.abs(np.asarray(shaft_rate_rad_per_s, float))
     torque = np.asarray(brake_torque_N_m, float)
-    return (rate <= stick_threshold_rad_per_s) & (torque > STUCK_TORQUE_N_M)
+    return below_stick_threshold(shaft_rate_rad_per_s, stick_threshold_rad_per_s) & (
+        torque > STUCK_TORQUE_N_M)
 
 
 def contact(penetration_m: Any) -> np.ndarray:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from passive_haptic.analysis import masks
 from passive_haptic.control import fme
 from passive_haptic.device.model import DeviceGeometry, build_physics
 
@@ -50,4 +51,4 @@ def stick_share(scenario, brake: int = 1, depth_m: float = 0.0005,
     """Share of the ideal slide on which brake `brake` (0-based) turns slower than the stick
     threshold (it would count as stuck on a perfect slide)."""
     rates = ideal_slide(scenario, depth_m, path_m)["shaft_rate_rad_per_s"][:, brake]
-    return float(np.mean(np.abs(rates) <= scenario.device.stick_threshold_rad_per_s))
+    return float(np.mean(masks.below_stick_threshold(rates, scenario.device.stick_threshold_rad_per_s)))
