@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-# (name, width): a width of 2 means x/y (or brake1/brake2) columns.
+# (name, width): a width of 2 means x/y (or brake1/brake2) columns. The names in `BRAKE_SIGNALS`
+# have one column per brake: 2 for the arm, m for an m-brake device (`layout`).
 SIGNALS = (
     ("t_s", 1),
     ("q_rad", 2),  # true joint angles
@@ -37,31 +38,52 @@ SIGNALS = (
 )
 
 
-def _layout():
+BRAKE_SIGNALS = frozenset({"shaft_rate_rad_per_s", "shaft_rate_est_rad_per_s",
+                           "brake_command_N_m", "brake_torque_N_m"})
+
+
+def layout(n_brakes: int = 2) -> tuple[dict, int]:
+    """(columns, width) of the table for a device with `n_brakes` brakes.
+
+    `columns[name]` is an int (width 1) or a slice; brake signals are `n_brakes` wide, the
+    others as in `SIGNALS`. For 2 brakes this is the arm's fixed layout (`COLUMNS`, `WIDTH`).
+    """
+    if n_brakes in _LAYOUTS:
+        return _LAYOUTS[n_brakes]
+    if n_brakes < 1:
+        raise ValueError(f"a device needs at least one brake, not {n_brakes}")
     columns, offset = {}, 0
     for name, width in SIGNALS:
+        if name in BRAKE_SIGNALS:
+            width = n_brakes
         columns[name] = slice(offset, offset + width) if width > 1 else offset
         offset += width
+    _LAYOUTS[n_brakes] = (columns, offset)
     return columns, offset
 
 
-COLUMNS, WIDTH = _layout()
+_LAYOUTS: dict[int, tuple[dict, int]] = {}
+COLUMNS, WIDTH = layout(2)
 
 
 class Recording:
     """A run's signals. `rec["alpha"]` is a (n,) view; `rec["hand_force_N"]` an (n, 2) view.
 
     Attributes:
-      table: the (n_ticks, WIDTH) array the control loop writes rows into.
+      table: the (n_ticks, width) array the control loop writes rows into.
       n: number of ticks actually recorded (less than the table's length if interrupted).
+      n_brakes: brakes of the device (the width of the brake signals).
+      columns: name → column (int) or columns (slice) of `table` (`layout(n_brakes)`).
     """
 
-    def __init__(self, n_ticks: int):
-        self.table = np.full((n_ticks, WIDTH), np.nan)
+    def __init__(self, n_ticks: int, n_brakes: int = 2):
+        self.n_brakes = n_brakes
+        self.columns, width = layout(n_brakes)
+        self.table = np.full((n_ticks, width), np.nan)
         self.n = 0
 
     def __getitem__(self, name: str) -> np.ndarray:
-        return self.table[: self.n, COLUMNS[name]]
+        return self.table[: self.n, self.columns[name]]
 
     def names(self) -> list[str]:
         return [name for name, _ in SIGNALS]

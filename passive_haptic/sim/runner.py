@@ -31,7 +31,7 @@ from passive_haptic.device.model import Physics
 from passive_haptic.errors import ScenarioError, SimulationError
 from passive_haptic.scenario import Scenario
 from passive_haptic.sim import setup
-from passive_haptic.sim.recording import COLUMNS, WIDTH, Recording
+from passive_haptic.sim.recording import WIDTH, Recording
 from passive_haptic.sim.setup import initial_joint_angles, make_controller  # noqa: F401
 
 _BAD_STATE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
@@ -142,6 +142,8 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
     own_desired = type(ctrl).desired_force is not Controller.desired_force
     own_alpha = type(ctrl).alpha is not Controller.alpha
     constrain = fme.constrain
+    fill_arrays = ctrl.reads_device_arrays
+    shaft_rate, G = state.shaft_rate_rad_per_s, state.G
 
     qpos, qvel, qfa = d.qpos, d.qvel, d.qfrc_applied
     qfc, friction = d.qfrc_constraint, m.tendon_frictionloss
@@ -221,8 +223,10 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
             st = state
             st.t_s = t
             st.fd_x, st.fd_y, st.in_wall = fdx, fdy, in_wall
-            st.v_x, st.v_y, st.fh_x, st.fh_y, st.w1, st.w2 = vex, vey, fmx, fmy, we1, we2
-            st.g11, st.g12, st.g21, st.g22 = g11, g12, g21, g22
+            st.v_x, st.v_y, st.fh_x, st.fh_y = vex, vey, fmx, fmy
+            if fill_arrays:  # only for a controller that reads them (ControlState)
+                shaft_rate[0], shaft_rate[1] = we1, we2
+                G[0, 0], G[0, 1], G[1, 0], G[1, 1] = g11, g12, g21, g22
             st.gap_m = wall_gap(xm, ym)
             st.x_meas_m, st.y_meas_m = xm, ym
             dfx, dfy = desired_force(st) if own_desired else (fdx, fdy)
@@ -298,15 +302,16 @@ def _check_finite(rec: Recording, start: int, end: int) -> None:
     if not bad.any():
         return
     i, col = (int(v) for v in np.argwhere(bad)[0])
-    name = next(n for n, c in COLUMNS.items()
+    columns = rec.columns
+    name = next(n for n, c in columns.items()
                 if (col == c if isinstance(c, int) else c.start <= col < c.stop))
     row = rows[i]
-    q, cmd = row[COLUMNS["q_rad"]], row[COLUMNS["brake_command_N_m"]]
+    q, cmd = row[columns["q_rad"]], row[columns["brake_command_N_m"]]
     rec.n = start + i
-    raise SimulationError(f"non-finite {name} (NaN or inf)", float(row[COLUMNS["t_s"]]),
+    raise SimulationError(f"non-finite {name} (NaN or inf)", float(row[columns["t_s"]]),
                           f"tick {start + i}, q = ({q[0]:.4f}, {q[1]:.4f}) rad, alpha = "
-                          f"{row[COLUMNS['alpha']]:.4g}, brake commands = ({cmd[0]:.3g}, "
-                          f"{cmd[1]:.3g}) N·m")
+                          f"{row[columns['alpha']]:.4g}, brake commands = "
+                          f"({', '.join(f'{c:.3g}' for c in cmd)}) N·m")
 
 
 def _warning_names(d) -> str:

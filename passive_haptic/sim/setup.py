@@ -68,6 +68,19 @@ def make_controller(scenario: Scenario, kind: str | None = None) -> Controller:
     return cls(scenario.controller, scenario.control_period_s, response)
 
 
+def check_brake_count(ctrl: Controller, n_brakes: int, source: str) -> None:
+    """Refuses a controller on a device with a number of brakes it does not handle.
+
+    Raises:
+      ScenarioError: naming the controller and the device's brake count.
+    """
+    supported = type(ctrl).supported_brakes
+    if supported is not None and n_brakes not in supported:
+        counts = " or ".join(str(n) for n in supported)
+        raise ScenarioError(f"{source}: controller '{type(ctrl).name}' supports only "
+                            f"{counts}-brake devices; this device has {n_brakes} brakes")
+
+
 def initial_joint_angles(scenario: Scenario, geometry: DeviceGeometry) -> np.ndarray:
     """Joint angles putting the handle at operator.start_m, elbow θ2 < 0."""
     return fme.inverse(scenario.operator.start_m, geometry.base_m, geometry.link1_m,

@@ -45,6 +45,8 @@ def normal_brake(s: ControlState) -> int:
 
 class Band(Controller):
     name = "band"
+    reads_device_arrays = True
+    supported_brakes = (2,)
     PARAMETERS = (
         Key("band_depth_m", "float", 0.001,
             doc="band: depth inside the surface within which only one brake is active.",

@@ -15,6 +15,8 @@ from __future__ import annotations
 import math
 from types import SimpleNamespace
 
+import numpy as np
+
 
 class ControlState:
     """What a controller may read at control tick k (all SI, measured unless noted).
@@ -28,30 +30,40 @@ class ControlState:
       fh_x, fh_y: hand force from the F/T sensor (noisy).
       fc_x, fc_y: Fc, after the passive constraint and region II scaling (set before alpha()).
       region: region code of Fc (`passive_haptic.control.fme.REGION_*`).
-      w1, w2: estimated brake shaft rates, rad/s.
+      n_brakes: m, the device's number of brakes.
+      shaft_rate_rad_per_s: (m,) numpy array, estimated brake shaft rates θ̇B, rad/s.
+      G: (2, m) numpy array, G = J C⁺ at the measured joint angles (v = G θ̇B; for m = 2,
+        C⁺ = C⁻¹ and τB = Gᵀ F). C⁺ = (CᵀC)⁻¹Cᵀ; exact for shaft rates in range(C), which
+        is every rate the device can have.
       in_wall: the held VE sample was inside the wall (Fd ≠ 0).
-      g11, g12, g21, g22: G = J C⁻¹ at the measured joint angles (v = G θ̇B, τB = Gᵀ F).
       gap_m: signed distance of the measured handle position outside the wall surface,
         n·(x_meas − p0), at the control rate (< 0 inside; the VE itself samples it at its own
         rate). Peers that act in a band near the surface read it.
       stick_threshold_rad_per_s: the device's stick threshold (the passive constraint's).
       x_meas_m, y_meas_m: this tick's handle position from the quantized encoders.
+
+    The arrays are filled every tick only for a controller whose `reads_device_arrays` is
+    True (the arm's fast loop skips the writes otherwise: nothing else reads them); the m-brake
+    runner always fills them.
     """
 
     __slots__ = ("t_s", "dt_s", "fd_x", "fd_y", "nd_x", "nd_y", "v_x", "v_y", "fh_x", "fh_y",
-                 "fc_x", "fc_y", "region", "w1", "w2", "in_wall", "g11", "g12", "g21", "g22",
+                 "fc_x", "fc_y", "region", "n_brakes", "shaft_rate_rad_per_s", "in_wall", "G",
                  "gap_m", "stick_threshold_rad_per_s", "x_meas_m", "y_meas_m")
 
-    def __init__(self, dt_s: float):
+    def __init__(self, dt_s: float, n_brakes: int = 2):
         self.dt_s = dt_s
         self.t_s = 0.0
         self.fd_x = self.fd_y = self.v_x = self.v_y = self.fh_x = self.fh_y = 0.0
-        self.fc_x = self.fc_y = self.w1 = self.w2 = 0.0
+        self.fc_x = self.fc_y = 0.0
+        self.n_brakes = n_brakes
+        self.shaft_rate_rad_per_s = np.zeros(n_brakes)
+        self.G = np.zeros((2, n_brakes))
+        self.G[0, 0] = self.G[1, min(1, n_brakes - 1)] = 1.0
         self.x_meas_m = self.y_meas_m = 0.0
         self.nd_x, self.nd_y = 0.0, -1.0
         self.region = 0
         self.in_wall = False
-        self.g11, self.g12, self.g21, self.g22 = 1.0, 0.0, 0.0, 1.0
         self.gap_m = math.inf
         self.stick_threshold_rad_per_s = 0.05
 
@@ -67,10 +79,16 @@ class Controller:
     Class attributes:
       name: the name scenario files use.
       PARAMETERS: extra `passive_haptic.scenario.schema.Key`s this controller accepts in [controller].
+      reads_device_arrays: the controller reads `ControlState.shaft_rate_rad_per_s` or `G`
+        (the runner fills them only then).
+      supported_brakes: the numbers of brakes m the controller handles (None: any); the
+        runner refuses other devices at setup with a ScenarioError.
     """
 
     name = "base"
     PARAMETERS: tuple = ()
+    reads_device_arrays = False
+    supported_brakes: tuple[int, ...] | None = None
 
     def __init__(self, params: SimpleNamespace, dt_s: float, brake_response_s: float):
         self.params = params

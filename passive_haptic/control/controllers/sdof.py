@@ -35,20 +35,28 @@ from passive_haptic.control.controllers.base import Controller, ControlState
 from passive_haptic.scenario.schema import Key
 
 
+def _g(s: ControlState) -> tuple[float, float, float, float]:
+    """(g11, g12, g21, g22) of the 2-brake G as floats."""
+    (g11, g12), (g21, g22) = s.G.tolist()
+    return g11, g12, g21, g22
+
+
 def brake_torques(s: ControlState, fx: float, fy: float) -> tuple[float, float]:
     """τB = Gᵀ F for a handle force F."""
-    return s.g11 * fx + s.g21 * fy, s.g12 * fx + s.g22 * fy
+    g11, g12, g21, g22 = _g(s)
+    return g11 * fx + g21 * fy, g12 * fx + g22 * fy
 
 
 def handle_force(s: ControlState, t1: float, t2: float) -> tuple[float, float]:
     """F = G⁻ᵀ τB (Cramer's rule on Gᵀ F = τB)."""
-    det = s.g11 * s.g22 - s.g12 * s.g21
-    return (s.g22 * t1 - s.g21 * t2) / det, (s.g11 * t2 - s.g12 * t1) / det
+    g11, g12, g21, g22 = _g(s)
+    det = g11 * g22 - g12 * g21
+    return (g22 * t1 - g21 * t2) / det, (g11 * t2 - g12 * t1) / det
 
 
 def lock_sign(s: ControlState, i: int) -> float:
     """The sign of a torque on brake i that the passive constraint accepts (Eq. 1)."""
-    w = s.w1 if i == 0 else s.w2
+    w = float(s.shaft_rate_rad_per_s[i])
     if abs(w) > s.stick_threshold_rad_per_s:
         return -1.0 if w > 0.0 else 1.0
     th = brake_torques(s, s.fh_x, s.fh_y)[i]
@@ -57,12 +65,14 @@ def lock_sign(s: ControlState, i: int) -> float:
 
 def line_alignment(s: ControlState, j: int) -> float:
     """|n · G e_j| / |G e_j|: 0 when brake j's free line is tangent to the wall."""
-    gx, gy = (s.g11, s.g21) if j == 0 else (s.g12, s.g22)
+    gx, gy = float(s.G[0, j]), float(s.G[1, j])
     return abs(gx * s.nd_x + gy * s.nd_y) / math.hypot(gx, gy)
 
 
 class SDOF(Controller):
     name = "sdof"
+    reads_device_arrays = True
+    supported_brakes = (2,)
     PARAMETERS = (
         Key("sdof_band_width_m", "float", 0.001,
             doc="sdof: distance outside the surface within which one brake is locked.",
