@@ -119,7 +119,22 @@ def model_defaults(path: pathlib.Path, set_values: dict) -> dict:
 
 
 def model_values(model: mujoco.MjModel) -> dict:
-    """The [device] values a compiled model holds (the inverse of the tree edits)."""
+    """The [device] values a compiled model holds (the inverse of the tree edits).
+
+    For a five-bar (`passive_haptic.device.kinematics`) the arm's geometry keys carry its
+    nearest analogues, for reports and the arm-only reach heuristics: `base_m` the mid-point of
+    the two base joints, link 1/2 the proximal/distal lengths of chain 1, the masses of
+    chain 1's bodies, reduction ratios C[0, 0] and C[1, 1]. The five-bar's geometry keys cannot
+    be set from a scenario (its tree edits are the arm's): the model file is its source.
+    """
+    from passive_haptic.device import kinematics
+
+    try:
+        kind = kinematics.device_kind(model)
+    except ValueError as err:
+        raise ScenarioError(str(err)) from None
+    if kind == kinematics.FIVE_BAR:
+        return _five_bar_values(model)
     try:
         geo = DeviceGeometry.from_model(model)
         mass = {name: float(model.body_mass[model.body(name).id]) for name in ("link1", "link2", "handle")}
@@ -134,6 +149,30 @@ def model_values(model: mujoco.MjModel) -> dict:
         "brake_armature_kg_m2": armature, "timestep_s": float(model.opt.timestep),
         "noslip_iterations": int(model.opt.noslip_iterations),
     }
+
+
+def _five_bar_values(model: mujoco.MjModel) -> dict:
+    from passive_haptic.device.five_bar import FiveBarGeometry
+
+    geo = FiveBarGeometry.from_model(model)
+    base = geo.base_m.mean(axis=0)
+    mass = {name: float(model.body_mass[model.body(name).id])
+            for name in ("proximal1", "distal1", "handle")}
+    return {
+        "base_m": (float(base[0]), float(base[1])), "link1_length_m": geo.proximal_m[0],
+        "link2_length_m": geo.distal_m[0], "link1_mass_kg": mass["proximal1"],
+        "link2_mass_kg": mass["distal1"], "handle_mass_kg": mass["handle"],
+        "reduction_ratio_1": float(geo.coupling[0, 0]),
+        "reduction_ratio_2": float(geo.coupling[1, 1]),
+        "brake_armature_kg_m2": float(model.tendon_armature[model.tendon("brake1").id]),
+        "timestep_s": float(model.opt.timestep),
+        "noslip_iterations": int(model.opt.noslip_iterations),
+    }
+
+
+def compiled_model(scenario) -> mujoco.MjModel:
+    """The scenario's compiled device model (cached, shared: read it, never write it)."""
+    return _compiled(scenario.model_path, _user_device_keys(scenario), scenario.source).model.ptr
 
 
 _COMPILED: "collections.OrderedDict[tuple, Physics]" = collections.OrderedDict()

@@ -82,6 +82,10 @@ def run_scenario(scenario: Scenario, controller: str | None = None,
       ScenarioError: unknown controller.
       SimulationError: NaN, divergence or a MuJoCo warning, with the time and state.
     """
+    if not setup.is_arm(scenario):  # any other device: the m-brake runner
+        from passive_haptic.sim import runner_m
+
+        return runner_m.run_scenario(scenario, controller, progress, on_chunk, chunk_ticks)
     run = setup.prepare(scenario, controller)
     scenario, physics = run.scenario, run.physics
     started = time.perf_counter()

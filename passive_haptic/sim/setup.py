@@ -81,6 +81,17 @@ def check_brake_count(ctrl: Controller, n_brakes: int, source: str) -> None:
                             f"{counts}-brake devices; this device has {n_brakes} brakes")
 
 
+def is_arm(scenario: Scenario) -> bool:
+    """The scenario's device is the coupled tendon arm (the fast 2-brake loop runs it)."""
+    from passive_haptic.device import kinematics
+    from passive_haptic.device.model import compiled_model
+
+    try:
+        return kinematics.device_kind(compiled_model(scenario)) == kinematics.ARM
+    except ValueError as err:
+        raise ScenarioError(f"{scenario.source}: 'device.model': {err}") from None
+
+
 def initial_joint_angles(scenario: Scenario, geometry: DeviceGeometry) -> np.ndarray:
     """Joint angles putting the handle at operator.start_m, elbow θ2 < 0."""
     return fme.inverse(scenario.operator.start_m, geometry.base_m, geometry.link1_m,
@@ -100,6 +111,7 @@ def prepare(scenario: Scenario, controller: str | None = None) -> RunSetup:
     if controller is not None and controller != scenario.controller.kind:
         scenario = scenario.with_overrides({"controller.kind": controller})
     ctrl = make_controller(scenario)
+    check_brake_count(ctrl, 2, scenario.source)
     physics = build_physics(scenario)
     m, d = physics.model.ptr, physics.data.ptr
     geometry = DeviceGeometry.from_model(m)

@@ -1,0 +1,311 @@
+r"""The generic runner: any shipped planar device with m ≥ 2 brakes (the five-bar, two or four).
+
+`passive_haptic.sim.runner.run_scenario` hands a scenario here when its model is not the
+coupled tendon arm; the arm keeps its own lean loop (bit for bit, tests/test_fastpath.py). The
+tick is the arm's, generalized (SPEC §4 for m brakes, `passive_haptic.control.fme_m`):
+
+  1. true state from MuJoCo: base joints q = (j1, j2), handle position from the `handle` site
+     and its velocity v = J_site q̇ over all dofs (`mj_kinematics`, `mj_comPos`, `mj_jacSite`
+     at this tick's qpos);
+  2. encoders on every brake shaft, θB_i = c_i·q quantized; measured base angles
+     q_m = C⁺ θB_m (least squares, C⁺ = (CᵀC)⁻¹Cᵀ; C⁻¹ for m = 2); measured handle P(q_m) and
+     loop-closed Jacobian J(q_m) (`passive_haptic.device.kinematics`: analytic for the
+     five-bar); shaft rates by the arm's backward difference + low-pass (+ noise), one per
+     brake; estimated velocity v = G θ̇B with G = J C⁺;
+  3. the hand force (the same operator), applied as generalized forces J_siteᵀ F over all dofs
+     (held over the tick); the F/T reading adds bias and noise;
+  4. Fd at the VE rate (held); controller.desired_force → `fme_m.constrain_m` (reference forces
+     R_i+ = J⁻ᵀ c_iᵀ, hand torques Jᵀ F_meas) → controller.alpha → commands |α τ_i| clipped;
+  5. the common passivity observer of SPEC §5, unchanged;
+  6. physics substeps: each brake's lag, its tendon's frictionloss, mj_step; the brake energy
+     Σ_i f_i (c_i·q̇) h from MuJoCo's tendon-friction constraint forces f_i (the closure's own
+     constraint force is left out: it is not a brake's).
+
+Noise: one generator seeded with the scenario's seed draws the F/T noise (n × 2) first, then the
+shaft-rate noise (n × m). Same seed, same trace.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import mujoco
+import numpy as np
+
+from passive_haptic.analysis import metrics
+from passive_haptic.control import fme_m
+from passive_haptic.control.controllers import ControlState, Controller
+from passive_haptic.device import brakes, kinematics, sensors
+from passive_haptic.device.model import build_physics
+from passive_haptic.environments import hand, walls
+from passive_haptic.errors import ScenarioError, SimulationError
+from passive_haptic.scenario import Scenario
+from passive_haptic.sim import setup
+from passive_haptic.sim.recording import Recording
+
+_BAD_STATE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
+                       mujoco.mjtWarning.mjWARN_BADQVEL)
+_FRICTION_TENDON = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON)
+DIVERGENCE_SPEED_M_PER_S = 100.0
+
+
+def prepare(scenario: Scenario, controller: str | None = None):
+    """(scenario, controller, physics, kinematics, wall, operator, ft noise, rate noise)."""
+    if controller is not None and controller != scenario.controller.kind:
+        scenario = scenario.with_overrides({"controller.kind": controller})
+    ctrl = setup.make_controller(scenario)
+    physics = build_physics(scenario)
+    m, d = physics.model.ptr, physics.data.ptr
+    try:
+        kin = kinematics.for_model(m)
+    except ValueError as err:
+        raise ScenarioError(f"{scenario.source}: 'device.model': {err}") from None
+    setup.check_brake_count(ctrl, kin.n_brakes, scenario.source)
+    dev = scenario.device
+    n_ticks = scenario.n_ticks
+    rng = np.random.default_rng(scenario.seed)
+    ft = rng.normal(0.0, dev.ft_noise_N, size=(n_ticks, 2)) if dev.ft_noise_N > 0 else None
+    vel = (rng.normal(0.0, dev.velocity_noise_rad_per_s, size=(n_ticks, kin.n_brakes))
+           if dev.velocity_noise_rad_per_s > 0 else None)
+    wall = walls.make_wall(scenario.wall)
+    try:
+        d.qpos[:] = kin.qpos_at(scenario.operator.start_m)
+    except ValueError as err:
+        raise ScenarioError(f"{scenario.source}: 'operator.start_m': {err}") from None
+    d.qvel[:] = 0.0
+    m.tendon_frictionloss[:] = 0.0
+    mujoco.mj_forward(m, d)
+    return scenario, ctrl, physics, kin, wall, hand.make(scenario, wall), ft, vel
+
+
+def run_scenario(scenario: Scenario, controller: str | None = None, progress=None,
+                 on_chunk=None, chunk_ticks: int = 250):
+    """As `passive_haptic.sim.runner.run_scenario`, for any device (returns its RunResult)."""
+    from passive_haptic.sim.runner import RunResult
+
+    prepared = prepare(scenario, controller)
+    scenario, physics = prepared[0], prepared[2]
+    started = time.perf_counter()
+    rec, completed = _loop(prepared, progress, on_chunk, chunk_ticks)
+    wall_time = time.perf_counter() - started
+    values = metrics.compute(rec, scenario)
+    values["sim_time_s"] = rec.n * scenario.control_period_s
+    values["wall_time_s"] = wall_time
+    values["completed"] = completed
+    return RunResult(scenario, scenario.controller.kind, values, rec, completed, physics)
+
+
+def _loop(prepared, progress, on_chunk, chunk_ticks):
+    scenario, ctrl, physics, kin, wall, operator, ft_all, vel_all = prepared
+    m, d = physics.model.ptr, physics.data.ptr
+    dev = scenario.device
+    n_ticks, dt, substeps = scenario.n_ticks, scenario.control_period_s, scenario.substeps
+    h = m.opt.timestep
+    C = kin.coupling
+    nb = kin.n_brakes
+    rec = Recording(n_ticks, nb)
+    cols = rec.columns
+    table = rec.table
+    Cp = np.linalg.pinv(C)  # 2 × m, C⁺
+    c = C.tolist()
+    cp = Cp.tolist()
+    share = fme_m.share_matrix(C).tolist()
+    tendon = [m.tendon(f"brake{i + 1}").id for i in range(nb)]
+    ia, ib = kin.qpos_adr
+    da, db = kin.dof_adr
+    fj = kin.forward_jacobian
+    site = m.site("handle").id
+    jac = np.zeros((3, m.nv))
+    quantum = sensors.quantum_rad(dev.encoder_counts_per_rev)
+    beta = sensors.filter_gain(dev.velocity_filter_hz, dt)
+    gain = brakes.lag_gain(h, brakes.time_constant_s(dev.brake_response_time_s,
+                                                     dev.brake_response_reading))
+    threshold = dev.stick_threshold_rad_per_s
+    tau_max = dev.brake_max_torque_N_m
+    bias_x, bias_y = dev.ft_bias_N
+    wall_evaluate, wall_force, wall_gap = wall.evaluate, wall.desired_force, wall.gap
+    ticks_per_update = scenario.ticks_per_update
+    force_of = operator.force
+    state = ControlState(dt, nb)
+    state.stick_threshold_rad_per_s = threshold
+    _, nx, ny = wall_evaluate(*scenario.operator.start_m)
+    state.nd_x, state.nd_y = nx, ny
+    own_desired = type(ctrl).desired_force is not Controller.desired_force
+    own_alpha = type(ctrl).alpha is not Controller.alpha
+    shaft_rate, G = state.shaft_rate_rad_per_s, state.G
+    constrain = fme_m.constrain_m
+    qpos, qvel, qfa, friction = d.qpos, d.qvel, d.qfrc_applied, m.tendon_frictionloss
+    warnings = [d.warning[int(w)] for w in _BAD_STATE_WARNINGS]
+    step, kinematics_of, com_pos, jac_site = (mujoco.mj_step, mujoco.mj_kinematics,
+                                             mujoco.mj_comPos, mujoco.mj_jacSite)
+    site_xpos = d.site_xpos[site]
+    rng_b = range(nb)
+    tid_to_brake = {t: i for i, t in enumerate(tendon)}
+
+    def shafts(q1, q2):
+        return [ci[0] * q1 + ci[1] * q2 for ci in c]
+
+    q1, q2 = float(qpos[ia]), float(qpos[ib])
+    prev = [round(v / quantum) * quantum for v in shafts(q1, q2)]
+    w = [0.0] * nb
+    we = [0.0] * nb
+    tau = [0.0] * nb
+    cmd = [0.0] * nb
+    tau_out, ax, ay, rx, ry = ([0.0] * nb for _ in range(5))
+    fdx = fdy = 0.0
+    in_wall = False
+    passivity = force_prev = energy = 0.0
+    completed = True
+    k = last_chunk = 0
+    try:
+        for k in range(n_ticks):
+            t = k * dt
+            qs, vs = qpos.tolist(), qvel.tolist()
+            if not all(math.isfinite(v) for v in qs + vs):
+                raise SimulationError("non-finite state", t, f"qpos = {qs}, qvel = {vs}")
+            q1, q2 = qs[ia], qs[ib]
+            dq1, dq2 = vs[da], vs[db]
+            kinematics_of(m, d)
+            com_pos(m, d)
+            jac_site(m, d, jac, None, site)
+            x, y = float(site_xpos[0]), float(site_xpos[1])
+            vx, vy = (float(v) for v in jac[:2] @ qvel)
+            if vx * vx + vy * vy > DIVERGENCE_SPEED_M_PER_S ** 2:
+                raise SimulationError("divergence: handle speed above "
+                                      f"{DIVERGENCE_SPEED_M_PER_S:g} m/s", t,
+                                      f"v = ({vx:.3g}, {vy:.3g}) m/s, q = ({q1:.4f}, {q2:.4f})")
+            # Encoders, measured kinematics, shaft-rate estimates.
+            meas = [round(v / quantum) * quantum for v in shafts(q1, q2)]
+            qm1 = sum(cp[0][i] * meas[i] for i in rng_b)
+            qm2 = sum(cp[1][i] * meas[i] for i in rng_b)
+            xm, ym, a11, a12, a21, a22 = fj(qm1, qm2)
+            for i in rng_b:
+                w[i] += beta * ((meas[i] - prev[i]) / dt - w[i])
+                we[i] = w[i] + (vel_all[k, i] if vel_all is not None else 0.0)
+            prev = meas
+            # G = J C⁺ (2 × m); v_est = G θ̇B; R_i+ = J⁻ᵀ c_iᵀ.
+            vex = vey = 0.0
+            det = a11 * a22 - a12 * a21
+            for i in rng_b:
+                g1 = a11 * cp[0][i] + a12 * cp[1][i]
+                g2 = a21 * cp[0][i] + a22 * cp[1][i]
+                G[0, i], G[1, i] = g1, g2
+                vex += g1 * we[i]
+                vey += g2 * we[i]
+                c1, c2 = c[i]
+                rx[i] = (a22 * c1 - a21 * c2) / det
+                ry[i] = (a11 * c2 - a12 * c1) / det
+            shaft_rate[:] = we
+            # Hand and F/T sensor.
+            fhx, fhy = force_of(t, x, y, vx, vy)
+            fmx, fmy = fhx + bias_x, fhy + bias_y
+            if ft_all is not None:
+                fmx, fmy = fmx + float(ft_all[k, 0]), fmy + float(ft_all[k, 1])
+            if k % ticks_per_update == 0:
+                delta, nx, ny = wall_evaluate(xm, ym)
+                if delta > 0.0:
+                    fdx, fdy = wall_force(xm, ym, vex, vey)
+                    in_wall = True
+                else:
+                    fdx, fdy, in_wall = 0.0, 0.0, False
+                state.nd_x, state.nd_y = nx, ny
+            st = state
+            st.t_s = t
+            st.fd_x, st.fd_y, st.in_wall = fdx, fdy, in_wall
+            st.v_x, st.v_y, st.fh_x, st.fh_y = vex, vey, fmx, fmy
+            st.gap_m = wall_gap(xm, ym)
+            st.x_meas_m, st.y_meas_m = xm, ym
+            dfx, dfy = ctrl.desired_force(st) if own_desired else (fdx, fdy)
+            tqx, tqy = a11 * fmx + a21 * fmy, a12 * fmx + a22 * fmy
+            region, fcx, fcy = constrain(dfx, dfy, rx, ry, we, share, tqx, tqy, threshold,
+                                         tau_out, ax, ay)
+            st.fc_x, st.fc_y, st.region = fcx, fcy, region
+            alpha = ctrl.alpha(st) if own_alpha else 1.0
+            for i in rng_b:
+                v = abs(alpha * tau_out[i])
+                cmd[i] = tau_max if v > tau_max else v
+            passivity += force_prev * (vx * nx + vy * ny) * dt
+            force_prev = -alpha * (fcx * nx + fcy * ny)
+            # Physics: the hand force as generalized forces over all dofs, held over the tick.
+            qfa[:] = jac[0] * fhx + jac[1] * fhy
+            for _ in range(substeps):
+                for i in rng_b:
+                    tau[i] += (cmd[i] - tau[i]) * gain
+                    friction[tendon[i]] = tau[i]
+                step(m, d)
+                u = qvel.tolist()
+                u1, u2 = u[da], u[db]
+                for r_type, r_id, r_force in zip(d.efc_type.tolist(), d.efc_id.tolist(),
+                                                 d.efc_force.tolist()):
+                    if r_type == _FRICTION_TENDON and r_id in tid_to_brake:
+                        ci = c[tid_to_brake[r_id]]
+                        energy += r_force * (ci[0] * u1 + ci[1] * u2) * h
+            for wn in warnings:
+                if wn.number:
+                    raise SimulationError(
+                        f"MuJoCo warning {_warning_names(d)} (bad state, simulation reset)", t,
+                        f"q = ({q1:.4f}, {q2:.4f}) rad, hand force = ({fhx:.3g}, {fhy:.3g}) N, "
+                        f"brake commands = ({', '.join(f'{v:.3g}' for v in cmd)}) N·m")
+            delta_true = -wall_gap(x, y)
+            row = table[k]
+            row[cols["t_s"]] = t
+            row[cols["q_rad"]] = (q1, q2)
+            row[cols["handle_pos_m"]] = (x, y)
+            row[cols["handle_vel_m_per_s"]] = (vx, vy)
+            row[cols["handle_pos_meas_m"]] = (xm, ym)
+            row[cols["handle_vel_est_m_per_s"]] = (vex, vey)
+            row[cols["shaft_rate_rad_per_s"]] = [ci[0] * dq1 + ci[1] * dq2 for ci in c]
+            row[cols["shaft_rate_est_rad_per_s"]] = we
+            row[cols["desired_force_N"]] = (fdx, fdy)
+            row[cols["controller_desired_force_N"]] = (dfx, dfy)
+            row[cols["control_force_N"]] = (fcx, fcy)
+            row[cols["command_force_N"]] = (alpha * fcx, alpha * fcy)
+            row[cols["hand_force_N"]] = (fhx, fhy)
+            row[cols["hand_force_meas_N"]] = (fmx, fmy)
+            row[cols["alpha"]] = alpha
+            row[cols["region"]] = region
+            row[cols["brake_command_N_m"]] = cmd
+            row[cols["brake_torque_N_m"]] = tau
+            row[cols["penetration_m"]] = delta_true if delta_true > 0.0 else 0.0
+            row[cols["passivity_J"]] = passivity
+            row[cols["brake_energy_J"]] = energy
+            if k + 1 - last_chunk >= chunk_ticks:
+                rec.n = k + 1
+                _check_finite(rec, last_chunk, k + 1)
+                if on_chunk is not None:
+                    on_chunk(rec, last_chunk, k + 1)
+                if progress is not None:
+                    progress((k + 1) / n_ticks)
+                last_chunk = k + 1
+        k = n_ticks
+    except KeyboardInterrupt:
+        completed = False
+    except (ArithmeticError, ValueError) as err:
+        if isinstance(err, ScenarioError):
+            raise
+        raise SimulationError(f"numerical fault in the control loop ({type(err).__name__}: {err})",
+                              k * dt, f"tick {k}, q = ({q1:.4f}, {q2:.4f}) rad") from err
+    rec.n = k
+    _check_all_warnings(d, rec.n * dt)
+    _check_finite(rec, last_chunk, rec.n)
+    if on_chunk is not None and rec.n > last_chunk:
+        on_chunk(rec, last_chunk, rec.n)
+    return rec, completed
+
+
+def _check_finite(rec, start, end):
+    from passive_haptic.sim.runner import _check_finite as check
+
+    check(rec, start, end)
+
+
+def _warning_names(d) -> str:
+    return ", ".join(mujoco.mjtWarning(i).name for i, w in enumerate(d.warning) if w.number)
+
+
+def _check_all_warnings(d, t):
+    for i, w in enumerate(d.warning):
+        if w.number:
+            raise SimulationError(f"MuJoCo warning {mujoco.mjtWarning(i).name} "
+                                  f"(x{w.number}, last info {w.lastinfo})", t)
