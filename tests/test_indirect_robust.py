@@ -58,7 +58,7 @@ def _states(result):
         st.nd_x, st.nd_y = nx, ny
         st.v_x, st.v_y = (float(v) for v in rec["handle_vel_est_m_per_s"][k])
         st.fh_x, st.fh_y = (float(v) for v in rec["hand_force_meas_N"][k])
-        st.w1, st.w2 = (float(v) for v in rec["shaft_rate_est_rad_per_s"][k])
+        st.shaft_rate_rad_per_s[:] = rec["shaft_rate_est_rad_per_s"][k]
         st.fc_x, st.fc_y = (float(v) for v in rec["control_force_N"][k])
         st.region = int(rec["region"][k])
         xm, ym = (float(v) for v in rec["handle_pos_meas_m"][k])

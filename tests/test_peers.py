@@ -13,13 +13,13 @@ from tests.conftest import SCENARIO_DIR
 
 def _state(G=((0.3, 0.05), (0.1, 0.25)), gap=-2e-4, fd=(0.0, -2e3), fh=(0.5, 2.0), w=(0.0, 0.0)):
     s = ControlState(1e-3)
-    (s.g11, s.g12), (s.g21, s.g22) = G
+    s.G[:] = G
     s.nd_x, s.nd_y = 0.0, -1.0
     s.gap_m = gap
     s.fd_x, s.fd_y = fd
     s.in_wall = fd != (0.0, 0.0)
     s.fh_x, s.fh_y = fh
-    s.w1, s.w2 = w
+    s.shaft_rate_rad_per_s[:] = w
     return s
 
 

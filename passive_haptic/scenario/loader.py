@@ -360,7 +360,10 @@ def _cross_checks(s: Scenario) -> None:
     dx, dy = start[0] - dev.base_m[0], start[1] - dev.base_m[1]
     reach = math.hypot(dx, dy)
     l1, l2 = dev.link1_length_m, dev.link2_length_m
-    if not (abs(l1 - l2) + 1e-6 < reach < l1 + l2 - 1e-6):
+    kin = _kinematics(s)
+    if kin is not None:  # not the arm: the device's own workspace
+        _check_device_reach(s, kin)
+    elif not (abs(l1 - l2) + 1e-6 < reach < l1 + l2 - 1e-6):
         raise ScenarioError(
             f"{src}: 'operator.start_m' = [{start[0]:g}, {start[1]:g}] is outside the workspace "
             f"(distance {reach:.4f} m from the base, reachable {abs(l1 - l2):.4f}..{l1 + l2:.4f} m)")
@@ -387,6 +390,49 @@ def _cross_checks(s: Scenario) -> None:
         if abs(t_along) < 1e-9:
             raise ScenarioError(f"{src}: 'operator.direction' is normal to the wall; its "
                                 "projection onto the wall is zero")
+
+
+def _kinematics(s: Scenario):
+    """The device's `passive_haptic.device.kinematics.Kinematics`, or None for the arm (whose
+    reach is the annulus checked here from the [device] values)."""
+    from passive_haptic.device import kinematics
+    from passive_haptic.device.model import compiled_model
+
+    try:
+        kin = kinematics.for_model(compiled_model(s))
+    except ValueError as err:
+        raise ScenarioError(f"{s.source}: 'device.model': {err}") from None
+    return None if kin.kind == kinematics.ARM else kin
+
+
+REACH_STEP_S = 0.01  # the operator's reference path is checked at this spacing
+
+
+def _check_device_reach(s: Scenario, kin) -> None:
+    """The start and the operator's reference path lie in the device's workspace (away from its
+    singularities: `passive_haptic.device.kinematics`)."""
+    from passive_haptic.environments import hand
+
+    start = s.operator.start_m
+    if not kin.reachable(start):
+        raise ScenarioError(
+            f"{s.source}: 'operator.start_m' = [{start[0]:g}, {start[1]:g}] is outside the "
+            f"workspace of the {kin.describe}")
+    try:
+        reference = hand.reference_of(hand.make(s))
+    except ValueError:
+        return  # _check_operator reports it
+    if reference is None:
+        return
+    n = max(1, int(math.ceil(s.duration_s / REACH_STEP_S)))
+    for i in range(n + 1):
+        t = min(i * REACH_STEP_S, s.duration_s)
+        x, y = reference(t)
+        if not kin.reachable((x, y)):
+            raise ScenarioError(
+                f"{s.source}: 'operator': the hand's reference leaves the workspace of the "
+                f"{kin.describe} at t = {t:.2f} s, at [{x:.4f}, {y:.4f}] m; shorten the run, "
+                "slow the operator or move its start")
 
 
 def _check_operator(s: Scenario, wall) -> None:
