@@ -104,7 +104,6 @@ def for_model(model: mujoco.MjModel) -> Kinematics:
 
 
 def _arm(model, C, qadr, dadr) -> Kinematics:
-    from passive_haptic.control import fme
     from passive_haptic.device.model import DeviceGeometry
 
     g = DeviceGeometry.from_model(model)
@@ -123,8 +122,12 @@ def _arm(model, C, qadr, dadr) -> Kinematics:
             raise ValueError(f"position ({p[0]:g}, {p[1]:g}) is out of reach "
                              f"({reach:.4f} m from the base, reachable {abs(l1 - l2):.4f}.."
                              f"{l1 + l2:.4f} m)")
+        # elbow θ2 < 0 (the paper's case), as `passive_haptic.control.fme.inverse`
+        dx, dy = p[0] - bx, p[1] - by
+        q2 = -math.acos((dx * dx + dy * dy - l1 * l1 - l2 * l2) / (2 * l1 * l2))
+        q1 = math.atan2(dy, dx) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
         out = np.zeros(model.nq)
-        out[list(qadr)] = fme.inverse(p, g.base_m, l1, l2, elbow_sign=-1.0)
+        out[list(qadr)] = (q1, q2)
         return out
 
     return Kinematics(ARM, C, qadr, dadr, fj, qpos_at,

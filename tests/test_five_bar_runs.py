@@ -1,0 +1,140 @@
+"""The five-bar runs (m-brake runner, sim/runner_m.py): the physics battery of tests/test_physics.py
+for both shipped scenes and every built-in controller, determinism, timestep convergence, the
+Jacobian the runner uses, and the generic runner against the arm's fast loop."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import passive_haptic as ph
+from passive_haptic.control.controllers import registry
+from passive_haptic.device import kinematics
+from passive_haptic.errors import ScenarioError
+from passive_haptic.sim import runner_m
+
+SCENES = ("five_bar_plain_wall", "five_bar_pter_plain_wall")
+CONTROLLERS = tuple(registry.names())
+# Measured: the brake energy's per-tick increment f·q̇_after reads up to +1.4e-8 J on ~12 of
+# 4000 ticks, each the first tick a brake engages on a slipping shaft (0 → 0.48 N·m in one
+# tick; the stiff friction reference of the scenes, 1 ms = 2 timesteps, stops the light shaft
+# within the step); at half the timestep none is positive (test below). Net work never > 0.
+ENGAGEMENT_BOUND_J = 3e-8
+
+
+@pytest.fixture(scope="module")
+def runs():
+    cache = {}
+
+    def get(name, kind, overrides=None):
+        key = (name, kind, tuple(sorted((overrides or {}).items())))
+        if key not in cache:
+            s = ph.load_scenario(name)
+            cache[key] = ph.run_scenario(s.with_overrides(overrides) if overrides else s,
+                                         controller=kind)
+        return cache[key]
+    return get
+
+
+def _n_brakes(name):
+    return ph.load_scenario(name) and (4 if "pter" in name else 2)
+
+
+def _supported(kind, n_brakes):
+    sup = registry.get(kind).supported_brakes
+    return sup is None or n_brakes in sup
+
+
+@pytest.mark.parametrize("name", SCENES)
+@pytest.mark.parametrize("kind", CONTROLLERS)
+def test_every_controller_runs_passive_brakes_without_warning(runs, name, kind):
+    n_brakes = _n_brakes(name)
+    if not _supported(kind, n_brakes):
+        with pytest.raises(ScenarioError, match=f"controller '{kind}' supports only"):
+            runs(name, kind)
+        return
+    result = runs(name, kind)
+    assert result.completed
+    rec = result.recording
+    assert rec["brake_torque_N_m"].shape == (rec.n, n_brakes)
+    assert np.all(np.isfinite(rec.table[: rec.n]))
+    energy = rec["brake_energy_J"]
+    assert np.all(energy <= 0.0), "the brakes' net work must never be positive"
+    assert np.diff(energy).max() <= ENGAGEMENT_BOUND_J
+    assert result.metrics["brake_energy_J"] < 0.0
+    assert rec["brake_command_N_m"].max() <= ph.load_scenario(name).device.brake_max_torque_N_m
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_halving_the_timestep_removes_the_positive_engagement_ticks(runs, name):
+    """At 0.25 ms the worst tick reads +2.1e-12 J (P-TER; 0 with two brakes), the arm's
+    measurement-discretization level (tests/test_physics.py bounds it at 1e-11 J)."""
+    result = runs(name, "none", {"device.timestep_s": 0.00025})
+    assert np.diff(result.recording["brake_energy_J"]).max() <= 1e-11
+
+
+def test_same_seed_same_trace_other_seed_other_trace(runs):
+    name = "five_bar_pter_plain_wall"
+    a = runs(name, "direct").recording
+    b = ph.run_scenario(ph.load_scenario(name), controller="direct").recording
+    c = runs(name, "direct", {"seed": 1}).recording
+    assert np.array_equal(a.table[: a.n], b.table[: b.n])
+    assert not np.array_equal(a["hand_force_meas_N"], c["hand_force_meas_N"])
+
+
+@pytest.mark.parametrize("name,kind", [("five_bar_plain_wall", "none"),
+                                       ("five_bar_plain_wall", "direct"),
+                                       ("five_bar_pter_plain_wall", "indirect_robust")])
+def test_a_finer_timestep_does_not_change_the_answer_materially(runs, name, kind):
+    """0.5 ms vs 0.25 ms. (Not P-TER's `none`: whether its brakes jam the slide is decided by
+    effects at the noise level, and differs between timesteps as between seeds.)"""
+    a, b = runs(name, kind).metrics, runs(name, kind, {"device.timestep_s": 0.00025}).metrics
+    assert b["max_penetration_m"] == pytest.approx(a["max_penetration_m"], rel=0.25)
+    assert b["tangential_distance_m"] == pytest.approx(a["tangential_distance_m"], rel=0.03)
+    assert b["mean_tangential_hand_force_N"] == pytest.approx(a["mean_tangential_hand_force_N"],
+                                                              rel=0.15)
+    assert abs(b["contact_count"] - a["contact_count"]) <= 2
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_loop_closed_jacobian_matches_mujoco_site_velocity(runs, name):
+    """The runner's analytic J(q) (kinematics.for_model) maps the true base rates to the handle
+    velocity MuJoCo's mj_jacSite gives over all dofs: J C⁺ (C q̇) = J_site q̇."""
+    result = runs(name, "none")
+    rec = result.recording
+    kin = kinematics.for_model(result.physics.model.ptr)
+    Cp = np.linalg.pinv(kin.coupling)
+    worst = 0.0
+    for k in range(0, rec.n, 97):
+        _, _, j11, j12, j21, j22 = kin.forward_jacobian(*rec["q_rad"][k])
+        qdot = Cp @ rec["shaft_rate_rad_per_s"][k]
+        v = np.array([[j11, j12], [j21, j22]]) @ qdot
+        v_site = rec["handle_vel_m_per_s"][k]
+        worst = max(worst, float(np.abs(v - v_site).max() / (np.linalg.norm(v_site) + 1e-3)))
+    # measured 3e-4: the soft closure lets the chains' velocities disagree slightly
+    assert worst < 2e-3
+    x, y, *_ = kin.forward_jacobian(*rec["q_rad"][-1])
+    assert np.allclose((x, y), rec["handle_pos_m"][-1], atol=1e-6)
+
+
+@pytest.mark.parametrize("kind", ["none", "direct", "indirect", "sdof"])
+def test_generic_runner_on_the_arm_agrees_with_the_fast_loop(kind):
+    """The m-brake runner, given the arm, reproduces the arm's own loop to rounding."""
+    s = ph.load_scenario("plain_wall_50hz")
+    a = ph.run_scenario(s, controller=kind).recording
+    b = runner_m.run_scenario(s, controller=kind).recording
+    assert np.abs(a["handle_pos_m"] - b["handle_pos_m"]).max() < 1e-12
+    assert np.abs(a["brake_command_N_m"] - b["brake_command_N_m"]).max() < 1e-9
+    assert np.abs(a["brake_energy_J"] - b["brake_energy_J"]).max() < 1e-12
+
+
+@pytest.mark.parametrize("overrides,key", [({"operator.start_m": [0.40, 0.30]}, "operator.start_m"),
+                                           ({"duration_s": 12.0}, "'operator'")])
+def test_start_or_path_outside_the_workspace_is_a_clear_error(overrides, key):
+    with pytest.raises(ScenarioError, match=key) as err:
+        ph.load_scenario("five_bar_plain_wall").with_overrides(overrides)
+    assert "workspace of the five-bar" in str(err.value)
+
+
+def test_start_inside_the_workspace_loads():
+    ph.load_scenario("five_bar_plain_wall").with_overrides({"operator.start_m": [0.12, 0.21]})
