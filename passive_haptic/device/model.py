@@ -175,6 +175,17 @@ def compiled_model(scenario) -> mujoco.MjModel:
     return _compiled(scenario.model_path, _user_device_keys(scenario), scenario.source).model.ptr
 
 
+def compiled_kinematics(scenario):
+    """The `passive_haptic.device.kinematics.Kinematics` of the scenario's device.
+
+    Raises:
+      ValueError: the model is no device the runners know (docs/devices.md).
+    """
+    from passive_haptic.device import kinematics
+
+    return kinematics.for_model(compiled_model(scenario))
+
+
 _COMPILED: "collections.OrderedDict[tuple, Physics]" = collections.OrderedDict()
 _COMPILED_MAX = 16
 

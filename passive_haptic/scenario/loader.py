@@ -395,14 +395,13 @@ def _cross_checks(s: Scenario) -> None:
 def _kinematics(s: Scenario):
     """The device's `passive_haptic.device.kinematics.Kinematics`, or None for the arm (whose
     reach is the annulus checked here from the [device] values)."""
-    from passive_haptic.device import kinematics
-    from passive_haptic.device.model import compiled_model
+    from passive_haptic.device.model import compiled_kinematics
 
     try:
-        kin = kinematics.for_model(compiled_model(s))
+        kin = compiled_kinematics(s)
     except ValueError as err:
         raise ScenarioError(f"{s.source}: 'device.model': {err}") from None
-    return None if kin.kind == kinematics.ARM else kin
+    return None if kin.kind == "coupled_tendon_arm" else kin
 
 
 REACH_STEP_S = 0.01  # the operator's reference path is checked at this spacing
