@@ -20,9 +20,14 @@ def add_parser(sub) -> None:
     p = sub.add_parser("fme", help="draw the passive FMEs at a pose (paper Figs. 2-3)",
                        description="Draws the passive FMEs at a pose (Fig. 2) and, with "
                                    "--velocity, the force approximation of Fig. 3.")
-    p.add_argument("--theta1-deg", type=float, required=True, help="joint 1 angle, degrees")
-    p.add_argument("--theta2-deg", type=float, required=True,
-                   help="joint 2 angle relative to link 1, degrees")
+    p.add_argument("--theta1-deg", type=float, help="joint 1 angle, degrees (without --model)")
+    p.add_argument("--theta2-deg", type=float,
+                   help="joint 2 angle relative to link 1, degrees (without --model)")
+    p.add_argument("--model", metavar="NAME",
+                   help="a shipped device (coupled_tendon_arm, five_bar, five_bar_pter): its "
+                        "passive FMEs and all 2m reference forces at the handle position --at")
+    p.add_argument("--at", type=float, nargs=2, metavar=("X", "Y"), default=(0.1, 0.225),
+                   help="handle position with --model, m (default 0.1 0.225)")
     p.add_argument("--coupling", choices=("identity", "tendon"), default="identity",
                    help="identity: brakes on the joints, l1 = l2 (the paper's figures); "
                         "tendon: the device's coupled tendon drive (default model geometry)")
@@ -36,6 +41,13 @@ def add_parser(sub) -> None:
 def main(args) -> int:
     plot = pathlib.Path(args.plot)
     check_target(plot, suffix=".png", option="--plot")
+    if args.model is not None:
+        from passive_haptic.cli.fme_model import main_model  # matplotlib only when it runs
+
+        return main_model(args, plot)
+    for name in ("theta1_deg", "theta2_deg"):
+        if getattr(args, name) is None:
+            raise ScenarioError(f"--{name.replace('_', '-')} is required (or give --model NAME)")
     for name in ("theta1_deg", "theta2_deg"):
         if not math.isfinite(getattr(args, name)):
             raise ScenarioError(f"--{name.replace('_', '-')} must be a finite number")
