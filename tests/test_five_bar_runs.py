@@ -138,3 +138,39 @@ def test_start_or_path_outside_the_workspace_is_a_clear_error(overrides, key):
 
 def test_start_inside_the_workspace_loads():
     ph.load_scenario("five_bar_plain_wall").with_overrides({"operator.start_m": [0.12, 0.21]})
+
+
+def test_trace_of_four_brakes_holds_every_brake(tmp_path):
+    from passive_haptic.output import trace, trace_read
+
+    path = tmp_path / "pter.rrd"
+    trace.run_traced(ph.load_scenario("five_bar_pter_plain_wall").with_overrides(
+        {"duration_s": 0.5}), "direct", rrd_path=path)
+    entities = trace_read.entity_paths(path)
+    for i in range(1, 5):
+        assert f"device/brake{i}/torque_N_m" in entities
+        assert f"device/brake{i}/stuck" in entities
+    assert "device/brake5/torque_N_m" not in entities
+    assert "world/handle/fme/reference" in entities
+
+
+@pytest.mark.parametrize("model,n_refs", [("coupled_tendon_arm", 2), ("five_bar", 2),
+                                          ("five_bar_pter", 4)])
+def test_fme_command_draws_every_shipped_device(tmp_path, capsys, model, n_refs):
+    from passive_haptic.cli.app import main
+
+    plot = tmp_path / "fme.png"
+    assert main(["fme", "--model", model, "--velocity", "0.03", "0", "--plot", str(plot)]) == 0
+    out = capsys.readouterr().out
+    assert plot.is_file()
+    assert sum(line.strip().startswith("R") for line in out.splitlines()) == n_refs
+    assert f"R{n_refs}±" in out and f"R{n_refs + 1}±" not in out
+
+
+def test_fme_command_outside_the_workspace_is_a_clear_error(tmp_path, capsys):
+    from passive_haptic.cli.app import main
+
+    plot = tmp_path / "fme.png"
+    assert main(["fme", "--model", "five_bar", "--at", "0.5", "0.5", "--plot", str(plot)]) == 2
+    assert "--at" in capsys.readouterr().err
+    assert not plot.exists()

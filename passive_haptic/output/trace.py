@@ -516,13 +516,23 @@ def _new_id() -> str:
 def write_trace(path, result, spatial_rate_hz: float = SPATIAL_RATE_HZ,
                 fme_rate_hz: float = FME_RATE_HZ) -> None:
     """Writes a finished (or interrupted) run's trace to `path` (the caller makes it atomic)."""
-    geometry = DeviceGeometry.from_model(result.physics.model.ptr)
-    writer = TraceWriter(result.scenario, result.controller, geometry, rrd_path=path,
-                         spatial_rate_hz=spatial_rate_hz, fme_rate_hz=fme_rate_hz)
+    writer = make_writer(result.scenario, result.controller, result.physics.model.ptr,
+                         rrd_path=path, spatial_rate_hz=spatial_rate_hz, fme_rate_hz=fme_rate_hz)
     try:
         writer.send(result.recording, 0, result.recording.n)
     finally:
         writer.close()
+
+
+def make_writer(scenario: Scenario, controller: str, model, **kwargs) -> TraceWriter:
+    """The arm's `TraceWriter`, or for any other device `trace_m.TraceWriterM` (m brakes)."""
+    from passive_haptic.device import kinematics
+
+    if kinematics.device_kind(model) == kinematics.ARM:
+        return TraceWriter(scenario, controller, DeviceGeometry.from_model(model), **kwargs)
+    from passive_haptic.output.trace_m import TraceWriterM
+
+    return TraceWriterM(scenario, controller, model, **kwargs)
 
 
 def geometry_of(scenario: Scenario) -> DeviceGeometry:
@@ -551,7 +561,9 @@ def run_traced(scenario: Scenario, controller: str | None = None, *, rrd_path=No
             write_trace(rrd_path, result)
         return result
     kind = controller or scenario.controller.kind
-    writer = TraceWriter(scenario, kind, geometry_of(scenario), rrd_path=rrd_path,
+    from passive_haptic.device.model import compiled_model
+
+    writer = make_writer(scenario, kind, compiled_model(scenario), rrd_path=rrd_path,
                          connect_url=connect_url, spawn=spawn)
     try:
         chunk_ticks = max(1, int(round(chunk_s * scenario.device.control_rate_hz)))

@@ -95,6 +95,10 @@ def zonogon(generators) -> np.ndarray:
     return _hull(np.array(points))
 
 
+def _cross2(a, b) -> float:
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
 def _hull(p: np.ndarray) -> np.ndarray:
     p = np.unique(np.round(p, 15), axis=0)
     if len(p) < 3:
@@ -104,7 +108,7 @@ def _hull(p: np.ndarray) -> np.ndarray:
     def half(points):
         out = []
         for q in points:
-            while len(out) >= 2 and np.cross(out[-1] - out[-2], q - out[-2]) <= 0:
+            while len(out) >= 2 and _cross2(out[-1] - out[-2], q - out[-2]) <= 0:
                 out.pop()
             out.append(q)
         return out[:-1]
