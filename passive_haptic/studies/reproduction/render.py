@@ -11,6 +11,7 @@ from passive_haptic import __version__
 from passive_haptic.analysis import metrics
 from passive_haptic.device import brakes
 from passive_haptic.scenario import schema
+from passive_haptic.studies import redundancy
 from passive_haptic.studies.reproduction.criteria import (
     K_VALUES, MIN_TRAVEL_RATIO, NOMINAL, PATH_LENGTH_M, PROPOSED, ROBUSTNESS_RANGE,
     ROBUSTNESS_UNITS, SEEDS, UPDATE_RATES_HZ, VELOCITY_NOISES, FT_NOISES)
@@ -154,6 +155,7 @@ def render(results, studies, fig_folder: str, partial: bool = False, run_count: 
             lines += [f"![{image}]({fig_folder}/{image})", ""]
     if studies is not None:
         lines += _studies_section(studies, fig_folder)
+        lines += redundancy.render_section(studies.get("redundancy"))
     return "\n".join(lines).rstrip() + "\n"
 
 

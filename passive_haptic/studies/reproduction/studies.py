@@ -6,6 +6,7 @@ from typing import Callable
 
 import numpy as np
 
+from passive_haptic.studies import redundancy
 from passive_haptic.studies.reproduction.context import Context, load_shipped
 from passive_haptic.studies.reproduction.criteria import (
     DEFAULT_BRAKE_MAX_N_M, FIRST_CONTACT_RUN_S, FT_NOISES, HAND_DAMPINGS, K_VALUES, PHASE_OFFSETS_M,
@@ -212,6 +213,7 @@ def compute_all(ctx: Context) -> dict:
         "unstick": unstick_study(ctx),
         "direct_reading": direct_reading_study(ctx),
         "seed_dependence": seed_dependence(ctx),
+        "redundancy": redundancy.compute(lambda n, c, seed: ctx.result(n, c, {"seed": seed})),
         "velocity_error": normal_velocity_estimate_error(
             ctx.result("plain_wall_50hz", "direct", QUIET_FT)),
     }

@@ -1,0 +1,48 @@
+"""The redundancy study (studies/redundancy.py) on short runs: its figures and its section."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import passive_haptic as ph
+from passive_haptic.studies import redundancy
+
+
+def _short(name, controller, seed):
+    s = ph.load_scenario(name).with_overrides({"seed": seed, "duration_s": 0.6})
+    return ph.run_scenario(s, controller=controller)
+
+
+def test_study_runs_only_controllers_that_support_both_brake_counts():
+    names = redundancy.controllers()
+    assert "none" in names and "direct" in names
+    assert "sdof" not in names and "band" not in names
+
+
+def test_run_measures_angle_is_zero_in_region_one_and_below_ninety():
+    result = _short("five_bar_pter_plain_wall", "none", 0)
+    m = redundancy.run_measures(result)
+    gamma = m["gamma_deg"]
+    assert gamma.size > 0
+    assert np.all((gamma >= 0.0) & (gamma < 90.0))
+    region = result.recording["region"]
+    assert (region == 1).any()  # four brakes display some wall force exactly
+    assert 0.0 <= m["released_share"] <= 1.0
+    assert m["contacts"] >= 1
+
+
+def test_section_has_a_row_per_controller_and_device_and_a_verdict():
+    data = redundancy.compute(_short, seeds=(0,))
+    lines = redundancy.render_section(data)
+    text = "\n".join(lines)
+    for c in redundancy.controllers():
+        assert f"| {c} | 2 |" in text and f"| {c} | 4 |" in text
+    assert "What the numbers say" in text
+    assert redundancy.render_section(None) == []
+    v = redundancy.verdict(data)
+    assert v["n"] == len(redundancy.controllers())
+    assert all(0 <= k <= v["n"] for k in v["better"].values())
+    assert not any(isinstance(r["gamma_mean_deg"], float) and math.isinf(r["gamma_mean_deg"])
+                   for r in data["rows"].values())
