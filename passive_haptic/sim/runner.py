@@ -147,7 +147,8 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
     own_alpha = type(ctrl).alpha is not Controller.alpha
     constrain = fme.constrain
     fill_arrays = ctrl.reads_device_arrays
-    shaft_rate, G = state.shaft_rate_rad_per_s, state.G
+    shaft_rate = memoryview(state.shaft_rate_rad_per_s)
+    G = memoryview(state.G).cast("B").cast("d")  # G row-major, flat
 
     qpos, qvel, qfa = d.qpos, d.qvel, d.qfrc_applied
     qfc, friction = d.qfrc_constraint, m.tendon_frictionloss
@@ -229,8 +230,8 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
             st.fd_x, st.fd_y, st.in_wall = fdx, fdy, in_wall
             st.v_x, st.v_y, st.fh_x, st.fh_y = vex, vey, fmx, fmy
             if fill_arrays:  # only for a controller that reads them (ControlState)
-                shaft_rate[0], shaft_rate[1] = we1, we2
-                G[0, 0], G[0, 1], G[1, 0], G[1, 1] = g11, g12, g21, g22
+                shaft_rate[0], shaft_rate[1] = we1, we2  # memoryviews: half numpy's cost
+                G[0], G[1], G[2], G[3] = g11, g12, g21, g22
             st.gap_m = wall_gap(xm, ym)
             st.x_meas_m, st.y_meas_m = xm, ym
             dfx, dfy = desired_force(st) if own_desired else (fdx, fdy)

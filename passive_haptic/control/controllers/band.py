@@ -28,15 +28,16 @@ from __future__ import annotations
 import math
 
 from passive_haptic.control.controllers.base import Controller, ControlState
-from passive_haptic.control.controllers.sdof import handle_force
+from passive_haptic.control.controllers.sdof import g_floats, handle_force
 from passive_haptic.scenario.schema import Key
 
 
-def normal_brake(s: ControlState) -> int:
+def normal_brake(s: ControlState, g=None) -> int:
     """Index of the brake whose reference force G⁻ᵀ e_i is most nearly along the wall normal."""
     best, best_cos = 0, -1.0
+    g = g or g_floats(s)
     for i in range(2):
-        rx, ry = handle_force(s, 1.0, 0.0) if i == 0 else handle_force(s, 0.0, 1.0)
+        rx, ry = handle_force(s, 1.0, 0.0, g) if i == 0 else handle_force(s, 0.0, 1.0, g)
         c = abs(rx * s.nd_x + ry * s.nd_y) / math.hypot(rx, ry)
         if c > best_cos:
             best, best_cos = i, c
@@ -59,8 +60,9 @@ class Band(Controller):
     def desired_force(self, s: ControlState) -> tuple[float, float]:
         if not s.in_wall or -s.gap_m > self.band_m:
             return s.fd_x, s.fd_y
-        i = normal_brake(s)
-        rx, ry = handle_force(s, 1.0, 0.0) if i == 0 else handle_force(s, 0.0, 1.0)
+        g = g_floats(s)
+        i = normal_brake(s, g)
+        rx, ry = handle_force(s, 1.0, 0.0, g) if i == 0 else handle_force(s, 0.0, 1.0, g)
         along = rx * s.fd_x + ry * s.fd_y
         if along == 0.0:
             return s.fd_x, s.fd_y

@@ -35,37 +35,37 @@ from passive_haptic.control.controllers.base import Controller, ControlState
 from passive_haptic.scenario.schema import Key
 
 
-def _g(s: ControlState) -> tuple[float, float, float, float]:
-    """(g11, g12, g21, g22) of the 2-brake G as floats."""
+def g_floats(s: ControlState) -> tuple[float, float, float, float]:
+    """(g11, g12, g21, g22) of the 2-brake G as floats (read once per tick, pass as `g`)."""
     (g11, g12), (g21, g22) = s.G.tolist()
     return g11, g12, g21, g22
 
 
-def brake_torques(s: ControlState, fx: float, fy: float) -> tuple[float, float]:
-    """τB = Gᵀ F for a handle force F."""
-    g11, g12, g21, g22 = _g(s)
+def brake_torques(s: ControlState, fx: float, fy: float, g=None) -> tuple[float, float]:
+    """τB = Gᵀ F for a handle force F (`g`: `g_floats(s)`, if already read)."""
+    g11, g12, g21, g22 = g or g_floats(s)
     return g11 * fx + g21 * fy, g12 * fx + g22 * fy
 
 
-def handle_force(s: ControlState, t1: float, t2: float) -> tuple[float, float]:
-    """F = G⁻ᵀ τB (Cramer's rule on Gᵀ F = τB)."""
-    g11, g12, g21, g22 = _g(s)
+def handle_force(s: ControlState, t1: float, t2: float, g=None) -> tuple[float, float]:
+    """F = G⁻ᵀ τB (Cramer's rule on Gᵀ F = τB; `g`: `g_floats(s)`, if already read)."""
+    g11, g12, g21, g22 = g or g_floats(s)
     det = g11 * g22 - g12 * g21
     return (g22 * t1 - g21 * t2) / det, (g11 * t2 - g12 * t1) / det
 
 
-def lock_sign(s: ControlState, i: int) -> float:
+def lock_sign(s: ControlState, i: int, g=None) -> float:
     """The sign of a torque on brake i that the passive constraint accepts (Eq. 1)."""
-    w = float(s.shaft_rate_rad_per_s[i])
+    w = s.shaft_rate_rad_per_s.item(i)
     if abs(w) > s.stick_threshold_rad_per_s:
         return -1.0 if w > 0.0 else 1.0
-    th = brake_torques(s, s.fh_x, s.fh_y)[i]
+    th = brake_torques(s, s.fh_x, s.fh_y, g)[i]
     return -1.0 if th > 0.0 else 1.0
 
 
 def line_alignment(s: ControlState, j: int) -> float:
     """|n · G e_j| / |G e_j|: 0 when brake j's free line is tangent to the wall."""
-    gx, gy = float(s.G[0, j]), float(s.G[1, j])
+    gx, gy = s.G.item(0, j), s.G.item(1, j)
     return abs(gx * s.nd_x + gy * s.nd_y) / math.hypot(gx, gy)
 
 
@@ -94,7 +94,8 @@ class SDOF(Controller):
         if self.locked < 0:  # entering the band: lock the brake whose free line is most tangent
             self.locked = 0 if line_alignment(s, 1) <= line_alignment(s, 0) else 1
         i = self.locked
-        wall = brake_torques(s, s.fd_x, s.fd_y)
-        lock = lock_sign(s, i) * self.lock_torque
+        g = g_floats(s)
+        wall = brake_torques(s, s.fd_x, s.fd_y, g)
+        lock = lock_sign(s, i, g) * self.lock_torque
         t1, t2 = (lock, wall[1]) if i == 0 else (wall[0], lock)
-        return handle_force(s, t1, t2)
+        return handle_force(s, t1, t2, g)
