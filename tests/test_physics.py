@@ -15,7 +15,10 @@ from passive_haptic.device.model import DeviceGeometry, build_physics
 from passive_haptic.sim.runner import initial_joint_angles
 from tests.conftest import SHIPPED, minimal_document
 
-CASES = [(path, kind) for path in SHIPPED for kind in BUILTIN]
+# The arm's scenarios. The five-bar's (model five_bar/…) run the same battery, with the bounds
+# measured for that device, in tests/test_five_bar_runs.py.
+ARM_SCENARIOS = [p for p in SHIPPED if "five_bar/" not in p.read_text(encoding="utf-8")]
+CASES = [(path, kind) for path in ARM_SCENARIOS for kind in BUILTIN]
 IDS = [f"{p.stem}-{k}" for p, k in CASES]
 
 # Halving the physics timestep (0.5 ms → 0.25 ms) may move these metrics by at most:

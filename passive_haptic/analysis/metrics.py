@@ -63,10 +63,11 @@ def contact_entries(penetration: np.ndarray, signed_gap: np.ndarray | None = Non
 def compute(rec, scenario) -> dict:
     """All metrics of SPEC §7 (except sim_time_s and wall_time_s, which the runner adds)."""
     n = rec.n
+    m = getattr(rec, "n_brakes", 2)  # per-brake lists: one entry per brake
     out: dict = {}
     if n == 0:
-        return {name: math.nan for name in METRIC_NAMES} | {"stick_fraction": [0.0, 0.0],
-                                                            "brake_saturation_fraction": [0.0, 0.0],
+        return {name: math.nan for name in METRIC_NAMES} | {"stick_fraction": [0.0] * m,
+                                                            "brake_saturation_fraction": [0.0] * m,
                                                             "contact_count": 0}
     pos = rec["handle_pos_m"]
     gap = walls.make_wall(scenario.wall).signed_gap(pos)  # > 0 in free space, any wall kind
@@ -92,9 +93,9 @@ def compute(rec, scenario) -> dict:
     threshold = scenario.device.stick_threshold_rad_per_s
     stuck = (rate <= threshold) & (torque > STUCK_TORQUE_N_M)
     if contact.any():
-        out["stick_fraction"] = [float(stuck[contact, i].mean()) for i in range(2)]
+        out["stick_fraction"] = [float(stuck[contact, i].mean()) for i in range(m)]
     else:
-        out["stick_fraction"] = [0.0, 0.0]
+        out["stick_fraction"] = [0.0] * m
 
     fh_t, distance = _along_surface(rec, scenario, pos)
     out["mean_tangential_hand_force_N"] = float(fh_t[contact].mean()) if contact.any() else 0.0
@@ -114,7 +115,7 @@ def compute(rec, scenario) -> dict:
     out["alpha_mean"] = float(rec["alpha"][in_wall].mean()) if in_wall.any() else math.nan
     limit = scenario.device.brake_max_torque_N_m
     out["brake_saturation_fraction"] = [float((rec["brake_command_N_m"][:, i] >= limit).mean())
-                                        for i in range(2)]
+                                        for i in range(m)]
     return out
 
 

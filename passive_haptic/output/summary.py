@@ -37,13 +37,29 @@ def _fmt(value) -> str:
     return f"{value:.4g}"
 
 
+def _rows(flat: dict[str, dict]) -> dict:
+    """`UNITS_SCALE`, with the per-brake rows of brakes 3 … m after brake 2's when a run has
+    more than two brakes."""
+    rows = {}
+    for key, entry in UNITS_SCALE.items():
+        rows[key] = entry
+        if key.endswith("_brake2"):
+            stem, label = key[: -len("_brake2")], entry[0][: -len("brake 2")]
+            i = 3
+            while any(f"{stem}_brake{i}" in values for values in flat.values()):
+                rows[f"{stem}_brake{i}"] = (f"{label}brake {i}", entry[1])
+                i += 1
+    return rows
+
+
 def table(columns: dict[str, dict]) -> str:
     """A metrics table: one column per run (e.g. per controller)."""
     flat = {name: flatten(values) for name, values in columns.items()}
-    width = max(len(label) for label, _ in UNITS_SCALE.values())
+    rows = _rows(flat)
+    width = max(len(label) for label, _ in rows.values())
     col = max(10, *(len(n) for n in columns))
     lines = ["".ljust(width) + "  " + "  ".join(n.rjust(col) for n in columns)]
-    for key, (label, scale) in UNITS_SCALE.items():
+    for key, (label, scale) in rows.items():
         cells = []
         for values in flat.values():
             v = values.get(key)
