@@ -19,7 +19,7 @@ import dataclasses
 import math
 import struct
 import time
-from typing import Callable
+from typing import Any, Callable
 
 import mujoco
 import numpy as np
@@ -147,8 +147,9 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
     own_alpha = type(ctrl).alpha is not Controller.alpha
     constrain = fme.constrain
     fill_arrays = ctrl.reads_device_arrays
-    shaft_rate = memoryview(state.shaft_rate_rad_per_s)
-    G = memoryview(state.G).cast("B").cast("d")  # G row-major, flat
+    # memoryviews of the arrays' buffers (float items; typed Any: mypy types them as ints)
+    shaft_rate: Any = state.shaft_rate_rad_per_s.data
+    G: Any = state.G.reshape(-1).data  # G row-major, flat (a view: same memory)
 
     qpos, qvel, qfa = d.qpos, d.qvel, d.qfrc_applied
     qfc, friction = d.qfrc_constraint, m.tendon_frictionloss
