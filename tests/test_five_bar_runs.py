@@ -174,3 +174,24 @@ def test_fme_command_outside_the_workspace_is_a_clear_error(tmp_path, capsys):
     assert main(["fme", "--model", "five_bar", "--at", "0.5", "0.5", "--plot", str(plot)]) == 2
     assert "--at" in capsys.readouterr().err
     assert not plot.exists()
+
+
+@pytest.mark.parametrize("kind, message", [
+    ("test_nan_alpha", "non-finite command_force_N"),
+    ("test_nan_force", "non-finite controller_desired_force_N"),
+    ("test_dividing", "numerical fault in the control loop (ZeroDivisionError"),
+])
+def test_faults_on_four_brakes_are_reported_like_the_arms(kind, message):
+    from tests.test_faults import FAULT_S, Dividing, NanAlpha, NanForce
+
+    for cls in (NanAlpha, NanForce, Dividing):
+        ph.register(cls)
+    try:
+        s = ph.load_scenario("five_bar_pter_plain_wall").with_overrides({"duration_s": 0.5})
+        with pytest.raises(ph.SimulationError) as info:
+            ph.run_scenario(s, controller=kind)
+    finally:
+        for cls in (NanAlpha, NanForce, Dividing):
+            registry.unregister(cls.name)
+    assert message in str(info.value)
+    assert info.value.sim_time_s == pytest.approx(FAULT_S)
