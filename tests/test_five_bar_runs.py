@@ -126,6 +126,16 @@ def test_generic_runner_on_the_arm_agrees_with_the_fast_loop(kind):
     assert np.abs(a["handle_pos_m"] - b["handle_pos_m"]).max() < 1e-12
     assert np.abs(a["brake_command_N_m"] - b["brake_command_N_m"]).max() < 1e-9
     assert np.abs(a["brake_energy_J"] - b["brake_energy_J"]).max() < 1e-12
+    cols = [j for j in range(a.table.shape[1]) if j != a.columns["region"]]
+    assert np.allclose(a.table[: a.n, cols], b.table[: b.n, cols], rtol=1e-8, atol=1e-9)
+    # The region code differs only where Fd lies on one brake's reference ray (sdof builds
+    # such forces): the display is exact (Fc = Fd) and one brake unused, which the arm's
+    # fme.constrain calls region II and fme_m region I depending on rounding.
+    other = np.flatnonzero(a["region"] != b["region"])
+    fd, fc = a["controller_desired_force_N"][other], a["control_force_N"][other]
+    assert np.all(np.linalg.norm(fc - fd, axis=1) <= 1e-9 * np.linalg.norm(fd, axis=1))
+    cmd = a["brake_command_N_m"][other]
+    assert np.all(cmd.min(axis=1) <= 1e-12 * cmd.max(axis=1))
 
 
 @pytest.mark.parametrize("overrides,key", [({"operator.start_m": [0.40, 0.30]}, "operator.start_m"),

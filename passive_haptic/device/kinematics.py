@@ -64,6 +64,8 @@ class Kinematics:
       forward_jacobian: q1, q2 → (x, y, j11, j12, j21, j22), floats (J = ∂P/∂q).
       qpos_at: handle position → full qpos (loop closed); ValueError out of reach.
       describe: one line with the device's dimensions (for messages).
+      reach_error: handle position → None if `qpos_at` would accept it, else the reason (a
+        cheap float check, for validating paths point by point).
     """
 
     kind: str
@@ -73,18 +75,15 @@ class Kinematics:
     forward_jacobian: Callable[[float, float], tuple]
     qpos_at: Callable
     describe: str
+    reach_error: Callable[[tuple], str | None]
 
     @property
     def n_brakes(self) -> int:
         return int(self.coupling.shape[0])
 
     def reachable(self, p) -> bool:
-        """The handle can be put at p (in the device's assembly mode)."""
-        try:
-            self.qpos_at(p)
-        except ValueError:
-            return False
-        return True
+        """The handle can be put at p (in the device's assembly mode, away from singularities)."""
+        return self.reach_error(p) is None
 
 
 def brake_coupling(model: mujoco.MjModel) -> np.ndarray:
@@ -116,12 +115,17 @@ def _arm(model, C, qadr, dadr) -> Kinematics:
         return (bx + l1 * c1 + l2 * c12, by + l1 * s1 + l2 * s12,
                 -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12)
 
-    def qpos_at(p):
+    def reach_error(p):
         reach = math.hypot(p[0] - bx, p[1] - by)
         if not abs(l1 - l2) + 1e-6 < reach < l1 + l2 - 1e-6:
-            raise ValueError(f"position ({p[0]:g}, {p[1]:g}) is out of reach "
-                             f"({reach:.4f} m from the base, reachable {abs(l1 - l2):.4f}.."
-                             f"{l1 + l2:.4f} m)")
+            return (f"position ({p[0]:g}, {p[1]:g}) is out of reach ({reach:.4f} m from the "
+                    f"base, reachable {abs(l1 - l2):.4f}..{l1 + l2:.4f} m)")
+        return None
+
+    def qpos_at(p):
+        error = reach_error(p)
+        if error:
+            raise ValueError(error)
         # elbow θ2 < 0 (the paper's case), as `passive_haptic.control.fme.inverse`
         dx, dy = p[0] - bx, p[1] - by
         q2 = -math.acos((dx * dx + dy * dy - l1 * l1 - l2 * l2) / (2 * l1 * l2))
@@ -131,7 +135,8 @@ def _arm(model, C, qadr, dadr) -> Kinematics:
         return out
 
     return Kinematics(ARM, C, qadr, dadr, fj, qpos_at,
-                      f"coupled tendon arm, l1 = {l1:g} m, l2 = {l2:g} m, base ({bx:g}, {by:g}) m")
+                      f"coupled tendon arm, l1 = {l1:g} m, l2 = {l2:g} m, base ({bx:g}, {by:g}) m",
+                      reach_error)
 
 
 # Poses closer than this to a singularity are refused as "out of the workspace": the
@@ -171,24 +176,41 @@ def _five_bar(model, C, qadr, dadr) -> Kinematics:
         det = d1x * d2y - d1y * d2x
         return (x, y, d2y * k1 / det, -d1y * k2 / det, -d2x * k1 / det, d1x * k2 / det)
 
-    def qpos_at(p):
-        out = geo.qpos(model, p)  # ValueError out of reach
-        q = (float(out[qadr[0]]), float(out[qadr[1]]))
-        if geo.transmission_angle_deg(q) < MIN_TRANSMISSION_DEG or \
-                geo.transmission_angle_deg(q) > 180.0 - MIN_TRANSMISSION_DEG:
-            raise ValueError(f"position ({p[0]:g}, {p[1]:g}) is within "
-                             f"{MIN_TRANSMISSION_DEG:g}° of a parallel singularity")
-        e = geo.elbows(q)
-        for i in range(2):
-            u = e[i] - geo.base_m[i]
-            d = np.asarray(p, float) - e[i]
-            sine = abs(u[0] * d[1] - u[1] * d[0]) / (np.linalg.norm(u) * np.linalg.norm(d))
+    chains = (((a1x, a1y), p1, b1, geo.elbow_side[0]), ((a2x, a2y), p2, b2, geo.elbow_side[1]))
+    cos_max = math.cos(math.radians(MIN_TRANSMISSION_DEG))
+
+    def reach_error(p):
+        px, py = float(p[0]), float(p[1])
+        d = []
+        for i, ((ax, ay), a, b, side) in enumerate(chains):
+            dx, dy = px - ax, py - ay
+            r = math.hypot(dx, dy)
+            if r >= a + b or r <= abs(a - b) or r == 0.0:
+                return f"position ({px:g}, {py:g}) is out of reach of chain {i + 1}"
+            along = (a * a - b * b + r * r) / (2 * r)
+            h = math.sqrt(max(a * a - along * along, 0.0))
+            ux, uy = dx / r, dy / r
+            ex, ey = ax + along * ux - side * h * uy, ay + along * uy + side * h * ux
+            wx, wy = px - ex, py - ey  # distal link, elbow to handle
+            sine = abs((ex - ax) * wy - (ey - ay) * wx) / (a * math.hypot(wx, wy))
             if sine < MIN_SERIAL_SINE:
-                raise ValueError(f"position ({p[0]:g}, {p[1]:g}) is near a serial singularity "
-                                 f"(chain {i + 1} almost straight)")
-        return out
+                return (f"position ({px:g}, {py:g}) is near a serial singularity (chain {i + 1} "
+                        "almost straight or folded)")
+            d.append((wx, wy))
+        (x1, y1), (x2, y2) = d
+        cos = (x1 * x2 + y1 * y2) / (math.hypot(x1, y1) * math.hypot(x2, y2))
+        if abs(cos) > cos_max:
+            return (f"position ({px:g}, {py:g}) is within {MIN_TRANSMISSION_DEG:g}° of a "
+                    "parallel singularity")
+        return None
+
+    def qpos_at(p):
+        error = reach_error(p)
+        if error:
+            raise ValueError(error)
+        return geo.qpos(model, p)
 
     return Kinematics(
         FIVE_BAR, C, qadr, dadr, fj, qpos_at,
         f"five-bar, bases ({a1x:g}, {a1y:g}) and ({a2x:g}, {a2y:g}) m, proximal {p1:g}/{p2:g} m, "
-        f"distal {b1:g}/{b2:g} m")
+        f"distal {b1:g}/{b2:g} m", reach_error)

@@ -28,7 +28,9 @@ shaft-rate noise (n × m). Same seed, same trace.
 from __future__ import annotations
 
 import math
+import struct
 import time
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -105,8 +107,11 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
     C = kin.coupling
     nb = kin.n_brakes
     rec = Recording(n_ticks, nb)
-    cols = rec.columns
-    table = rec.table
+    width = rec.table.shape[1]
+    # Rows go straight into the table's buffer, one struct pack per tick (the arm's way).
+    pack_row, row_bytes, buffer = struct.Struct(f"{width}d").pack_into, 8 * width, rec.table.data
+    ft_list = ft_all.tolist() if ft_all is not None else None
+    vel_list = vel_all.tolist() if vel_all is not None else None
     Cp = np.linalg.pinv(C)  # 2 × m, C⁺
     c = C.tolist()
     cp = Cp.tolist()
@@ -133,7 +138,8 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
     state.nd_x, state.nd_y = nx, ny
     own_desired = type(ctrl).desired_force is not Controller.desired_force
     own_alpha = type(ctrl).alpha is not Controller.alpha
-    shaft_rate, G = state.shaft_rate_rad_per_s, state.G
+    shaft_rate: Any = state.shaft_rate_rad_per_s.data  # memoryviews: cheap float writes
+    G: Any = state.G.reshape(-1).data  # row-major (2, m), flat
     constrain = fme_m.constrain_m
     qpos, qvel, qfa, friction = d.qpos, d.qvel, d.qfrc_applied, m.tendon_frictionloss
     warnings = [d.warning[int(w)] for w in _BAD_STATE_WARNINGS]
@@ -180,9 +186,10 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
             qm1 = sum(cp[0][i] * meas[i] for i in rng_b)
             qm2 = sum(cp[1][i] * meas[i] for i in rng_b)
             xm, ym, a11, a12, a21, a22 = fj(qm1, qm2)
+            noise = vel_list[k] if vel_list is not None else None
             for i in rng_b:
                 w[i] += beta * ((meas[i] - prev[i]) / dt - w[i])
-                we[i] = w[i] + (vel_all[k, i] if vel_all is not None else 0.0)
+                we[i] = w[i] + noise[i] if noise is not None else w[i]
             prev = meas
             # G = J C⁺ (2 × m); v_est = G θ̇B; R_i+ = J⁻ᵀ c_iᵀ.
             vex = vey = 0.0
@@ -190,18 +197,20 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
             for i in rng_b:
                 g1 = a11 * cp[0][i] + a12 * cp[1][i]
                 g2 = a21 * cp[0][i] + a22 * cp[1][i]
-                G[0, i], G[1, i] = g1, g2
+                G[i], G[nb + i] = g1, g2
                 vex += g1 * we[i]
                 vey += g2 * we[i]
                 c1, c2 = c[i]
                 rx[i] = (a22 * c1 - a21 * c2) / det
                 ry[i] = (a11 * c2 - a12 * c1) / det
-            shaft_rate[:] = we
+            for i in rng_b:
+                shaft_rate[i] = we[i]
             # Hand and F/T sensor.
             fhx, fhy = force_of(t, x, y, vx, vy)
             fmx, fmy = fhx + bias_x, fhy + bias_y
-            if ft_all is not None:
-                fmx, fmy = fmx + float(ft_all[k, 0]), fmy + float(ft_all[k, 1])
+            if ft_list is not None:
+                e1, e2 = ft_list[k]
+                fmx, fmy = fmx + e1, fmy + e2
             if k % ticks_per_update == 0:
                 delta, nx, ny = wall_evaluate(xm, ym)
                 if delta > 0.0:
@@ -248,28 +257,11 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
                         f"q = ({q1:.4f}, {q2:.4f}) rad, hand force = ({fhx:.3g}, {fhy:.3g}) N, "
                         f"brake commands = ({', '.join(f'{v:.3g}' for v in cmd)}) N·m")
             delta_true = -wall_gap(x, y)
-            row = table[k]
-            row[cols["t_s"]] = t
-            row[cols["q_rad"]] = (q1, q2)
-            row[cols["handle_pos_m"]] = (x, y)
-            row[cols["handle_vel_m_per_s"]] = (vx, vy)
-            row[cols["handle_pos_meas_m"]] = (xm, ym)
-            row[cols["handle_vel_est_m_per_s"]] = (vex, vey)
-            row[cols["shaft_rate_rad_per_s"]] = [ci[0] * dq1 + ci[1] * dq2 for ci in c]
-            row[cols["shaft_rate_est_rad_per_s"]] = we
-            row[cols["desired_force_N"]] = (fdx, fdy)
-            row[cols["controller_desired_force_N"]] = (dfx, dfy)
-            row[cols["control_force_N"]] = (fcx, fcy)
-            row[cols["command_force_N"]] = (alpha * fcx, alpha * fcy)
-            row[cols["hand_force_N"]] = (fhx, fhy)
-            row[cols["hand_force_meas_N"]] = (fmx, fmy)
-            row[cols["alpha"]] = alpha
-            row[cols["region"]] = region
-            row[cols["brake_command_N_m"]] = cmd
-            row[cols["brake_torque_N_m"]] = tau
-            row[cols["penetration_m"]] = delta_true if delta_true > 0.0 else 0.0
-            row[cols["passivity_J"]] = passivity
-            row[cols["brake_energy_J"]] = energy
+            pack_row(buffer, k * row_bytes, t, q1, q2, x, y, vx, vy, xm, ym, vex, vey,
+                     *[ci[0] * dq1 + ci[1] * dq2 for ci in c], *we,
+                     fdx, fdy, dfx, dfy, fcx, fcy, alpha * fcx, alpha * fcy,
+                     fhx, fhy, fmx, fmy, alpha, region, *cmd, *tau,
+                     delta_true if delta_true > 0.0 else 0.0, passivity, energy)
             if k + 1 - last_chunk >= chunk_ticks:
                 rec.n = k + 1
                 _check_finite(rec, last_chunk, k + 1)
