@@ -47,7 +47,10 @@ Note the rule is today's "oblique" choice, not the Euclidean projection onto K: 
 than 90°, a force in −K is "active" although a boundary ray may be less than 90° away. One known
 difference from today, on a measure-zero set: when exactly one brake has an allowed sign (the
 other is in stick with τh exactly 0), today still needs Fd's oblique component on the usable
-brake to be positive, where this module uses the single ray whenever a·Fd > 0.
+brake to be positive, where this module uses the single ray whenever a·Fd > 0. And when Fd lies
+exactly on one reference ray (one brake's torque 0: the `sdof` controller builds such forces),
+the display is exact either way (Fc = Fd) but rounding decides whether today's code or this
+module calls it region I or II (tests/test_five_bar_runs.py bounds the difference).
 
 `approximate` is the numpy reference (analysis, figures, tests); `constrain_m` is the
 allocation-free fast path for the 1 kHz loop (plain floats, caller's lists), tested to agree.

@@ -176,7 +176,9 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
             com_pos(m, d)
             jac_site(m, d, jac, None, site)
             x, y = float(site_xpos[0]), float(site_xpos[1])
-            vx, vy = (float(v) for v in jac[:2] @ qvel)
+            jx, jy = jac[0].tolist(), jac[1].tolist()
+            vx = sum(a * b for a, b in zip(jx, vs))
+            vy = sum(a * b for a, b in zip(jy, vs))
             if vx * vx + vy * vy > DIVERGENCE_SPEED_M_PER_S ** 2:
                 raise SimulationError("divergence: handle speed above "
                                       f"{DIVERGENCE_SPEED_M_PER_S:g} m/s", t,
@@ -237,7 +239,7 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
             passivity += force_prev * (vx * nx + vy * ny) * dt
             force_prev = -alpha * (fcx * nx + fcy * ny)
             # Physics: the hand force as generalized forces over all dofs, held over the tick.
-            qfa[:] = jac[0] * fhx + jac[1] * fhy
+            qfa[:] = [a * fhx + b * fhy for a, b in zip(jx, jy)]
             for _ in range(substeps):
                 for i in rng_b:
                     tau[i] += (cmd[i] - tau[i]) * gain
