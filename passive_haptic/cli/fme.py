@@ -1,6 +1,10 @@
 """`passive-haptic fme --theta1-deg A --theta2-deg B [--coupling identity|tendon]
 [--velocity VX VY] --plot FILE.png`: the paper's Fig. 2 (and Fig. 3 with a velocity).
 
+`passive-haptic fme --model NAME [--at X Y] [--velocity VX VY] --plot FILE.png`: the passive
+FMEs and all 2m reference forces of any shipped device (`coupled_tendon_arm`, `five_bar`,
+`five_bar_pter`) with the handle at (X, Y) (`passive_haptic.cli.fme_model`).
+
 Prints the reference forces R1±, R2± and, with --velocity, the available passive FME and the
 region of each sample desired force (as `passive_haptic.control.fme.approximate` computes it).
 """
