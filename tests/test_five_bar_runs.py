@@ -18,7 +18,9 @@ CONTROLLERS = tuple(registry.names())
 # Measured: the brake energy's per-tick increment f·q̇_after reads up to +1.4e-8 J on ~12 of
 # 4000 ticks, each the first tick a brake engages on a slipping shaft (0 → 0.48 N·m in one
 # tick; the stiff friction reference of the scenes, 1 ms = 2 timesteps, stops the light shaft
-# within the step); at half the timestep none is positive (test below). Net work never > 0.
+# within the step; with the step's midpoint velocity the same steps read ≤ 9.5e-10 J: MuJoCo's
+# regularized friction is slightly active there); at half the timestep they read ≤ 2.1e-12 J
+# (test below). Net work never > 0.
 ENGAGEMENT_BOUND_J = 3e-8
 
 
@@ -205,3 +207,8 @@ def test_faults_on_four_brakes_are_reported_like_the_arms(kind, message):
             registry.unregister(cls.name)
     assert message in str(info.value)
     assert info.value.sim_time_s == pytest.approx(FAULT_S)
+
+
+def test_arm_geometry_key_on_the_five_bar_is_refused_naming_the_key():
+    with pytest.raises(ScenarioError, match="'device.link1_length_m': this key edits the coupled"):
+        ph.load_scenario("five_bar_plain_wall").with_overrides({"device.link1_length_m": 0.2})

@@ -46,3 +46,12 @@ def test_section_has_a_row_per_controller_and_device_and_a_verdict():
     assert all(0 <= k <= v["n"] for k in v["better"].values())
     assert not any(isinstance(r["gamma_mean_deg"], float) and math.isinf(r["gamma_mean_deg"])
                    for r in data["rows"].values())
+
+
+def test_report_renders_the_section_through_its_hook(monkeypatch):
+    from passive_haptic.studies.reproduction import render
+
+    data = redundancy.compute(_short, seeds=(0,))
+    monkeypatch.setattr(render, "_studies_section", lambda studies, folder: [])
+    text = render.render([], {"redundancy": data, "seed_dependence": []}, "fig")
+    assert "## Redundancy: the five-bar with two and with four brakes" in text

@@ -102,6 +102,11 @@ def _mjcf_tree(path: pathlib.Path, edits: dict, source: str) -> mjcf.RootElement
         try:
             _TREE_EDITS[name](root, value)
         except AttributeError:
+            if root.find("body", "link1") is None:  # not the arm (e.g. the five-bar)
+                raise ScenarioError(
+                    f"{source}: 'device.{name}': this key edits the coupled tendon arm's model; "
+                    f"{path} is another device: change its dimensions in the model file "
+                    "(docs/devices.md)") from None
             raise ScenarioError(f"{source}: 'device.{name}': the model {path} "
                                 f"lacks an element this key edits (the device needs: {_NEEDED})") from None
     return root
