@@ -212,3 +212,26 @@ def test_faults_on_four_brakes_are_reported_like_the_arms(kind, message):
 def test_arm_geometry_key_on_the_five_bar_is_refused_naming_the_key():
     with pytest.raises(ScenarioError, match="'device.link1_length_m': this key edits the coupled"):
         ph.load_scenario("five_bar_plain_wall").with_overrides({"device.link1_length_m": 0.2})
+
+
+def test_band_over_m_brakes_agrees_with_its_two_brake_rule():
+    """`band`'s m-brake path, fed a 2-brake state, picks the same force as the 2-brake path."""
+    from types import SimpleNamespace
+
+    from passive_haptic.control.controllers import ControlState
+    from passive_haptic.control.controllers.band import Band
+
+    rng = np.random.default_rng(3)
+    ctrl = Band(SimpleNamespace(band_depth_m=1e-3), 1e-3, 0.02)
+    for _ in range(50):
+        s = ControlState(1e-3)
+        C = rng.normal(size=(2, 2)) + 3 * np.eye(2)
+        J = rng.normal(size=(2, 2)) + 2 * np.eye(2)
+        s.G[:] = J @ np.linalg.inv(C)
+        s.coupling[:] = C
+        s.nd_x, s.nd_y = 0.0, -1.0
+        s.in_wall, s.gap_m = True, -5e-4
+        s.fd_x, s.fd_y = rng.normal(size=2) * 100
+        two = ctrl.desired_force(s)
+        m_path = ctrl._one_of_m(s)
+        assert np.allclose(two, m_path, rtol=1e-9, atol=1e-9)

@@ -18,7 +18,7 @@ def _short(name, controller, seed):
 def test_study_runs_only_controllers_that_support_both_brake_counts():
     names = redundancy.controllers()
     assert "none" in names and "direct" in names
-    assert "sdof" not in names and "band" not in names
+    assert "sdof" not in names and "band" in names
 
 
 def test_run_measures_angle_is_zero_in_region_one_and_below_ninety():

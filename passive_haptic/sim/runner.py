@@ -138,6 +138,7 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
     ticks_per_update = scenario.ticks_per_update
     hand = run.operator.force
     state = ControlState(dt)
+    state.coupling[:] = C
     state.stick_threshold_rad_per_s = threshold
     _, nx, ny = wall_evaluate(*scenario.operator.start_m)  # n_d while Fd = 0: the nearest normal
     state.nd_x, state.nd_y = nx, ny

@@ -133,6 +133,7 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
     ticks_per_update = scenario.ticks_per_update
     force_of = operator.force
     state = ControlState(dt, nb)
+    state.coupling[:] = C
     state.stick_threshold_rad_per_s = threshold
     _, nx, ny = wall_evaluate(*scenario.operator.start_m)
     state.nd_x, state.nd_y = nx, ny

@@ -144,7 +144,7 @@ def render_section(data: dict | None) -> list[str]:
         "50 Hz) on the five-bar (`models/five_bar`): `five_bar_plain_wall` (two brakes on the "
         "base joints) and `five_bar_pter_plain_wall` (P-TER's four: base joints, their "
         f"difference, their sum). Seeds {', '.join(str(s) for s in seeds)}; every controller "
-        "that runs on both (`sdof` and `band` support only two brakes). γ: angle between the "
+        "that runs on both (`sdof` supports only two brakes). γ: angle between the "
         "force asked for and the displayable Fc over the ticks with both non-zero (all seeds "
         "pooled); released: share of in-wall ticks with nothing displayable; stick: the brakes' "
         "stick fractions (mean / largest brake); Ft: mean tangential hand force; W min: the "

@@ -18,6 +18,9 @@ Choices:
   constraint, which releases the brake when the torque is not realizable (then nothing is
   displayed, as in the active region). α = 1.
 * Deeper than the band, and outside the wall: Fd itself (the `none` pipeline).
+* **m brakes** (e.g. the five-bar with P-TER's four): the same rule over the m reference
+  forces R_i = J⁻ᵀ c_iᵀ, J = G C (`reference_forces`); for m = 2 they are the G⁻ᵀ e_i above
+  (tested), and the 2-brake code path is kept as it was.
 
 Expected weakness (the seed paper's remark): while one brake is active, motion that this brake
 resists is blocked in every direction that turns its shaft, including toward free space.
@@ -47,7 +50,6 @@ def normal_brake(s: ControlState, g=None) -> int:
 class Band(Controller):
     name = "band"
     reads_device_arrays = True
-    supported_brakes = (2,)
     PARAMETERS = (
         Key("band_depth_m", "float", 0.001,
             doc="band: depth inside the surface within which only one brake is active.",
@@ -60,6 +62,8 @@ class Band(Controller):
     def desired_force(self, s: ControlState) -> tuple[float, float]:
         if not s.in_wall or -s.gap_m > self.band_m:
             return s.fd_x, s.fd_y
+        if s.n_brakes != 2:
+            return self._one_of_m(s)
         g = g_floats(s)
         i = normal_brake(s, g)
         rx, ry = handle_force(s, 1.0, 0.0, g) if i == 0 else handle_force(s, 0.0, 1.0, g)
@@ -68,3 +72,28 @@ class Band(Controller):
             return s.fd_x, s.fd_y
         scale = (s.fd_x * s.fd_x + s.fd_y * s.fd_y) / along  # sign makes R·F > 0
         return rx * scale, ry * scale
+
+    def _one_of_m(self, s: ControlState) -> tuple[float, float]:
+        """The same rule over m brakes: R_i = J⁻ᵀ c_iᵀ with J = G C, the most normal one."""
+        best, best_cos, rx, ry = -1, -1.0, 0.0, 0.0
+        for x, y in reference_forces(s):
+            c = abs(x * s.nd_x + y * s.nd_y) / math.hypot(x, y)
+            if c > best_cos:
+                best, best_cos, rx, ry = 0, c, x, y
+        along = rx * s.fd_x + ry * s.fd_y
+        if best < 0 or along == 0.0:
+            return s.fd_x, s.fd_y
+        scale = (s.fd_x * s.fd_x + s.fd_y * s.fd_y) / along
+        return rx * scale, ry * scale
+
+
+def reference_forces(s: ControlState) -> list[tuple[float, float]]:
+    """R_i+ = J⁻ᵀ c_iᵀ for every brake, with J = G C (G C = J C⁺ C = J)."""
+    G, C = s.G.tolist(), s.coupling.tolist()
+    m = len(C)
+    j11 = sum(G[0][k] * C[k][0] for k in range(m))
+    j12 = sum(G[0][k] * C[k][1] for k in range(m))
+    j21 = sum(G[1][k] * C[k][0] for k in range(m))
+    j22 = sum(G[1][k] * C[k][1] for k in range(m))
+    det = j11 * j22 - j12 * j21
+    return [((j22 * c1 - j21 * c2) / det, (j11 * c2 - j12 * c1) / det) for c1, c2 in C]

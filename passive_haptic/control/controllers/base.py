@@ -35,6 +35,7 @@ class ControlState:
       G: (2, m) numpy array, G = J C⁺ at the measured joint angles (v = G θ̇B; for m = 2,
         C⁺ = C⁻¹ and τB = Gᵀ F). C⁺ = (CᵀC)⁻¹Cᵀ; exact for shaft rates in range(C), which
         is every rate the device can have.
+      coupling: (m, 2) numpy array, C (θB = C q), constant over a run (set once by the runner).
       in_wall: the held VE sample was inside the wall (Fd ≠ 0).
       gap_m: signed distance of the measured handle position outside the wall surface,
         n·(x_meas − p0), at the control rate (< 0 inside; the VE itself samples it at its own
@@ -48,7 +49,7 @@ class ControlState:
     """
 
     __slots__ = ("t_s", "dt_s", "fd_x", "fd_y", "nd_x", "nd_y", "v_x", "v_y", "fh_x", "fh_y",
-                 "fc_x", "fc_y", "region", "n_brakes", "shaft_rate_rad_per_s", "in_wall", "G",
+                 "fc_x", "fc_y", "region", "n_brakes", "shaft_rate_rad_per_s", "in_wall", "G", "coupling",
                  "gap_m", "stick_threshold_rad_per_s", "x_meas_m", "y_meas_m")
 
     def __init__(self, dt_s: float, n_brakes: int = 2):
@@ -60,6 +61,8 @@ class ControlState:
         self.shaft_rate_rad_per_s = np.zeros(n_brakes)
         self.G = np.zeros((2, n_brakes))
         self.G[0, 0] = self.G[1, min(1, n_brakes - 1)] = 1.0
+        self.coupling = np.zeros((n_brakes, 2))
+        self.coupling[0, 0] = self.coupling[min(1, n_brakes - 1), 1] = 1.0
         self.x_meas_m = self.y_meas_m = 0.0
         self.nd_x, self.nd_y = 0.0, -1.0
         self.region = 0
