@@ -31,7 +31,7 @@ from passive_haptic.device.model import Physics
 from passive_haptic.errors import ScenarioError, SimulationError
 from passive_haptic.scenario import Scenario
 from passive_haptic.sim import setup
-from passive_haptic.sim.recording import COLUMNS, WIDTH, Recording
+from passive_haptic.sim.recording import WIDTH, Recording
 from passive_haptic.sim.setup import initial_joint_angles, make_controller  # noqa: F401
 
 _BAD_STATE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
@@ -82,6 +82,10 @@ def run_scenario(scenario: Scenario, controller: str | None = None,
       ScenarioError: unknown controller.
       SimulationError: NaN, divergence or a MuJoCo warning, with the time and state.
     """
+    if not setup.is_arm(scenario):  # any other device: the m-brake runner
+        from passive_haptic.sim import runner_m
+
+        return runner_m.run_scenario(scenario, controller, progress, on_chunk, chunk_ticks)
     run = setup.prepare(scenario, controller)
     scenario, physics = run.scenario, run.physics
     started = time.perf_counter()
@@ -134,6 +138,7 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
     ticks_per_update = scenario.ticks_per_update
     hand = run.operator.force
     state = ControlState(dt)
+    state.coupling[:] = C
     state.stick_threshold_rad_per_s = threshold
     _, nx, ny = wall_evaluate(*scenario.operator.start_m)  # n_d while Fd = 0: the nearest normal
     state.nd_x, state.nd_y = nx, ny
@@ -142,6 +147,10 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
     own_desired = type(ctrl).desired_force is not Controller.desired_force
     own_alpha = type(ctrl).alpha is not Controller.alpha
     constrain = fme.constrain
+    fill_arrays = ctrl.reads_device_arrays
+    # memoryviews of the arrays' buffers (float items; typed Any: mypy types them as ints)
+    shaft_rate: Any = state.shaft_rate_rad_per_s.data
+    G: Any = state.G.reshape(-1).data  # G row-major, flat (a view: same memory)
 
     qpos, qvel, qfa = d.qpos, d.qvel, d.qfrc_applied
     qfc, friction = d.qfrc_constraint, m.tendon_frictionloss
@@ -232,8 +241,10 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
             st = state
             st.t_s = t
             st.fd_x, st.fd_y, st.in_wall = fdx, fdy, in_wall
-            st.v_x, st.v_y, st.fh_x, st.fh_y, st.w1, st.w2 = vex, vey, fmx, fmy, we1, we2
-            st.g11, st.g12, st.g21, st.g22 = g11, g12, g21, g22
+            st.v_x, st.v_y, st.fh_x, st.fh_y = vex, vey, fmx, fmy
+            if fill_arrays:  # only for a controller that reads them (ControlState)
+                shaft_rate[0], shaft_rate[1] = we1, we2  # memoryviews: half numpy's cost
+                G[0], G[1], G[2], G[3] = g11, g12, g21, g22
             st.gap_m = wall_gap(xm, ym)
             st.x_meas_m, st.y_meas_m = xm, ym
             dfx, dfy = desired_force(st) if own_desired else (fdx, fdy)
@@ -309,15 +320,16 @@ def _check_finite(rec: Recording, start: int, end: int) -> None:
     if not bad.any():
         return
     i, col = (int(v) for v in np.argwhere(bad)[0])
-    name = next(n for n, c in COLUMNS.items()
+    columns = rec.columns
+    name = next(n for n, c in columns.items()
                 if (col == c if isinstance(c, int) else c.start <= col < c.stop))
     row = rows[i]
-    q, cmd = row[COLUMNS["q_rad"]], row[COLUMNS["brake_command_N_m"]]
+    q, cmd = row[columns["q_rad"]], row[columns["brake_command_N_m"]]
     rec.n = start + i
-    raise SimulationError(f"non-finite {name} (NaN or inf)", float(row[COLUMNS["t_s"]]),
+    raise SimulationError(f"non-finite {name} (NaN or inf)", float(row[columns["t_s"]]),
                           f"tick {start + i}, q = ({q[0]:.4f}, {q[1]:.4f}) rad, alpha = "
-                          f"{row[COLUMNS['alpha']]:.4g}, brake commands = ({cmd[0]:.3g}, "
-                          f"{cmd[1]:.3g}) N·m")
+                          f"{row[columns['alpha']]:.4g}, brake commands = "
+                          f"({', '.join(f'{c:.3g}' for c in cmd)}) N·m")
 
 
 def _warning_names(d) -> str:
