@@ -21,7 +21,7 @@ BRAKE_COLORS = ((30, 30, 200), (200, 40, 30), (20, 140, 60), (200, 150, 0), (140
 
 
 def _brake_scalars(n_brakes: int) -> dict:
-    out = {}
+    out: dict[str, tuple] = {}
     for i in range(n_brakes):
         c = BRAKE_COLORS[i % len(BRAKE_COLORS)]
         light = tuple(min(255, v + 90) for v in c)

@@ -17,18 +17,22 @@ from passive_haptic.sim import setup
 
 
 def control_state(obs: dict, dt_s: float, stick_threshold_rad_per_s: float,
-                  state: ControlState | None = None) -> ControlState:
-    """The controller's view of the tick an observation describes (2 brakes)."""
-    s = state if state is not None else ControlState(dt_s)
+                  state: ControlState | None = None, coupling=None) -> ControlState:
+    """The controller's view of the tick an observation describes (m brakes from the
+    observation's shaft rates; `coupling` C, if given, is copied into the state)."""
+    n_brakes = len(obs["shaft_rates_rad_per_s"])
+    s = state if state is not None else ControlState(dt_s, n_brakes)
+    if coupling is not None:
+        s.coupling[:] = coupling
     s.t_s = float(obs["time_s"])
     s.fd_x, s.fd_y = (float(v) for v in obs["desired_force_N"])
     s.in_wall = bool(obs["in_wall"] > 0.5)
     s.nd_x, s.nd_y = (float(v) for v in obs["desired_force_normal"])
     s.v_x, s.v_y = (float(v) for v in obs["handle_vel_m_per_s"])
     s.fh_x, s.fh_y = (float(v) for v in obs["ft_force_N"])
-    s.w1, s.w2 = (float(v) for v in obs["shaft_rates_rad_per_s"])
+    s.shaft_rate_rad_per_s[:] = obs["shaft_rates_rad_per_s"]
     s.stick_threshold_rad_per_s = stick_threshold_rad_per_s
-    (s.g11, s.g12), (s.g21, s.g22) = ((float(a), float(b)) for a, b in obs["force_map"])
+    s.G[:] = obs["force_map"]
     s.gap_m = float(obs["gap_m"])
     s.x_meas_m, s.y_meas_m = (float(v) for v in obs["handle_pos_m"])
     s.fc_x, s.fc_y = (float(v) for v in obs["control_force_N"])
