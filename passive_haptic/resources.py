@@ -32,20 +32,25 @@ def scenarios_dir() -> pathlib.Path:
 
 
 def shipped_scenarios() -> dict[str, pathlib.Path]:
-    """Every shipped scenario by its bare name (file stem), e.g. "plain_wall_50hz"."""
+    """Every shipped scenario by name: its file stem ("plain_wall_50hz"), or, when an earlier
+    file has that stem, its path under `scenarios/` without the suffix
+    ("suite_five_bar/disc_convex": the five-bar's copy of the suite's `disc_convex`)."""
     root = scenarios_dir()
     found: dict[str, pathlib.Path] = {}
     for path in sorted(root.rglob("*.toml")):
-        found.setdefault(path.stem, path)
+        name = path.stem if path.stem not in found else path.relative_to(root).with_suffix("").as_posix()
+        found[name] = path
     return found
 
 
 def shipped_models() -> dict[str, pathlib.Path]:
-    """Every shipped scene file by name: "<device>" for `scene.xml`, "<device>/<stem>" else."""
+    """Every shipped scene file by device name: "<device>" for `<device>/scene.xml`,
+    "<device>_<variant>" for `<device>/scene_<variant>.xml` ("five_bar_pter")."""
     found: dict[str, pathlib.Path] = {}
     for scene in sorted(models_dir().glob("*/scene*.xml")):
         device = scene.parent.name
-        found[device if scene.stem == "scene" else f"{device}/{scene.stem}"] = scene
+        variant = scene.stem.removeprefix("scene").lstrip("_")
+        found[f"{device}_{variant}" if variant else device] = scene
     return found
 
 
@@ -59,11 +64,14 @@ def resolve_scenario(name_or_path: str | pathlib.Path) -> pathlib.Path:
       ScenarioError: neither a file nor a shipped name.
     """
     path = pathlib.Path(name_or_path)
-    if path.exists() or path.suffix or len(path.parts) > 1:
+    if path.exists() or path.suffix:
         return path
     shipped = shipped_scenarios()
     if str(path) in shipped:
         return shipped[str(path)]
+    qualified = scenarios_dir() / f"{path.as_posix()}.toml"  # "suite/disc_convex"
+    if len(path.parts) > 1:
+        return qualified if qualified.is_file() else path
     import difflib
 
     close = difflib.get_close_matches(str(path), list(shipped), n=1)

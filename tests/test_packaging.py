@@ -157,3 +157,14 @@ def test_wheel_runs_a_shipped_scenario_by_name_from_an_empty_folder(tmp_path):
     metrics = json.loads((empty / "m.json").read_text())
     assert metrics["completed"] and metrics["max_penetration_m"] > 0.0
     assert sorted(p.name for p in empty.iterdir()) == ["m.json"]
+
+
+def test_a_shipped_copy_of_a_suite_task_is_reached_by_its_folder():
+    from passive_haptic import resources
+
+    shipped = resources.shipped_scenarios()
+    assert shipped["disc_convex"].parent.name == "suite"
+    assert shipped["suite_five_bar/disc_convex"].parent.name == "suite_five_bar"
+    assert resources.resolve_scenario("suite_five_bar_pter/disc_convex") == shipped[
+        "suite_five_bar_pter/disc_convex"]
+    assert set(resources.shipped_models()) == {"coupled_tendon_arm", "five_bar", "five_bar_pter"}

@@ -165,3 +165,9 @@ def test_reward_prefers_a_shallow_passive_follower_to_no_control():
     _, none = _rollout(env, ControllerPolicy("none", env.scenario))
     _, robust = _rollout(env, ControllerPolicy("indirect_robust", env.scenario))
     assert robust.sum() > none.sum()
+
+
+def test_a_device_other_than_the_arm_is_refused_by_name():
+    with pytest.raises(ScenarioError, match="coupled tendon arm only"):
+        environments.load("five_bar_plain_wall")
+    assert "five_bar_plain_wall" not in environments.ALL_TASKS

@@ -19,21 +19,24 @@ def add_parser(sub) -> None:
 def main(args) -> int:
     root = resources.scenarios_dir()
     print("scenarios (passive-haptic run NAME):")
-    for name, path in resources.shipped_scenarios().items():
+    shipped = resources.shipped_scenarios()
+    width = max(map(len, shipped)) + 2
+    for name, path in shipped.items():
         with path.open("rb") as f:
             description = tomllib.load(f).get("description", "")
         folder = path.parent.relative_to(root).as_posix()
-        print(f"  {name:20s} {folder if folder != '.' else '':6s} {_short(description)}")
+        shown = "" if folder == "." or "/" in name else folder
+        print(f"  {name:{width}s}{shown:7s} {_short(description, 100 - width)}")
     print("controllers (--controller KIND):")
     kinds = {**{k: "the paper's" for k in registry.PAPER},
              **{k: "extension (ours, not the paper's)" for k in registry.EXTENSIONS},
              **{k: "peer the paper cites" for k in registry.PEERS}}
     for name in registry.names():
-        print(f"  {name:20s} {kinds.get(name, 'registered plugin')}")
-    print("models ([device] model = \"DEVICE/scene.xml\"):")
+        print(f"  {name:30s} {kinds.get(name, 'registered plugin')}")
+    print("models (fme --model NAME; [device] model = \"FOLDER/SCENE.xml\"):")
     models = resources.models_dir()
     for name, path in resources.shipped_models().items():
-        print(f"  {name:20s} {path.relative_to(models).as_posix()}")
+        print(f"  {name:30s} {path.relative_to(models).as_posix()}")
     return 0
 
 

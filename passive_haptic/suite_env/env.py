@@ -69,7 +69,7 @@ from dm_env import specs
 from passive_haptic.analysis import metrics
 from passive_haptic.analysis.metrics import CONTACT_HYSTERESIS_M
 from passive_haptic.control import fme, fme_m
-from passive_haptic.errors import SimulationError
+from passive_haptic.errors import ScenarioError, SimulationError
 from passive_haptic.scenario import Scenario
 from passive_haptic.sim import setup
 from passive_haptic.sim.recording import COLUMNS, Recording
@@ -124,6 +124,11 @@ class BrakeEnv(dm_env.Environment):
                  energy_scale_J: float = 1e-3, drag_cost: float = 0.01, record: bool = True):
         if int(ticks_per_step) != ticks_per_step or ticks_per_step < 1:
             raise ValueError(f"ticks_per_step must be a whole number ≥ 1, got {ticks_per_step}")
+        if not setup.is_arm(scenario):
+            raise ScenarioError(
+                f"{scenario.name}: the dm_env environment drives the coupled tendon arm only "
+                f"(device.model = {scenario.device.model!r}); other devices run through "
+                "`run_scenario`")
         self.scenario = scenario.with_overrides({"controller.kind": "none"})
         self.ticks_per_step = int(ticks_per_step)
         self.penetration_scale_m = penetration_scale_m

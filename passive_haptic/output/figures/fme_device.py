@@ -26,9 +26,8 @@ from passive_haptic import resources
 from passive_haptic.control import fme_m
 from passive_haptic.device import kinematics
 
-MODELS = {"coupled_tendon_arm": "coupled_tendon_arm/scene.xml",
-          "five_bar": "five_bar/scene.xml",
-          "five_bar_pter": "five_bar/scene_pter.xml"}
+MODELS = {name: path.relative_to(resources.models_dir()).as_posix()
+          for name, path in resources.shipped_models().items()}  # coupled_tendon_arm, five_bar, five_bar_pter
 BRAKE_COLORS = ("#4285f4", "#ea4335", "#34a853", "#fbbc05", "#9c27b0", "#00acc1")
 
 
