@@ -25,6 +25,7 @@ from matplotlib.patches import Polygon
 from passive_haptic import resources
 from passive_haptic.control import fme_m
 from passive_haptic.device import kinematics
+from passive_haptic.output.figures import labels as arrow_labels
 
 MODELS = {name: path.relative_to(resources.models_dir()).as_posix()
           for name, path in resources.shipped_models().items()}  # coupled_tendon_arm, five_bar, five_bar_pter
@@ -122,6 +123,7 @@ def figure(pose: DevicePose, velocity_m_per_s=None) -> Figure:
     R = pose.R
     m = len(R)
     full = zonogon(2.0 * R) - R.sum(axis=0)  # Σ [−R_i, R_i]
+    pending: list[arrow_labels.ArrowLabel] = []  # placed once the layout is final
     ax.add_patch(Polygon(full, closed=True, fill=False, ec="0.4", lw=1.0,
                          label="FME (|τB_i| ≤ 1 N·m)"))
     if velocity_m_per_s is not None:
@@ -134,15 +136,15 @@ def figure(pose: DevicePose, velocity_m_per_s=None) -> Figure:
         scale = 0.5 * np.abs(full).max() / np.linalg.norm(v)
         ax.annotate("", xy=v * scale, xytext=(0, 0),
                     arrowprops=dict(arrowstyle="->", color="k", lw=1.2, ls="--"))
-        ax.text(*(v * scale * 1.05), "v", fontsize=9)
+        pending.append(arrow_labels.ArrowLabel("v", v * scale, np.zeros(2), {"fontsize": 9}))
     for i in range(m):
         color = BRAKE_COLORS[i % len(BRAKE_COLORS)]
         for sign, style in ((1.0, "-"), (-1.0, ":")):
             tip = sign * R[i]
             ax.annotate("", xy=tip, xytext=(0, 0),
                         arrowprops=dict(arrowstyle="->", color=color, lw=1.4, ls=style))
-            ax.text(tip[0] * 1.08, tip[1] * 1.08, f"R{i + 1}{'+' if sign > 0 else '−'}",
-                    color=color, fontsize=9, ha="center", va="center")
+            pending.append(arrow_labels.ArrowLabel(f"R{i + 1}{'+' if sign > 0 else '−'}", tip,
+                                                   np.zeros(2), {"color": color, "fontsize": 9}))
     lim = 1.2 * np.abs(full).max()
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)
@@ -161,4 +163,5 @@ def figure(pose: DevicePose, velocity_m_per_s=None) -> Figure:
     ax_pose.set_ylabel("y [m]")
     ax_pose.set_title(f"pose, handle at ({pose.handle_m[0]:.3f}, {pose.handle_m[1]:.3f}) m")
     fig.tight_layout()
+    arrow_labels.place(ax, pending, obstacles=[ax.get_legend()])
     return fig
