@@ -53,6 +53,8 @@ ROBUSTNESS_UNITS = {"speed_m_per_s": "m/s", "depth_m": "m", "max_force_N": "N",
 QUIET_FT = {"device.ft_noise_N": 0.0}
 WIDE_INWARD = {"controller.inward_threshold_m_per_s": 0.005}
 
+# (label, overrides, controllers) for claims 9 and 10: the defaults and the two readings under
+# which direct can keep the observer non-negative.
 PASSIVITY_VARIANTS: tuple[tuple[str, dict, tuple[str, ...]], ...] = (
     ("defaults", {}, ("none",) + PROPOSED),
     ("F/T noise 0", QUIET_FT, ("none",) + PROPOSED),

@@ -13,6 +13,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from passive_haptic.control import fme
+from passive_haptic.output.figures import labels as arrow_labels
 from passive_haptic.studies.reproduction.criteria import (
     FT_NOISES, GAMMA_PAPER_DEG, GAMMA_POINTS_X_M, K_VALUES, PROPOSED, UPDATE_RATES_HZ,
     TIME_CONSTANTS_S, VELOCITY_NOISES)
@@ -49,19 +50,25 @@ def _fig3(d: dict) -> Figure:
     t = np.linspace(0, 2 * np.pi, 200)
     ell = np.linalg.inv(d["G"].T) @ np.vstack([np.cos(t), np.sin(t)])
     ax.plot(ell[0], ell[1], "k-", lw=1, label="FME ‖Gᵀ F‖ = 1")
+    origin = np.zeros(2)
+    pending = []
     for name, r in d["references"].items():
         ax.annotate("", xy=r, xytext=(0, 0), arrowprops=dict(arrowstyle="->", lw=1.6))
-        ax.text(r[0] * 1.08, r[1] * 1.08, name, ha="center", va="center")
-    scale = d["scale"]
-    vv = d["v"] / np.linalg.norm(d["v"]) * scale * 0.6
+        pending.append(arrow_labels.ArrowLabel(name, np.asarray(r, float), origin,
+                                               dict(fontsize=10, fontweight="bold")))
+    vv = d["v"] / np.linalg.norm(d["v"]) * d["scale"] * 0.6
     ax.annotate("", xy=vv, xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="blue", lw=2))
-    ax.text(vv[0] + 0.05 * scale, vv[1], "v", color="blue")
+    pending.append(arrow_labels.ArrowLabel("v", vv, origin, dict(color="blue", fontsize=10)))
     ax.set_aspect("equal")
     ax.set_title("Fig. 3 configuration (θ = 45°, 90°; l1 = l2; C = I), v along −y:\n"
                  "class of each desired-force direction under the per-brake passive constraint",
                  fontsize=9)
-    ax.legend(loc="lower left", fontsize=8)
+    legend = ax.legend(loc="lower left", fontsize=8)
     ax.grid(True, lw=0.3)
+    # The labels keep clear of each other, the arrows, the FME outline and the legend (placed
+    # once the layout is final, as in output/figures/fme.py).
+    outline = list(zip(ell.T[:-1], ell.T[1:]))
+    arrow_labels.place(ax, pending, segments=outline, obstacles=[legend])
     return fig
 
 

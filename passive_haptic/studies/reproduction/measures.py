@@ -100,7 +100,11 @@ def desired_force_in_contact(result: RunResult) -> float:
 def passivity_trend(result: RunResult) -> dict:
     """The common observer W at the end of the first contact's settling, at mid-run and at the end.
 
-    `growth_J` = W(end) − W(settled); `spread_J` = max − min of W after settling.
+    Settled ticks are `masks.settled` (t > t_first contact + SETTLE_S, the rule `metrics` and
+    `exit_drift` use); a run whose first contact comes later than SETTLE_S before its end
+    falls back to the ticks from the first contact on.
+    `growth_J` = W(end) − W(first settled tick); `spread_J` = max − min of W over the settled
+    ticks.
     """
     rec = result.recording
     W, t = rec["passivity_J"], rec["t_s"]
@@ -108,7 +112,7 @@ def passivity_trend(result: RunResult) -> dict:
     if math.isnan(fc["t_s"]):
         return {"settled_J": math.nan, "final_J": float(W[-1]), "growth_J": math.nan,
                 "spread_J": math.nan}
-    late = t >= fc["t_s"] + metrics.SETTLE_S
+    late = masks.settled(t, rec["penetration_m"])
     if not late.any():
         late = t >= fc["t_s"]
     Wl = W[late]

@@ -102,17 +102,24 @@ def compute(ctx: Context) -> dict:
     return out
 
 
+def _span(d: dict) -> str:
+    return f"seeds {d['seeds'][0]}–{d['seeds'][-1]}"
+
+
 def render(d: dict) -> list[str]:
     """The section's Markdown lines."""
-    seeds = d["seeds"]
-    span = f"seeds {seeds[0]}–{seeds[-1]}"
     lines = ["## Mechanisms, measured (corrections)", "",
              "Three mechanisms an earlier version of this report stated were contradicted by "
              "measurement; this section gives what the signals show instead "
-             f"(`passive_haptic/analysis/mechanisms.py`, `indirect_mechanism.py`), over {span}. "
+             f"(`passive_haptic/analysis/mechanisms.py`, `indirect_mechanism.py`), over {_span(d)}. "
              "The claims' verdicts are unchanged: they rest on the measured outcomes, not on "
              "these explanations.", ""]
-    # (1) literal reading
+    return (lines + _literal_lines(d) + _ratchet_lines(d) + _indirect_lines(d)
+            + _relative_lines(d))
+
+
+def _literal_lines(d: dict) -> list[str]:
+    """(1) Direct, literal reading: a stuck brake 2 does unstick."""
     rows = []
     for name, rs in d["literal"].items():
         rows.append([name, _range([r["ticks"] for r in rs], "{:.0f}"),
@@ -121,7 +128,7 @@ def render(d: dict) -> list[str]:
                      _range([r["alpha"] for r in rs], "{:.1e}"),
                      _range([r["unstick"] for r in rs], "{:.0f}"),
                      _range([r["contacts"] for r in rs], "{:.0f}")])
-    lines += ["### Direct, literal reading: a stuck brake 2 does unstick", "",
+    return ["### Direct, literal reading: a stuck brake 2 does unstick", "",
               "Claim: \"with the literal reading (Eq. 14 only when Fd·v > 0) a stuck brake never "
               "unsticks\". Measured with no F/T noise, on the in-wall ticks with brake 2 stuck:",
               "", md_table(["scenario", "stuck in-wall ticks", "share with Fd·v_est > 0",
@@ -136,7 +143,11 @@ def render(d: dict) -> list[str]:
               "fails (contacts above) by drifting out under zero normal force (next "
               "paragraph), not by a brake that stays stuck. (No noise: every seed gives the "
               "same run.)", ""]
-    # (2) ratchet
+
+
+def _ratchet_lines(d: dict) -> list[str]:
+    """(2) Direct at the defaults: the ratchet, and no normal stiffness."""
+    span = _span(d)
     rows = []
     for name, rs in d["ratchet"].items():
         rows.append([name, f"{rs[0]['step']:g}", _range([r["alpha"] for r in rs], "{:.1e}"),
@@ -148,7 +159,7 @@ def render(d: dict) -> list[str]:
                      _range([r["contacts"] for r in rs], "{:.0f}")])
     ft = d["ft"]
     bias = ", ".join(f"{b:+g} N: {n}" for b, n in ft["bias"].items())
-    lines += ["### Direct at the defaults: a ratchet, and no normal stiffness", "",
+    return ["### Direct at the defaults: a ratchet, and no normal stiffness", "",
               "Eq. 14 sets α Fc·Fd = −Fh·Fd, and Fc·Fd = |Fd|² by the region-II scaling, so "
               "along n the command exactly cancels the *measured* hand force: the handle is "
               "held with no normal stiffness or damping (neutrally). Whatever the sensor "
@@ -171,7 +182,10 @@ def render(d: dict) -> list[str]:
               "any small error of the reading moves the handle. The correlation of the normal resultant with the F/T "
               "error in claim 4 holds by construction (resultant = true − measured hand force) "
               "and is not evidence of cause.", ""]
-    # (3) indirect
+
+
+def _indirect_lines(d: dict) -> list[str]:
+    """(3) Indirect: not "α = 1 whenever v = 0"."""
     rows = []
     for K, rs in d["indirect"].items():
         rows.append([f"{K:g}", _range([r["still_share"] for r in rs], "{:.4f}"),
@@ -182,16 +196,19 @@ def render(d: dict) -> list[str]:
                      _range([r["first_exit_s"] for r in rs], "{:.2f}"),
                      _range([r["k_over_power_scale"] for r in rs], "{:.1e}"),
                      _range([r["contact_count"] for r in rs], "{:.0f}")])
-    lines += ["### Indirect: not \"α = 1 whenever v = 0\"", "",
+    return ["### Indirect: not \"α = 1 whenever v = 0\"", "",
               "The handle is almost never still in the wall; Eq. 24's formula branch is active "
               "on most in-wall ticks and brake 2's command is still saturated. `plain_wall_50hz`"
-              f", {span}:", "",
+              f", {_span(d)}:", "",
               md_table(["K [W·J]", "still share (|v·n| < 0.1 mm/s)", "formula-branch share",
                         "brake 2 command saturated", "W after first contact [J]",
                         "α first < 1 at [s]", "first exit [s]", "K / median |v fc1 Wc|",
                         "contacts"], rows), "",
               _indirect_sentence(d["indirect"]), ""]
-    # (4) relative mode
+
+
+def _relative_lines(d: dict) -> list[str]:
+    """(4) The `relative` α rate-limit mode."""
     rows = []
     for (name, c, label), rs in d["relative"].items():
         rows.append([name, c, label, _range([r["contacts"] for r in rs], "{:.0f}"),
@@ -199,10 +216,10 @@ def render(d: dict) -> list[str]:
                      _range([r["passivity_min_J"] for r in rs], "{:.1f}"),
                      _range([r["alpha"] for r in rs], "{:.1e}"),
                      f"{sum(r['smooth'] for r in rs)} of {len(rs)}"])
-    lines += ["### The `relative` α rate-limit mode", "",
+    lines = ["### The `relative` α rate-limit mode", "",
               "`alpha_rate_limit_mode = \"relative\"` bounds |Δ ln α| ≤ ln(1 + limit) per tick, "
               "so the limit means the same at α = 1e-4 as at α = 1 (no ratchet step of 100× "
-              f"α). Ranges over {span}:", "",
+              f"α). Ranges over {_span(d)}:", "",
               md_table(["scenario", "controller", "rate-limit mode", "contacts",
                         "brake 2 stuck", "passivity min [J]", "median α in contact",
                         "smooth for seeds"], rows), ""]

@@ -55,9 +55,8 @@ def defaults_sentence() -> str:
             f"{dev('stick_threshold_rad_per_s'):g} rad/s. Every other reading is measured below.")
 
 
-def render(results, studies, fig_folder: str, partial: bool = False, run_count: int = 0,
-           sim_time_s: float = 0.0) -> str:
-    """The markdown report."""
+def _intro_lines(partial: bool, run_count: int, sim_time_s: float) -> list[str]:
+    """The title, the generation note and "How to read it"."""
     lines = [
         "# Reproduction of the paper, claim by claim",
         "",
@@ -104,15 +103,23 @@ def render(results, studies, fig_folder: str, partial: bool = False, run_count: 
         "(`scenarios/`) with the overrides written in each table.",
         "",
     ]
-    if studies is not None:
-        lines += ["### Which runs the noise reaches", "",
-                  f"Distinct runs over the {len(SEEDS)} seeds (1 = the same run for every "
-                  "seed, sensor readings aside). Every controller's passive constraint reads the "
-                  "signs of the F/T reading (stick mode); direct's α also reads its magnitude "
-                  "(claim 11).",
-                  "", md_table(["scenario", "controller", "variant", "distinct runs"],
-                                studies["seed_dependence"]), ""]
-    lines += [
+    return lines
+
+
+def _seed_dependence_lines(studies) -> list[str]:
+    """The "Which runs the noise reaches" table: distinct runs over the seeds."""
+    return ["### Which runs the noise reaches", "",
+            f"Distinct runs over the {len(SEEDS)} seeds (1 = the same run for every "
+            "seed, sensor readings aside). Every controller's passive constraint reads the "
+            "signs of the F/T reading (stick mode); direct's α also reads its magnitude "
+            "(claim 11).",
+            "", md_table(["scenario", "controller", "variant", "distinct runs"],
+                         studies["seed_dependence"]), ""]
+
+
+def _robustness_lines() -> list[str]:
+    """The robustness range's table (criteria.ROBUSTNESS_RANGE)."""
+    lines = [
         "### Robustness range",
         "",
         "A claim about the plain-wall run counts as reproduced only if it holds at both ends of "
@@ -132,6 +139,13 @@ def render(results, studies, fig_folder: str, partial: bool = False, run_count: 
         "−2.5° and beyond the wall normal lines up with R2− at the start (γ = 0) and the "
         "uncontrolled handle jams there.",
         "",
+    ]
+    return lines
+
+
+def _summary_lines(results) -> list[str]:
+    """The summary table: one row per claim."""
+    lines = [
         "## Summary",
         "",
         "| # | paper | claim (in short) | setup | measured | verdict | why |",
@@ -143,6 +157,12 @@ def render(results, studies, fig_folder: str, partial: bool = False, run_count: 
                      f"{md_escape(r.setup)} | {md_escape(measured)} | **{r.verdict}** | "
                      f"{md_escape(r.explanation)} |")
     lines.append("")
+    return lines
+
+
+def _claim_lines(results, fig_folder: str) -> list[str]:
+    """One section per claim: the paper, the setup, the verdict, the tables and figures."""
+    lines: list[str] = []
     for r in results:
         lines += [f"## Claim {r.number}", "", f"<a id=\"claim-{r.number}\"></a>", "",
                   f"**Paper ({r.section}):** {r.paper}", "",
@@ -152,6 +172,18 @@ def render(results, studies, fig_folder: str, partial: bool = False, run_count: 
             lines += [r.details, ""]
         for image in r.images:
             lines += [f"![{image}]({fig_folder}/{image})", ""]
+    return lines
+
+
+def render(results, studies, fig_folder: str, partial: bool = False, run_count: int = 0,
+           sim_time_s: float = 0.0) -> str:
+    """The markdown report, from the claims' results and the studies' data only."""
+    lines = _intro_lines(partial, run_count, sim_time_s)
+    if studies is not None:
+        lines += _seed_dependence_lines(studies)
+    lines += _robustness_lines()
+    lines += _summary_lines(results)
+    lines += _claim_lines(results, fig_folder)
     if studies is not None:
         lines += _studies_section(studies, fig_folder)
         lines += extra_sections(studies, fig_folder)
@@ -181,9 +213,10 @@ def _jam_sentence(studies) -> str:
             "rad/s the handle jams (claim 12).")
 
 
-def _studies_section(studies, fig_folder: str) -> list[str]:
+def _update_rate_lines(studies, fig_folder: str) -> list[str]:
+    """The VE update-rate study."""
     t = md_table
-    lines = ["## Sensitivity studies", ""]
+    lines: list[str] = []
     ur = studies["update_rate"]["summary"]
     lines += ["### Virtual-environment update rate", "",
               "`plain_wall_50hz` with `wall.update_rate_hz` = 20, 50, 100, 1000 (defaults "
@@ -209,7 +242,13 @@ def _studies_section(studies, fig_folder: str) -> list[str]:
               "then), averaged over the VE sampling phase as in claim 5: " +
               ", ".join(f"{r} Hz {1e3 * p:.2f} mm" for r, p in rates.items()) + ".", "",
               f"![update_rate.png]({fig_folder}/update_rate.png)", ""]
-    lines += ["### Brake response: time constant 5–40 ms, and the three readings of \"20 ms\"",
+    return lines
+
+
+def _parameter_study_lines(studies, fig_folder: str) -> list[str]:
+    """The brake-response, indirect-gain, velocity-noise and F/T-noise studies."""
+    t = md_table
+    lines = ["### Brake response: time constant 5–40 ms, and the three readings of \"20 ms\"",
               "", "See [claim 5](#claim-5) for the tables.", "",
               f"![brake_time_constant.png]({fig_folder}/brake_time_constant.png)", ""]
     K = studies["K"]
@@ -234,7 +273,13 @@ def _studies_section(studies, fig_folder: str) -> list[str]:
             for v in FT_NOISES for c in PROPOSED]
     lines += [t(["F/T noise [N]", "controller", "contacts", "brake 2 stuck", "passivity min [J]",
                  "smooth"], rows), "", f"![ft_noise.png]({fig_folder}/ft_noise.png)", ""]
-    lines += ["## Open questions of SPEC §5, answered by measurement", "",
+    return lines
+
+
+def _open_question_lines(studies) -> list[str]:
+    """The "Open questions of SPEC §5": α rate-limit readings, how brake 2 unsticks, ours/literal."""
+    t = md_table
+    lines = ["## Open questions of SPEC §5, answered by measurement", "",
               "### The α rate-limit readings", "",
               "\"The maximum difference of α within the control period of brake is 0.01\": per "
               "1 ms control tick or per brake response time (`alpha_rate_limit_period`), "
@@ -268,7 +313,14 @@ def _studies_section(studies, fig_folder: str) -> list[str]:
         "The literal reading fails, but not because a stuck brake never unsticks: with brake "
         "2 stuck the handle moves outward (Fd·v > 0), Eq. 14 applies and the brake unsticks "
         "in contact; the handle then drifts out under zero normal force (\"Mechanisms, "
-        "measured\").", "",
+        "measured\").", ""]
+    return lines
+
+
+def _defaults_lines(studies) -> list[str]:
+    """The "Defaults worth a second look" table: one key changed per row."""
+    t = md_table
+    lines = [
         "## Defaults worth a second look (measured both ways; no default was changed)", "",
         "`plain_wall_50hz`, one key changed per row (first value: the shipped default). "
         "The lead decides; what the rows show: the direct controller's outcome hinges on the "
@@ -284,3 +336,10 @@ def _studies_section(studies, fig_folder: str) -> list[str]:
     lines += [t(["key", "value", "controller", "contacts", "brake 2 stuck", "passivity min [J]",
                  "first-contact penetration [mm]"], studies["defaults"]), ""]
     return lines
+
+
+def _studies_section(studies, fig_folder: str) -> list[str]:
+    """The sensitivity studies, the open questions and the defaults worth a second look."""
+    return (["## Sensitivity studies", ""] + _update_rate_lines(studies, fig_folder)
+            + _parameter_study_lines(studies, fig_folder) + _open_question_lines(studies)
+            + _defaults_lines(studies))

@@ -4,8 +4,6 @@ brake or a slower approach reduces it.
 
 from __future__ import annotations
 
-
-
 import numpy as np
 
 from passive_haptic.studies.reproduction.context import Context
@@ -19,6 +17,7 @@ from passive_haptic.studies.reproduction.studies import (
 
 
 def measure(ctx: Context) -> ClaimResult:
+    """Runs the studies and judges the claim (data only); `render` writes its text."""
     tc = brake_time_constant_study(ctx)
     sp = contact_speed_study(ctx)
     curves = tc["curves"]
@@ -35,6 +34,18 @@ def measure(ctx: Context) -> ClaimResult:
     brake_dominates = brake_span > rate_span
     verdict = verdict_from(faster_brake and slower_approach and brake_dominates,
                        faster_brake or slower_approach)
+    return render({"tc": tc, "sp": sp, "order": order, "pen_sorted": pen_sorted,
+                   "brake_span": brake_span, "rate_span": rate_span,
+                   "faster_brake": faster_brake, "slower_approach": slower_approach,
+                   "brake_dominates": brake_dominates, "verdict": verdict})
+
+
+def render(d: dict) -> ClaimResult:
+    """The claim's text from `measure`'s data (no runs)."""
+    tc, sp, order, pen_sorted = d["tc"], d["sp"], d["order"], d["pen_sorted"]
+    brake_span, rate_span = d["brake_span"], d["rate_span"]
+    curves, rates = tc["curves"], tc["rates"]
+    pen50 = curves[(50, DEFAULT_BRAKE_MAX_N_M)]
     weak = curves[(50, WEAK_BRAKE_MAX_N_M)]
     expl = (f"A faster brake and a slower approach both reduce the first-contact penetration "
             f"(no control, averaged over the VE sampling phase: {1e3 * pen50[-1]:.2f} mm at "
@@ -79,6 +90,6 @@ def measure(ctx: Context) -> ClaimResult:
         "hand damping 10–80 N·s/m (contact speed), VE rate 20–1000 Hz",
         {"penetration τ = 5 → 40 ms [mm]": f"{1e3 * pen50[0]:.2f} → {1e3 * pen50[-1]:.2f}",
          "penetration 1000 → 20 Hz VE [mm]": f"{1e3 * rates[1000]:.2f} → {1e3 * rates[20]:.2f}"},
-        verdict, expl, details, ["brake_time_constant.png", "contact_speed.png"],
-        {"faster_brake": faster_brake, "slower_approach": slower_approach,
-         "brake_dominates": brake_dominates})
+        d["verdict"], expl, details, ["brake_time_constant.png", "contact_speed.png"],
+        {"faster_brake": d["faster_brake"], "slower_approach": d["slower_approach"],
+         "brake_dominates": d["brake_dominates"]})

@@ -1,14 +1,11 @@
 """Claim 11 (§4.2): the indirect method needs no F/T force magnitude, only its signs."""
 
 from __future__ import annotations
-from passive_haptic.studies.reproduction.criteria import NOT_REPRODUCED, PARTLY, REPRODUCED
-
-
 
 import numpy as np
 
 from passive_haptic.studies.reproduction.context import Context
-from passive_haptic.studies.reproduction.criteria import QUIET_FT
+from passive_haptic.studies.reproduction.criteria import NOT_REPRODUCED, PARTLY, QUIET_FT, REPRODUCED
 from passive_haptic.studies.reproduction.formatting import md_table
 from passive_haptic.studies.reproduction.results import ClaimResult
 
@@ -51,6 +48,7 @@ def _same_run(a: dict, b: dict) -> bool:
 
 
 def measure(ctx: Context) -> ClaimResult:
+    """Runs and judges the claim (data only); `render` writes its text."""
     unit_ok = indirect_alpha_ignores_hand_force_magnitude()
     rows, same = [], []
     ref = ctx.result("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.0})
@@ -71,7 +69,13 @@ def measure(ctx: Context) -> ClaimResult:
                      rd["contact_count"], rd["passivity_min_J"], str(direct_seeds)])
     low = same[:2]
     verdict = (REPRODUCED if unit_ok and all(low) else (PARTLY if unit_ok else NOT_REPRODUCED))
-    high = same[2:]
+    return render({"unit_ok": unit_ok, "rows": rows, "same": same, "verdict": verdict})
+
+
+def render(d: dict) -> ClaimResult:
+    """The claim's text from `measure`'s data (no runs)."""
+    unit_ok, same = d["unit_ok"], d["same"]
+    low, high = same[:2], same[2:]
     expl = ("The indirect α law reads no F/T magnitude (scaling the reading leaves α "
             f"unchanged: {'yes' if unit_ok else 'no'}), and the whole indirect run is "
             f"unchanged by F/T noise up to 0.05 N ({'yes' if all(low) else 'no'}: "
@@ -87,7 +91,7 @@ def measure(ctx: Context) -> ClaimResult:
     details += md_table(["F/T noise [N]", "indirect contacts", "indirect passivity min [J]",
                        "max |Δα| vs noiseless", "indirect unchanged for seeds",
                        "direct contacts", "direct passivity min [J]",
-                       "direct unchanged for seeds"], rows)
+                       "direct unchanged for seeds"], d["rows"])
     return ClaimResult(
         11, "§4.2",
         "The indirect method needs no force magnitude from the F/T sensor, only the signs that "
@@ -95,5 +99,5 @@ def measure(ctx: Context) -> ClaimResult:
         "`Indirect.alpha` with scaled F/T readings; `plain_wall_50hz` indirect with F/T noise "
         "0–1 N",
         {"α unchanged by Fh scaling": "yes" if unit_ok else "no"},
-        verdict, expl, details, ["ft_noise.png"],
+        d["verdict"], expl, details, ["ft_noise.png"],
         {"unit_ok": unit_ok, "same": [x.holds for x in same]})

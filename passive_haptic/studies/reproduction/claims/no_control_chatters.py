@@ -27,20 +27,28 @@ def _robust_rows(ctx: Context, controller: str, check: Callable[[dict], bool],
 
 
 def measure(ctx: Context) -> ClaimResult:
+    """Runs and judges the claim (data only); `render` writes its text."""
     cols = [("contacts", lambda s: s["contact_count"]), ("brake 2 stuck", lambda s: s["stick2"])]
     header, rows, holds = _robust_rows(ctx, "none", is_chatter, cols)
     s20 = ctx.summary("plain_wall_20hz", "none")
     ok20 = ctx.seeds_for(is_chatter, "plain_wall_20hz", "none")
     rows.append(["20 Hz VE (plain_wall_20hz)", s20["contact_count"], s20["stick2"], str(ok20)])
     holds.append(ok20)
-    nominal = ctx.summary("plain_wall_50hz", "none")
     verdict = verdict_from(all(holds), bool(holds[0]))
+    return render({"header": header, "rows": rows, "holds": holds,
+                   "nominal": ctx.summary("plain_wall_50hz", "none"), "n_seeds": len(ctx.seeds),
+                   "verdict": verdict})
+
+
+def render(d: dict) -> ClaimResult:
+    """The claim's text from `measure`'s data (no runs)."""
+    nominal, holds = d["nominal"], d["holds"]
     expl = (f"Without control the handle re-enters the wall {nominal['contact_count']} times "
             f"and brake 2 is stuck {100 * nominal['stick2']:.0f}% of the contact time: after "
             "each contact brake 2 saturates and sticks, with brake 2 stuck the handle can only "
             "move perpendicular to link 1, i.e. it leaves the wall at the approximation angle γ "
             f"(criterion: ≥ {CHATTER_MIN_CONTACTS} contacts and brake 2 stuck ≥ "
-            f"{100 * STICK2_MIN_CHATTER:.0f}%; holds for all {len(ctx.seeds)} seeds in "
+            f"{100 * STICK2_MIN_CHATTER:.0f}%; holds for all {d['n_seeds']} seeds in "
             f"{count_holding(holds)} of {len(holds)} variants; figures of seed 0).")
     return ClaimResult(
         3, "§5.2",
@@ -50,6 +58,6 @@ def measure(ctx: Context) -> ClaimResult:
         "robustness range",
         {"contacts": str(nominal["contact_count"]),
          "brake 2 stuck": f"{100 * nominal['stick2']:.0f}%"},
-        verdict, expl, "Figures of seed 0; the last column: for how many noise seeds the "
-        "criterion holds.\n\n" + md_table(header, rows),
+        d["verdict"], expl, "Figures of seed 0; the last column: for how many noise seeds the "
+        "criterion holds.\n\n" + md_table(d["header"], d["rows"]),
         ["plain_wall_paths.png", "plain_wall_signals.png"], {"holds": holds})

@@ -4,8 +4,6 @@ or indirect.
 
 from __future__ import annotations
 
-
-
 from passive_haptic.analysis import metrics
 from passive_haptic.studies.reproduction.context import Context
 from passive_haptic.studies.reproduction.criteria import PASSIVITY_VARIANTS
@@ -14,6 +12,7 @@ from passive_haptic.studies.reproduction.results import ClaimResult, verdict_fro
 
 
 def measure(ctx: Context) -> ClaimResult:
+    """Runs and judges the claim (data only); `render` writes its text."""
     rows = []
     checks, nonneg = {}, {}
     for name in ("plain_wall_50hz", "plain_wall_20hz"):
@@ -31,6 +30,15 @@ def measure(ctx: Context) -> ClaimResult:
     direct_grows = {k: v["passivity_growth_J"] > 0 for k, v in checks.items() if k[2] == "direct"}
     parts = [none_neg, all(direct_nonneg.values()), all(indirect_nonneg.values())]
     verdict = verdict_from(all(parts), any(parts))
+    return render({"rows": rows, "checks": checks, "nonneg": nonneg, "none_negative": none_neg,
+                   "direct_grows": direct_grows, "seeds": ctx.seeds, "verdict": verdict})
+
+
+def render(d: dict) -> ClaimResult:
+    """The claim's text from `measure`'s data (no runs)."""
+    checks, nonneg, none_neg, rows = d["checks"], d["nonneg"], d["none_negative"], d["rows"]
+    direct_nonneg = {k: v for k, v in nonneg.items() if k[2] == "direct"}
+    indirect_nonneg = {k: v for k, v in nonneg.items() if k[2] == "indirect"}
     sd = checks[("plain_wall_50hz", "defaults", "direct")]
     sq = checks[("plain_wall_50hz", "F/T noise 0", "direct")]
     si = checks[("plain_wall_50hz", "defaults", "indirect")]
@@ -42,7 +50,7 @@ def measure(ctx: Context) -> ClaimResult:
                   "but does not grow after the first contact (growth "
                   f"{sq['passivity_growth_J']:.2g} J: with the normal resultant zero the handle "
                   "hardly moves along n, so nothing enters the observer)")
-    n_seeds = len(ctx.seeds)
+    n_seeds = len(d["seeds"])
     expl = (f"Without control the observer goes negative (min {sn['passivity_min_J']:.3g} J at "
             f"50 Hz; negative for {'all' if none_neg else 'not all'} {n_seeds} seeds at both "
             f"rates), as the paper says; direct stays ≥ 0 for all seeds only with "
@@ -64,12 +72,12 @@ def measure(ctx: Context) -> ClaimResult:
         "Passivity: negative at times without control; never negative with direct or indirect; "
         "growing over time with direct; held near a constant with indirect.",
         "`plain_wall_50hz`, `plain_wall_20hz`, all controllers, F/T noise 0.05 N and 0, "
-        f"seeds {ctx.seeds[0]}–{ctx.seeds[-1]}",
+        f"seeds {d['seeds'][0]}–{d['seeds'][-1]}",
         {"min W none/direct/indirect [J]": f"{sn['passivity_min_J']:.3g}/"
                                            f"{sd['passivity_min_J']:.3g}/"
                                            f"{si['passivity_min_J']:.3g}"},
-        verdict, expl, details, ["passivity.png"],
+        d["verdict"], expl, details, ["passivity.png"],
         {"none_negative": none_neg,
          "direct_nonnegative": {k: v.holds for k, v in direct_nonneg.items()},
          "indirect_nonnegative": {k: v.holds for k, v in indirect_nonneg.items()},
-         "direct_grows": direct_grows})
+         "direct_grows": d["direct_grows"]})

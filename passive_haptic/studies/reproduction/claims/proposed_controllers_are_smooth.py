@@ -59,8 +59,9 @@ SEED_TABLE_RUNS: tuple[tuple[str, str, dict], ...] = (
 DRIFT_RUNS = SEED_TABLE_RUNS[1:3]
 
 
-def _drift_text(ctx: Context) -> tuple[str, str]:
-    """(table, sentence): what precedes the first exit, per seed, under DRIFT_RUNS (claim 4)."""
+def _drift_data(ctx: Context) -> dict:
+    """What precedes the first exit, per seed, under DRIFT_RUNS: table rows, the `exit_drift`
+    dictionaries of the chattering and the smooth seeds, and the chattering seeds."""
     rows: list[list] = []
     chat: list[dict] = []
     stay: list[dict] = []
@@ -77,11 +78,17 @@ def _drift_text(ctx: Context) -> tuple[str, str]:
                          d["start_penetration_m"] * 1e3, d["exit_speed_m_per_s"] * 1e3,
                          d["noise_impulse_min_N_s"] * 1e3, d["noise_max_N"], d["alpha_steps"],
                          d["alpha_median"], d["resultant_noise_corr"]])
+    return {"rows": rows, "chat": chat, "stay": stay, "chat_seeds": chat_seeds}
+
+
+def _drift_text(dd: dict) -> tuple[str, str]:
+    """(table, sentence) from `_drift_data`'s data."""
+    chat, stay, chat_seeds = dd["chat"], dd["stay"], dd["chat_seeds"]
     table = md_table(["reading", "seed", "contacts", "smooth", "first exit [s]",
                     "δ at settling [mm]", "outward speed before exit [mm/s]",
                     "min running F/T-noise impulse [mN·s]", "largest F/T-noise sample [N]",
                     f"full α steps in the {EXIT_LOOKBACK_S:g} s before exit", "median α",
-                    "corr((Fh + αFc)·n, noise·n)"], rows)
+                    "corr((Fh + αFc)·n, noise·n)"], dd["rows"])
     exits = [d for d in chat if not math.isnan(d["exit_t_s"])]
     if not exits or not stay:
         return table, ("Every seed behaves alike under these readings, so there is no "
@@ -125,64 +132,93 @@ def _drift_text(ctx: Context) -> tuple[str, str]:
     return table, sentence
 
 
-def measure(ctx: Context) -> ClaimResult:
+def _controllers_of(label: str) -> tuple[str, ...]:
+    """The controllers a CLAIM4_VARIANTS row applies to (its label names direct- or
+    indirect-only readings)."""
+    if label.startswith("direct"):
+        return ("direct",)
+    if "K =" in label:
+        return ("indirect",)
+    return PROPOSED
+
+
+def _variant_rows(ctx: Context) -> tuple[list[list], dict[str, dict[str, SeedCount]]]:
+    """(table rows, smooth-for-seeds per controller and variant label) over CLAIM4_VARIANTS."""
     rows: list[list] = []
     smooth: dict[str, dict[str, SeedCount]] = {c: {} for c in PROPOSED}
     for label, over in CLAIM4_VARIANTS:
-        if label.startswith("direct"):
-            controllers: tuple[str, ...] = ("direct",)
-        elif "K =" in label:
-            controllers = ("indirect",)
-        else:
-            controllers = PROPOSED
-        for c in controllers:
+        for c in _controllers_of(label):
             s = ctx.summary("plain_wall_50hz", c, over)
             ok = ctx.seeds_for(is_smooth, "plain_wall_50hz", c, over)
             smooth[c][label] = ok
             rows.append([label, c, s["contact_count"], s["stick2"], s["passivity_min_J"],
                          s["alpha_median_contact"], s["steady_penetration_m"] * 1e3,
                          is_smooth(s), str(ok)])
-    # Robustness of the two readings under which direct is smooth at the nominal point.
-    rob, rob_tables = {}, []
-    for name, extra in (("noiseless F/T sensor (`device.ft_noise_N = 0`)", QUIET_FT),
-                        ("inward threshold 5 mm/s (`controller.inward_threshold_m_per_s = "
-                         "0.005`), default F/T noise", WIDE_INWARD)):
-        rob_rows: list[list] = []
+    return rows, smooth
+
+
+# The two readings under which direct is smooth at the nominal point: (name, overrides).
+ROBUST_READINGS: tuple[tuple[str, dict], ...] = (
+    ("noiseless F/T sensor (`device.ft_noise_N = 0`)", QUIET_FT),
+    ("inward threshold 5 mm/s (`controller.inward_threshold_m_per_s = 0.005`), default F/T "
+     "noise", WIDE_INWARD),
+)
+
+
+def _robustness(ctx: Context) -> dict[str, dict]:
+    """Direct under each of ROBUST_READINGS over the robustness range: name → {"rows",
+    "counts"} (seed-0 figures and smooth-for-seeds per variant)."""
+    rob: dict[str, dict] = {}
+    for name, extra in ROBUST_READINGS:
+        rows: list[list] = []
         counts: list[SeedCount] = []
         for label, over in robustness_variants():
             s = ctx.summary("plain_wall_50hz", "direct", {**over, **extra})
             count = ctx.seeds_for(is_smooth, "plain_wall_50hz", "direct", {**over, **extra})
             counts.append(count)
-            rob_rows.append([label, s["contact_count"], s["stick2"], s["passivity_min_J"],
-                             s["steady_penetration_m"] * 1e3, is_smooth(s), str(count)])
-        rob[name] = counts
-        rob_tables.append(f"Direct with a {name}, over the robustness range (figures of seed "
-                          "0):\n\n" + md_table(
-                              ["variant", "contacts", "brake 2 stuck", "passivity min [J]",
-                               "steady penetration [mm]", "smooth (seed 0)",
-                               "smooth for seeds"], rob_rows))
+            rows.append([label, s["contact_count"], s["stick2"], s["passivity_min_J"],
+                         s["steady_penetration_m"] * 1e3, is_smooth(s), str(count)])
+        rob[name] = {"rows": rows, "counts": counts}
+    return rob
+
+
+def _seed_rows(ctx: Context) -> list[list]:
+    """Direct seed by seed under SEED_TABLE_RUNS: contacts / brake 2 stuck / passivity min."""
     seed_rows = []
     for label, name, over in SEED_TABLE_RUNS:
-        cells = []
-        for s in ctx.seed_summaries(name, "direct", over):
-            cells.append(f"{s['contact_count']}/{s['stick2']:.2f}/{s['passivity_min_J']:.1f}")
-        seed_rows.append([label] + cells
-                         + [str(ctx.seeds_for(is_smooth, name, "direct", over))])
-    drift_table, drift_sentence = _drift_text(ctx)
+        cells = [f"{s['contact_count']}/{s['stick2']:.2f}/{s['passivity_min_J']:.1f}"
+                 for s in ctx.seed_summaries(name, "direct", over)]
+        seed_rows.append([label] + cells + [str(ctx.seeds_for(is_smooth, name, "direct", over))])
+    return seed_rows
+
+
+def measure(ctx: Context) -> ClaimResult:
+    """Runs and judges the claim (data only); `render` writes its text."""
+    rows, smooth = _variant_rows(ctx)
     d, i = smooth["direct"], smooth["indirect"]
     default = CLAIM4_VARIANTS[0][0]
     verdict = verdict_from(d[default].holds and i[default].holds,
-                       any(v.holds for v in d.values()) or any(v.holds for v in i.values()))
-    nd = ctx.summary("plain_wall_50hz", "direct")
-    nq = ctx.summary("plain_wall_50hz", "direct", QUIET_FT)
-    nw = ctx.summary("plain_wall_50hz", "direct", WIDE_INWARD)
-    ni = ctx.summary("plain_wall_50hz", "indirect")
-    rq, rw = (count_holding(v) for v in rob.values())
-    n_rob = len(next(iter(rob.values())))
+                           any(v.holds for v in d.values()) or any(v.holds for v in i.values()))
+    return render({
+        "rows": rows, "smooth": smooth, "robust": _robustness(ctx), "seed_rows": _seed_rows(ctx),
+        "drift": _drift_data(ctx), "seeds": ctx.seeds, "verdict": verdict,
+        "direct": ctx.summary("plain_wall_50hz", "direct"),
+        "direct_quiet": ctx.summary("plain_wall_50hz", "direct", QUIET_FT),
+        "direct_wide": ctx.summary("plain_wall_50hz", "direct", WIDE_INWARD),
+        "indirect": ctx.summary("plain_wall_50hz", "indirect")})
+
+
+def _explanation(data: dict, drift_sentence: str) -> str:
+    """The verdict's sentence from `measure`'s data."""
+    d, i = data["smooth"]["direct"], data["smooth"]["indirect"]
+    default = CLAIM4_VARIANTS[0][0]
+    nd, nq, nw, ni = (data[k] for k in ("direct", "direct_quiet", "direct_wide", "indirect"))
+    rq, rw = (count_holding(v["counts"]) for v in data["robust"].values())
+    n_rob = len(next(iter(data["robust"].values()))["counts"])
     wide = d["direct inward threshold 5 mm/s"]
     wider = d["direct inward threshold 10 mm/s"]
     holding = [label for label, v in d.items() if v.holds]
-    expl = (f"At the defaults neither proposed controller is smooth (direct "
+    return (f"At the defaults neither proposed controller is smooth (direct "
             f"{nd['contact_count']} contacts, brake 2 stuck {100 * nd['stick2']:.0f}%, smooth "
             f"for {d[default].phrase()}; indirect {ni['contact_count']}, "
             f"{100 * ni['stick2']:.0f}%, {i[default].phrase()}). Direct is smooth "
@@ -207,6 +243,16 @@ def measure(ctx: Context) -> ClaimResult:
             "or Wc ≥ 0 (not because the handle is still: it almost never is), its formula "
             "value carries no hand-force information, and it "
             "chatters like no control in every reading and K tried.")
+
+
+def _details(data: dict, drift_table: str) -> str:
+    """The claim's tables from `measure`'s data."""
+    rob_tables = [f"Direct with a {name}, over the robustness range (figures of seed "
+                  "0):\n\n" + md_table(
+                      ["variant", "contacts", "brake 2 stuck", "passivity min [J]",
+                       "steady penetration [mm]", "smooth (seed 0)",
+                       "smooth for seeds"], r["rows"])
+                  for name, r in data["robust"].items()]
     details = (f"Criterion (smooth): at most {SMOOTH_MAX_REENTRIES} re-entry after the first "
                f"contact, brake 2 stuck at most {100 * STICK2_MAX_SMOOTH:.0f}% of the contact "
                f"time, and the handle covering at least {100 * MIN_TRAVEL_RATIO:.0f}% of the "
@@ -214,25 +260,34 @@ def measure(ctx: Context) -> ClaimResult:
                "reading changed per row; figures of seed 0, the last column for how many "
                "noise seeds the criterion holds.\n\n")
     details += md_table(["variant", "controller", "contacts", "brake 2 stuck", "passivity min [J]",
-                       "median α in contact", "steady penetration [mm]", "smooth (seed 0)",
-                       "smooth for seeds"], rows)
+                         "median α in contact", "steady penetration [mm]", "smooth (seed 0)",
+                         "smooth for seeds"], data["rows"])
     details += "\n\n" + "\n\n".join(rob_tables)
     details += ("\n\nDirect seed by seed: contacts / brake 2 stuck / passivity min [J] for each "
                 "noise seed.\n\n")
-    details += md_table(["reading"] + [f"seed {seed}" for seed in ctx.seeds]
-                      + ["smooth for seeds"], seed_rows)
+    details += md_table(["reading"] + [f"seed {seed}" for seed in data["seeds"]]
+                        + ["smooth for seeds"], data["seed_rows"])
     details += ("\n\nWhat precedes the first exit from the wall after the first contact has "
                 f"settled ({metrics.SETTLE_S:g} s), direct, per seed (`exit_drift`: noise = F/T "
                 "reading − true hand force along the outward normal n; the running impulse is "
                 "∫ noise dt from settling to the exit, or to the end of the run if the handle "
                 "stays in; negative = the reading overstates the hand's push):\n\n")
-    details += drift_table
+    return details + drift_table
+
+
+def render(data: dict) -> ClaimResult:
+    """The claim's text from `measure`'s data (no runs)."""
+    d = data["smooth"]["direct"]
+    nd, nq, nw, ni = (data[k] for k in ("direct", "direct_quiet", "direct_wide", "indirect"))
+    wide = d["direct inward threshold 5 mm/s"]
+    drift_table, drift_sentence = _drift_text(data["drift"])
+    seeds = data["seeds"]
     return ClaimResult(
         4, "§5.2",
         "Direct and indirect control: a smooth path after the first contact, and brake 2 does "
         "not stick.",
         "`plain_wall_50hz` with `--controller direct` / `indirect`, readings of SPEC §5 and "
-        f"sensor noise varied, seeds {ctx.seeds[0]}–{ctx.seeds[-1]}",
+        f"sensor noise varied, seeds {seeds[0]}–{seeds[-1]}",
         {"contacts direct/indirect": f"{nd['contact_count']}/{ni['contact_count']}",
          "direct, noiseless F/T": f"{nq['contact_count']} contact, stuck "
                                   f"{100 * nq['stick2']:.0f}%, smooth for "
@@ -240,6 +295,6 @@ def measure(ctx: Context) -> ClaimResult:
          "direct, inward threshold 5 mm/s": f"{nw['contact_count']} contact, stuck "
                                             f"{100 * nw['stick2']:.0f}% at seed 0; smooth for "
                                             f"{wide.phrase()}"},
-        verdict, expl, details, ["plain_wall_paths.png", "plain_wall_signals.png",
-                                 "ft_noise.png", "seed_drift.png"],
-        {"smooth": smooth, "robust": rob})
+        data["verdict"], _explanation(data, drift_sentence), _details(data, drift_table),
+        ["plain_wall_paths.png", "plain_wall_signals.png", "ft_noise.png", "seed_drift.png"],
+        {"smooth": data["smooth"], "robust": {k: v["counts"] for k, v in data["robust"].items()}})

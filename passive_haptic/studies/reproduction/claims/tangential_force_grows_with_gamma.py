@@ -27,6 +27,7 @@ def tangential_less(s: dict, s_none: dict) -> bool:
 
 
 def measure(ctx: Context) -> ClaimResult:
+    """Runs and judges the claim (data only); `render` writes its text."""
     rows, grows, less = [], {}, {}
     variants: tuple[tuple[str, dict], ...] = (("defaults", {}), ("F/T noise 0", QUIET_FT))
     for label, over in variants:
@@ -43,9 +44,19 @@ def measure(ctx: Context) -> ClaimResult:
     grow_ok = grows[("none", "defaults")].holds
     less_ok = list(less.values())
     verdict = verdict_from(grow_ok and all(less_ok), grow_ok or any(less_ok))
-    s_none = ctx.summary("plain_wall_50hz", "none")
-    f_none, p_none = s_none["tangential_force_by_gamma_N"], s_none["push_tan_gamma_by_gamma_N"]
-    f_dq = ctx.summary("plain_wall_50hz", "direct", QUIET_FT)["tangential_force_by_gamma_N"]
+    return render({"rows": rows, "grows": grows, "less": less,
+                   "none": ctx.summary("plain_wall_50hz", "none"),
+                   "direct_quiet": ctx.summary("plain_wall_50hz", "direct", QUIET_FT),
+                   "verdict": verdict})
+
+
+def render(d: dict) -> ClaimResult:
+    """The claim's text from `measure`'s data (no runs)."""
+    grows, less, rows = d["grows"], d["less"], d["rows"]
+    less_ok = list(less.values())
+    f_none = d["none"]["tangential_force_by_gamma_N"]
+    p_none = d["none"]["push_tan_gamma_by_gamma_N"]
+    f_dq = d["direct_quiet"]["tangential_force_by_gamma_N"]
     by_bin = " / ".join(fmt_number(x) for x in f_none)
     expl = (f"The tangential hand force grows with γ (no control {by_bin}"
             f" N over the γ bins 0–10°, 10–20°, 20–40°; "
@@ -68,9 +79,6 @@ def measure(ctx: Context) -> ClaimResult:
         "under the proposed controllers than without control.",
         "`plain_wall_50hz`, hand force along +x binned by γ, all controllers",
         {"Fh,t by γ bin, none [N]": " / ".join(fmt_number(x, 2) for x in f_none)},
-        verdict, expl, details, ["tangential_force.png"],
+        d["verdict"], expl, details, ["tangential_force.png"],
         {"grows": {k: v.holds for k, v in grows.items()},
          "less": {k: v.holds for k, v in less.items()}})
-
-
-# (label, overrides, controllers) for claims 9 and 10: the defaults and the two readings under

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-
-
 from passive_haptic.studies.reproduction.context import Context
 from passive_haptic.studies.reproduction.criteria import CONTROLLERS, PROPOSED
 from passive_haptic.studies.reproduction.formatting import md_table
@@ -20,6 +18,7 @@ def _less_than_tdpc(s_ctrl: dict, s_tdpc: dict) -> bool:
 
 
 def measure(ctx: Context) -> ClaimResult:
+    """Runs and judges the claim (data only); `render` writes its text."""
     rows, values, seed_rows = [], {}, []
     holds_tdpc: list[SeedCount] = []
     holds_proposed: dict[str, list[SeedCount]] = {c: [] for c in PROPOSED}
@@ -44,10 +43,17 @@ def measure(ctx: Context) -> ClaimResult:
     tdpc_ok = all(holds_tdpc)
     direct_ok = all(holds_proposed["direct"])
     indirect_ok = all(holds_proposed["indirect"])
-    nominal = values[("pullout_50hz", 0.05)]
     verdict = verdict_from(tdpc_ok and direct_ok and indirect_ok,
-                       any(holds_tdpc) and (direct_ok or indirect_ok))
-    n_seeds = len(ctx.seeds)
+                           any(holds_tdpc) and (direct_ok or indirect_ok))
+    return render({"rows": rows, "seed_rows": seed_rows, "cases": values,
+                   "holds_tdpc": holds_tdpc, "holds_proposed": holds_proposed,
+                   "n_seeds": len(ctx.seeds), "verdict": verdict})
+
+
+def render(d: dict) -> ClaimResult:
+    """The claim's text from `measure`'s data (no runs)."""
+    holds_tdpc, holds_proposed, n_seeds = d["holds_tdpc"], d["holds_proposed"], d["n_seeds"]
+    nominal = d["cases"][("pullout_50hz", 0.05)]
     expl = (f"TDPC needs more pulling effort than no control in {count_holding(holds_tdpc)} of "
             f"{len(holds_tdpc)} cases for all {n_seeds} seeds (its damper flips the desired "
             f"force into the wall, {nominal['tdpc']['pullout_flipped_ticks']} ticks at 50 Hz, "
@@ -60,12 +66,12 @@ def measure(ctx: Context) -> ClaimResult:
                "held VE sample is zero. Pull impulse = ∫ max(0, Fh·n) dt (the effort of "
                "pulling out), brake work = energy the brakes took. Seed 0:\n\n")
     details += md_table(["scenario", "withdraw speed [m/s]", "controller", "peak pull [N]",
-                       "pull impulse [N·s]", "brake work [mJ]", "flipped-Fd ticks",
-                       "brake-engaged outward ticks"], rows)
+                         "pull impulse [N·s]", "brake work [mJ]", "flipped-Fd ticks",
+                         "brake-engaged outward ticks"], d["rows"])
     details += (f"\n\nFor how many of the {n_seeds} noise seeds each comparison of pull "
                 "impulses holds (a case counts only if it holds for all):\n\n")
     details += md_table(["scenario", "withdraw speed [m/s]", "tdpc > 1.05 × none",
-                       "direct < 0.95 × tdpc", "indirect < 0.95 × tdpc"], seed_rows)
+                         "direct < 0.95 × tdpc", "indirect < 0.95 × tdpc"], d["seed_rows"])
     return ClaimResult(
         2, "§3",
         "The earlier TDPC on a brake device produces a retarding force when the operator pulls "
@@ -74,6 +80,7 @@ def measure(ctx: Context) -> ClaimResult:
         "0.05, 0.1 m/s, all four controllers",
         {"pull impulse none/tdpc/direct/indirect [mN·s] (50 Hz, 0.05 m/s)":
              "/".join(f"{1e3 * nominal[c]['pullout_pull_impulse_N_s']:.1f}" for c in CONTROLLERS)},
-        verdict, expl, details, ["pullout.png"], {"cases": values, "tdpc_ok": tdpc_ok,
-                                                  "direct_ok": direct_ok,
-                                                  "indirect_ok": indirect_ok})
+        d["verdict"], expl, details, ["pullout.png"],
+        {"cases": d["cases"], "tdpc_ok": all(holds_tdpc),
+         "direct_ok": all(holds_proposed["direct"]),
+         "indirect_ok": all(holds_proposed["indirect"])})

@@ -1,12 +1,10 @@
 """Claim 12 (§6): velocity noise degrades the indirect method."""
 
 from __future__ import annotations
-from passive_haptic.studies.reproduction.criteria import NOT_REPRODUCED, PARTLY, REPRODUCED
-
-
 
 from passive_haptic.studies.reproduction.context import Context, seeded
-from passive_haptic.studies.reproduction.criteria import MIN_TRAVEL_RATIO, VELOCITY_NOISES
+from passive_haptic.studies.reproduction.criteria import (
+    MIN_TRAVEL_RATIO, NOT_REPRODUCED, PARTLY, REPRODUCED, VELOCITY_NOISES)
 from passive_haptic.studies.reproduction.formatting import fmt_number, md_table
 from passive_haptic.studies.reproduction.results import ClaimResult
 from passive_haptic.studies.reproduction.studies import velocity_noise_study
@@ -26,10 +24,9 @@ def _jam_noise(series: list[dict]) -> float | None:
 
 
 def measure(ctx: Context) -> ClaimResult:
+    """Runs the velocity-noise study and judges the claim (data only); `render` writes its text."""
     study = velocity_noise_study(ctx)
     s = study["summary"]
-    v0, vmax = VELOCITY_NOISES[0], VELOCITY_NOISES[-1]
-    base, worst = s[v0]["indirect"], s[vmax]["indirect"]
     key = "device.velocity_noise_rad_per_s"
     runs = ([("plain_wall_50hz", "indirect", {key: v}) for v in VELOCITY_NOISES]
             + [("plain_wall_50hz", "none", {key: v}) for v in VELOCITY_NOISES])
@@ -57,6 +54,17 @@ def measure(ctx: Context) -> ClaimResult:
                           fmt_number(_jam_noise(non)) if _jam_noise(non) is not None else "none",
                           100 * ind[-1]["travel_ratio"], degrades_of(*ind, *non),
                           same_of(*ind, *non)])
+    return render({"summary": s, "degrades": degrades, "same_as_none": same_as_none,
+                   "jam_noise": jam, "jam_noise_by_seed": jams, "seed_rows": seed_rows,
+                   "seeds": ctx.seeds, "verdict": verdict})
+
+
+def render(d: dict) -> ClaimResult:
+    """The claim's text from `measure`'s data (no runs)."""
+    s, degrades, same_as_none = d["summary"], d["degrades"], d["same_as_none"]
+    jams = d["jam_noise_by_seed"]
+    vmax = VELOCITY_NOISES[-1]
+    base, worst = s[VELOCITY_NOISES[0]]["indirect"], s[vmax]["indirect"]
     found = [j for j in jams if j is not None]
     jam_text = (f"{min(found):g}–{max(found):g}" if found and min(found) != max(found)
                 else (f"{found[0]:g}" if found else ""))
@@ -83,15 +91,14 @@ def measure(ctx: Context) -> ClaimResult:
     details += "\n\nSeed by seed (the velocity noise is drawn from the seed):\n\n"
     details += md_table(["seed", "indirect jams from [rad/s]", "none jams from [rad/s]",
                        f"indirect travel at {vmax:g} rad/s [%]", "indirect degraded",
-                       "indirect travel = none's from 0.2 rad/s"], seed_rows)
+                       "indirect travel = none's from 0.2 rad/s"], d["seed_rows"])
     return ClaimResult(
         12, "§6",
         "Velocity noise degrades the indirect method.",
         "`plain_wall_50hz`, `device.velocity_noise_rad_per_s` 0–1 rad/s, seeds "
-        f"{ctx.seeds[0]}–{ctx.seeds[-1]}",
+        f"{d['seeds'][0]}–{d['seeds'][-1]}",
         {"indirect travel, noise 0 → max": f"{100 * base['travel_ratio']:.0f}% → "
                                            f"{100 * worst['travel_ratio']:.0f}%",
          "degraded for": degrades.phrase()},
-        verdict, expl, details, ["velocity_noise.png"],
-        {"degrades": degrades.holds, "same_as_none": same_as_none.holds, "jam_noise": jam,
-         "jam_noise_by_seed": jams})
+        d["verdict"], expl, details, ["velocity_noise.png"],
+        {"degrades": degrades.holds, "same_as_none": same_as_none.holds, "jam_noise": d["jam_noise"], "jam_noise_by_seed": jams})
