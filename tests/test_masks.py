@@ -73,6 +73,7 @@ def test_recording_helpers_read_the_named_columns_and_rows():
     r"(>|>=)\s*(\w+\.)?STUCK_TORQUE_N_M",                  # the torque side of `stuck`
     r"<=\s*\w+(\.\w+)*\.stick_threshold_rad_per_s\)",     # the rate side, written inline
     r"\+\s*(\w+\.)?SETTLE_S\)",                           # `settled`, written inline
+    r"(>|>=)[^,;]*\+\s*(\w+\.)?SETTLE_S\b",                 # ... or without brackets
 ])
 def test_no_module_but_masks_writes_the_rules_inline(pattern):
     found = [f"{path.relative_to(PACKAGE)}:{n}: {code}"
@@ -95,11 +96,14 @@ def _code_lines(source: str):
 def test_the_inline_rule_check_finds_a_copy_but_not_a_docstring():
     copy = ('"""Stuck: torque > STUCK_TORQUE_N_M)."""\n'
             "stuck = (rate <= dev.stick_threshold_rad_per_s) & (torque > metrics.STUCK_TORQUE_N_M)\n"
-            "late = t > (t0 + metrics.SETTLE_S)\n")
+            "late = t > (t0 + metrics.SETTLE_S)\n"
+            "late = t >= fc['t_s'] + metrics.SETTLE_S\n")
     lines = _code_lines(copy)
     assert [n for n, c in lines if re.search(r"(>|>=)\s*(\w+\.)?STUCK_TORQUE_N_M", c)] == [2]
     assert [n for n, c in lines if re.search(r"<=\s*\w+(\.\w+)*\.stick_threshold_rad_per_s\)", c)] == [2]
     assert [n for n, c in lines if re.search(r"\+\s*(\w+\.)?SETTLE_S\)", c)] == [3]
+    assert [n for n, c in lines
+            if re.search(r"(>|>=)[^,;]*\+\s*(\w+\.)?SETTLE_S\b", c)] == [3, 4]
 
 
 def test_metrics_stick_fraction_is_the_mask_over_contact():

@@ -23,7 +23,8 @@ PACKAGE = ROOT / "passive_haptic"
 LAYERS = (
     ("passive_haptic.errors", "passive_haptic.resources"),
     ("passive_haptic.scenario.schema",),
-    ("passive_haptic.environments.walls", "passive_haptic.environments.polygon_checks"),
+    ("passive_haptic.environments.walls", "passive_haptic.environments.polygon_checks",
+     "passive_haptic.environments.wall_base", "passive_haptic.environments.polygon"),
     ("passive_haptic.environments",),
     ("passive_haptic.scenario",),
     ("passive_haptic.device",),
@@ -116,6 +117,59 @@ def test_no_module_is_over_600_lines():
     long = {str(p.relative_to(ROOT)): n for p in PACKAGE.rglob("*.py")
             if (n := len(p.read_text(encoding="utf-8").splitlines())) > 600}
     assert not long, long
+
+
+MAX_FUNCTION_LINES = 120
+# Functions allowed to be longer, each with its reason.
+LONG_FUNCTIONS = {
+    # The 1 kHz hot loop keeps its arithmetic inlined (no calls per tick): splitting it would
+    # cost speed, and the bit-for-bit test against sim/reference.py guards it instead.
+    ("passive_haptic/sim/runner.py", "_loop"),
+}
+
+
+def _long_functions(source: str, limit: int = MAX_FUNCTION_LINES) -> dict[str, int]:
+    """{qualified name: lines} of the functions (methods, nested ones too) over `limit` lines,
+    decorators included."""
+    out: dict[str, int] = {}
+
+    def visit(node, prefix: str) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                name = prefix + child.name
+                if not isinstance(child, ast.ClassDef):
+                    first = min([child.lineno] + [d.lineno for d in child.decorator_list])
+                    if (n := child.end_lineno - first + 1) > limit:
+                        out[name] = n
+                visit(child, name + ".")
+            else:
+                visit(child, prefix)
+
+    visit(ast.parse(source), "")
+    return out
+
+
+def test_no_function_is_over_120_lines_but_the_hot_loop():
+    long = {(str(p.relative_to(ROOT)), name): n for p in PACKAGE.rglob("*.py")
+            for name, n in _long_functions(p.read_text(encoding="utf-8")).items()}
+    assert {k: n for k, n in long.items() if k not in LONG_FUNCTIONS} == {}
+    # The exception is still needed (else drop it), and names a function that exists.
+    assert set(LONG_FUNCTIONS) <= set(long), set(LONG_FUNCTIONS) - set(long)
+
+
+def test_the_function_length_check_counts_methods_nested_functions_and_decorators():
+    def func(name: str, lines: int, indent: str = "", decorator: bool = False) -> str:
+        """A function of `lines` lines in all (def, body and decorator)."""
+        head = [f"{indent}@decorator"] if decorator else []
+        head.append(f"{indent}def {name}():")
+        return "\n".join(head + [f"{indent}    x = {i}" for i in range(lines - len(head))])
+
+    source = "\n".join([
+        func("at_limit", 120), func("over", 121), func("decorated", 121, decorator=True),
+        "class A:", func("method", 121, "    "), func("short_method", 120, "    "),
+        "def outer():", func("inner", 121, "    "), "    y = 1"])
+    assert _long_functions(source) == {"over": 121, "decorated": 121, "A.method": 121,
+                                       "outer": 123, "outer.inner": 121}
 
 
 @pytest.mark.slow
