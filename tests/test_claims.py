@@ -170,15 +170,29 @@ def test_claim11_indirect_run_unchanged_by_ft_noise(short_ctx):
 
 # Parts of "partly" claims that hold: guarded so the report's verdicts stay honest.
 def test_claim1_fig3_region_i_exact_and_region_ii_along_one_reference():
+    # Derived from the power balance, not from fig3_classification's own flags: F·v = τ·θ̇
+    # with τ = Gᵀ F and θ̇ = G⁻¹ v, and a brake is passive when its torque opposes its shaft.
     d = claims_pkg.fme_regions_display_nearest_reference.fig3_classification(360)
     assert d["counts"]["I"] > 0 and d["counts"]["II"] > 0 and d["counts"]["active"] > 0
-    assert d["exact_in_I"] and d["along_single_reference"] and d["nearest_reference"]
-    # Every displayed force is passive (Fc·v ≤ 0), whatever Fd·v is.
-    G, v = d["G"], d["v"]
-    for a in np.linspace(0, 2 * np.pi, 90, endpoint=False):
+    G, v, rate = d["G"], d["v"], d["shaft_rate"]
+    assert np.allclose(G @ rate, v)
+    seen = set()
+    for a in np.linspace(0, 2 * np.pi, 360, endpoint=False):
         Fd = np.array([np.cos(a), np.sin(a)])
-        _, Fc, _ = fme.approximate(Fd, G, d["shaft_rate"], np.zeros(2), 1e-9)
-        assert Fc @ v <= 1e-12
+        region, Fc, _ = fme.approximate(Fd, G, rate, np.zeros(2), 1e-9)
+        seen.add(region)
+        tau_d, tau_c = G.T @ Fd, G.T @ Fc
+        assert Fc @ v <= 1e-12  # every displayed force is passive, whatever Fd·v is
+        if region == fme.REGION_I:  # both brakes can make Fd passively: shown exactly
+            assert np.all(tau_d * rate < 0) and np.allclose(Fc, Fd)
+        elif region == fme.REGION_II:  # one brake alone, opposing its shaft, toward Fd
+            assert not np.all(tau_d * rate < 0)
+            engaged = np.flatnonzero(np.abs(tau_c) > 1e-9 * np.abs(tau_c).max())
+            assert len(engaged) == 1 and tau_c[engaged[0]] * rate[engaged[0]] < 0
+            assert Fc @ Fd > 0  # the nearer of that brake's two reference forces
+        else:
+            assert np.allclose(Fc, 0.0)
+    assert seen == {fme.REGION_I, fme.REGION_II, fme.REGION_ACTIVE}
 
 
 def test_claim2_tdpc_retards_pullout_more_than_none_and_direct(ctx):
