@@ -28,10 +28,10 @@ def test_each_claim_renders_from_data_without_the_run_cache(module):
     tree = ast.parse(inspect.getsource(render))
     names = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}
     assert not names & {"ctx", "Context"}, "render() must not start runs"
-    params = [p.arg for p in tree.body[0].args.args]  # type: ignore[attr-defined]
+    params = [p.arg for p in tree.body[0].args.args]
     assert "ctx" not in params
     # measure() ends by handing its data to render().
-    last = ast.parse(inspect.getsource(module.measure)).body[0].body[-1]  # type: ignore[attr-defined]
+    last = ast.parse(inspect.getsource(module.measure)).body[0].body[-1]
     assert isinstance(last, ast.Return) and isinstance(last.value, ast.Call)
     assert getattr(last.value.func, "id", None) == "render"
 
