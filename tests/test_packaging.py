@@ -125,6 +125,9 @@ LONG_FUNCTIONS = {
     # The 1 kHz hot loop keeps its arithmetic inlined (no calls per tick): splitting it would
     # cost speed, and the bit-for-bit test against sim/reference.py guards it instead.
     ("passive_haptic/sim/runner.py", "_loop"),
+    # The m-brake devices' hot loop, inlined the same way (tests/test_five_bar_runs.py checks it
+    # against the arm's loop on the arm).
+    ("passive_haptic/sim/runner_m.py", "_loop"),
 }
 
 
