@@ -24,6 +24,12 @@ Choices:
 
 Expected weakness (the seed paper's remark): while one brake is active, motion that this brake
 resists is blocked in every direction that turns its shaft, including toward free space.
+
+Measured: on the plain wall (`plain_wall_50hz`, `plain_wall_20hz`, `tilted_plane_50hz`) the
+passive constraint already releases brake 1 on every tick inside the band under `none` (brake 1
+is commanded on 0 of 2299 in-band ticks at 50 Hz), so `band` gives the same run as `none` to
+2e-14 N·m of brake torque: the same contacts and metrics. It differs where both brakes would act
+in the band: `hole_concave` 17 → 12 contacts, the −8° wall 10 → 13.
 """
 
 from __future__ import annotations
