@@ -109,7 +109,7 @@ def main(args) -> int:
         print(table({name: r.metrics for name, r in results.items()}))
         title = (f"{scenario.name}: {scenario.description}" if scenario.description
                  else scenario.name)
-        fig = plots.compare_figure(results, title=_wrap(title))
+        fig = plots.compare_figure(results, title=title)
         plots.save_figure(fig, plot, dpi=args.dpi)
         print(f"figure: {plot}")
         if args.rrd:
@@ -121,12 +121,6 @@ def main(args) -> int:
         print(f"interrupted: {len(results)} of {len(names)} controllers written", file=sys.stderr)
         return 130
     return 1 if failures or not results else 0
-
-
-def _wrap(text: str, width: int = 110) -> str:
-    import textwrap
-
-    return "\n".join(textwrap.wrap(text, width)[:2])
 
 
 def write_traces(path, results: dict) -> None:

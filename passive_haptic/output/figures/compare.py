@@ -13,6 +13,8 @@ across the columns, so controllers compare at a glance. Drawn on a `matplotlib.f
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
@@ -39,6 +41,9 @@ COLORS = {"path": "tab:blue", "wall": "0.25", "contact": "tab:red", "penetration
           "hand_y": "navy", "stuck": "gold", "saturated": "tab:red"}
 BRAKE_COLORS = ("tab:orange", "tab:cyan", "tab:olive", "tab:pink", "tab:gray", "tab:purple")
 SATURATION_TOL = 1e-9  # a command within this share of the limit counts as saturated
+
+
+STUCK_LANE = 0.07  # height of one brake's stuck bar, a share of the shaft-speed panel
 
 
 def stuck_intervals(t_s: np.ndarray, stuck: np.ndarray, dt_s: float) -> list[tuple[float, float]]:
@@ -73,7 +78,8 @@ def compare_figure(results: dict, title: str | None = None) -> Figure:
     if not names:
         raise ValueError("compare_figure needs at least one run")
     ncol, nrow = len(names), len(ROWS)
-    fig = Figure(figsize=(3.4 * ncol + 1.4, 1.6 * nrow + 1.4))
+    # At least 8 in wide, so one or two columns still hold the title and the legend.
+    fig = Figure(figsize=(max(8.0, 3.4 * ncol + 1.4), 1.6 * nrow + 1.4))
     axes = fig.subplots(nrow, ncol, sharey="row", squeeze=False)
     for row in range(1, nrow):  # time rows share the time axis; the path row shares x [mm]
         for col in range(ncol):
@@ -106,12 +112,15 @@ def compare_figure(results: dict, title: str | None = None) -> Figure:
                 Line2D([], [], color=COLORS["saturated"], ls=":", lw=0.8,
                        label=f"torque limit {limit:g} N·m"),
                 Patch(color=COLORS["saturated"], alpha=0.15, label="command saturated"),
-                Patch(color=COLORS["stuck"], alpha=0.5, label="brake stuck")]
-    fig.legend(handles=handles, loc="lower center", ncol=(len(handles) + 1) // 2,
-               frameon=False, fontsize=8)
+                Patch(color="0.45", alpha=0.55, label="stuck (bar in the brake's colour)")]
+    width_in = fig.get_figwidth()
+    legend_cols = max(1, min(len(handles), int(width_in / 1.75)))
+    legend_rows = -(-len(handles) // legend_cols)
+    fig.legend(handles=handles, loc="lower center", ncol=legend_cols, frameon=False, fontsize=8)
     if title:
-        fig.suptitle(title)
-    fig.tight_layout(rect=(0, 0.05, 1, 0.97 if title else 1))
+        fig.suptitle(_title_lines(title, int(width_in * 12)), fontsize=11)
+    bottom = (0.22 * legend_rows + 0.1) / fig.get_figheight()
+    fig.tight_layout(rect=(0, bottom, 1, 0.97 if title else 1))
     fig.align_ylabels(axes[:, 0])
     return fig
 
@@ -153,9 +162,19 @@ def _column(axes, result, name):
         axes[0].text(0.02, 0.05, "interrupted", transform=axes[0].transAxes, color="red")
 
 
+def _title_lines(title: str, width: int, max_lines: int = 2) -> str:
+    """The title wrapped to `width` characters, at most `max_lines` lines (then cut with …)."""
+    lines = textwrap.wrap(title, width) or [""]
+    if len(lines) > max_lines:
+        lines = lines[:max_lines]
+        lines[-1] = lines[-1][: width - 1].rstrip() + "…"
+    return "\n".join(lines)
+
+
 def _brake_rows(ax_torque, ax_speed, result) -> None:
     """Every brake's torque (commanded dashed, actual solid, saturation shaded) and shaft speed
-    (every brake's stuck intervals shaded gold)."""
+    (each brake's stuck intervals as a bar in its colour along the bottom of the panel, one
+    lane per brake, so several brakes stuck at once stay apart)."""
     rec, scenario = result.recording, result.scenario
     t, dt = rec["t_s"], scenario.control_period_s
     limit = scenario.device.brake_max_torque_N_m
@@ -167,8 +186,11 @@ def _brake_rows(ax_torque, ax_speed, result) -> None:
         for a, e in stuck_intervals(t, saturated(rec, scenario, b), dt):
             ax_torque.axvspan(a, e, color=COLORS["saturated"], alpha=0.15, lw=0)
         ax_speed.plot(t, rec["shaft_rate_rad_per_s"][:, b], color=color, lw=0.8)
-        for a, e in stuck_intervals(t, brake_stuck(rec, scenario, b), dt):
-            ax_speed.axvspan(a, e, color=COLORS["stuck"], alpha=0.5, lw=0)
+        spans = [(a, e - a) for a, e in stuck_intervals(t, brake_stuck(rec, scenario, b), dt)]
+        if spans:
+            ax_speed.broken_barh(spans, (STUCK_LANE * b + 0.02, 0.8 * STUCK_LANE), lw=0,
+                                 facecolors=color, alpha=0.55,
+                                 transform=ax_speed.get_xaxis_transform())
 
 
 def _zoom_on_wall(ax, results) -> None:
