@@ -11,6 +11,9 @@ F/T noise 0.2 N and F/T bias ±0.05 N (x and y) on the nominal wall. Criteria pe
     max_penetration_m ≤ 1.1 × none's + 0.1 mm.
 
     PYTHONPATH=$PWD python benchmarks/controller_goals.py direct_impedance sdof band [--seeds 6]
+
+`brake_select` (benchmarks/brake_select_probe.py, a probe registered here, not a built-in) runs
+like the others. `--rotations -12,-5` adds wall angles beyond the default grid.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from __future__ import annotations
 import argparse
 import concurrent.futures as cf
 
+import brake_select_probe  # noqa: F401  (registers the `brake_select` probe)
 import passive_haptic as ph
 from passive_haptic.studies.reproduction.context import plain_wall_overrides
 from passive_haptic.studies.reproduction.criteria import ROBUSTNESS_RANGE
@@ -28,9 +32,9 @@ CRITERIA = ("contacts<=2", "passive", "stick2<0.2", "distance>=0.9none", "steady
             "max<=1.1none+0.1mm")
 
 
-def variants(base) -> list[tuple[str, dict]]:
+def variants(base, rotations=ROTATIONS_DEG) -> list[tuple[str, dict]]:
     out = []
-    for rot in ROTATIONS_DEG:
+    for rot in rotations:
         out.append((f"rot {rot:+g}°", plain_wall_overrides(wall_rotation_deg=rot, base=base)))
     for key, ends in ROBUSTNESS_RANGE.items():
         if key == "wall_rotation_deg":
@@ -69,11 +73,14 @@ def main() -> None:
     ap.add_argument("controllers", nargs="+")
     ap.add_argument("--seeds", type=int, default=6)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--rotations", default=",".join(f"{r:g}" for r in ROTATIONS_DEG),
+                    help="wall angles in degrees, comma-separated")
     args = ap.parse_args()
+    rotations = tuple(float(r) for r in args.rotations.split(","))
     cases = []
     for scen in SCENARIOS:
         base = ph.load_scenario(f"scenarios/{scen}.toml")
-        for label, ov in variants(base):
+        for label, ov in variants(base, rotations):
             for seed in range(args.seeds):
                 cases.append((scen, label, {**ov, "seed": seed}))
     kinds = ["none"] + [c for c in args.controllers if c != "none"]

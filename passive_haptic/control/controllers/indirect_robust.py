@@ -98,6 +98,7 @@ class IndirectRobust(Controller):
 
     name = "indirect_robust"
     PARAMETERS = PARAMETERS
+    release_depth_ratio = RELEASE_DEPTH_RATIO  # a subclass may release deeper (brake_select)
 
     def reset(self) -> None:
         p = self.params
@@ -153,7 +154,7 @@ class IndirectRobust(Controller):
         # handle out at its own pace; more torque does not speed that up, it keeps it stuck).
         # Deeper than the first contact, a stuck handle is held (no release): the wall must
         # stay a wall, even at the cost of a jam.
-        if self.stuck and depth <= RELEASE_DEPTH_RATIO * self.depth_peak_m:
+        if self.stuck and depth <= self.release_depth_ratio * self.depth_peak_m:
             drive = -1.0
         elif e * depth_rate < 0.0:
             drive = 0.0
