@@ -179,12 +179,41 @@ def test_suite_on_an_empty_folder_exits_2(tmp_path, capsys):
     assert "no .toml scenario files" in capsys.readouterr().err
 
 
-def test_the_shipped_suite_has_bounds_in_common_tables_only():
+PENETRATION_KEYS = {"max_penetration_m", "steady_penetration_m"}
+
+
+def test_the_shipped_suite_bounds_penetration_in_common_tables_only():
     assert len(SUITE) >= 8
     for path in SUITE:
         expect = ph.load_scenario(path).expect
-        assert set(expect) == {"*"}, path.name  # `check` runs each file once (under none)
         assert {"max_penetration_m", "brake_energy_J"} <= set(expect["*"]), path.name
+        named = set(expect) - {"*"}
+        for kind in named:  # guard tables: contacts, passivity, stick fractions, never depth
+            assert not PENETRATION_KEYS & set(expect[kind]), (path.name, kind)
+        if named:  # `check` runs named controllers only: none must stay among them
+            assert "none" in named, path.name
+
+
+def test_guard_tables_leave_the_leaderboard_verdicts_unchanged():
+    # A per-controller table without penetration keys must judge every row like the common
+    # table alone, on both sides of each penetration bound the common table sets.
+    guarded = [p for p in SUITE if set(ph.load_scenario(p).expect) - {"*"}]
+    assert guarded
+    for path in guarded:
+        expect = ph.load_scenario(path).expect
+        common = {"*": expect["*"]}
+        bound = expect["*"]["max_penetration_m"]["max"]
+        for kind in set(expect) - {"*"}:
+            for p_max in (0.5 * bound, bound, bound * 1.001):
+                row = _row(kind, max_penetration_m=p_max, steady_penetration_m=0.1 * MM)
+                ref = _row("none", max_penetration_m=p_max)
+                assert judge(row, ref, expect) == judge(row, ref, common), (path.name, kind)
+            with_depth = {**expect, kind: {"max_penetration_m": {"max": 0.5 * bound}}}
+            row = _row(kind, max_penetration_m=0.75 * bound, steady_penetration_m=0.1 * MM)
+            ref = _row("none", max_penetration_m=bound)
+            # the same row fails once a guard table bounds depth: the test could fail
+            assert judge(row, ref, with_depth)["bounded"] is False
+            assert judge(row, ref, expect)["bounded"] is True
 
 
 @pytest.fixture(scope="module")
