@@ -52,6 +52,13 @@ exactly on one reference ray (one brake's torque 0: the `sdof` controller builds
 the display is exact either way (Fc = Fd) but rounding decides whether today's code or this
 module calls it region I or II (tests/test_five_bar_runs.py bounds the difference).
 
+Enabled subset (`ControlState.brake_enabled`, set by a controller such as `sdof`): the FME
+over a subset S of the brakes. A brake outside S has no allowed sign (s_i = 0: its torque is
+exactly 0), and the stuck brakes' share of the hand torque is taken over S alone,
+τh_S = (C_S⁺)ᵀ Jᵀ Fh (`subset_share_matrix`: the released brakes carry nothing). With |S| = 2
+that is G_Sᵀ Fh with G_S = J C_S⁻¹, so the FME of two enabled brakes is the 2-brake FME of
+the device made of those two brakes.
+
 `approximate` is the numpy reference (analysis, figures, tests); `constrain_m` is the
 allocation-free fast path for the 1 kHz loop (plain floats, caller's lists), tested to agree.
 """
@@ -83,6 +90,25 @@ def share_matrix(C) -> np.ndarray:
     torques (module docstring). Constant for a device: compute it once."""
     C = np.atleast_2d(np.asarray(C, float))
     return C @ np.linalg.inv(C.T @ C)
+
+
+def subset_share_matrix(C, enabled) -> np.ndarray:
+    """The share matrix (m × 2) of the enabled brakes only: rows of S = {i : enabled[i]} are
+    those of (C_S⁺)ᵀ (= C_S (C_SᵀC_S)⁻¹ when C_S has rank 2; C_S⁻ᵀ for |S| = 2), the other
+    rows 0. All enabled: exactly `share_matrix(C)`.
+
+    Args:
+      C: coupling (m × 2).
+      enabled: (m,) booleans.
+    """
+    C = np.atleast_2d(np.asarray(C, float))
+    enabled = np.asarray(enabled, bool)
+    if enabled.all():
+        return share_matrix(C)
+    P = np.zeros_like(C)
+    if enabled.any():
+        P[enabled] = np.linalg.pinv(C[enabled]).T
+    return P
 
 
 def hand_shaft_torques(J, C, hand_force) -> np.ndarray:
@@ -169,7 +195,7 @@ def least_torque_solution(Fd, rays, idx):
     return t, cost
 
 
-def approximate(Fd, J, C, shaft_rate, hand_force, stick_threshold):
+def approximate(Fd, J, C, shaft_rate, hand_force, stick_threshold, enabled=None):
     """Passive constraint and force approximation for m brakes (module docstring).
 
     Args:
@@ -179,17 +205,26 @@ def approximate(Fd, J, C, shaft_rate, hand_force, stick_threshold):
       shaft_rate: brake shaft rates θ̇B = C q̇ (m,), rad/s.
       hand_force: the hand's force on the handle (2,), N.
       stick_threshold: |θ̇B_i| at or below which brake i is in stick, rad/s.
+      enabled: (m,) booleans, the brakes the FME may use (default: all; module docstring).
 
     Returns:
       (region, Fc, tau, signs): region code, displayable force Fc (2,), the brake torques τB
       (m,) with Σ τB_i R_i+ = Fc, and the allowed signs s (m,).
     """
     R = reference_forces(J, C)
-    signs = allowed_signs(shaft_rate, hand_shaft_torques(J, C, hand_force), stick_threshold)
+    if enabled is None:
+        tau_hand = hand_shaft_torques(J, C, hand_force)
+    else:
+        P = subset_share_matrix(C, enabled)
+        tau_hand = P @ (np.asarray(J, float).T @ np.asarray(hand_force, float))
+    signs = allowed_signs(shaft_rate, tau_hand, stick_threshold)
+    if enabled is not None:
+        signs = np.where(np.asarray(enabled, bool), signs, 0.0)
     return approximate_from_signs(Fd, R, signs)
 
 
-def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay):
+def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay,
+                enabled=None):
     """Allocation-free fast path of `approximate` for the control loop (plain floats).
 
     Args:
@@ -201,6 +236,8 @@ def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay
       threshold: stick threshold, rad/s.
       tau_out: list of length m, overwritten with the brake torques.
       ax, ay: scratch lists of length m (the signed rays).
+      enabled: None (every brake), or a list of m booleans: a disabled brake gets no allowed
+        sign, so its torque is exactly 0 (pass `subset_share_matrix(C, enabled)` as `share`).
 
     Returns:
       (region, fcx, fcy).
@@ -213,7 +250,9 @@ def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay
     n_ok = 0
     for i in range(m):
         wi = w[i]
-        if wi > threshold or wi < -threshold:
+        if enabled is not None and not enabled[i]:
+            s = 0.0
+        elif wi > threshold or wi < -threshold:
             s = -1.0 if wi > 0.0 else 1.0
         else:
             p = share[i]

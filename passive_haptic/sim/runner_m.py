@@ -15,7 +15,9 @@ tick is the arm's, generalized (SPEC §4 for m brakes, `passive_haptic.control.f
   3. the hand force (the same operator), applied as generalized forces J_siteᵀ F over all dofs
      (held over the tick); the F/T reading adds bias and noise;
   4. Fd at the VE rate (held); controller.desired_force → `fme_m.constrain_m` (reference forces
-     R_i+ = J⁻ᵀ c_iᵀ, hand torques Jᵀ F_meas) → controller.alpha → commands |α τ_i| clipped;
+     R_i+ = J⁻ᵀ c_iᵀ, hand torques Jᵀ F_meas; over the brakes the controller left enabled in
+     `ControlState.brake_enabled`, disabled ones get exactly 0) → controller.alpha → commands
+     |α τ_i| clipped;
   5. the common passivity observer of SPEC §5, unchanged;
   6. physics substeps: each brake's lag, its tendon's frictionloss, mj_step; the brake energy
      Σ_i f_i (c_i·q̇) h from MuJoCo's tendon-friction constraint forces f_i (the closure's own
@@ -142,6 +144,8 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
     shaft_rate: Any = state.shaft_rate_rad_per_s.data  # memoryviews: cheap float writes
     G: Any = state.G.reshape(-1).data  # row-major (2, m), flat
     constrain = fme_m.constrain_m
+    enabled = state.brake_enabled
+    subset_shares: dict = {}  # enabled subset → its share matrix rows (fme_m.subset_share_matrix)
     qpos, qvel, qfa, friction = d.qpos, d.qvel, d.qfrc_applied, m.tendon_frictionloss
     warnings = [d.warning[int(w)] for w in _BAD_STATE_WARNINGS]
     step, kinematics_of, com_pos, jac_site = (mujoco.mj_step, mujoco.mj_kinematics,
@@ -230,8 +234,17 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
             st.x_meas_m, st.y_meas_m = xm, ym
             dfx, dfy = ctrl.desired_force(st) if own_desired else (fdx, fdy)
             tqx, tqy = a11 * fmx + a21 * fmy, a12 * fmx + a22 * fmy
-            region, fcx, fcy = constrain(dfx, dfy, rx, ry, we, share, tqx, tqy, threshold,
-                                         tau_out, ax, ay)
+            en = enabled.tolist()  # ControlState.brake_enabled: the FME over that subset
+            if all(en):
+                region, fcx, fcy = constrain(dfx, dfy, rx, ry, we, share, tqx, tqy, threshold,
+                                             tau_out, ax, ay)
+            else:
+                key = tuple(en)
+                share_s = subset_shares.get(key)
+                if share_s is None:
+                    share_s = subset_shares[key] = fme_m.subset_share_matrix(C, en).tolist()
+                region, fcx, fcy = constrain(dfx, dfy, rx, ry, we, share_s, tqx, tqy,
+                                             threshold, tau_out, ax, ay, en)
             st.fc_x, st.fc_y, st.region = fcx, fcy, region
             alpha = ctrl.alpha(st) if own_alpha else 1.0
             for i in rng_b:

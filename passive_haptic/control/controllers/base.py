@@ -42,6 +42,17 @@ class ControlState:
         rate). Peers that act in a band near the surface read it.
       stick_threshold_rad_per_s: the device's stick threshold (the passive constraint's).
       x_meas_m, y_meas_m: this tick's handle position from the quantized encoders.
+      brake_enabled: (m,) numpy bool array, the brakes the passive FME may use this tick
+        (`desired_force` may write it). All True when a run starts; the runner never writes it
+        again: the setting is *kept* from tick to tick until the controller changes it (a
+        controller that disables brakes re-enables them itself). The m-brake runner
+        (`sim/runner_m.py`) honours it: the FME runs over the enabled subset only (a disabled
+        brake has no allowed sign, its torque and command are exactly 0, and the stuck
+        brakes' share of the hand torque is taken over the enabled ones), so with exactly two
+        enabled brakes i, j it is the 2-brake FME of G_ij = J [c_i; c_j]⁻¹. The arm's fast
+        loop (`sim/runner.py`, m = 2) does not read it: on two brakes, disabling one is the
+        same as asking for a force on the other's reference ray, which `desired_force` can
+        return directly.
 
     The arrays are filled every tick only for a controller whose `reads_device_arrays` is
     True (the arm's fast loop skips the writes otherwise: nothing else reads them); the m-brake
@@ -50,7 +61,7 @@ class ControlState:
 
     __slots__ = ("t_s", "dt_s", "fd_x", "fd_y", "nd_x", "nd_y", "v_x", "v_y", "fh_x", "fh_y",
                  "fc_x", "fc_y", "region", "n_brakes", "shaft_rate_rad_per_s", "in_wall", "G", "coupling",
-                 "gap_m", "stick_threshold_rad_per_s", "x_meas_m", "y_meas_m")
+                 "gap_m", "stick_threshold_rad_per_s", "x_meas_m", "y_meas_m", "brake_enabled")
 
     def __init__(self, dt_s: float, n_brakes: int = 2):
         self.dt_s = dt_s
@@ -64,6 +75,7 @@ class ControlState:
         self.coupling = np.zeros((n_brakes, 2))
         self.coupling[0, 0] = self.coupling[min(1, n_brakes - 1), 1] = 1.0
         self.x_meas_m = self.y_meas_m = 0.0
+        self.brake_enabled = np.ones(n_brakes, dtype=bool)
         self.nd_x, self.nd_y = 0.0, -1.0
         self.region = 0
         self.in_wall = False
