@@ -16,9 +16,20 @@ def _short(name, controller, seed):
 
 
 def test_study_runs_only_controllers_that_support_both_brake_counts():
+    from passive_haptic.control.controllers import Controller, registry
+
+    class TwoOnly(Controller):
+        name = "test_two_brakes_only"
+        supported_brakes = (2,)
+
     names = redundancy.controllers()
     assert "none" in names and "direct" in names
-    assert "sdof" not in names and "band" in names
+    assert "sdof" in names and "band" in names  # sdof runs on m brakes since issue 12's sdof work
+    ph.register(TwoOnly)
+    try:
+        assert TwoOnly.name not in redundancy.controllers()
+    finally:
+        registry.unregister(TwoOnly.name)
 
 
 def test_run_measures_angle_is_zero_in_region_one_and_below_ninety():
