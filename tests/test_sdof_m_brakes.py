@@ -220,3 +220,17 @@ def test_sdof_on_four_brakes_same_seed_same_trace(pter_sdof):
     b = ph.run_scenario(ph.load_scenario("five_bar_pter_plain_wall"), controller="sdof").recording
     a = pter_sdof.recording
     assert np.array_equal(a.table[: a.n], b.table[: b.n])
+
+
+class _TwoOnly(Controller):
+    name = "test_two_only"
+    supported_brakes = (2,)
+
+
+def test_a_controller_declaring_two_brakes_is_still_refused_on_four_naming_it():
+    ph.register(_TwoOnly)
+    try:
+        with pytest.raises(ph.ScenarioError, match="controller 'test_two_only' supports only 2-brake"):
+            ph.run_scenario(ph.load_scenario("five_bar_pter_plain_wall"), controller="test_two_only")
+    finally:
+        registry.unregister(_TwoOnly.name)
