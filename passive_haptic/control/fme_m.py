@@ -247,7 +247,9 @@ def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay
         tau_out[i] = 0.0
     if fdx == 0.0 and fdy == 0.0:
         return REGION_NONE, 0.0, 0.0
-    n_ok = 0
+    hypot = math.hypot
+    nz = []  # the brakes with a non-zero signed ray, in order
+    nr = [0.0] * m  # |a_i|, computed once (the tolerances below reuse them)
     for i in range(m):
         wi = w[i]
         if enabled is not None and not enabled[i]:
@@ -258,30 +260,32 @@ def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay
             p = share[i]
             th = p[0] * tqx + p[1] * tqy
             s = -1.0 if th > 0.0 else (1.0 if th < 0.0 else 0.0)
-        ax[i] = s * rx[i]
-        ay[i] = s * ry[i]
-        if s != 0.0:
-            n_ok += 1
-    if n_ok == 0:
+        xi = ax[i] = s * rx[i]
+        yi = ay[i] = s * ry[i]
+        if s != 0.0 and (xi != 0.0 or yi != 0.0):
+            nz.append(i)
+            nr[i] = hypot(xi, yi)
+    if not nz:
         return REGION_ACTIVE, 0.0, 0.0
     # extreme rays: lo has every other ray counter-clockwise of it (or parallel), hi clockwise
     lo = hi = -1
-    for i in range(m):
+    for i in nz:
         xi, yi = ax[i], ay[i]
-        if xi == 0.0 and yi == 0.0:
-            continue
-        ni = math.hypot(xi, yi)
+        ti = _PARALLEL_RTOL * nr[i]
         ok_lo = ok_hi = True
-        for j in range(m):
-            xj, yj = ax[j], ay[j]
-            if j == i or (xj == 0.0 and yj == 0.0):
+        for j in nz:
+            if j == i:
                 continue
-            c = xi * yj - yi * xj
-            tol = _PARALLEL_RTOL * ni * math.hypot(xj, yj)
+            c = xi * ay[j] - yi * ax[j]
+            tol = ti * nr[j]
             if c < -tol:
                 ok_lo = False
+                if not ok_hi:
+                    break
             if c > tol:
                 ok_hi = False
+                if not ok_lo:
+                    break
         if ok_lo and (lo < 0 or _longer_same(ax, ay, i, lo)):
             lo = i
         if ok_hi and (hi < 0 or _longer_same(ax, ay, i, hi)):
@@ -289,11 +293,11 @@ def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay
     if lo >= 0 and hi >= 0:
         a_x, a_y, b_x, b_y = ax[lo], ay[lo], ax[hi], ay[hi]
         den = a_x * b_y - a_y * b_x
-        if lo != hi and abs(den) > _PARALLEL_RTOL * math.hypot(a_x, a_y) * math.hypot(b_x, b_y):
+        if lo != hi and abs(den) > _PARALLEL_RTOL * nr[lo] * nr[hi]:
             alpha = (fdx * b_y - fdy * b_x) / den
             beta = (a_x * fdy - a_y * fdx) / den
             if alpha > 0.0 and beta > 0.0:
-                return _exact(fdx, fdy, ax, ay, m, tau_out, rx, ry)
+                return _exact(fdx, fdy, ax, ay, nz, nr, tau_out, rx, ry)
             if alpha > 0.0:
                 cand = lo
             elif beta > 0.0:
@@ -307,7 +311,7 @@ def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay
                 tau_out[i] = tau[i]
             return region, fc[0], fc[1]
     else:
-        return _exact(fdx, fdy, ax, ay, m, tau_out, rx, ry)  # the cone is the plane
+        return _exact(fdx, fdy, ax, ay, nz, nr, tau_out, rx, ry)  # the cone is the plane
     along = ax[cand] * fdx + ay[cand] * fdy
     if along <= 0.0:
         return REGION_ACTIVE, 0.0, 0.0
@@ -324,29 +328,27 @@ def _longer_same(ax, ay, i, j) -> bool:
         ax[i] * ax[i] + ay[i] * ay[i] > ax[j] * ax[j] + ay[j] * ay[j]
 
 
-def _exact(fdx, fdy, ax, ay, m, tau_out, rx, ry):
+def _exact(fdx, fdy, ax, ay, nz, nr, tau_out, rx, ry):
+    """Least total torque over the pairs (and single rays) of the non-zero rays `nz` (|a|: nr)."""
     best = -1
     cost = math.inf
     bx = by = 0.0
     bj = -1
-    for i in range(m):
+    nf = math.hypot(fdx, fdy)
+    for k, i in enumerate(nz):
         a_x, a_y = ax[i], ay[i]
-        if a_x == 0.0 and a_y == 0.0:
-            continue
-        for j in range(i + 1, m):
+        ta = _PARALLEL_RTOL * nr[i]
+        for j in nz[k + 1:]:
             b_x, b_y = ax[j], ay[j]
-            if b_x == 0.0 and b_y == 0.0:
-                continue
             den = a_x * b_y - a_y * b_x
-            if abs(den) <= _PARALLEL_RTOL * math.hypot(a_x, a_y) * math.hypot(b_x, b_y):
+            if abs(den) <= ta * nr[j]:
                 continue
             x = (fdx * b_y - fdy * b_x) / den
             y = (a_x * fdy - a_y * fdx) / den
             if x >= 0.0 and y >= 0.0 and x + y < cost:
                 cost, best, bj, bx, by = x + y, i, j, x, y
-        if abs(a_x * fdy - a_y * fdx) <= _PARALLEL_RTOL * math.hypot(a_x, a_y) * math.hypot(fdx, fdy) \
-                and a_x * fdx + a_y * fdy > 0.0:
-            x = math.hypot(fdx, fdy) / math.hypot(a_x, a_y)
+        if abs(a_x * fdy - a_y * fdx) <= ta * nf and a_x * fdx + a_y * fdy > 0.0:
+            x = nf / nr[i]
             if x < cost:
                 cost, best, bj, bx, by = x, i, -1, x, 0.0
     if best < 0:  # rounding at the cone's edge: nothing exact

@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 import struct
 import time
+from operator import mul
 from typing import Any
 
 import mujoco
@@ -154,11 +155,15 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
     rng_b = range(nb)
     tid_to_brake = {t: i for i, t in enumerate(tendon)}
 
-    def shafts(q1, q2):
-        return [ci[0] * q1 + ci[1] * q2 for ci in c]
+    # Per-tick work in plain floats (the arm loop's way): C's rows, C⁺'s rows, memoryviews.
+    cp0, cp1 = cp
+    col = [(i, ci[0], ci[1], cp0[i], cp1[i]) for i, ci in enumerate(c)]
+    fr: Any = friction.data  # memoryview of tendon_frictionloss
+    ten_b = [(i, tendon[i]) for i in rng_b]
+    isfinite = math.isfinite
 
     q1, q2 = float(qpos[ia]), float(qpos[ib])
-    prev = [round(v / quantum) * quantum for v in shafts(q1, q2)]
+    prev = [round((c1 * q1 + c2 * q2) / quantum) * quantum for c1, c2 in c]
     w = [0.0] * nb
     we = [0.0] * nb
     tau = [0.0] * nb
@@ -173,45 +178,42 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
         for k in range(n_ticks):
             t = k * dt
             qs, vs = qpos.tolist(), qvel.tolist()
-            if not all(math.isfinite(v) for v in qs + vs):
+            if not isfinite(sum(qs) + sum(vs)) and not all(isfinite(v) for v in qs + vs):
                 raise SimulationError("non-finite state", t, f"qpos = {qs}, qvel = {vs}")
             q1, q2 = qs[ia], qs[ib]
             dq1, dq2 = vs[da], vs[db]
             kinematics_of(m, d)
             com_pos(m, d)
             jac_site(m, d, jac, None, site)
-            x, y = float(site_xpos[0]), float(site_xpos[1])
-            jx, jy = jac[0].tolist(), jac[1].tolist()
-            vx = sum(a * b for a, b in zip(jx, vs))
-            vy = sum(a * b for a, b in zip(jy, vs))
+            x, y, _ = site_xpos.tolist()
+            jx, jy, _ = jac.tolist()
+            vx = sum(map(mul, jx, vs))
+            vy = sum(map(mul, jy, vs))
             if vx * vx + vy * vy > DIVERGENCE_SPEED_M_PER_S ** 2:
                 raise SimulationError("divergence: handle speed above "
                                       f"{DIVERGENCE_SPEED_M_PER_S:g} m/s", t,
                                       f"v = ({vx:.3g}, {vy:.3g}) m/s, q = ({q1:.4f}, {q2:.4f})")
             # Encoders, measured kinematics, shaft-rate estimates.
-            meas = [round(v / quantum) * quantum for v in shafts(q1, q2)]
-            qm1 = sum(cp[0][i] * meas[i] for i in rng_b)
-            qm2 = sum(cp[1][i] * meas[i] for i in rng_b)
+            meas = [round((c1 * q1 + c2 * q2) / quantum) * quantum for c1, c2 in c]
+            qm1 = sum(map(mul, cp0, meas))
+            qm2 = sum(map(mul, cp1, meas))
             xm, ym, a11, a12, a21, a22 = fj(qm1, qm2)
             noise = vel_list[k] if vel_list is not None else None
-            for i in rng_b:
-                w[i] += beta * ((meas[i] - prev[i]) / dt - w[i])
-                we[i] = w[i] + noise[i] if noise is not None else w[i]
-            prev = meas
-            # G = J C⁺ (2 × m); v_est = G θ̇B; R_i+ = J⁻ᵀ c_iᵀ.
+            # Shaft rates; G = J C⁺ (2 × m); v_est = G θ̇B; R_i+ = J⁻ᵀ c_iᵀ.
             vex = vey = 0.0
             det = a11 * a22 - a12 * a21
-            for i in rng_b:
-                g1 = a11 * cp[0][i] + a12 * cp[1][i]
-                g2 = a21 * cp[0][i] + a22 * cp[1][i]
+            for i, c1, c2, p1, p2 in col:
+                wi = w[i] = w[i] + beta * ((meas[i] - prev[i]) / dt - w[i])
+                wi = we[i] = wi + noise[i] if noise is not None else wi
+                shaft_rate[i] = wi
+                g1 = a11 * p1 + a12 * p2
+                g2 = a21 * p1 + a22 * p2
                 G[i], G[nb + i] = g1, g2
-                vex += g1 * we[i]
-                vey += g2 * we[i]
-                c1, c2 = c[i]
+                vex += g1 * wi
+                vey += g2 * wi
                 rx[i] = (a22 * c1 - a21 * c2) / det
                 ry[i] = (a11 * c2 - a12 * c1) / det
-            for i in rng_b:
-                shaft_rate[i] = we[i]
+            prev = meas
             # Hand and F/T sensor.
             fhx, fhy = force_of(t, x, y, vx, vy)
             fmx, fmy = fhx + bias_x, fhy + bias_y
@@ -247,17 +249,18 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
                                              threshold, tau_out, ax, ay, en)
             st.fc_x, st.fc_y, st.region = fcx, fcy, region
             alpha = ctrl.alpha(st) if own_alpha else 1.0
-            for i in rng_b:
-                v = abs(alpha * tau_out[i])
+            for i, ti in enumerate(tau_out):
+                v = abs(alpha * ti)
                 cmd[i] = tau_max if v > tau_max else v
             passivity += force_prev * (vx * nx + vy * ny) * dt
             force_prev = -alpha * (fcx * nx + fcy * ny)
             # Physics: the hand force as generalized forces over all dofs, held over the tick.
             qfa[:] = [a * fhx + b * fhy for a, b in zip(jx, jy)]
             for _ in range(substeps):
-                for i in rng_b:
-                    tau[i] += (cmd[i] - tau[i]) * gain
-                    friction[tendon[i]] = tau[i]
+                for i, ti in ten_b:
+                    v = tau[i]
+                    v = tau[i] = v + (cmd[i] - v) * gain
+                    fr[ti] = v
                 step(m, d)
                 u = qvel.tolist()
                 u1, u2 = u[da], u[db]
