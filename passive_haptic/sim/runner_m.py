@@ -161,6 +161,8 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
     fr: Any = friction.data  # memoryview of tendon_frictionloss
     ten_b = [(i, tendon[i]) for i in rng_b]
     isfinite = math.isfinite
+    qfa_mv: Any = qfa.data  # memoryview of qfrc_applied
+    friction_rows_only_tendons = not m.dof_frictionloss.any()
 
     q1, q2 = float(qpos[ia]), float(qpos[ib])
     prev = [round((c1 * q1 + c2 * q2) / quantum) * quantum for c1, c2 in c]
@@ -255,7 +257,8 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
             passivity += force_prev * (vx * nx + vy * ny) * dt
             force_prev = -alpha * (fcx * nx + fcy * ny)
             # Physics: the hand force as generalized forces over all dofs, held over the tick.
-            qfa[:] = [a * fhx + b * fhy for a, b in zip(jx, jy)]
+            for r, a in enumerate(jx):
+                qfa_mv[r] = a * fhx + jy[r] * fhy
             for _ in range(substeps):
                 for i, ti in ten_b:
                     v = tau[i]
@@ -264,11 +267,24 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
                 step(m, d)
                 u = qvel.tolist()
                 u1, u2 = u[da], u[db]
-                for r_type, r_id, r_force in zip(d.efc_type.tolist(), d.efc_id.tolist(),
-                                                 d.efc_force.tolist()):
-                    if r_type == _FRICTION_TENDON and r_id in tid_to_brake:
-                        ci = c[tid_to_brake[r_id]]
-                        energy += r_force * (ci[0] * u1 + ci[1] * u2) * h
+                if friction_rows_only_tendons:
+                    # rows ne … ne + nf − 1 are the friction rows; with no dof friction in the
+                    # model every one is a tendon's (MuJoCo orders rows by type)
+                    ne = d.ne
+                    nf = d.nf
+                    if nf:
+                        ids, forces = d.efc_id.tolist(), d.efc_force.tolist()
+                        for r in range(ne, ne + nf):
+                            bi = tid_to_brake.get(ids[r])
+                            if bi is not None:
+                                c1, c2 = c[bi]
+                                energy += forces[r] * (c1 * u1 + c2 * u2) * h
+                else:
+                    for r_type, r_id, r_force in zip(d.efc_type.tolist(), d.efc_id.tolist(),
+                                                     d.efc_force.tolist()):
+                        if r_type == _FRICTION_TENDON and r_id in tid_to_brake:
+                            ci = c[tid_to_brake[r_id]]
+                            energy += r_force * (ci[0] * u1 + ci[1] * u2) * h
             for wn in warnings:
                 if wn.number:
                     raise SimulationError(
