@@ -248,6 +248,7 @@ def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay
     if fdx == 0.0 and fdy == 0.0:
         return REGION_NONE, 0.0, 0.0
     hypot = math.hypot
+    rtol = _PARALLEL_RTOL
     nz = []  # the brakes with a non-zero signed ray, in order
     nr = [0.0] * m  # |a_i|, computed once (the tolerances below reuse them)
     for i in range(m):
@@ -271,7 +272,7 @@ def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay
     lo = hi = -1
     for i in nz:
         xi, yi = ax[i], ay[i]
-        ti = _PARALLEL_RTOL * nr[i]
+        ti = rtol * nr[i]
         ok_lo = ok_hi = True
         for j in nz:
             if j == i:
@@ -293,7 +294,7 @@ def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay
     if lo >= 0 and hi >= 0:
         a_x, a_y, b_x, b_y = ax[lo], ay[lo], ax[hi], ay[hi]
         den = a_x * b_y - a_y * b_x
-        if lo != hi and abs(den) > _PARALLEL_RTOL * nr[lo] * nr[hi]:
+        if lo != hi and abs(den) > rtol * nr[lo] * nr[hi]:
             alpha = (fdx * b_y - fdy * b_x) / den
             beta = (a_x * fdy - a_y * fdx) / den
             if alpha > 0.0 and beta > 0.0:
@@ -335,19 +336,26 @@ def _exact(fdx, fdy, ax, ay, nz, nr, tau_out, rx, ry):
     bx = by = 0.0
     bj = -1
     nf = math.hypot(fdx, fdy)
-    for k, i in enumerate(nz):
+    rtol = _PARALLEL_RTOL
+    n = len(nz)
+    for k in range(n):
+        i = nz[k]
         a_x, a_y = ax[i], ay[i]
-        ta = _PARALLEL_RTOL * nr[i]
-        for j in nz[k + 1:]:
+        ta = rtol * nr[i]
+        cross_a = a_x * fdy - a_y * fdx
+        for kk in range(k + 1, n):
+            j = nz[kk]
             b_x, b_y = ax[j], ay[j]
             den = a_x * b_y - a_y * b_x
             if abs(den) <= ta * nr[j]:
                 continue
             x = (fdx * b_y - fdy * b_x) / den
-            y = (a_x * fdy - a_y * fdx) / den
-            if x >= 0.0 and y >= 0.0 and x + y < cost:
+            if x < 0.0:
+                continue
+            y = cross_a / den
+            if y >= 0.0 and x + y < cost:
                 cost, best, bj, bx, by = x + y, i, j, x, y
-        if abs(a_x * fdy - a_y * fdx) <= ta * nf and a_x * fdx + a_y * fdy > 0.0:
+        if abs(cross_a) <= ta * nf and a_x * fdx + a_y * fdy > 0.0:
             x = nf / nr[i]
             if x < cost:
                 cost, best, bj, bx, by = x, i, -1, x, 0.0
