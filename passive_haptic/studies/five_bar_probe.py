@@ -22,7 +22,7 @@ from passive_haptic.control import fme_m
 from passive_haptic.control import fme
 from passive_haptic.device.five_bar import FiveBarGeometry
 
-MODELS = pathlib.Path(__file__).resolve().parents[1] / "models" / "five_bar"
+MODELS = pathlib.Path(__file__).resolve().parents[2] / "models" / "five_bar"
 
 
 def probe(scene: str, xs, y_m=0.225, speed_m_per_s=0.03, threshold=0.01,
