@@ -51,7 +51,9 @@ Expected weakness: with two brakes only two SDOF lines exist and neither follows
 the arm moves (the line turns with the configuration), so the handle drifts in or out, and a
 locked brake resists any move off the line, including away from the wall. More brakes give
 more lines (P-TER: four), but the chosen line is kept while in the band, so it still turns
-away from the tangent along a long slide.
+away from the tangent along a long slide; and the most tangent line may head into the wall in
+the direction of travel, where the partner's wall share stops the handle on it (measured on
+P-TER's plain wall: a jam at the start of the slide, docs/devices.md "`sdof` on m brakes").
 """
 
 from __future__ import annotations
