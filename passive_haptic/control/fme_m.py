@@ -52,6 +52,13 @@ exactly on one reference ray (one brake's torque 0: the `sdof` controller builds
 the display is exact either way (Fc = Fd) but rounding decides whether today's code or this
 module calls it region I or II (tests/test_five_bar_runs.py bounds the difference).
 
+Enabled subset (`ControlState.brake_enabled`, set by a controller such as `sdof`): the FME
+over a subset S of the brakes. A brake outside S has no allowed sign (s_i = 0: its torque is
+exactly 0), and the stuck brakes' share of the hand torque is taken over S alone,
+τh_S = (C_S⁺)ᵀ Jᵀ Fh (`subset_share_matrix`: the released brakes carry nothing). With |S| = 2
+that is G_Sᵀ Fh with G_S = J C_S⁻¹, so the FME of two enabled brakes is the 2-brake FME of
+the device made of those two brakes.
+
 `approximate` is the numpy reference (analysis, figures, tests); `constrain_m` is the
 allocation-free fast path for the 1 kHz loop (plain floats, caller's lists), tested to agree.
 """
@@ -83,6 +90,25 @@ def share_matrix(C) -> np.ndarray:
     torques (module docstring). Constant for a device: compute it once."""
     C = np.atleast_2d(np.asarray(C, float))
     return C @ np.linalg.inv(C.T @ C)
+
+
+def subset_share_matrix(C, enabled) -> np.ndarray:
+    """The share matrix (m × 2) of the enabled brakes only: rows of S = {i : enabled[i]} are
+    those of (C_S⁺)ᵀ (= C_S (C_SᵀC_S)⁻¹ when C_S has rank 2; C_S⁻ᵀ for |S| = 2), the other
+    rows 0. All enabled: exactly `share_matrix(C)`.
+
+    Args:
+      C: coupling (m × 2).
+      enabled: (m,) booleans.
+    """
+    C = np.atleast_2d(np.asarray(C, float))
+    enabled = np.asarray(enabled, bool)
+    if enabled.all():
+        return share_matrix(C)
+    P = np.zeros_like(C)
+    if enabled.any():
+        P[enabled] = np.linalg.pinv(C[enabled]).T
+    return P
 
 
 def hand_shaft_torques(J, C, hand_force) -> np.ndarray:
@@ -169,7 +195,7 @@ def least_torque_solution(Fd, rays, idx):
     return t, cost
 
 
-def approximate(Fd, J, C, shaft_rate, hand_force, stick_threshold):
+def approximate(Fd, J, C, shaft_rate, hand_force, stick_threshold, enabled=None):
     """Passive constraint and force approximation for m brakes (module docstring).
 
     Args:
@@ -179,17 +205,26 @@ def approximate(Fd, J, C, shaft_rate, hand_force, stick_threshold):
       shaft_rate: brake shaft rates θ̇B = C q̇ (m,), rad/s.
       hand_force: the hand's force on the handle (2,), N.
       stick_threshold: |θ̇B_i| at or below which brake i is in stick, rad/s.
+      enabled: (m,) booleans, the brakes the FME may use (default: all; module docstring).
 
     Returns:
       (region, Fc, tau, signs): region code, displayable force Fc (2,), the brake torques τB
       (m,) with Σ τB_i R_i+ = Fc, and the allowed signs s (m,).
     """
     R = reference_forces(J, C)
-    signs = allowed_signs(shaft_rate, hand_shaft_torques(J, C, hand_force), stick_threshold)
+    if enabled is None:
+        tau_hand = hand_shaft_torques(J, C, hand_force)
+    else:
+        P = subset_share_matrix(C, enabled)
+        tau_hand = P @ (np.asarray(J, float).T @ np.asarray(hand_force, float))
+    signs = allowed_signs(shaft_rate, tau_hand, stick_threshold)
+    if enabled is not None:
+        signs = np.where(np.asarray(enabled, bool), signs, 0.0)
     return approximate_from_signs(Fd, R, signs)
 
 
-def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay):
+def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay,
+                enabled=None):
     """Allocation-free fast path of `approximate` for the control loop (plain floats).
 
     Args:
@@ -201,6 +236,8 @@ def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay
       threshold: stick threshold, rad/s.
       tau_out: list of length m, overwritten with the brake torques.
       ax, ay: scratch lists of length m (the signed rays).
+      enabled: None (every brake), or a list of m booleans: a disabled brake gets no allowed
+        sign, so its torque is exactly 0 (pass `subset_share_matrix(C, enabled)` as `share`).
 
     Returns:
       (region, fcx, fcy).
@@ -210,39 +247,46 @@ def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay
         tau_out[i] = 0.0
     if fdx == 0.0 and fdy == 0.0:
         return REGION_NONE, 0.0, 0.0
-    n_ok = 0
+    hypot = math.hypot
+    rtol = _PARALLEL_RTOL
+    nz = []  # the brakes with a non-zero signed ray, in order
+    nr = [0.0] * m  # |a_i|, computed once (the tolerances below reuse them)
     for i in range(m):
         wi = w[i]
-        if wi > threshold or wi < -threshold:
+        if enabled is not None and not enabled[i]:
+            s = 0.0
+        elif wi > threshold or wi < -threshold:
             s = -1.0 if wi > 0.0 else 1.0
         else:
             p = share[i]
             th = p[0] * tqx + p[1] * tqy
             s = -1.0 if th > 0.0 else (1.0 if th < 0.0 else 0.0)
-        ax[i] = s * rx[i]
-        ay[i] = s * ry[i]
-        if s != 0.0:
-            n_ok += 1
-    if n_ok == 0:
+        xi = ax[i] = s * rx[i]
+        yi = ay[i] = s * ry[i]
+        if s != 0.0 and (xi != 0.0 or yi != 0.0):
+            nz.append(i)
+            nr[i] = hypot(xi, yi)
+    if not nz:
         return REGION_ACTIVE, 0.0, 0.0
     # extreme rays: lo has every other ray counter-clockwise of it (or parallel), hi clockwise
     lo = hi = -1
-    for i in range(m):
+    for i in nz:
         xi, yi = ax[i], ay[i]
-        if xi == 0.0 and yi == 0.0:
-            continue
-        ni = math.hypot(xi, yi)
+        ti = rtol * nr[i]
         ok_lo = ok_hi = True
-        for j in range(m):
-            xj, yj = ax[j], ay[j]
-            if j == i or (xj == 0.0 and yj == 0.0):
+        for j in nz:
+            if j == i:
                 continue
-            c = xi * yj - yi * xj
-            tol = _PARALLEL_RTOL * ni * math.hypot(xj, yj)
+            c = xi * ay[j] - yi * ax[j]
+            tol = ti * nr[j]
             if c < -tol:
                 ok_lo = False
+                if not ok_hi:
+                    break
             if c > tol:
                 ok_hi = False
+                if not ok_lo:
+                    break
         if ok_lo and (lo < 0 or _longer_same(ax, ay, i, lo)):
             lo = i
         if ok_hi and (hi < 0 or _longer_same(ax, ay, i, hi)):
@@ -250,11 +294,11 @@ def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay
     if lo >= 0 and hi >= 0:
         a_x, a_y, b_x, b_y = ax[lo], ay[lo], ax[hi], ay[hi]
         den = a_x * b_y - a_y * b_x
-        if lo != hi and abs(den) > _PARALLEL_RTOL * math.hypot(a_x, a_y) * math.hypot(b_x, b_y):
+        if lo != hi and abs(den) > rtol * nr[lo] * nr[hi]:
             alpha = (fdx * b_y - fdy * b_x) / den
             beta = (a_x * fdy - a_y * fdx) / den
             if alpha > 0.0 and beta > 0.0:
-                return _exact(fdx, fdy, ax, ay, m, tau_out, rx, ry)
+                return _exact(fdx, fdy, ax, ay, nz, nr, tau_out, rx, ry)
             if alpha > 0.0:
                 cand = lo
             elif beta > 0.0:
@@ -268,7 +312,7 @@ def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay
                 tau_out[i] = tau[i]
             return region, fc[0], fc[1]
     else:
-        return _exact(fdx, fdy, ax, ay, m, tau_out, rx, ry)  # the cone is the plane
+        return _exact(fdx, fdy, ax, ay, nz, nr, tau_out, rx, ry)  # the cone is the plane
     along = ax[cand] * fdx + ay[cand] * fdy
     if along <= 0.0:
         return REGION_ACTIVE, 0.0, 0.0
@@ -285,29 +329,34 @@ def _longer_same(ax, ay, i, j) -> bool:
         ax[i] * ax[i] + ay[i] * ay[i] > ax[j] * ax[j] + ay[j] * ay[j]
 
 
-def _exact(fdx, fdy, ax, ay, m, tau_out, rx, ry):
+def _exact(fdx, fdy, ax, ay, nz, nr, tau_out, rx, ry):
+    """Least total torque over the pairs (and single rays) of the non-zero rays `nz` (|a|: nr)."""
     best = -1
     cost = math.inf
     bx = by = 0.0
     bj = -1
-    for i in range(m):
+    nf = math.hypot(fdx, fdy)
+    rtol = _PARALLEL_RTOL
+    n = len(nz)
+    for k in range(n):
+        i = nz[k]
         a_x, a_y = ax[i], ay[i]
-        if a_x == 0.0 and a_y == 0.0:
-            continue
-        for j in range(i + 1, m):
+        ta = rtol * nr[i]
+        cross_a = a_x * fdy - a_y * fdx
+        for kk in range(k + 1, n):
+            j = nz[kk]
             b_x, b_y = ax[j], ay[j]
-            if b_x == 0.0 and b_y == 0.0:
-                continue
             den = a_x * b_y - a_y * b_x
-            if abs(den) <= _PARALLEL_RTOL * math.hypot(a_x, a_y) * math.hypot(b_x, b_y):
+            if abs(den) <= ta * nr[j]:
                 continue
             x = (fdx * b_y - fdy * b_x) / den
-            y = (a_x * fdy - a_y * fdx) / den
-            if x >= 0.0 and y >= 0.0 and x + y < cost:
+            if x < 0.0:
+                continue
+            y = cross_a / den
+            if y >= 0.0 and x + y < cost:
                 cost, best, bj, bx, by = x + y, i, j, x, y
-        if abs(a_x * fdy - a_y * fdx) <= _PARALLEL_RTOL * math.hypot(a_x, a_y) * math.hypot(fdx, fdy) \
-                and a_x * fdx + a_y * fdy > 0.0:
-            x = math.hypot(fdx, fdy) / math.hypot(a_x, a_y)
+        if abs(cross_a) <= ta * nf and a_x * fdx + a_y * fdy > 0.0:
+            x = nf / nr[i]
             if x < cost:
                 cost, best, bj, bx, by = x, i, -1, x, 0.0
     if best < 0:  # rounding at the cone's edge: nothing exact
