@@ -226,3 +226,14 @@ def test_suite_geometry_in_reach_and_link1_never_vertical(path):
     for p in pts:
         q1, q2 = fme.inverse(p, BASE, L1, L2)
         assert math.degrees(q1) < 89.0 and q2 < 0.0, (p, math.degrees(q1))
+
+
+def test_a_jammed_contour_is_warned_about_and_a_free_one_is_not():
+    import passive_haptic as ph
+    from passive_haptic.analysis.run_warnings import jam_warning
+
+    jammed = ph.run_scenario(ph.load_scenario("disc_convex"), controller="none")
+    assert jammed.metrics["tangential_distance_m"] < 0.2 * 0.12
+    assert "jammed" in jam_warning(jammed.scenario, jammed.metrics)
+    free = ph.run_scenario(ph.load_scenario("hole_concave"), controller="none")
+    assert jam_warning(free.scenario, free.metrics) is None

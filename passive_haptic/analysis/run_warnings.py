@@ -29,17 +29,18 @@ def reach_warning(scenario) -> str | None:
 
 
 def jam_warning(scenario, metrics) -> str | None:
-    """A sentence when a slide run barely moved along the wall (both brakes holding: a passive
-    device is rigid then, e.g. when the wall normal lines up with a reference force)."""
+    """A sentence when a slide or contour run barely moved along the surface (both brakes
+    holding: a passive device is rigid then, e.g. when the wall normal lines up with a
+    reference force, or on a convex surface)."""
     op = scenario.operator
-    if op.kind != "slide":
+    if op.kind not in ("slide", "contour"):
         return None
     asked = op.speed_m_per_s * metrics["sim_time_s"]
     travelled = metrics["tangential_distance_m"]
     if asked > 1e-3 and travelled < JAM_TRAVEL_SHARE * asked:
         stuck = ", ".join(f"brake {i + 1} {share:.0%}"
                           for i, share in enumerate(metrics["stick_fraction"]))
-        return (f"the handle travelled {travelled * 1e3:.1f} mm along the wall of the "
+        return (f"the handle travelled {travelled * 1e3:.1f} mm along the surface of the "
                 f"{asked * 1e3:.1f} mm the hand asked for: the device jammed (stuck in contact: "
                 f"{stuck})")
     return None

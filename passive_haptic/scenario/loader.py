@@ -182,7 +182,7 @@ def _plugin_keys(raw: Mapping[str, Any], source: str) -> tuple[schema.Key, ...]:
     except KeyError:
         known = registry.names()
         close = difflib.get_close_matches(kind, known, n=1)
-        hint = f"; did you mean '{close[0]}'?" if close else ""
+        hint = f"; did you mean '{close[0]}'?" if close else registry.UNKNOWN_HINT
         raise ScenarioError(f"{source}: 'controller.kind': unknown controller '{kind}' "
                             f"(known: {', '.join(known)}){hint}") from None
     # Every registered controller's keys are accepted (each validated by its own Key), so one

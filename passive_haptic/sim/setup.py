@@ -66,7 +66,8 @@ def make_controller(scenario: Scenario, kind: str | None = None) -> Controller:
     try:
         cls = registry.get(kind)
     except KeyError:
-        raise ScenarioError(f"unknown controller '{kind}' (known: {', '.join(registry.names())})") from None
+        raise ScenarioError(f"unknown controller '{kind}' (known: {', '.join(registry.names())})"
+                            f"{registry.UNKNOWN_HINT}") from None
     response = scenario.device.brake_response_time_s
     return cls(scenario.controller, scenario.control_period_s, response)
 

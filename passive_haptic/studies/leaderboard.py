@@ -158,15 +158,21 @@ def leaderboard(rows: Iterable[Mapping],
 
 
 def format_board(board: Sequence[BoardRow]) -> str:
-    """The board as a plain-text table (shares in %, then the failing tasks per criterion)."""
-    head = (f"{'controller':<18}{'runs':>5}" + "".join(f"{c:>9}" for c in CRITERIA)
-            + f"{'F_t mean N':>12}  fails")
+    """The board as a plain-text table (shares in %), then, per controller, the tasks it fails
+    under each criterion (one line per criterion, so the table stays narrow)."""
+    width = max([len("controller"), *(len(r.controller) for r in board)]) + 2
+    head = (f"{'controller':<{width}}{'runs':>5}" + "".join(f"{c:>9}" for c in CRITERIA)
+            + f"{'F_t mean N':>12}")
     lines = [head]
     for row in board:
-        fails = "; ".join(f"{c}: {','.join(t)}" for c, t in row.failing_tasks.items() if t)
-        lines.append(f"{row.controller:<18}{row.runs:>5}"
+        lines.append(f"{row.controller:<{width}}{row.runs:>5}"
                      + "".join(f"{100 * row.shares[c]:>8.0f}%" for c in CRITERIA)
-                     + f"{row.mean_tangential_hand_force_N:>12.3f}  {fails or '-'}")
+                     + f"{row.mean_tangential_hand_force_N:>12.3f}")
+    failing = [(row.controller, c, tasks) for row in board
+               for c, tasks in row.failing_tasks.items() if tasks]
+    if failing:
+        lines += ["", "tasks failed (in any seed):"]
+        lines += [f"  {name:<{width}}{c:<9}{', '.join(tasks)}" for name, c, tasks in failing]
     return "\n".join(lines)
 
 

@@ -26,6 +26,8 @@ from passive_haptic.control.controllers.sdof import SDOF
 from passive_haptic.control.controllers.tdpc import TDPC
 
 ENTRY_POINT_GROUP = "passive_haptic.controllers"
+UNKNOWN_HINT = (f" (`register()` in a script lasts for that Python process; for the command line, "
+                f"declare the class under the '{ENTRY_POINT_GROUP}' entry point of your package)")
 # The paper's four, then the extensions (ours), then the peers the paper cites (SPEC §8).
 PAPER = ("none", "tdpc", "direct", "indirect")
 EXTENSIONS = ("direct_impedance", "indirect_robust")
