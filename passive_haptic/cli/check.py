@@ -8,6 +8,7 @@ import pathlib
 
 from passive_haptic.cli import overrides
 from passive_haptic.scenario import loader as scenario_mod
+from passive_haptic import resources
 from passive_haptic.errors import ScenarioError
 from passive_haptic.analysis.metrics import flatten
 from passive_haptic.sim.runner import run_scenario
@@ -17,7 +18,7 @@ def add_parser(sub) -> None:
     p = sub.add_parser("check", help="run scenarios against their [expect] bounds "
                                      "(non-zero exit on any failure)")
     p.add_argument("paths", nargs="+", metavar="PATH",
-                   help="scenario files or folders of them (searched recursively)")
+                   help="scenario files, folders of them (searched recursively) or shipped names")
     overrides.add_set_argument(p)
     p.set_defaults(func=main)
 
@@ -33,8 +34,8 @@ def scenario_files(paths) -> list[pathlib.Path]:
             files += found
         elif path.is_file():
             files.append(path)
-        else:
-            raise ScenarioError(f"{path}: no such file or folder")
+        else:  # a shipped scenario's bare name, as `run` takes it (or the shipped name's error)
+            files.append(resources.resolve_scenario(raw))
     return files
 
 
@@ -60,10 +61,12 @@ def main(args) -> int:
     sets = overrides.parse_sets(args.set)
     scenarios = [overrides.apply(scenario_mod.load(p), sets) for p in scenario_files(args.paths)]  # validate all first
     failures = checked = 0
-    print(f"{'scenario':<24} {'controller':<10} {'metric':<32} {'value':>12}   bound        result")
+    sw = max([len("scenario"), *(len(s.name) for s in scenarios)])
+    cw = max([len("controller"), *(len(k) for s in scenarios for k in controllers_to_check(s))])
+    print(f"{'scenario':<{sw}} {'controller':<{cw}} {'metric':<32} {'value':>12}   bound        result")
     for scenario in scenarios:
         if not any(scenario.expect.values()) and len(scenario.expect) <= 1:
-            print(f"{scenario.name:<24} {'-':<10} (no [expect] table: skipped)")
+            print(f"{scenario.name:<{sw}} {'-':<{cw}} (no [expect] table: skipped)")
             continue
         for kind in controllers_to_check(scenario):
             result = run_scenario(scenario, controller=kind)
@@ -75,7 +78,7 @@ def main(args) -> int:
             for metric, value, op, limit, ok in evaluate(result.metrics, bounds):
                 checked += 1
                 failures += not ok
-                print(f"{scenario.name:<24} {kind:<10} {metric:<32} {value:>12.5g}   "
+                print(f"{scenario.name:<{sw}} {kind:<{cw}} {metric:<32} {value:>12.5g}   "
                       f"{op} {limit:<10.4g} {'pass' if ok else 'FAIL'}")
     print(f"{checked - failures} passed, {failures} failed")
     if checked == 0:  # a gate that checks nothing must not pass silently

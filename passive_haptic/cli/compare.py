@@ -27,7 +27,7 @@ def add_parser(sub) -> None:
     p = sub.add_parser("compare", help="run every controller on one scenario; Fig. 8-like plot",
                        description="Runs each controller on the same scenario, prints the "
                                    "metrics table and draws a Fig. 8-like comparison figure.")
-    p.add_argument("scenario", help="scenario TOML file")
+    p.add_argument("scenario", help="scenario TOML file, or a shipped scenario's name (passive-haptic list)")
     p.add_argument("--plot", required=True, metavar="FILE.png", help="the comparison figure")
     p.add_argument("--rrd", metavar="FILE", help="also write a Rerun file with one recording "
                                                  "per controller (open it with `rerun FILE`)")

@@ -17,7 +17,7 @@ def add_parser(sub) -> None:
     p = sub.add_parser("run", help="run one scenario headless and print its metrics",
                        epilog="What each metric means, of which signal and time window: "
                               "docs/metrics.md")
-    p.add_argument("scenario", help="scenario TOML file")
+    p.add_argument("scenario", help="scenario TOML file, or a shipped scenario's name (passive-haptic list)")
     p.add_argument("--controller", metavar="KIND", help="override [controller] kind")
     p.add_argument("--json", metavar="FILE", help="write the metrics as one JSON object")
     p.add_argument("--rrd", metavar="FILE",

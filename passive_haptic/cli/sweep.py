@@ -23,7 +23,7 @@ def add_parser(sub) -> None:
     p = sub.add_parser("sweep", help="run a grid of parameter values × controllers in parallel",
                        description="Sweep scenario keys: the cartesian product of every --grid "
                                    "times the controllers, one CSV row per run.")
-    p.add_argument("scenario", help="scenario TOML file")
+    p.add_argument("scenario", help="scenario TOML file, or a shipped scenario's name (passive-haptic list)")
     p.add_argument("--grid", action="append", required=True, metavar="KEY=V1,V2,...",
                    help="a dotted scenario key and its values, e.g. wall.update_rate_hz=20,50 "
                         "(repeatable; values are TOML: 50, 1e-2, true, [0.0,0.2], or a word)")
