@@ -1,6 +1,5 @@
 # `pre-commit install` once; then ruff and mypy run on every commit (the same checks as .ci/run:
-# ruff check, ruff format --check, mypy over the whole package). Until the formatting pass is in,
-# `SKIP=ruff-format git commit ...` (the tree is not formatted yet; .ci/run has the check off).
+# ruff check, ruff format --check, mypy over the whole package).
 repos:
   - repo: local
     hooks:

@@ -103,10 +103,15 @@ def breakdown(scenario, controller: str) -> dict:
     finally:
         mujoco.mj_step = original
     loop = result.metrics["wall_time_s"]
-    return {"loop_s": loop, "mj_step_s": spent[0], "mj_steps": spent[1],
-            "mj_step_us": 1e6 * spent[0] / max(spent[1], 1),
-            "python_s": loop - spent[0], "python_share": (loop - spent[0]) / loop,
-            "python_us_per_tick": 1e6 * (loop - spent[0]) / scenario.n_ticks}
+    return {
+        "loop_s": loop,
+        "mj_step_s": spent[0],
+        "mj_steps": spent[1],
+        "mj_step_us": 1e6 * spent[0] / max(spent[1], 1),
+        "python_s": loop - spent[0],
+        "python_share": (loop - spent[0]) / loop,
+        "python_us_per_tick": 1e6 * (loop - spent[0]) / scenario.n_ticks,
+    }
 
 
 def growth(scenario, controller: str, durations, repeats: int) -> dict:
@@ -117,10 +122,16 @@ def growth(scenario, controller: str, durations, repeats: int) -> dict:
         walls.append(median([full_run_s(point, controller)[1] for _ in range(repeats)]))
     n = len(durations)
     mean_d, mean_w = sum(durations) / n, sum(walls) / n
-    slope = (sum((d - mean_d) * (w - mean_w) for d, w in zip(durations, walls))
-             / sum((d - mean_d) ** 2 for d in durations))
-    return {"controller": controller, "durations_s": list(durations), "wall_time_s": walls,
-            "fixed_s": mean_w - slope * mean_d, "per_sim_second_s": slope}
+    slope = sum((d - mean_d) * (w - mean_w) for d, w in zip(durations, walls)) / sum(
+        (d - mean_d) ** 2 for d in durations
+    )
+    return {
+        "controller": controller,
+        "durations_s": list(durations),
+        "wall_time_s": walls,
+        "fixed_s": mean_w - slope * mean_d,
+        "per_sim_second_s": slope,
+    }
 
 
 def profile(scenario, controller: str, top: int) -> None:
@@ -158,11 +169,19 @@ def main(argv=None) -> int:
     p.add_argument("--trace-repeats", type=int, default=3)
     p.add_argument("--bare-friction-N-m", type=float, default=0.5)
     p.add_argument("--no-trace", action="store_true", help="skip the traced runs")
-    p.add_argument("--profile", type=int, default=0, metavar="N",
-                   help="also print cProfile's top N functions of one run per controller")
+    p.add_argument(
+        "--profile",
+        type=int,
+        default=0,
+        metavar="N",
+        help="also print cProfile's top N functions of one run per controller",
+    )
     p.add_argument("--growth-controller", default="direct")
-    p.add_argument("--growth-durations", default="1,4,16",
-                   help="simulated durations for the cost-vs-time fit, s (empty: skip)")
+    p.add_argument(
+        "--growth-durations",
+        default="1,4,16",
+        help="simulated durations for the cost-vs-time fit, s (empty: skip)",
+    )
     p.add_argument("--json", default=str(ROOT / "benchmarks" / "results.json"))
     args = p.parse_args(argv)
 
@@ -175,8 +194,13 @@ def main(argv=None) -> int:
 
     # Warm-up (imports, first compile, caches), then interleaved rounds.
     run_scenario(scenario.with_overrides({"duration_s": 0.1}), controller=controllers[0])
-    bare, build, loop, whole, traced = [], [], {c: [] for c in controllers}, \
-        {c: [] for c in controllers}, {c: [] for c in controllers}
+    bare, build, loop, whole, traced = (
+        [],
+        [],
+        {c: [] for c in controllers},
+        {c: [] for c in controllers},
+        {c: [] for c in controllers},
+    )
     with tempfile.TemporaryDirectory() as folder:
         for r in range(args.repeats):
             bare.append(bare_physics_s(scenario, args.bare_friction_N_m))
@@ -195,25 +219,38 @@ def main(argv=None) -> int:
 
     bare_s = median(bare)
     result = {
-        "scenario": scenario.name, "scenario_file": args.scenario, "sim_time_s": sim_s,
-        "timestep_s": scenario.device.timestep_s, "substeps_per_tick": scenario.substeps,
-        "noslip_iterations": scenario.device.noslip_iterations, "repeats": args.repeats,
-        "machine": {"platform": platform.platform(), "python": platform.python_version(),
-                    "mujoco": mujoco.__version__, "cpus": os.cpu_count(),
-                    "load_average": os.getloadavg()},
-        "bare_physics": {"wall_time_s": bare_s, "real_time_factor": sim_s / bare_s,
-                         "us_per_step": 1e6 * bare_s / (scenario.n_ticks * scenario.substeps),
-                         "friction_N_m": args.bare_friction_N_m, "all_s": bare},
+        "scenario": scenario.name,
+        "scenario_file": args.scenario,
+        "sim_time_s": sim_s,
+        "timestep_s": scenario.device.timestep_s,
+        "substeps_per_tick": scenario.substeps,
+        "noslip_iterations": scenario.device.noslip_iterations,
+        "repeats": args.repeats,
+        "machine": {
+            "platform": platform.platform(),
+            "python": platform.python_version(),
+            "mujoco": mujoco.__version__,
+            "cpus": os.cpu_count(),
+            "load_average": os.getloadavg(),
+        },
+        "bare_physics": {
+            "wall_time_s": bare_s,
+            "real_time_factor": sim_s / bare_s,
+            "us_per_step": 1e6 * bare_s / (scenario.n_ticks * scenario.substeps),
+            "friction_N_m": args.bare_friction_N_m,
+            "all_s": bare,
+        },
         "model_build_s": median(build),
         "trace": trace_note or "written with passive_haptic.output.trace.run_traced",
         "controllers": {},
     }
-    header = (f"{scenario.name}: {sim_s:g} s simulated, timestep {scenario.device.timestep_s:g} s "
-              f"({scenario.substeps} steps/tick), medians of {args.repeats}")
+    header = (
+        f"{scenario.name}: {sim_s:g} s simulated, timestep {scenario.device.timestep_s:g} s "
+        f"({scenario.substeps} steps/tick), medians of {args.repeats}"
+    )
     print(header + f", load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
     print(f"{'':28s}{'wall [ms]':>11s}{'× real time':>13s}{'÷ bare':>9s}{'best ÷ best':>13s}")
-    print(f"{'bare mj_step(nstep)':28s}{1e3 * bare_s:11.2f}{sim_s / bare_s:13.0f}{1.0:9.2f}"
-          f"{1.0:13.2f}")
+    print(f"{'bare mj_step(nstep)':28s}{1e3 * bare_s:11.2f}{sim_s / bare_s:13.0f}{1.0:9.2f}{1.0:13.2f}")
     print(f"{'model build (compile)':28s}{1e3 * median(build):11.2f}")
     for c in controllers:
         entry = {}
@@ -222,55 +259,74 @@ def main(argv=None) -> int:
                 continue
             wall = median(values)
             best = min(values) / min(bare)  # the rounds least disturbed by other processes
-            entry[label] = {"wall_time_s": wall, "real_time_factor": sim_s / wall,
-                            "ratio_to_bare": wall / bare_s, "ratio_best_to_best_bare": best,
-                            "all_s": values}
-            name = {"loop": f"{c}: control loop", "run": f"{c}: run_scenario (all)",
-                    "traced": f"{c}: run + .rrd trace"}[label]
-            print(f"{name:28s}{1e3 * wall:11.2f}{sim_s / wall:13.0f}{wall / bare_s:9.2f}"
-                  f"{best:13.2f}")
+            entry[label] = {
+                "wall_time_s": wall,
+                "real_time_factor": sim_s / wall,
+                "ratio_to_bare": wall / bare_s,
+                "ratio_best_to_best_bare": best,
+                "all_s": values,
+            }
+            name = {
+                "loop": f"{c}: control loop",
+                "run": f"{c}: run_scenario (all)",
+                "traced": f"{c}: run + .rrd trace",
+            }[label]
+            print(f"{name:28s}{1e3 * wall:11.2f}{sim_s / wall:13.0f}{wall / bare_s:9.2f}{best:13.2f}")
         entry["breakdown"] = split[c]
         result["controllers"][c] = entry
     print("breakdown of one run (mj_step timed inside the loop):")
     for c, b in split.items():
-        print(f"  {c:9s} mj_step {b['mj_step_us']:.2f} µs/step ({1e3 * b['mj_step_s']:.1f} ms), "
-              f"Python {b['python_us_per_tick']:.2f} µs/tick ({100 * b['python_share']:.0f}% "
-              "of the loop)")
+        print(
+            f"  {c:9s} mj_step {b['mj_step_us']:.2f} µs/step ({1e3 * b['mj_step_s']:.1f} ms), "
+            f"Python {b['python_us_per_tick']:.2f} µs/tick ({100 * b['python_share']:.0f}% "
+            "of the loop)"
+        )
     if grow:
         result["growth"] = grow
-        points = ", ".join(f"{d:g} s → {1e3 * w:.0f} ms"
-                           for d, w in zip(grow["durations_s"], grow["wall_time_s"]))
-        print(f"cost vs simulated time ({grow['controller']}, whole run): {points}; fit "
-              f"{1e3 * grow['fixed_s']:.0f} ms + {1e3 * grow['per_sim_second_s']:.1f} ms per "
-              f"simulated s ({1 / grow['per_sim_second_s']:.0f}× real time for long runs)")
+        points = ", ".join(
+            f"{d:g} s → {1e3 * w:.0f} ms" for d, w in zip(grow["durations_s"], grow["wall_time_s"])
+        )
+        print(
+            f"cost vs simulated time ({grow['controller']}, whole run): {points}; fit "
+            f"{1e3 * grow['fixed_s']:.0f} ms + {1e3 * grow['per_sim_second_s']:.1f} ms per "
+            f"simulated s ({1 / grow['per_sim_second_s']:.0f}× real time for long runs)"
+        )
     worst_loop = max(result["controllers"][c]["loop"]["ratio_to_bare"] for c in controllers)
     worst_run = max(result["controllers"][c]["run"]["ratio_to_bare"] for c in controllers)
     slowest_rtf = min(result["controllers"][c]["run"]["real_time_factor"] for c in controllers)
     result["targets"] = {
-        "loop_ratio_worst": worst_loop, "run_ratio_worst": worst_run,
+        "loop_ratio_worst": worst_loop,
+        "run_ratio_worst": worst_run,
         "loop_within_limit_4x": worst_loop <= LIMIT_RATIO,
         "loop_within_target_3x": worst_loop <= TARGET_RATIO,
         "run_within_limit_4x": worst_run <= LIMIT_RATIO,
         "run_real_time_factor_min": slowest_rtf,
         "real_time_factor_at_least_50": slowest_rtf >= MIN_REAL_TIME_FACTOR,
-        "loop_ratio_worst_best_rounds": max(result["controllers"][c]["loop"]
-                                            ["ratio_best_to_best_bare"] for c in controllers),
-        "run_ratio_worst_best_rounds": max(result["controllers"][c]["run"]
-                                           ["ratio_best_to_best_bare"] for c in controllers),
+        "loop_ratio_worst_best_rounds": max(
+            result["controllers"][c]["loop"]["ratio_best_to_best_bare"] for c in controllers
+        ),
+        "run_ratio_worst_best_rounds": max(
+            result["controllers"][c]["run"]["ratio_best_to_best_bare"] for c in controllers
+        ),
         "run_real_time_factor_min_best_rounds": min(
-            sim_s / min(result["controllers"][c]["run"]["all_s"]) for c in controllers),
+            sim_s / min(result["controllers"][c]["run"]["all_s"]) for c in controllers
+        ),
     }
     yes = {True: "met", False: "NOT met"}
-    print(f"targets: control loop ≤ {LIMIT_RATIO:g}× bare {yes[worst_loop <= LIMIT_RATIO]} "
-          f"(worst {worst_loop:.2f}×; goal {TARGET_RATIO:g}× {yes[worst_loop <= TARGET_RATIO]}); "
-          f"whole run_scenario ≤ {LIMIT_RATIO:g}× {yes[worst_run <= LIMIT_RATIO]} "
-          f"(worst {worst_run:.2f}×); ≥ {MIN_REAL_TIME_FACTOR:g}× real time "
-          f"{yes[slowest_rtf >= MIN_REAL_TIME_FACTOR]} (slowest {slowest_rtf:.0f}×)")
+    print(
+        f"targets: control loop ≤ {LIMIT_RATIO:g}× bare {yes[worst_loop <= LIMIT_RATIO]} "
+        f"(worst {worst_loop:.2f}×; goal {TARGET_RATIO:g}× {yes[worst_loop <= TARGET_RATIO]}); "
+        f"whole run_scenario ≤ {LIMIT_RATIO:g}× {yes[worst_run <= LIMIT_RATIO]} "
+        f"(worst {worst_run:.2f}×); ≥ {MIN_REAL_TIME_FACTOR:g}× real time "
+        f"{yes[slowest_rtf >= MIN_REAL_TIME_FACTOR]} (slowest {slowest_rtf:.0f}×)"
+    )
     t = result["targets"]
-    print(f"  on the best rounds (least disturbed): control loop worst "
-          f"{t['loop_ratio_worst_best_rounds']:.2f}×, whole run worst "
-          f"{t['run_ratio_worst_best_rounds']:.2f}×, slowest whole run "
-          f"{t['run_real_time_factor_min_best_rounds']:.0f}× real time")
+    print(
+        f"  on the best rounds (least disturbed): control loop worst "
+        f"{t['loop_ratio_worst_best_rounds']:.2f}×, whole run worst "
+        f"{t['run_ratio_worst_best_rounds']:.2f}×, slowest whole run "
+        f"{t['run_real_time_factor_min_best_rounds']:.0f}× real time"
+    )
     for c in controllers if args.profile else ():
         profile(scenario, c, args.profile)
     if args.json:

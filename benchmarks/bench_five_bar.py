@@ -64,10 +64,14 @@ def main(argv=None) -> int:
         for c in kinds:
             t = statistics.median(loops[c])
             worst = max(worst, t / b)
-            print(f"  {c + ': control loop':<28} {t * 1e3:8.1f} ms  {sim / t:6.0f}× real time  "
-                  f"{t / b:5.2f}× bare")
-        print(f"  worst ratio to its own bare stepping {worst:.2f}× (the arm's bound "
-              f"{LIMIT_RATIO:g}× {'met' if worst <= LIMIT_RATIO else 'NOT met'})")
+            print(
+                f"  {c + ': control loop':<28} {t * 1e3:8.1f} ms  {sim / t:6.0f}× real time  "
+                f"{t / b:5.2f}× bare"
+            )
+        print(
+            f"  worst ratio to its own bare stepping {worst:.2f}× (the arm's bound "
+            f"{LIMIT_RATIO:g}× {'met' if worst <= LIMIT_RATIO else 'NOT met'})"
+        )
     return 0
 
 

@@ -35,13 +35,25 @@ from passive_haptic.control.controllers.indirect_robust import IndirectRobust
 from passive_haptic.scenario.schema import Key
 
 PARAMETERS = SERVO_PARAMETERS + (
-    Key("min_normal_share", "float", 0.05,
+    Key(
+        "min_normal_share",
+        "float",
+        0.05,
         doc="brake_select: a brake may hold the wall alone only while its allowed force points "
-            "at least this far along the outward normal (cosine).", low=0.0, high=1.0,
-            low_open=True),
-    Key("reengage_rate_ratio", "float", 2.0,
+        "at least this far along the outward normal (cosine).",
+        low=0.0,
+        high=1.0,
+        low_open=True,
+    ),
+    Key(
+        "reengage_rate_ratio",
+        "float",
+        2.0,
         doc="brake_select: a released stalled brake re-engages once its shaft turns faster "
-            "than this × the stick threshold.", low=1.0, high=100.0),
+        "than this × the stick threshold.",
+        low=1.0,
+        high=100.0,
+    ),
 )
 
 
@@ -110,17 +122,36 @@ register(BrakeSelect)
 
 
 HOLD_PARAMETERS = SERVO_PARAMETERS + (
-    Key("hold_margin", "float", 0.8,
+    Key(
+        "hold_margin",
+        "float",
+        0.8,
         doc="brake_hold: brake i takes the wall alone once the hand's normal push is below "
-            "this × r_i × its tangential push (r_i = a_i·n / −a_i·t̂); it gives it back above "
-            "r_i × that push (hysteresis).", low=0.0, high=1.0, low_open=True),
-    Key("reengage_rate_ratio", "float", 2.0,
+        "this × r_i × its tangential push (r_i = a_i·n / −a_i·t̂); it gives it back above "
+        "r_i × that push (hysteresis).",
+        low=0.0,
+        high=1.0,
+        low_open=True,
+    ),
+    Key(
+        "reengage_rate_ratio",
+        "float",
+        2.0,
         doc="brake_hold: a released stalled brake re-engages once its shaft turns faster "
-            "than this × the stick threshold.", low=1.0, high=100.0),
-    Key("hand_filter_hz", "float", 10.0,
+        "than this × the stick threshold.",
+        low=1.0,
+        high=100.0,
+    ),
+    Key(
+        "hand_filter_hz",
+        "float",
+        10.0,
         doc="brake_hold: cut-off of the first-order low-pass on the F/T force the hold test "
-            "reads (F/T noise would flip the test tick to tick).", low=0.0, high=1e5,
-        low_open=True),
+        "reads (F/T noise would flip the test tick to tick).",
+        low=0.0,
+        high=1e5,
+        low_open=True,
+    ),
 )
 
 
@@ -193,8 +224,7 @@ class BrakeHold(IndirectRobust):
         an, at = ax * nx + ay * ny, ax * tx + ay * ty
         ratio = 0.0 if an <= 0.0 else math.inf if at >= 0.0 else an / -at
         stalled = abs(w[j]) <= thr
-        if self.single >= 0 and (self.single != i or push > ratio * f_t
-                                 or abs(w[j]) > self.reengage * thr):
+        if self.single >= 0 and (self.single != i or push > ratio * f_t or abs(w[j]) > self.reengage * thr):
             self.single = -1
         if self.single < 0 and stalled and push < self.margin * ratio * f_t:
             self.single = i

@@ -35,8 +35,11 @@ class _SteppingMujoco:
 
     def mj_step(self, m, d):
         mujoco.mj_step(m, d)
-        rows = {int(d.efc_id[i]): float(d.efc_force[i]) for i in range(d.nefc)
-                if d.efc_type[i] == mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON}
+        rows = {
+            int(d.efc_id[i]): float(d.efc_force[i])
+            for i in range(d.nefc)
+            if d.efc_type[i] == mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON
+        }
         rates = self.coupling @ d.qvel[: self.coupling.shape[1]]
         work = float(d.qfrc_constraint @ d.qvel) * m.opt.timestep
         self._log.append((work, rates, rows, m.tendon_frictionloss.copy()))
@@ -69,19 +72,25 @@ def main(argv=None) -> None:
     work = np.array([row[0] for row in log])
     energy = env.recording["brake_energy_J"]
     per_tick = np.diff(np.concatenate([[0.0], energy]))
-    print(f"{args.task} / {args.controller}: net brake work {energy[-1]:.4g} J; "
-          f"{int((work > 0).sum())} of {len(work)} physics steps positive "
-          f"(max {work.max():.3g} J, sum {work[work > 0].sum():.3g} J); "
-          f"{int((per_tick > 1e-12).sum())} ticks above 1e-12 J (max {per_tick.max():.3g} J)")
+    print(
+        f"{args.task} / {args.controller}: net brake work {energy[-1]:.4g} J; "
+        f"{int((work > 0).sum())} of {len(work)} physics steps positive "
+        f"(max {work.max():.3g} J, sum {work[work > 0].sum():.3g} J); "
+        f"{int((per_tick > 1e-12).sum())} ticks above 1e-12 J (max {per_tick.max():.3g} J)"
+    )
     worst = int(np.argmax(work))
     substeps = env.scenario.substeps
-    print(f"worst physics step {worst} (tick {worst // substeps}, "
-          f"t = {worst // substeps * env.scenario.control_period_s:.3f} s):")
+    print(
+        f"worst physics step {worst} (tick {worst // substeps}, "
+        f"t = {worst // substeps * env.scenario.control_period_s:.3f} s):"
+    )
     for j in range(max(0, worst - 3), min(len(log), worst + 3)):
         w, rates, rows, loss = log[j]
         forces = ", ".join(f"brake{i + 1} {f:+.4g}" for i, f in sorted(rows.items())) or "-"
-        print(f"  step {j}: work {w:+.3g} J; shaft rates after ({rates[0]:+.4g}, {rates[1]:+.4g}) "
-              f"rad/s; row forces [{forces}] N·m; brake torques ({loss[0]:.4g}, {loss[1]:.4g}) N·m")
+        print(
+            f"  step {j}: work {w:+.3g} J; shaft rates after ({rates[0]:+.4g}, {rates[1]:+.4g}) "
+            f"rad/s; row forces [{forces}] N·m; brake torques ({loss[0]:.4g}, {loss[1]:.4g}) N·m"
+        )
 
 
 if __name__ == "__main__":

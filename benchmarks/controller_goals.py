@@ -28,8 +28,14 @@ from passive_haptic.studies.reproduction.criteria import ROBUSTNESS_RANGE
 
 SCENARIOS = ("plain_wall_50hz", "plain_wall_20hz")
 ROTATIONS_DEG = (-8.0, -3.0, 0.0, 3.0, 8.0)
-CRITERIA = ("contacts<=2", "passive", "stick2<0.2", "distance>=0.9none", "steady<=none_max",
-            "max<=1.1none+0.1mm")
+CRITERIA = (
+    "contacts<=2",
+    "passive",
+    "stick2<0.2",
+    "distance>=0.9none",
+    "steady<=none_max",
+    "max<=1.1none+0.1mm",
+)
 
 
 def variants(base, rotations=ROTATIONS_DEG) -> list[tuple[str, dict]]:
@@ -51,9 +57,18 @@ def _metrics(job):
     scen, overrides, controller = job
     s = ph.load_scenario(f"scenarios/{scen}.toml").with_overrides(overrides)
     m = ph.run_scenario(s, controller=controller).metrics
-    return {k: m[k] for k in ("contact_count", "passivity_min_J", "stick_fraction",
-                              "tangential_distance_m", "steady_penetration_m",
-                              "max_penetration_m", "mean_tangential_hand_force_N")}
+    return {
+        k: m[k]
+        for k in (
+            "contact_count",
+            "passivity_min_J",
+            "stick_fraction",
+            "tangential_distance_m",
+            "steady_penetration_m",
+            "max_penetration_m",
+            "mean_tangential_hand_force_N",
+        )
+    }
 
 
 def margins(m: dict, ref: dict) -> dict:
@@ -73,8 +88,11 @@ def main() -> None:
     ap.add_argument("controllers", nargs="+")
     ap.add_argument("--seeds", type=int, default=6)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--rotations", default=",".join(f"{r:g}" for r in ROTATIONS_DEG),
-                    help="wall angles in degrees, comma-separated")
+    ap.add_argument(
+        "--rotations",
+        default=",".join(f"{r:g}" for r in ROTATIONS_DEG),
+        help="wall angles in degrees, comma-separated",
+    )
     args = ap.parse_args()
     rotations = tuple(float(r) for r in args.rotations.split(","))
     cases = []
@@ -87,10 +105,11 @@ def main() -> None:
     jobs = [(scen, ov, k) for scen, _, ov in cases for k in kinds]
     with cf.ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(_metrics, jobs, chunksize=4))
-    by = {(i, k): results[i * len(kinds) + j] for i in range(len(cases))
-          for j, k in enumerate(kinds)}
-    print(f"{len(cases)} runs per controller ({len(SCENARIOS)} scenarios × "
-          f"{len(cases) // len(SCENARIOS) // args.seeds} variants × {args.seeds} seeds)")
+    by = {(i, k): results[i * len(kinds) + j] for i in range(len(cases)) for j, k in enumerate(kinds)}
+    print(
+        f"{len(cases)} runs per controller ({len(SCENARIOS)} scenarios × "
+        f"{len(cases) // len(SCENARIOS) // args.seeds} variants × {args.seeds} seeds)"
+    )
     for k in kinds[1:]:
         print(f"\n== {k}")
         print(f"{'criterion':22s} {'pass':>9s}  worst margin  worst case")
@@ -102,8 +121,9 @@ def main() -> None:
             scen, label, ov = cases[i]
             unit = {"contacts<=2": "", "passive": " J", "stick2<0.2": ""}.get(crit, " mm")
             val = mg[crit] * (1e3 if unit == " mm" else 1)
-            print(f"{crit:22s} {ok:4d}/{len(cases):<4d}  {val:+10.3g}{unit:3s} {scen} {label} "
-                  f"seed {ov['seed']}")
+            print(
+                f"{crit:22s} {ok:4d}/{len(cases):<4d}  {val:+10.3g}{unit:3s} {scen} {label} seed {ov['seed']}"
+            )
             for j, m2 in all_m:
                 if m2[crit] < 0:
                     fails_by_variant.setdefault((cases[j][0], cases[j][1]), set()).add(crit)
@@ -111,8 +131,10 @@ def main() -> None:
         print(f"all criteria: {every}/{len(cases)}")
         ft = [by[(i, k)]["mean_tangential_hand_force_N"] for i in range(len(cases))]
         ft0 = [by[(i, "none")]["mean_tangential_hand_force_N"] for i in range(len(cases))]
-        print(f"mean tangential hand force: {min(ft):.2f}…{max(ft):.2f} N "
-              f"(none {min(ft0):.2f}…{max(ft0):.2f} N)")
+        print(
+            f"mean tangential hand force: {min(ft):.2f}…{max(ft):.2f} N "
+            f"(none {min(ft0):.2f}…{max(ft0):.2f} N)"
+        )
         for (scen, label), crits in sorted(fails_by_variant.items()):
             print(f"  fails: {scen} {label}: {', '.join(sorted(crits))}")
 

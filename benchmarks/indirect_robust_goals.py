@@ -48,10 +48,15 @@ def variants(base):
 
 
 def _metrics(m):
-    return {"contact_count": m["contact_count"], "passivity_min_J": m["passivity_min_J"],
-            "stick2": m["stick_fraction"][1], "travel_m": m["tangential_distance_m"],
-            "steady_m": m["steady_penetration_m"], "max_m": m["max_penetration_m"],
-            "fh_t_N": m["mean_tangential_hand_force_N"]}
+    return {
+        "contact_count": m["contact_count"],
+        "passivity_min_J": m["passivity_min_J"],
+        "stick2": m["stick_fraction"][1],
+        "travel_m": m["tangential_distance_m"],
+        "steady_m": m["steady_penetration_m"],
+        "max_m": m["max_penetration_m"],
+        "fh_t_N": m["mean_tangential_hand_force_N"],
+    }
 
 
 def run_one(job):
@@ -71,8 +76,7 @@ def judge(ours, none) -> dict:
         "contacts": (ours["contact_count"] <= 2, 2 - ours["contact_count"]),
         "passivity": (ours["passivity_min_J"] >= 0.0, ours["passivity_min_J"]),
         "stick2": (ours["stick2"] < 0.2, 0.2 - ours["stick2"]),
-        "travel": (ours["travel_m"] >= 0.9 * none["travel_m"],
-                   ours["travel_m"] - 0.9 * none["travel_m"]),
+        "travel": (ours["travel_m"] >= 0.9 * none["travel_m"], ours["travel_m"] - 0.9 * none["travel_m"]),
         "steady": (ours["steady_m"] <= none["max_m"], none["max_m"] - ours["steady_m"]),
         "max_pen": (ours["max_m"] <= bound_max, bound_max - ours["max_m"]),
     }
@@ -96,16 +100,27 @@ def main(argv=None) -> int:
             for vel, ft in NOISE:
                 cells.append((name, label, vel, ft))
                 for seed in seeds:
-                    jobs.append((name, {**over, "seed": seed,
-                                        "device.velocity_noise_rad_per_s": vel,
-                                        "device.ft_noise_N": ft}, args.controller))
+                    jobs.append(
+                        (
+                            name,
+                            {
+                                **over,
+                                "seed": seed,
+                                "device.velocity_noise_rad_per_s": vel,
+                                "device.ft_noise_N": ft,
+                            },
+                            args.controller,
+                        )
+                    )
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         results = list(pool.map(run_one, jobs, chunksize=4))
 
     worst = {c: None for c in CRITERIA}
     records, i = [], 0
-    print(f"{args.controller} vs none, seeds {seeds[0]}–{seeds[-1]}; a cell shows failures/runs "
-          "and the worst margin (> 0 inside the bound)")
+    print(
+        f"{args.controller} vs none, seeds {seeds[0]}–{seeds[-1]}; a cell shows failures/runs "
+        "and the worst margin (> 0 inside the bound)"
+    )
     header = f"{'scenario':16} {'variant':22} {'vel,ft':10} " + " ".join(f"{c:>16}" for c in CRITERIA)
     print(header)
     for cell in cells:
@@ -116,9 +131,18 @@ def main(argv=None) -> int:
             i += 1
             v = judge(ours, none)
             verdicts.append(v)
-            records.append({"scenario": cell[0], "variant": cell[1], "velocity_noise": cell[2],
-                            "ft_noise": cell[3], "seed": job[1]["seed"], "ours": ours,
-                            "none": none, "pass": {c: bool(v[c][0]) for c in CRITERIA}})
+            records.append(
+                {
+                    "scenario": cell[0],
+                    "variant": cell[1],
+                    "velocity_noise": cell[2],
+                    "ft_noise": cell[3],
+                    "seed": job[1]["seed"],
+                    "ours": ours,
+                    "none": none,
+                    "pass": {c: bool(v[c][0]) for c in CRITERIA},
+                }
+            )
             for c in CRITERIA:
                 if worst[c] is None or v[c][1] < worst[c][0]:
                     worst[c] = (v[c][1], cell, job[1]["seed"], ours, none)
@@ -127,15 +151,20 @@ def main(argv=None) -> int:
             fails = sum(not v[c][0] for v in verdicts)
             margin = min(v[c][1] for v in verdicts)
             parts.append(f"{fails}/{len(verdicts)} {_fmt(c, margin):>9}")
-        print(f"{cell[0]:16} {cell[1]:22} {cell[2]:g},{cell[3]:g}".ljust(50) + " ".join(f"{p:>16}" for p in parts))
+        print(
+            f"{cell[0]:16} {cell[1]:22} {cell[2]:g},{cell[3]:g}".ljust(50)
+            + " ".join(f"{p:>16}" for p in parts)
+        )
     print("\nworst case per criterion (margin > 0: inside the bound):")
     total_fail = 0
     for c in CRITERIA:
         margin, cell, seed, ours, none = worst[c]
         n_fail = sum(not r["pass"][c] for r in records)
         total_fail += n_fail
-        print(f"  {c:10} worst margin {_fmt(c, margin):>10}  at {cell[0]}, {cell[1]}, vel {cell[2]:g} "
-              f"rad/s, ft {cell[3]:g} N, seed {seed}; failing runs {n_fail}/{len(records)}")
+        print(
+            f"  {c:10} worst margin {_fmt(c, margin):>10}  at {cell[0]}, {cell[1]}, vel {cell[2]:g} "
+            f"rad/s, ft {cell[3]:g} N, seed {seed}; failing runs {n_fail}/{len(records)}"
+        )
     all_pass = sum(all(r["pass"].values()) for r in records)
     print(f"\nruns passing every criterion: {all_pass}/{len(records)}")
     if args.json:

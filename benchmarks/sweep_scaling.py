@@ -40,8 +40,9 @@ def _same(a: dict, b: dict) -> bool:
         if key == "wall_time_s":
             continue
         x, y = a.get(key), b.get(key)
-        if not (x == y or (isinstance(x, float) and isinstance(y, float)
-                           and math.isnan(x) and math.isnan(y))):
+        if not (
+            x == y or (isinstance(x, float) and isinstance(y, float) and math.isnan(x) and math.isnan(y))
+        ):
             return False
     return True
 
@@ -74,31 +75,53 @@ def main(argv=None) -> int:
     ratio = serial / parallel
     best_ratio = min(times[1]) / min(times[args.workers])
     loop_1, loop_n = statistics.median(per_run[1]), statistics.median(per_run[args.workers])
-    print(f"{base.name}: {len(tasks)} runs of {base.duration_s:g} s, medians of {args.repeats}, "
-          f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}")
-    print(f"  1 worker : median {serial:.2f} s ({len(tasks) / serial:.1f} runs/s), best "
-          f"{min(times[1]):.2f} s; per-run loop {1e3 * loop_1:.1f} ms")
-    print(f"  {args.workers} workers: median {parallel:.2f} s ({len(tasks) / parallel:.1f} runs/s), "
-          f"best {min(times[args.workers]):.2f} s; per-run loop {1e3 * loop_n:.1f} ms")
+    print(
+        f"{base.name}: {len(tasks)} runs of {base.duration_s:g} s, medians of {args.repeats}, "
+        f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}"
+    )
+    print(
+        f"  1 worker : median {serial:.2f} s ({len(tasks) / serial:.1f} runs/s), best "
+        f"{min(times[1]):.2f} s; per-run loop {1e3 * loop_1:.1f} ms"
+    )
+    print(
+        f"  {args.workers} workers: median {parallel:.2f} s ({len(tasks) / parallel:.1f} runs/s), "
+        f"best {min(times[args.workers]):.2f} s; per-run loop {1e3 * loop_n:.1f} ms"
+    )
     verdict = {True: "met", False: "NOT met"}
-    print(f"  throughput ratio: medians {ratio:.2f}×, best rounds {best_ratio:.2f}× (goal ≥ "
-          f"{MIN_RATIO}× on 2 cores: {verdict[ratio >= MIN_RATIO]} / "
-          f"{verdict[best_ratio >= MIN_RATIO]})")
+    print(
+        f"  throughput ratio: medians {ratio:.2f}×, best rounds {best_ratio:.2f}× (goal ≥ "
+        f"{MIN_RATIO}× on 2 cores: {verdict[ratio >= MIN_RATIO]} / "
+        f"{verdict[best_ratio >= MIN_RATIO]})"
+    )
     if loop_n > 1.3 * loop_1:
-        print(f"  note: each run took {loop_n / loop_1:.1f}× longer with {args.workers} workers: "
-              "the workers shared cores with other processes")
+        print(
+            f"  note: each run took {loop_n / loop_1:.1f}× longer with {args.workers} workers: "
+            "the workers shared cores with other processes"
+        )
     print(f"  rows identical except wall_time_s: {same}; failed runs: {failed}")
     if args.json:
-        write_json(args.json, {"scenario": base.name, "runs": len(tasks), "repeats": args.repeats,
-                               "workers": args.workers, "cpus": os.cpu_count(),
-                               "load_average": os.getloadavg(),
-                               "serial_s": serial, "parallel_s": parallel,
-                               "serial_all_s": times[1], "parallel_all_s": times[args.workers],
-                               "runs_per_s_serial": len(tasks) / serial,
-                               "runs_per_s_parallel": len(tasks) / parallel,
-                               "ratio": ratio, "ratio_best_rounds": best_ratio,
-                               "per_run_loop_s": {"1": loop_1, str(args.workers): loop_n},
-                               "rows_identical": same, "failed": failed})
+        write_json(
+            args.json,
+            {
+                "scenario": base.name,
+                "runs": len(tasks),
+                "repeats": args.repeats,
+                "workers": args.workers,
+                "cpus": os.cpu_count(),
+                "load_average": os.getloadavg(),
+                "serial_s": serial,
+                "parallel_s": parallel,
+                "serial_all_s": times[1],
+                "parallel_all_s": times[args.workers],
+                "runs_per_s_serial": len(tasks) / serial,
+                "runs_per_s_parallel": len(tasks) / parallel,
+                "ratio": ratio,
+                "ratio_best_rounds": best_ratio,
+                "per_run_loop_s": {"1": loop_1, str(args.workers): loop_n},
+                "rows_identical": same,
+                "failed": failed,
+            },
+        )
         print(f"wrote {args.json}")
     return 0 if same and not failed else 1
 

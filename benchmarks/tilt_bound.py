@@ -30,13 +30,17 @@ def main() -> None:
             pen, t = r.recording["penetration_m"], r.recording["t_s"]
             c = int(np.argmax(pen > 0.0))
             k = c + SETTLE_TICKS
-            along = float((r.recording["handle_pos_m"][k] - np.array(s.operator.start_m))
-                          @ np.array(s.operator.direction))
+            along = float(
+                (r.recording["handle_pos_m"][k] - np.array(s.operator.start_m))
+                @ np.array(s.operator.direction)
+            )
             b = tilt_limit.hold_bound(s, float(t[c]), along, float(pen[k]))
             margin = r.metrics["max_penetration_m"] - pen[k]
-            print(f"{scen[-4:]} {rot:+5.0f}°  {b['s0_m'] * 1e3:7.1f} {b['c1_max']:5.3f} "
-                  f"{b['t_star_s']:6.2f} {b['forced_s']:8.2f} {b['budget_s']:9.2f} "
-                  f"{b['sink_min_m'] * 1e3:9.2f} {margin * 1e3:14.2f}")
+            print(
+                f"{scen[-4:]} {rot:+5.0f}°  {b['s0_m'] * 1e3:7.1f} {b['c1_max']:5.3f} "
+                f"{b['t_star_s']:6.2f} {b['forced_s']:8.2f} {b['budget_s']:9.2f} "
+                f"{b['sink_min_m'] * 1e3:9.2f} {margin * 1e3:14.2f}"
+            )
 
 
 if __name__ == "__main__":

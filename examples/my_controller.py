@@ -19,8 +19,9 @@ class SoftExit(ph.Controller):
     """α = 1 moving in; α = v0 / (v0 + v_out) moving out (v_out = v·n_d > 0)."""
 
     name = "soft_exit"
-    PARAMETERS = (Key("fade_speed_m_per_s", "float", 0.005, "outward speed at which α = 1/2",
-                      low=0.0, low_open=True),)
+    PARAMETERS = (
+        Key("fade_speed_m_per_s", "float", 0.005, "outward speed at which α = 1/2", low=0.0, low_open=True),
+    )
 
     def alpha(self, s: ph.ControlState) -> float:
         v_out = s.v_x * s.nd_x + s.v_y * s.nd_y
@@ -35,16 +36,19 @@ def main(argv=None) -> dict:
     parser.add_argument("--duration", type=float, default=4.0, help="seconds to simulate")
     args = parser.parse_args(argv)
     ph.register(SoftExit)
-    scenario = ph.load_scenario("plain_wall_50hz").with_overrides({
-        "duration_s": args.duration, "controller.fade_speed_m_per_s": 0.002})
+    scenario = ph.load_scenario("plain_wall_50hz").with_overrides(
+        {"duration_s": args.duration, "controller.fade_speed_m_per_s": 0.002}
+    )
     metrics = {}
     for kind in ("none", "soft_exit", "direct"):
         result = ph.run_scenario(scenario, controller=kind)
         metrics[kind] = result.metrics
         m = result.metrics
-        print(f"{kind:<10} contacts {m['contact_count']:>3}  max penetration "
-              f"{m['max_penetration_m'] * 1e3:6.3f} mm  passivity min {m['passivity_min_J']:9.3g} J"
-              f"  alpha mean {m['alpha_mean']:.3g}")
+        print(
+            f"{kind:<10} contacts {m['contact_count']:>3}  max penetration "
+            f"{m['max_penetration_m'] * 1e3:6.3f} mm  passivity min {m['passivity_min_J']:9.3g} J"
+            f"  alpha mean {m['alpha_mean']:.3g}"
+        )
     return metrics
 
 

@@ -25,9 +25,11 @@ def run_study(seeds: int, duration_s: float) -> dict[float, list[dict]]:
     results: dict[float, list[dict]] = {}
     for noise in NOISE_N:
         results[noise] = [
-            ph.run_scenario(base.with_overrides({"seed": seed, "device.ft_noise_N": noise}),
-                            controller="direct").metrics
-            for seed in range(seeds)]
+            ph.run_scenario(
+                base.with_overrides({"seed": seed, "device.ft_noise_N": noise}), controller="direct"
+            ).metrics
+            for seed in range(seeds)
+        ]
     return results
 
 
@@ -59,9 +61,11 @@ def main(argv=None) -> pathlib.Path:
     results = run_study(args.seeds, args.duration)
     print(f"{'F/T noise [N]':>14} {'max pen. [mm]':>14} {'contacts':>9} {'passivity min [J]':>18}")
     for noise, runs in results.items():
-        print(f"{noise:>14g} {np.mean([m['max_penetration_m'] for m in runs]) * 1e3:>14.3f} "
-              f"{np.mean([m['contact_count'] for m in runs]):>9.1f} "
-              f"{np.mean([m['passivity_min_J'] for m in runs]):>18.3g}")
+        print(
+            f"{noise:>14g} {np.mean([m['max_penetration_m'] for m in runs]) * 1e3:>14.3f} "
+            f"{np.mean([m['contact_count'] for m in runs]):>9.1f} "
+            f"{np.mean([m['passivity_min_J'] for m in runs]):>18.3g}"
+        )
     path = args.out_dir / "small_study.png"
     plot(results, path)
     print(f"figure: {path}")

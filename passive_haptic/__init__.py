@@ -1,9 +1,9 @@
 """passive_haptic: a MuJoCo testbed for brake-driven (passive) haptic devices.
 
-    import passive_haptic as ph
-    scenario = ph.load_scenario("scenarios/plain_wall_50hz.toml")
-    result = ph.run_scenario(scenario, controller="direct")
-    result.metrics["max_penetration_m"], result.recording["alpha"]
+import passive_haptic as ph
+scenario = ph.load_scenario("scenarios/plain_wall_50hz.toml")
+result = ph.run_scenario(scenario, controller="direct")
+result.metrics["max_penetration_m"], result.recording["alpha"]
 """
 
 import os
@@ -15,6 +15,16 @@ from passive_haptic.scenario import Scenario, from_dict as scenario_from_dict, l
 from passive_haptic.sim.runner import RunResult, run_scenario  # noqa: E402
 from passive_haptic.control.controllers import Controller, ControlState, register  # noqa: E402
 
-__all__ = ["Controller", "ControlState", "RunResult", "Scenario", "ScenarioError",
-           "SimulationError", "load_scenario", "register", "run_scenario", "scenario_from_dict"]
+__all__ = [
+    "Controller",
+    "ControlState",
+    "RunResult",
+    "Scenario",
+    "ScenarioError",
+    "SimulationError",
+    "load_scenario",
+    "register",
+    "run_scenario",
+    "scenario_from_dict",
+]
 __version__ = "0.1.0"

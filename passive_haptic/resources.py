@@ -76,5 +76,7 @@ def resolve_scenario(name_or_path: str | pathlib.Path) -> pathlib.Path:
 
     close = difflib.get_close_matches(str(path), list(shipped), n=1)
     hint = f"; did you mean '{close[0]}'?" if close else ""
-    raise ScenarioError(f"{path}: no such scenario file, and no shipped scenario of that name "
-                        f"(`passive-haptic list` shows them){hint}")
+    raise ScenarioError(
+        f"{path}: no such scenario file, and no shipped scenario of that name "
+        f"(`passive-haptic list` shows them){hint}"
+    )

@@ -9,8 +9,9 @@ from passive_haptic.control.controllers.base import ALPHA_FLOOR, AlphaLimiter
 
 
 def _limiter(limit=0.01, mode="relative", period="control_tick", reset="rate_limited"):
-    p = SimpleNamespace(alpha_rate_limit=limit, alpha_rate_limit_period=period,
-                        alpha_rate_limit_mode=mode, alpha_reset=reset)
+    p = SimpleNamespace(
+        alpha_rate_limit=limit, alpha_rate_limit_period=period, alpha_rate_limit_mode=mode, alpha_reset=reset
+    )
     return AlphaLimiter(p, 1e-3, 0.02)
 
 

@@ -25,10 +25,12 @@ def test_tilted_plain_walls_are_the_rotation_variants(hz, tag, deg):
     base = ph.load_scenario(SCENARIO_DIR / f"plain_wall_{hz}hz.toml")
     shipped = ph.load_scenario(SCENARIO_DIR / f"plain_wall_{tag}_{hz}hz.toml")
     variant = base.with_overrides(plain_wall_overrides(wall_rotation_deg=deg, base=base))
-    for a, b in ((shipped.wall.normal, variant.wall.normal),
-                 (shipped.wall.point_m, variant.wall.point_m),
-                 (shipped.operator.direction, variant.operator.direction),
-                 (shipped.operator.start_m, variant.operator.start_m)):
+    for a, b in (
+        (shipped.wall.normal, variant.wall.normal),
+        (shipped.wall.point_m, variant.wall.point_m),
+        (shipped.operator.direction, variant.operator.direction),
+        (shipped.operator.start_m, variant.operator.start_m),
+    ):
         np.testing.assert_allclose(a, b, atol=1e-12)
     assert shipped.wall.update_rate_hz == hz
 
@@ -59,24 +61,40 @@ def test_ideal_slide_rates_scale_with_the_slide_speed():
 
 
 def _row(task, seed, controller, **m):
-    base = {"task": task, "seed": seed, "controller": controller, "error": "",
-            "contact_count": 1, "passivity_min_J": 0.0, "max_penetration_m": 1e-3,
-            "steady_penetration_m": 5e-4, "tangential_distance_m": 0.1,
-            "mean_tangential_hand_force_N": 0.5, "stick_fraction_brake2": 0.1}
+    base = {
+        "task": task,
+        "seed": seed,
+        "controller": controller,
+        "error": "",
+        "contact_count": 1,
+        "passivity_min_J": 0.0,
+        "max_penetration_m": 1e-3,
+        "steady_penetration_m": 5e-4,
+        "tangential_distance_m": 0.1,
+        "mean_tangential_hand_force_N": 0.5,
+        "stick_fraction_brake2": 0.1,
+    }
     return {**base, **m}
 
 
 def test_gap_rows_report_only_missed_goals_with_their_margin():
-    rows = [_row("plain_wall_50hz", 0, "none", max_penetration_m=1.4e-3),
-            _row("plain_wall_50hz", 0, "direct_impedance"),
-            _row("plain_wall_50hz", 0, "indirect_robust", contact_count=3,
-                 steady_penetration_m=1.5e-3, stick_fraction_brake2=0.2)]
+    rows = [
+        _row("plain_wall_50hz", 0, "none", max_penetration_m=1.4e-3),
+        _row("plain_wall_50hz", 0, "direct_impedance"),
+        _row(
+            "plain_wall_50hz",
+            0,
+            "indirect_robust",
+            contact_count=3,
+            steady_penetration_m=1.5e-3,
+            stick_fraction_brake2=0.2,
+        ),
+    ]
     gaps = beyond.gap_rows({"rows": rows}, scenarios=("plain_wall_50hz",))
     missed = {(g[1], g[2]): float(g[4]) for g in gaps}
     assert all(c == "indirect_robust" for c, _ in missed)
     assert missed[("indirect_robust", "contacts ≤ 2")] == -1.0
-    assert math.isclose(missed[("indirect_robust", "steady pen. ≤ none's max [mm]")], -0.1,
-                        abs_tol=1e-3)
+    assert math.isclose(missed[("indirect_robust", "steady pen. ≤ none's max [mm]")], -0.1, abs_tol=1e-3)
     assert ("indirect_robust", "brake 2 stuck < 0.2") in missed  # 0.2 is not < 0.2
     assert ("indirect_robust", "passivity ≥ 0 [J]") not in missed
 
@@ -85,8 +103,12 @@ def test_mechanisms_section_from_short_runs():
     ctx = Context(duration_s=1.0, seeds=(0, 1))
     data = mechanisms_report.compute(ctx)
     text = "\n".join(mechanisms_report.render(data))
-    for heading in ("### Direct, literal reading", "### Direct at the defaults",
-                    "### Indirect: not", "### The `relative` α rate-limit mode"):
+    for heading in (
+        "### Direct, literal reading",
+        "### Direct at the defaults",
+        "### Indirect: not",
+        "### The `relative` α rate-limit mode",
+    ):
         assert heading in text
     for rows in data["ratchet"].values():
         assert all(r["step"] == pytest.approx(0.01) for r in rows)

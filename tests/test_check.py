@@ -29,8 +29,11 @@ def test_a_violated_bound_fails_with_exit_1(tmp_path, capsys):
 
 
 def test_per_controller_bounds_run_each_named_controller(tmp_path, capsys):
-    path = _write(tmp_path, "[expect]\nbrake_energy_J = { max = 0.0 }\n\n"
-                            "[expect.direct]\nmax_penetration_m = { max = 1e-6 }\n\n[expect.none]\n")
+    path = _write(
+        tmp_path,
+        "[expect]\nbrake_energy_J = { max = 0.0 }\n\n"
+        "[expect.direct]\nmax_penetration_m = { max = 1e-6 }\n\n[expect.none]\n",
+    )
     assert cli.main(["check", str(path)]) == 1
     rows = [line.split() for line in capsys.readouterr().out.splitlines()[1:-1]]
     by_controller = {}
@@ -45,11 +48,14 @@ def test_per_brake_metrics_are_bounded_by_name(tmp_path):
     assert cli.main(["check", str(path)]) == 0
 
 
-@pytest.mark.parametrize("expect,message", [
-    ("[expect]\nmax_penetraton_m = { max = 1 }\n", "did you mean 'max_penetration_m'"),
-    ("[expect]\nmax_penetration_m = 0.01\n", "must be a table like"),
-    ("[expect]\nmax_penetration_m = { min = 2, max = 1 }\n", "min is greater than max"),
-])
+@pytest.mark.parametrize(
+    "expect,message",
+    [
+        ("[expect]\nmax_penetraton_m = { max = 1 }\n", "did you mean 'max_penetration_m'"),
+        ("[expect]\nmax_penetration_m = 0.01\n", "must be a table like"),
+        ("[expect]\nmax_penetration_m = { min = 2, max = 1 }\n", "min is greater than max"),
+    ],
+)
 def test_bad_bounds_are_input_errors(tmp_path, capsys, expect, message):
     path = _write(tmp_path, expect)
     assert cli.main(["check", str(path)]) == 2
@@ -57,9 +63,10 @@ def test_bad_bounds_are_input_errors(tmp_path, capsys, expect, message):
 
 
 def test_evaluate_compares_both_sides():
-    rows = check.evaluate({"max_penetration_m": 0.001, "stick_fraction": [0.2, 0.9]},
-                          {"max_penetration_m": {"min": 0.0, "max": 0.002},
-                           "stick_fraction_brake2": {"max": 0.5}})
+    rows = check.evaluate(
+        {"max_penetration_m": 0.001, "stick_fraction": [0.2, 0.9]},
+        {"max_penetration_m": {"min": 0.0, "max": 0.002}, "stick_fraction_brake2": {"max": 0.5}},
+    )
     assert [r[-1] for r in rows] == [True, True, False]
 
 

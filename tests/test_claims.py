@@ -63,8 +63,7 @@ def test_context_counts_seeds_and_shares_the_shipped_seed_run():
 def test_noise_reaches_direct_but_not_none_or_indirect_on_the_plain_wall(short_ctx):
     # What lets the report-consistency test below use seed 0 alone for claims 3, 7 and 11.
     for c, varies in (("none", False), ("indirect", False), ("direct", True)):
-        prints = {short_ctx.summary("plain_wall_50hz", c, {"seed": seed})["fingerprint"]
-                  for seed in rp.SEEDS}
+        prints = {short_ctx.summary("plain_wall_50hz", c, {"seed": seed})["fingerprint"] for seed in rp.SEEDS}
         assert (len(prints) > 1) == varies, c
 
 
@@ -128,7 +127,9 @@ def test_claim7_approximation_angle_grows_along_x(ctx, label, overrides):
 
 # Claim 11 [§4.2]: the indirect method needs no F/T force magnitude.
 def test_claim11_indirect_alpha_ignores_hand_force_magnitude():
-    assert claims_pkg.indirect_needs_no_force_magnitude.indirect_alpha_ignores_hand_force_magnitude(samples=300, seed=1)
+    assert claims_pkg.indirect_needs_no_force_magnitude.indirect_alpha_ignores_hand_force_magnitude(
+        samples=300, seed=1
+    )
 
 
 def test_claim11_direct_alpha_does_read_the_magnitude():
@@ -158,9 +159,13 @@ def test_claim11_indirect_run_unchanged_by_ft_noise(short_ctx):
     assert np.array_equal(quiet.recording["alpha"], noisy.recording["alpha"])
     assert np.array_equal(quiet.recording["handle_pos_m"], noisy.recording["handle_pos_m"])
     # ... for every seed (the whole recording but the sensor readings):
-    same = short_ctx.over_seeds(claims_pkg.indirect_needs_no_force_magnitude._same_run, [
-        ("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.05}),
-        ("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.0})])
+    same = short_ctx.over_seeds(
+        claims_pkg.indirect_needs_no_force_magnitude._same_run,
+        [
+            ("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.05}),
+            ("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.0}),
+        ],
+    )
     assert same.holds, str(same)
     # ...while the direct run, which reads |Fh|, does change with the same noise.
     dq = short_ctx.result("plain_wall_50hz", "direct", {"device.ft_noise_N": 0.0})
@@ -214,8 +219,9 @@ def test_claim4_direct_smooth_with_noiseless_ft_sensor(ctx):
 
 def test_claim4_direct_with_wider_inward_threshold_is_smooth_for_some_seeds_only(ctx):
     # The report's finding: smooth at seed 0, but not for every seed, so it does not count.
-    summaries = [ctx.summary("plain_wall_50hz", "direct", rp.seeded(rp.WIDE_INWARD, seed))
-                 for seed in rp.SEEDS]
+    summaries = [
+        ctx.summary("plain_wall_50hz", "direct", rp.seeded(rp.WIDE_INWARD, seed)) for seed in rp.SEEDS
+    ]
     smooth = [rp.is_smooth(s) for s in summaries]
     assert smooth[0] and not all(smooth), smooth
     # In every seed Eq. 14 leaves the handle only the F/T error along n (claim 4's sentence),
@@ -310,14 +316,16 @@ def test_committed_report_is_current_for_the_fast_claims(ctx):
     report = ROOT / "docs" / "reproduction.md"
     assert report.is_file(), "docs/reproduction.md is committed: regenerate it, do not skip"
     text = report.read_text(encoding="utf-8")
-    for claim in (claims_pkg.fme_regions_display_nearest_reference.measure,
-                  claims_pkg.no_control_chatters.measure,
-                  claims_pkg.approximation_angle_grows.measure,
-                  claims_pkg.indirect_needs_no_force_magnitude.measure):
+    for claim in (
+        claims_pkg.fme_regions_display_nearest_reference.measure,
+        claims_pkg.no_control_chatters.measure,
+        claims_pkg.approximation_angle_grows.measure,
+        claims_pkg.indirect_needs_no_force_magnitude.measure,
+    ):
         result = claim(ctx)
-        row = re.search(rf"^\| \[{result.number}\]\(#claim-{result.number}\) \|.*$", text,
-                        re.MULTILINE)
+        row = re.search(rf"^\| \[{result.number}\]\(#claim-{result.number}\) \|.*$", text, re.MULTILINE)
         assert row, f"claim {result.number} missing from the report"
         assert f"**{result.verdict}**" in row.group(0), (
             f"claim {result.number}: fresh verdict '{result.verdict}' differs from the report; "
-            "regenerate it with `passive-haptic reproduce --out docs/reproduction`")
+            "regenerate it with `passive-haptic reproduce --out docs/reproduction`"
+        )

@@ -14,8 +14,7 @@ B, KS, DREF = 20.0, 300.0, 5e-4
 
 
 def _controller(b=B, ks=KS, dref=DREF):
-    p = SimpleNamespace(normal_damping_N_s_per_m=b, normal_stiffness_N_per_m=ks,
-                        reference_depth_m=dref)
+    p = SimpleNamespace(normal_damping_N_s_per_m=b, normal_stiffness_N_per_m=ks, reference_depth_m=dref)
     return DirectImpedance(p, 1e-3, 0.02)
 
 
@@ -34,8 +33,15 @@ def _state(v_n, depth, fh_n, fc_n, fh_t=0.0, n=(0.0, -1.0)):
     return s
 
 
-@pytest.mark.parametrize("v_n, depth, n", [(0.0, DREF, (0.0, -1.0)), (-0.01, 1e-3, (0.0, -1.0)),
-                                           (0.004, 2e-4, (0.6, -0.8)), (0.0, 2e-3, (-0.8, 0.6))])
+@pytest.mark.parametrize(
+    "v_n, depth, n",
+    [
+        (0.0, DREF, (0.0, -1.0)),
+        (-0.01, 1e-3, (0.0, -1.0)),
+        (0.004, 2e-4, (0.6, -0.8)),
+        (0.0, 2e-3, (-0.8, 0.6)),
+    ],
+)
 def test_normal_resultant_is_the_promised_impedance_when_alpha_is_unclipped(v_n, depth, n):
     ctrl = _controller()
     s = _state(v_n, depth, fh_n=-2.0, fc_n=1e4, fh_t=1.5, n=n)
@@ -69,8 +75,10 @@ def test_alpha_is_held_when_nothing_is_displayable_and_one_outside_the_wall():
 
 def _none_and_impedance(name):
     base = ph.load_scenario(SCENARIO_DIR / f"{name}.toml").with_overrides({"seed": 0})
-    return (ph.run_scenario(base, controller="none").metrics,
-            ph.run_scenario(base, controller="direct_impedance"))
+    return (
+        ph.run_scenario(base, controller="none").metrics,
+        ph.run_scenario(base, controller="direct_impedance"),
+    )
 
 
 @pytest.mark.parametrize("name", ["plain_wall_50hz", "plain_wall_20hz"])

@@ -22,8 +22,13 @@ def test_page_is_the_generated_markdown():
 
 
 def test_generator_command_prints_the_page():
-    proc = subprocess.run([sys.executable, "-m", "passive_haptic.scenario.schema"], capture_output=True,
-                          text=True, timeout=120, cwd=ROOT)
+    proc = subprocess.run(
+        [sys.executable, "-m", "passive_haptic.scenario.schema"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=ROOT,
+    )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout == schema.markdown()
 
@@ -52,8 +57,7 @@ def _page_tables() -> dict[str, dict[str, list[str]]]:
     return tables
 
 
-@pytest.mark.parametrize("section, key", list(_rows()),
-                         ids=lambda v: v if isinstance(v, str) else v.name)
+@pytest.mark.parametrize("section, key", list(_rows()), ids=lambda v: v if isinstance(v, str) else v.name)
 def test_every_key_has_one_row_whose_default_parses_back_to_the_schemas(section, key):
     cells = _page_tables().get(section, {}).get(key.name)
     assert cells is not None, f"no row for {section}.{key.name} in docs/scenarios.md"
@@ -80,10 +84,11 @@ def test_documented_units_and_ranges_of_known_keys():
     assert t["device"]["brake_max_torque_N_m"][2] == "N·m"
 
 
-@pytest.mark.parametrize("section, key", [(s, k) for s, k in _rows()
-                                          if k.default not in (schema.REQUIRED, schema.FROM_MODEL)
-                                          and s != ""],
-                         ids=lambda v: v if isinstance(v, str) else v.name)
+@pytest.mark.parametrize(
+    "section, key",
+    [(s, k) for s, k in _rows() if k.default not in (schema.REQUIRED, schema.FROM_MODEL) and s != ""],
+    ids=lambda v: v if isinstance(v, str) else v.name,
+)
 def test_documented_default_is_the_validators_default(section, key):
     doc = copy.deepcopy(BASE)
     doc.setdefault(section, {}).pop(key.name, None)

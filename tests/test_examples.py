@@ -10,10 +10,18 @@ EXAMPLES = ROOT / "examples"
 
 
 def _run(script, *args, cwd):
-    env = os.environ | {"MUJOCO_GL": "disabled",
-                        "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    return subprocess.run([sys.executable, str(EXAMPLES / script), *args], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=300)
+    env = os.environ | {
+        "MUJOCO_GL": "disabled",
+        "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
+    }
+    return subprocess.run(
+        [sys.executable, str(EXAMPLES / script), *args],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
 
 
 def test_my_controller_registers_and_runs_beside_the_built_ins(tmp_path):

@@ -17,14 +17,21 @@ SCENARIOS = {
     "plain_wall_50hz": ("plain_wall_50hz.toml", {"duration_s": 1.0}),
     "pullout_50hz": ("pullout_50hz.toml", {"duration_s": 1.3}),
     # Noise on both sensors, another VE rate and brake reading.
-    "plain_wall_20hz_noisy": ("plain_wall_20hz.toml",
-                              {"duration_s": 0.8, "device.velocity_noise_rad_per_s": 0.02,
-                               "device.ft_noise_N": 0.2,
-                               "device.brake_response_reading": "time_constant", "seed": 3}),
+    "plain_wall_20hz_noisy": (
+        "plain_wall_20hz.toml",
+        {
+            "duration_s": 0.8,
+            "device.velocity_noise_rad_per_s": 0.02,
+            "device.ft_noise_N": 0.2,
+            "device.brake_response_reading": "time_constant",
+            "seed": 3,
+        },
+    ),
     # Longer than one block of pre-drawn noise (runner._NOISE_BLOCK_TICKS), noise on both sensors.
-    "plain_wall_50hz_long_noisy": ("plain_wall_50hz.toml",
-                                   {"duration_s": 4.5, "device.velocity_noise_rad_per_s": 0.01,
-                                    "seed": 5}),
+    "plain_wall_50hz_long_noisy": (
+        "plain_wall_50hz.toml",
+        {"duration_s": 4.5, "device.velocity_noise_rad_per_s": 0.01, "seed": 5},
+    ),
 }
 
 
@@ -59,8 +66,9 @@ def test_fast_loop_equals_reference_bit_for_bit(name, kind):
     assert diff is None, f"first difference at (tick, signal) {diff}"
     # The run did reach the wall (or, for `sdof`, which locks a brake 1 mm before the surface
     # and may stop there, its band), so the comparison covered the controller's active code.
-    assert ((fast.recording["desired_force_N"] != 0.0).any()
-            or (fast.recording["controller_desired_force_N"] != 0.0).any())
+    assert (fast.recording["desired_force_N"] != 0.0).any() or (
+        fast.recording["controller_desired_force_N"] != 0.0
+    ).any()
 
 
 def test_comparison_detects_a_one_ulp_change():

@@ -38,30 +38,44 @@ def _files(folder: pathlib.Path) -> set[str]:
 
 # A device so light (0.1 g per link, no rotor inertia) that a 1000 N hand force, switched on at
 # t = 0.1 s, accelerates the handle to thousands of m/s within one control tick.
-DIVERGING = document(duration_s=0.3, **{
-    "device.link1_mass_kg": 1e-4, "device.link2_mass_kg": 1e-4, "device.handle_mass_kg": 1e-4,
-    "device.brake_armature_kg_m2": 0.0,
-    "operator.kind": "profile", "operator.max_force_N": 1000.0, "operator.damping_N_s_per_m": 0.0,
-    "operator.times_s": [0.0, 0.1, 0.1001],
-    "operator.force_N": [[0.0, 0.0], [0.0, 0.0], [0.0, 1000.0]],
-})
+DIVERGING = document(
+    duration_s=0.3,
+    **{
+        "device.link1_mass_kg": 1e-4,
+        "device.link2_mass_kg": 1e-4,
+        "device.handle_mass_kg": 1e-4,
+        "device.brake_armature_kg_m2": 0.0,
+        "operator.kind": "profile",
+        "operator.max_force_N": 1000.0,
+        "operator.damping_N_s_per_m": 0.0,
+        "operator.times_s": [0.0, 0.1, 0.1001],
+        "operator.force_N": [[0.0, 0.0], [0.0, 0.0], [0.0, 1000.0]],
+    },
+)
 
 
 # --- faults are reported with the simulated time and the state, exit 1 ----------------------
+
 
 def test_diverging_physics_is_reported_at_its_time_by_the_console_script(tmp_path):
     path = tmp_path / "diverging.toml"
     path.write_text(toml_text(DIVERGING))
     target = tmp_path / "m.json"
-    proc = subprocess.run(["passive-haptic", "run", str(path), "--json", str(target)],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        ["passive-haptic", "run", str(path), "--json", str(target)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 1, proc.stderr
     assert "Traceback" not in proc.stderr
     # The 1000 N force arrives in the tick at t = 0.101 s; by the next tick the handle is
     # thousands of m/s fast (or MuJoCo has flagged the acceleration within the tick itself).
-    assert re.search(r"passive-haptic: run failed: (divergence: handle speed above 100 m/s|"
-                     r"MuJoCo warning mjWARN_BADQACC).* at t = 0\.10[12]0 s \((v|q) = \(",
-                     proc.stderr), proc.stderr
+    assert re.search(
+        r"passive-haptic: run failed: (divergence: handle speed above 100 m/s|"
+        r"MuJoCo warning mjWARN_BADQACC).* at t = 0\.10[12]0 s \((v|q) = \(",
+        proc.stderr,
+    ), proc.stderr
     # Nothing half-written: no JSON, no temporary file left beside it.
     assert _files(tmp_path) == {"diverging.toml"}
 
@@ -112,13 +126,17 @@ def faulty_controllers():
         registry.unregister(cls.name)
 
 
-@pytest.mark.parametrize("kind, message", [
-    ("test_nan_alpha", "non-finite command_force_N"),
-    ("test_nan_force", "non-finite controller_desired_force_N"),
-    ("test_dividing", "numerical fault in the control loop (ZeroDivisionError"),
-])
-def test_injected_controller_fault_is_reported_at_its_tick(faulty_controllers, tmp_path, capsys,
-                                                           kind, message):
+@pytest.mark.parametrize(
+    "kind, message",
+    [
+        ("test_nan_alpha", "non-finite command_force_N"),
+        ("test_nan_force", "non-finite controller_desired_force_N"),
+        ("test_dividing", "numerical fault in the control loop (ZeroDivisionError"),
+    ],
+)
+def test_injected_controller_fault_is_reported_at_its_tick(
+    faulty_controllers, tmp_path, capsys, kind, message
+):
     path = tmp_path / "s.toml"
     path.write_text(toml_text(document(duration_s=0.5)))
     target = tmp_path / "m.json"
@@ -173,6 +191,7 @@ def test_divergence_check_fires_at_the_first_tick_beyond_the_threshold(monkeypat
 
 # --- saturation is a metric, never an error --------------------------------------------------
 
+
 def test_brake_saturation_is_a_metric_not_an_error():
     # The paper's wall (k = 1e7 N/m) asks for ~1e4 N at a millimetre: far beyond what 1 N·m
     # brakes make. The run completes; the commands are clipped; the share is reported.
@@ -189,6 +208,7 @@ def test_brake_saturation_is_a_metric_not_an_error():
 
 
 # --- Ctrl-C ----------------------------------------------------------------------------------
+
 
 def _default_sigint():
     # A child started from a non-interactive shell's background job inherits SIGINT ignored;
@@ -227,10 +247,14 @@ def _interrupt(tmp_path, extra=()):
     # 100 physics steps per tick and 120 s simulated: the run lasts far longer than the test.
     path.write_text(toml_text(document(duration_s=120.0, **{"device.timestep_s": 1e-5})))
     target = tmp_path / "m.json"
-    proc = subprocess.Popen(["passive-haptic", "run", str(path), "--json", str(target),
-                             "--progress", *extra],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=1,
-                            preexec_fn=_default_sigint)
+    proc = subprocess.Popen(
+        ["passive-haptic", "run", str(path), "--json", str(target), "--progress", *extra],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        bufsize=1,
+        preexec_fn=_default_sigint,
+    )
     try:
         before = wait_for_line(proc, "s simulated")
     except BaseException:
@@ -262,8 +286,12 @@ def test_sigint_leaves_a_valid_trace(tmp_path):
     metrics = json.loads(target.read_text())
     assert metrics["completed"] is False
     assert trace.is_file() and _files(tmp_path) == {"long.toml", "m.json", "t.rrd"}
-    verify = subprocess.run([str(pathlib.Path(sys.executable).parent / "rerun"), "rrd", "verify",
-                             str(trace)], capture_output=True, text=True, timeout=120)
+    verify = subprocess.run(
+        [str(pathlib.Path(sys.executable).parent / "rerun"), "rrd", "verify", str(trace)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert verify.returncode == 0, verify.stdout + verify.stderr
     # The trace holds what was reached: one value per recorded tick, up to the interrupt.
     from passive_haptic.output import trace as trace_mod
@@ -324,10 +352,15 @@ def test_atomic_path_renames_only_on_success(tmp_path):
 
 # --- determinism -----------------------------------------------------------------------------
 
-NOISY = document(duration_s=0.6, **{"device.velocity_noise_rad_per_s": 0.02,
-                                    "device.ft_noise_N": 0.1,
-                                    "operator.start_m": [0.055, 0.222],
-                                    "controller.kind": "indirect"})
+NOISY = document(
+    duration_s=0.6,
+    **{
+        "device.velocity_noise_rad_per_s": 0.02,
+        "device.ft_noise_N": 0.1,
+        "operator.start_m": [0.055, 0.222],
+        "controller.kind": "indirect",
+    },
+)
 
 
 def _without_wall_time(metrics: dict) -> dict:
@@ -350,8 +383,9 @@ def test_different_seed_changes_the_sensor_noise():
     ft_b = b.recording["hand_force_meas_N"] - b.recording["hand_force_N"]
     assert not np.allclose(ft_a, ft_b)
     assert np.std(ft_a) == pytest.approx(0.1, rel=0.1) and np.std(ft_b) == pytest.approx(0.1, rel=0.1)
-    assert not np.array_equal(a.recording["shaft_rate_est_rad_per_s"],
-                              b.recording["shaft_rate_est_rad_per_s"])
+    assert not np.array_equal(
+        a.recording["shaft_rate_est_rad_per_s"], b.recording["shaft_rate_est_rad_per_s"]
+    )
 
 
 def test_runs_in_separate_processes_write_identical_json(tmp_path):
@@ -361,8 +395,13 @@ def test_runs_in_separate_processes_write_identical_json(tmp_path):
     for i in range(2):
         target = tmp_path / f"m{i}.json"
         env = dict(os.environ, PYTHONHASHSEED=str(i))  # hash order must not matter
-        proc = subprocess.run(["passive-haptic", "run", str(path), "--json", str(target)],
-                              capture_output=True, text=True, timeout=120, env=env)
+        proc = subprocess.run(
+            ["passive-haptic", "run", str(path), "--json", str(target)],
+            capture_output=True,
+            text=True,
+            timeout=120,
+            env=env,
+        )
         assert proc.returncode == 0, proc.stderr
         results.append(_without_wall_time(json.loads(target.read_text())))
     assert results[0] == results[1]

@@ -70,8 +70,11 @@ def _creep(model, pose, direction, seconds=1.0):
 
     _push(model, data, lambda t: PUSH_N * np.asarray(direction), seconds, record)
     end = data.site("handle").xpos
-    return (float(np.linalg.norm(end - start)) / seconds,
-            float(np.linalg.norm(end - marks["mid"])) / (seconds / 2), max(gaps))
+    return (
+        float(np.linalg.norm(end - start)) / seconds,
+        float(np.linalg.norm(end - marks["mid"])) / (seconds / 2),
+        max(gaps),
+    )
 
 
 @pytest.mark.parametrize("scene", SCENES)
@@ -87,8 +90,9 @@ def test_scene_loads_and_steps_with_no_mujoco_warning(scene):
 def test_brake_tendons_carry_the_couplings():
     """C read back from the compiled scenes: k I and P-TER's k [[1,0],[0,1],[1,-1],[1,1]]."""
     np.testing.assert_array_equal(brake_coupling(_load("scene.xml")), 4.0 * np.eye(2))
-    np.testing.assert_array_equal(brake_coupling(_load("scene_pter.xml")),
-                                  4.0 * np.array([[1, 0], [0, 1], [1, -1], [1, 1]]))
+    np.testing.assert_array_equal(
+        brake_coupling(_load("scene_pter.xml")), 4.0 * np.array([[1, 0], [0, 1], [1, -1], [1, 1]])
+    )
 
 
 def test_home_pose_is_closed_and_kinematics_match_mujoco():
@@ -101,8 +105,9 @@ def test_home_pose_is_closed_and_kinematics_match_mujoco():
         assert _gap_m(model, data) < 1e-9
         q = geo.inverse(pose)
         step = 1e-7
-        numeric = np.column_stack([(geo.forward(q + step * e) - geo.forward(q - step * e)) / (2 * step)
-                                   for e in np.eye(2)])
+        numeric = np.column_stack(
+            [(geo.forward(q + step * e) - geo.forward(q - step * e)) / (2 * step) for e in np.eye(2)]
+        )
         np.testing.assert_allclose(geo.jacobian(q), numeric, atol=1e-8)
 
 
@@ -121,8 +126,13 @@ def test_loop_stays_closed_under_a_3N_push(scene, brake_N_m):
         model.tendon_frictionloss[:] = brake_N_m
         data = _at(model, START_M)
         gaps = []
-        _push(model, data, lambda t: PUSH_N * np.asarray(direction), 0.05,
-              lambda k: gaps.append(_gap_m(model, data)))
+        _push(
+            model,
+            data,
+            lambda t: PUSH_N * np.asarray(direction),
+            0.05,
+            lambda k: gaps.append(_gap_m(model, data)),
+        )
         assert max(gaps) < 1e-6, (direction, max(gaps))
 
 
@@ -184,12 +194,15 @@ def _friction_power_W(model, data):
 def _hand(data, center=(0.115, 0.215), radius_m=0.03, hz=1.0, stiffness_N_per_m=150.0):
     """A hand that drags the handle round a 3 cm circle inside the workspace (a spring to a
     moving target, at most 3 N): sustained stick and slip without leaving the workspace."""
+
     def force(t):
-        target = np.asarray(center) + radius_m * np.array([math.cos(2 * math.pi * hz * t),
-                                                           math.sin(2 * math.pi * hz * t)])
+        target = np.asarray(center) + radius_m * np.array(
+            [math.cos(2 * math.pi * hz * t), math.sin(2 * math.pi * hz * t)]
+        )
         f = stiffness_N_per_m * (target - data.site("handle").xpos[:2])
         n = np.linalg.norm(f)
         return f if n <= PUSH_N else f * (PUSH_N / n)
+
     return force
 
 
@@ -246,8 +259,13 @@ def test_halving_the_timestep_keeps_a_1s_trajectory(scene):
         data = _at(model, START_M)
         samples = []
         every = int(round(1e-3 / dt))
-        _push(model, data, lambda t: (2.5, 1.0 * math.sin(6 * t)), 1.0,
-              lambda k: samples.append(data.site("handle").xpos[:2].copy()) if (k + 1) % every == 0 else None)
+        _push(
+            model,
+            data,
+            lambda t: (2.5, 1.0 * math.sin(6 * t)),
+            1.0,
+            lambda k: samples.append(data.site("handle").xpos[:2].copy()) if (k + 1) % every == 0 else None,
+        )
         paths.append(np.array(samples))
     travelled = np.linalg.norm(paths[0][-1] - paths[0][0])
     assert travelled > 0.02

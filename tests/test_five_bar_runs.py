@@ -32,9 +32,9 @@ def runs():
         key = (name, kind, tuple(sorted((overrides or {}).items())))
         if key not in cache:
             s = ph.load_scenario(name)
-            cache[key] = ph.run_scenario(s.with_overrides(overrides) if overrides else s,
-                                         controller=kind)
+            cache[key] = ph.run_scenario(s.with_overrides(overrides) if overrides else s, controller=kind)
         return cache[key]
+
     return get
 
 
@@ -84,17 +84,21 @@ def test_same_seed_same_trace_other_seed_other_trace(runs):
     assert not np.array_equal(a["hand_force_meas_N"], c["hand_force_meas_N"])
 
 
-@pytest.mark.parametrize("name,kind", [("five_bar_plain_wall", "none"),
-                                       ("five_bar_plain_wall", "direct"),
-                                       ("five_bar_pter_plain_wall", "indirect_robust")])
+@pytest.mark.parametrize(
+    "name,kind",
+    [
+        ("five_bar_plain_wall", "none"),
+        ("five_bar_plain_wall", "direct"),
+        ("five_bar_pter_plain_wall", "indirect_robust"),
+    ],
+)
 def test_a_finer_timestep_does_not_change_the_answer_materially(runs, name, kind):
     """0.5 ms vs 0.25 ms. (Not P-TER's `none`: whether its brakes jam the slide is decided by
     effects at the noise level, and differs between timesteps as between seeds.)"""
     a, b = runs(name, kind).metrics, runs(name, kind, {"device.timestep_s": 0.00025}).metrics
     assert b["max_penetration_m"] == pytest.approx(a["max_penetration_m"], rel=0.25)
     assert b["tangential_distance_m"] == pytest.approx(a["tangential_distance_m"], rel=0.03)
-    assert b["mean_tangential_hand_force_N"] == pytest.approx(a["mean_tangential_hand_force_N"],
-                                                              rel=0.15)
+    assert b["mean_tangential_hand_force_N"] == pytest.approx(a["mean_tangential_hand_force_N"], rel=0.15)
     assert abs(b["contact_count"] - a["contact_count"]) <= 2
 
 
@@ -140,8 +144,10 @@ def test_generic_runner_on_the_arm_agrees_with_the_fast_loop(kind):
     assert np.all(cmd.min(axis=1) <= 1e-12 * cmd.max(axis=1))
 
 
-@pytest.mark.parametrize("overrides,key", [({"operator.start_m": [0.40, 0.30]}, "operator.start_m"),
-                                           ({"duration_s": 12.0}, "'operator'")])
+@pytest.mark.parametrize(
+    "overrides,key",
+    [({"operator.start_m": [0.40, 0.30]}, "operator.start_m"), ({"duration_s": 12.0}, "'operator'")],
+)
 def test_start_or_path_outside_the_workspace_is_a_clear_error(overrides, key):
     with pytest.raises(ScenarioError, match=key) as err:
         ph.load_scenario("five_bar_plain_wall").with_overrides(overrides)
@@ -156,8 +162,11 @@ def test_trace_of_four_brakes_holds_every_brake(tmp_path):
     from passive_haptic.output import trace, trace_read
 
     path = tmp_path / "pter.rrd"
-    trace.run_traced(ph.load_scenario("five_bar_pter_plain_wall").with_overrides(
-        {"duration_s": 0.5}), "direct", rrd_path=path)
+    trace.run_traced(
+        ph.load_scenario("five_bar_pter_plain_wall").with_overrides({"duration_s": 0.5}),
+        "direct",
+        rrd_path=path,
+    )
     entities = trace_read.entity_paths(path)
     for i in range(1, 5):
         assert f"device/brake{i}/torque_N_m" in entities
@@ -166,8 +175,7 @@ def test_trace_of_four_brakes_holds_every_brake(tmp_path):
     assert "world/handle/fme/reference" in entities
 
 
-@pytest.mark.parametrize("model,n_refs", [("coupled_tendon_arm", 2), ("five_bar", 2),
-                                          ("five_bar_pter", 4)])
+@pytest.mark.parametrize("model,n_refs", [("coupled_tendon_arm", 2), ("five_bar", 2), ("five_bar_pter", 4)])
 def test_fme_command_draws_every_shipped_device(tmp_path, capsys, model, n_refs):
     from passive_haptic.cli.app import main
 
@@ -188,11 +196,14 @@ def test_fme_command_outside_the_workspace_is_a_clear_error(tmp_path, capsys):
     assert not plot.exists()
 
 
-@pytest.mark.parametrize("kind, message", [
-    ("test_nan_alpha", "non-finite command_force_N"),
-    ("test_nan_force", "non-finite controller_desired_force_N"),
-    ("test_dividing", "numerical fault in the control loop (ZeroDivisionError"),
-])
+@pytest.mark.parametrize(
+    "kind, message",
+    [
+        ("test_nan_alpha", "non-finite command_force_N"),
+        ("test_nan_force", "non-finite controller_desired_force_N"),
+        ("test_dividing", "numerical fault in the control loop (ZeroDivisionError"),
+    ],
+)
 def test_faults_on_four_brakes_are_reported_like_the_arms(kind, message):
     from tests.test_faults import FAULT_S, Dividing, NanAlpha, NanForce
 

@@ -10,6 +10,7 @@ def cross2(a, b):
     """z of the 2-D cross product."""
     return a[0] * b[1] - a[1] * b[0]
 
+
 from passive_haptic.control import fme
 
 # Fig. 3: brakes on the joints (C = I, so G = J), θ1 = 45°, θ2 = 90°, l1 = l2, the handle moving -y.

@@ -42,7 +42,7 @@ def test_fme_labels_do_not_overlap(theta1, theta2, coupling, velocity):
     frame = ax.get_window_extent(fig.canvas.get_renderer())
     for i, (t, b) in enumerate(zip(placed, boxes)):
         assert frame.contains(b.x0, b.y0) and frame.contains(b.x1, b.y1), t.get_text()
-        for other, ob in zip(placed[i + 1:], boxes[i + 1:]):
+        for other, ob in zip(placed[i + 1 :], boxes[i + 1 :]):
             assert not b.overlaps(ob), (t.get_text(), other.get_text())
         for other, ob in zip(fixed, fixed_boxes):
             assert not b.overlaps(ob), (t.get_text(), other.get_text())
@@ -75,8 +75,9 @@ def test_the_placer_moves_a_label_off_an_obstacle():
     ax.annotate("", xy=(0.5, 0.0), xytext=(0, 0), arrowprops=dict(arrowstyle="->"))
     # A fixed text just beyond the tip, where the first candidate would go.
     blocker = ax.text(0.62, 0.0, "XXXX", ha="center", va="center")
-    [label] = labels.place(ax, [labels.ArrowLabel("F", np.array([0.5, 0.0]), np.zeros(2))],
-                           obstacles=[blocker])
+    [label] = labels.place(
+        ax, [labels.ArrowLabel("F", np.array([0.5, 0.0]), np.zeros(2))], obstacles=[blocker]
+    )
     renderer = fig.canvas.get_renderer()
     assert not label.get_window_extent(renderer).overlaps(blocker.get_window_extent(renderer))
     # Without the blocker the label goes beyond the tip (the first candidate).

@@ -21,8 +21,20 @@ def _fast(Fd, J, C, w, Fh, thr=THRESHOLD):
     tq = J.T @ np.asarray(Fh, float)
     m = len(C)
     tau, ax, ay = [0.0] * m, [0.0] * m, [0.0] * m
-    region, fx, fy = fme_m.constrain_m(float(Fd[0]), float(Fd[1]), list(R[:, 0]), list(R[:, 1]),
-                                       [float(x) for x in w], share, tq[0], tq[1], thr, tau, ax, ay)
+    region, fx, fy = fme_m.constrain_m(
+        float(Fd[0]),
+        float(Fd[1]),
+        list(R[:, 0]),
+        list(R[:, 1]),
+        [float(x) for x in w],
+        share,
+        tq[0],
+        tq[1],
+        thr,
+        tau,
+        ax,
+        ay,
+    )
     return region, np.array([fx, fy]), np.array(tau)
 
 
@@ -109,8 +121,9 @@ def test_shaft_rate_just_above_and_below_the_stick_threshold(rate):
 def test_hand_share_is_the_unique_balance_for_two_brakes_and_in_range_of_C_for_four():
     J = fme.jacobian((0.9, -1.0), 0.23, 0.16)
     Fh = np.array([0.7, -1.3])
-    np.testing.assert_allclose(fme_m.hand_shaft_torques(J, ARM_C, Fh),
-                               (J @ np.linalg.inv(ARM_C)).T @ Fh, rtol=1e-12)
+    np.testing.assert_allclose(
+        fme_m.hand_shaft_torques(J, ARM_C, Fh), (J @ np.linalg.inv(ARM_C)).T @ Fh, rtol=1e-12
+    )
     tau = fme_m.hand_shaft_torques(J, PTER_C, Fh)
     np.testing.assert_allclose(PTER_C.T @ tau, J.T @ Fh, rtol=1e-12)  # balances the hand
     coef, *_ = np.linalg.lstsq(PTER_C, tau, rcond=None)

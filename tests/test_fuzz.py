@@ -34,9 +34,9 @@ SECTIONS = [s for s in schema.SECTIONS if s] + ["expect"]
 finite = st.floats(allow_nan=False, allow_infinity=False)
 junk = st.recursive(
     st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=8),
-    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=6), inner,
-                                                                 max_size=3),
-    max_leaves=6)
+    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=6), inner, max_size=3),
+    max_leaves=6,
+)
 
 
 def numbers(key: schema.Key):
@@ -46,7 +46,7 @@ def numbers(key: schema.Key):
     edges = [lo, hi, 0.0, -1.0, 1.0, lo * 0.5 + hi * 0.5]
     inside = st.floats(min_value=lo, max_value=hi, allow_nan=False)
     if key.kind == "int":
-        return st.integers(min_value=int(max(lo, -2**62)) - 2, max_value=int(min(hi, 2**62)) + 2)
+        return st.integers(min_value=int(max(lo, -(2**62))) - 2, max_value=int(min(hi, 2**62)) + 2)
     return st.sampled_from(edges) | inside | st.floats()
 
 
@@ -54,8 +54,11 @@ def values_for(key: schema.Key):
     if key.kind in ("float", "int"):
         plain = numbers(key)
     elif key.kind == "str":
-        plain = st.sampled_from(key.choices) if key.choices else st.sampled_from(
-            ["none", "tdpc", "direct", "indirect", "coupled_tendon_arm/scene.xml", "x"])
+        plain = (
+            st.sampled_from(key.choices)
+            if key.choices
+            else st.sampled_from(["none", "tdpc", "direct", "indirect", "coupled_tendon_arm/scene.xml", "x"])
+        )
     elif key.kind == "bool":
         plain = st.booleans()
     elif key.kind == "vec2":
@@ -63,8 +66,9 @@ def values_for(key: schema.Key):
     elif key.kind == "floats":
         plain = st.lists(st.floats(min_value=0.0, max_value=0.1), min_size=1, max_size=4)
     else:  # vec2s
-        plain = st.lists(st.lists(st.floats(min_value=-5, max_value=5), min_size=2, max_size=2),
-                         min_size=1, max_size=4)
+        plain = st.lists(
+            st.lists(st.floats(min_value=-5, max_value=5), min_size=2, max_size=2), min_size=1, max_size=4
+        )
     return plain | junk  # mostly plausible, sometimes anything
 
 
@@ -76,8 +80,7 @@ def mutation(draw):
         value = draw(values_for(key)) if what == "set" else None
         return what, section, key.name, value
     if what == "unknown":
-        return what, draw(st.sampled_from([""] + SECTIONS)), draw(st.text(min_size=1, max_size=8)), \
-            draw(junk)
+        return what, draw(st.sampled_from([""] + SECTIONS)), draw(st.text(min_size=1, max_size=8)), draw(junk)
     return what, draw(st.sampled_from(SECTIONS)), None, draw(junk)
 
 
@@ -124,8 +127,9 @@ def outcome(run_document) -> str:
     return "completed"
 
 
-FUZZ = settings(max_examples=120, deadline=None,
-                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+FUZZ = settings(
+    max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large]
+)
 
 
 @pytest.mark.slow
@@ -138,8 +142,11 @@ def test_mutated_documents_run_or_fail_cleanly(mutations):
 
 
 @settings(max_examples=80, deadline=None)
-@given(st.dictionaries(st.sampled_from([k.name for k in schema.TOP] + SECTIONS) | st.text(max_size=6),
-                       junk, max_size=6))
+@given(
+    st.dictionaries(
+        st.sampled_from([k.name for k in schema.TOP] + SECTIONS) | st.text(max_size=6), junk, max_size=6
+    )
+)
 def test_random_documents_are_rejected_cleanly(doc):
     event(outcome(lambda: ph.scenario_from_dict(doc, "fuzz.toml")))
 
@@ -156,13 +163,13 @@ def garbled_text(draw):
     for _ in range(draw(st.integers(1, 3))):
         i = draw(st.integers(0, len(text)))
         op = draw(st.sampled_from(["delete", "insert", "replace"]))
-        char = draw(st.sampled_from(list('[]{}="., \n#0123456789e-+abc\\\'')) | st.characters())
+        char = draw(st.sampled_from(list("[]{}=\"., \n#0123456789e-+abc\\'")) | st.characters())
         if op == "delete":
-            text = text[:i] + text[i + 1:]
+            text = text[:i] + text[i + 1 :]
         elif op == "insert":
             text = text[:i] + char + text[i:]
         else:
-            text = text[:i] + char + text[i + 1:]
+            text = text[:i] + char + text[i + 1 :]
     return text
 
 

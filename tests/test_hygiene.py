@@ -13,8 +13,9 @@ PRE_COMMIT = ROOT / ".pre-commit-config.yaml"
 
 def _ci_commands(text: str) -> list[list[str]]:
     """The commands .ci/run runs (comments and blank lines left out)."""
-    return [shlex.split(line) for line in text.splitlines()
-            if line.strip() and not line.lstrip().startswith("#")]
+    return [
+        shlex.split(line) for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#")
+    ]
 
 
 def _pre_commit_entries(text: str) -> dict[str, list[str]]:
@@ -47,9 +48,8 @@ def test_pre_commit_runs_ruff_check_and_the_format_check():
     assert hooks["ruff"] == ["ruff", "check"]
     assert hooks["ruff-format"] == ["ruff", "format", "--check"]
     ci = CI.read_text()
-    assert re.search(r"^ruff check passive_haptic tests benchmarks$", ci, re.M)
-    # The format check waits, commented out, for the one formatting pass over the tree.
-    assert re.search(r"^#\s*ruff format --check passive_haptic tests benchmarks$", ci, re.M)
+    assert re.search(r"^ruff check passive_haptic tests benchmarks examples$", ci, re.M)
+    assert re.search(r"^ruff format --check passive_haptic tests benchmarks examples$", ci, re.M)
 
 
 def test_ruff_format_is_configured_at_the_lint_line_length():
@@ -59,17 +59,20 @@ def test_ruff_format_is_configured_at_the_lint_line_length():
 
 
 def test_the_slow_marker_is_declared_and_used():
-    markers = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["pytest"][
-        "ini_options"]["markers"]
+    markers = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["pytest"]["ini_options"]["markers"]
     assert any(m.startswith("slow:") for m in markers)
-    used = [p.name for p in (ROOT / "tests").glob("test_*.py")
-            if "@pytest.mark.slow" in p.read_text(encoding="utf-8")]
+    used = [
+        p.name
+        for p in (ROOT / "tests").glob("test_*.py")
+        if "@pytest.mark.slow" in p.read_text(encoding="utf-8")
+    ]
     assert len(used) >= 3, used
 
 
 def test_the_readers_see_what_they_are_given():
     """The helpers above are not vacuous."""
     assert _ci_commands("# x\nmypy --follow-imports=silent a\n\n") == [
-        ["mypy", "--follow-imports=silent", "a"]]
+        ["mypy", "--follow-imports=silent", "a"]
+    ]
     yaml = "  - id: a\n    entry: ruff check\n  - id: b\n    entry: mypy x\n"
     assert _pre_commit_entries(yaml) == {"a": ["ruff", "check"], "b": ["mypy", "x"]}

@@ -22,8 +22,12 @@ def _run(path, controller="indirect_robust", **overrides):
 @pytest.fixture(scope="module")
 def noisy_run():
     # Velocity noise at the top of the goal range, the worst F/T noise, a 1.5 s run.
-    return _run("plain_wall_50hz.toml", duration_s=1.5, seed=2,
-                **{"device.velocity_noise_rad_per_s": 0.3, "device.ft_noise_N": 0.2})
+    return _run(
+        "plain_wall_50hz.toml",
+        duration_s=1.5,
+        seed=2,
+        **{"device.velocity_noise_rad_per_s": 0.3, "device.ft_noise_N": 0.2},
+    )
 
 
 def test_indirect_robust_is_a_builtin():
@@ -154,7 +158,7 @@ def test_foaw_follows_a_sine_with_little_lag():
     t = np.arange(1000) * DT
     true = amp * 2 * math.pi * f * np.cos(2 * math.pi * f * t)
     err = out[100:] - true[100:]
-    assert np.sqrt(np.mean(err ** 2)) < 0.1 * amp * 2 * math.pi * f
+    assert np.sqrt(np.mean(err**2)) < 0.1 * amp * 2 * math.pi * f
 
 
 def test_levant_converges_on_a_quantized_ramp():

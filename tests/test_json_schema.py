@@ -30,7 +30,8 @@ def sch():
 
 def test_the_shipped_schema_is_what_the_code_emits():
     assert SHIPPED.read_text(encoding="utf-8") == schema_cli.text(registry.BUILTIN), (
-        "regenerate: passive-haptic schema --out docs/scenario.schema.json")
+        "regenerate: passive-haptic schema --out docs/scenario.schema.json"
+    )
 
 
 @pytest.mark.parametrize("name", sorted(resources.shipped_scenarios()))
@@ -55,31 +56,31 @@ _DELETE = object()
 
 # (dotted key, value) edits of plain_wall_50hz the loader rejects for a rule the schema encodes.
 REJECTED = [
-    ("colour", "red"),                                   # unknown top-level key
-    ("wall.stiffnes_N_per_m", 1e7),                      # unknown key in a section
-    ("wall.stiffness_N_per_m", 0.0),                     # exclusive minimum (> 0)
-    ("wall.stiffness_N_per_m", 2e12),                    # maximum
-    ("seed", -1),                                        # minimum
-    ("seed", 1.5),                                       # integer
-    ("seed", True),                                      # a bool is no integer
-    ("duration_s", "4"),                                 # number
-    ("duration_s", _DELETE),                             # required
-    ("operator", _DELETE),                               # required section
-    ("operator.kind", "slid"),                           # enum
-    ("wall.normal", [0.0]),                              # [x, y]
+    ("colour", "red"),  # unknown top-level key
+    ("wall.stiffnes_N_per_m", 1e7),  # unknown key in a section
+    ("wall.stiffness_N_per_m", 0.0),  # exclusive minimum (> 0)
+    ("wall.stiffness_N_per_m", 2e12),  # maximum
+    ("seed", -1),  # minimum
+    ("seed", 1.5),  # integer
+    ("seed", True),  # a bool is no integer
+    ("duration_s", "4"),  # number
+    ("duration_s", _DELETE),  # required
+    ("operator", _DELETE),  # required section
+    ("operator.kind", "slid"),  # enum
+    ("wall.normal", [0.0]),  # [x, y]
     ("wall.normal", [0.0, -1.0, 0.0]),
-    ("operator.times_s", [0.0, 1.0]),                    # a profile key on a slide
-    ("wall.radius_m", 0.03),                             # a circle key on the (default) plane
-    ("controller.kind", "directt"),                      # unknown controller
-    ("expect.max_penetration_m", {"maxx": 0.1}),         # bound tables: min / max only
+    ("operator.times_s", [0.0, 1.0]),  # a profile key on a slide
+    ("wall.radius_m", 0.03),  # a circle key on the (default) plane
+    ("controller.kind", "directt"),  # unknown controller
+    ("expect.max_penetration_m", {"maxx": 0.1}),  # bound tables: min / max only
     ("expect.max_penetration_m", {}),
-    ("expect.max_penetration", {"max": 0.1}),            # unknown metric
+    ("expect.max_penetration", {"max": 0.1}),  # unknown metric
     ("expect.direct.contact_countt", {"max": 1}),
-    ("expect.directt", {"contact_count": {"max": 1}}),   # unknown controller table
+    ("expect.directt", {"contact_count": {"max": 1}}),  # unknown controller table
 ]
 ACCEPTED = [
     ("seed", 3),
-    ("duration_s", 1),                                   # an integer is a number
+    ("duration_s", 1),  # an integer is a number
     ("wall.damping_N_s_per_m", 5.0),
     ("wall.kind", "plane"),
     ("controller.kind", "indirect_robust"),
@@ -115,8 +116,13 @@ def test_schema_accepts_what_the_loader_accepts(sch, key, value):
 
 def test_a_circle_wall_takes_circle_keys_and_not_plane_keys(sch):
     doc = copy.deepcopy(BASE)
-    doc["wall"] = {"kind": "circle", "center_m": [0.11, 0.255], "radius_m": 0.03,
-                   "stiffness_N_per_m": 1e7, "update_rate_hz": 50}
+    doc["wall"] = {
+        "kind": "circle",
+        "center_m": [0.11, 0.255],
+        "radius_m": 0.03,
+        "stiffness_N_per_m": 1e7,
+        "update_rate_hz": 50,
+    }
     assert json_schema.validate(doc, sch) == []
     doc["wall"]["point_m"] = [0.0, 0.225]
     assert json_schema.validate(doc, sch) == ["wall.point_m: not allowed here"]

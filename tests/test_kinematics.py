@@ -11,6 +11,7 @@ def cross2(a, b):
     """z of the 2-D cross product."""
     return a[0] * b[1] - a[1] * b[0]
 
+
 import passive_haptic as ph
 from passive_haptic.control import fme
 from passive_haptic.device.model import DeviceGeometry, build_physics
@@ -34,17 +35,24 @@ def test_jacobian_matches_finite_differences_and_mujoco(physics, q):
     q = np.array(q)
     J = fme.jacobian(q, geo.link1_m, geo.link2_m)
     eps = 1e-6
-    fd = np.column_stack([
-        (fme.forward(q + eps * e, geo.base_m, geo.link1_m, geo.link2_m)
-         - fme.forward(q - eps * e, geo.base_m, geo.link1_m, geo.link2_m)) / (2 * eps)
-        for e in np.eye(2)])
+    fd = np.column_stack(
+        [
+            (
+                fme.forward(q + eps * e, geo.base_m, geo.link1_m, geo.link2_m)
+                - fme.forward(q - eps * e, geo.base_m, geo.link1_m, geo.link2_m)
+            )
+            / (2 * eps)
+            for e in np.eye(2)
+        ]
+    )
     np.testing.assert_allclose(J, fd, atol=1e-8)
     _set(physics, q)
     jacp = np.zeros((3, 2))
     mujoco.mj_jacSite(physics.model.ptr, physics.data.ptr, jacp, None, physics.model.ptr.site("handle").id)
     np.testing.assert_allclose(J, jacp[:2], atol=1e-12)
-    np.testing.assert_allclose(fme.forward(q, geo.base_m, geo.link1_m, geo.link2_m),
-                               physics.handle_position(), atol=1e-12)
+    np.testing.assert_allclose(
+        fme.forward(q, geo.base_m, geo.link1_m, geo.link2_m), physics.handle_position(), atol=1e-12
+    )
 
 
 def test_coupling_read_from_model_equals_documented_ratios(physics):

@@ -22,8 +22,7 @@ ABOVE_TORQUE = np.nextafter(masks.STUCK_TORQUE_N_M, 1.0)
 def test_stuck_holds_at_the_stick_threshold_and_not_just_above_it():
     just_above = np.nextafter(THRESHOLD, 1.0)
     rate = np.array([0.0, THRESHOLD, -THRESHOLD, just_above, -just_above])
-    assert masks.stuck(rate, np.full(5, 1.0), THRESHOLD).tolist() == [True, True, True,
-                                                                       False, False]
+    assert masks.stuck(rate, np.full(5, 1.0), THRESHOLD).tolist() == [True, True, True, False, False]
 
 
 def test_stuck_needs_more_than_the_stuck_torque():
@@ -34,8 +33,10 @@ def test_stuck_needs_more_than_the_stuck_torque():
 def test_stuck_keeps_the_shape_of_m_brakes():
     rate = np.array([[0.0, 1.0, 0.0, 0.01], [1.0, 0.0, 0.0, 0.0]])
     torque = np.array([[1.0, 1.0, 0.0, 1.0], [1.0, 1.0, 1.0, 1.0]])
-    assert masks.stuck(rate, torque, THRESHOLD).tolist() == [[True, False, False, True],
-                                                             [False, True, True, True]]
+    assert masks.stuck(rate, torque, THRESHOLD).tolist() == [
+        [True, False, False, True],
+        [False, True, True, True],
+    ]
 
 
 def test_contact_is_strictly_positive_penetration():
@@ -62,24 +63,33 @@ def test_nothing_is_settled_or_steady_without_contact():
 
 
 def test_recording_helpers_read_the_named_columns_and_rows():
-    rec = {"shaft_rate_rad_per_s": np.array([[0.0, 1.0], [0.0, 0.0], [1.0, 0.0]]),
-           "brake_torque_N_m": np.array([[1.0, 1.0], [0.0, 1.0], [1.0, 1.0]]),
-           "t_s": np.array([0.0, 0.5, 1.0]), "penetration_m": np.array([1e-3, 1e-3, 1e-3])}
+    rec = {
+        "shaft_rate_rad_per_s": np.array([[0.0, 1.0], [0.0, 0.0], [1.0, 0.0]]),
+        "brake_torque_N_m": np.array([[1.0, 1.0], [0.0, 1.0], [1.0, 1.0]]),
+        "t_s": np.array([0.0, 0.5, 1.0]),
+        "penetration_m": np.array([1e-3, 1e-3, 1e-3]),
+    }
     assert masks.stuck_of(rec, THRESHOLD, 1).tolist() == [[False, True], [False, True]]
     assert masks.steady_contact_of(rec, 0.4).tolist() == [False, True, True]
 
 
-@pytest.mark.parametrize("pattern", [
-    r"(>|>=)\s*(\w+\.)?STUCK_TORQUE_N_M",                  # the torque side of `stuck`
-    r"<=\s*\w+(\.\w+)*\.stick_threshold_rad_per_s\)",     # the rate side, written inline
-    r"\+\s*(\w+\.)?SETTLE_S\)",                           # `settled`, written inline
-    r"(>|>=)[^,;]*\+\s*(\w+\.)?SETTLE_S\b",                 # ... or without brackets
-])
+@pytest.mark.parametrize(
+    "pattern",
+    [
+        r"(>|>=)\s*(\w+\.)?STUCK_TORQUE_N_M",  # the torque side of `stuck`
+        r"<=\s*\w+(\.\w+)*\.stick_threshold_rad_per_s\)",  # the rate side, written inline
+        r"\+\s*(\w+\.)?SETTLE_S\)",  # `settled`, written inline
+        r"(>|>=)[^,;]*\+\s*(\w+\.)?SETTLE_S\b",  # ... or without brackets
+    ],
+)
 def test_no_module_but_masks_writes_the_rules_inline(pattern):
-    found = [f"{path.relative_to(PACKAGE)}:{n}: {code}"
-             for path in PACKAGE.rglob("*.py") if path.name != "masks.py"
-             for n, code in _code_lines(path.read_text(encoding="utf-8"))
-             if re.search(pattern, code)]
+    found = [
+        f"{path.relative_to(PACKAGE)}:{n}: {code}"
+        for path in PACKAGE.rglob("*.py")
+        if path.name != "masks.py"
+        for n, code in _code_lines(path.read_text(encoding="utf-8"))
+        if re.search(pattern, code)
+    ]
     assert found == []
 
 
@@ -87,23 +97,30 @@ def _code_lines(source: str):
     """(line number, the line's code tokens joined): strings and comments left out."""
     lines: dict[int, list[str]] = {}
     for tok in tokenize.generate_tokens(io.StringIO(source).readline):
-        if tok.type not in (tokenize.STRING, tokenize.COMMENT, tokenize.NL, tokenize.NEWLINE,
-                            tokenize.INDENT, tokenize.DEDENT):
+        if tok.type not in (
+            tokenize.STRING,
+            tokenize.COMMENT,
+            tokenize.NL,
+            tokenize.NEWLINE,
+            tokenize.INDENT,
+            tokenize.DEDENT,
+        ):
             lines.setdefault(tok.start[0], []).append(tok.string)
     return [(n, "".join(parts)) for n, parts in sorted(lines.items())]
 
 
 def test_the_inline_rule_check_finds_a_copy_but_not_a_docstring():
-    copy = ('"""Stuck: torque > STUCK_TORQUE_N_M)."""\n'
-            "stuck = (rate <= dev.stick_threshold_rad_per_s) & (torque > metrics.STUCK_TORQUE_N_M)\n"
-            "late = t > (t0 + metrics.SETTLE_S)\n"
-            "late = t >= fc['t_s'] + metrics.SETTLE_S\n")
+    copy = (
+        '"""Stuck: torque > STUCK_TORQUE_N_M)."""\n'
+        "stuck = (rate <= dev.stick_threshold_rad_per_s) & (torque > metrics.STUCK_TORQUE_N_M)\n"
+        "late = t > (t0 + metrics.SETTLE_S)\n"
+        "late = t >= fc['t_s'] + metrics.SETTLE_S\n"
+    )
     lines = _code_lines(copy)
     assert [n for n, c in lines if re.search(r"(>|>=)\s*(\w+\.)?STUCK_TORQUE_N_M", c)] == [2]
     assert [n for n, c in lines if re.search(r"<=\s*\w+(\.\w+)*\.stick_threshold_rad_per_s\)", c)] == [2]
     assert [n for n, c in lines if re.search(r"\+\s*(\w+\.)?SETTLE_S\)", c)] == [3]
-    assert [n for n, c in lines
-            if re.search(r"(>|>=)[^,;]*\+\s*(\w+\.)?SETTLE_S\b", c)] == [3, 4]
+    assert [n for n, c in lines if re.search(r"(>|>=)[^,;]*\+\s*(\w+\.)?SETTLE_S\b", c)] == [3, 4]
 
 
 def test_metrics_stick_fraction_is_the_mask_over_contact():

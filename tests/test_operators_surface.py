@@ -22,21 +22,33 @@ CHANNEL = [[0.06, 0.205], [0.17, 0.205], [0.17, 0.225], [0.06, 0.225]]
 
 
 def op(**kw):
-    values = dict(kind="contour", max_force_N=3.0, damping_N_s_per_m=20.0,
-                  stiffness_N_per_m=300.0, speed_m_per_s=0.03, depth_m=0.005, sense="ccw",
-                  start_m=(0.1, 0.215), direction=(1.0, 0.0))
+    values = dict(
+        kind="contour",
+        max_force_N=3.0,
+        damping_N_s_per_m=20.0,
+        stiffness_N_per_m=300.0,
+        speed_m_per_s=0.03,
+        depth_m=0.005,
+        sense="ccw",
+        start_m=(0.1, 0.215),
+        direction=(1.0, 0.0),
+    )
     values.update(kw)
     return SimpleNamespace(**values)
 
 
 # -- contour ----------------------------------------------------------------------------------
-@pytest.mark.parametrize("wall, start", [
-    (W.Plane(point_m=(0.0, 0.225), normal=(0.0, -1.0)), (0.06, 0.215)),
-    (W.Plane(point_m=(0.11, 0.225), normal=(math.sin(0.14), -math.cos(0.14))), (0.06, 0.205)),
-    (W.Circle(center_m=(0.11, 0.255), radius_m=0.03), (0.09, 0.215)),
-    (W.Circle(center_m=(0.11, 0.19), radius_m=0.035, side="inside"), (0.09, 0.19)),
-    (W.Polygon(vertices_m=CHANNEL, side="inside"), (0.07, 0.217)),
-], ids=["plane", "tilted", "disc", "hole", "channel"])
+@pytest.mark.parametrize(
+    "wall, start",
+    [
+        (W.Plane(point_m=(0.0, 0.225), normal=(0.0, -1.0)), (0.06, 0.215)),
+        (W.Plane(point_m=(0.11, 0.225), normal=(math.sin(0.14), -math.cos(0.14))), (0.06, 0.205)),
+        (W.Circle(center_m=(0.11, 0.255), radius_m=0.03), (0.09, 0.215)),
+        (W.Circle(center_m=(0.11, 0.19), radius_m=0.035, side="inside"), (0.09, 0.19)),
+        (W.Polygon(vertices_m=CHANNEL, side="inside"), (0.07, 0.217)),
+    ],
+    ids=["plane", "tilted", "disc", "hole", "channel"],
+)
 @pytest.mark.parametrize("sense", ["ccw", "cw"])
 def test_contour_reference_stays_depth_beyond_the_surface(wall, start, sense):
     c = O.Contour(op(start_m=start, sense=sense), wall)
@@ -64,7 +76,8 @@ def test_contour_on_plane_matches_slide():
     for t in (0.0, 0.5, 2.0):
         assert contour.reference(t) == pytest.approx(slide.reference(t), abs=1e-15)
         assert contour.force(t, 0.07, 0.22, 0.01, 0.0) == pytest.approx(
-            slide.force(t, 0.07, 0.22, 0.01, 0.0), abs=1e-12)
+            slide.force(t, 0.07, 0.22, 0.01, 0.0), abs=1e-12
+        )
 
 
 def test_contour_goes_round_square_corners_continuously():
@@ -126,18 +139,23 @@ def test_replay_force(tmp_path):
     assert r.force(3.0, 0.1, 0.2, 0.0, 0.0) == pytest.approx((0.0, 3.0))  # held, saturated
 
 
-@pytest.mark.parametrize("text, match", [
-    ("", r"hand\.csv: missing header"),
-    ("0.0, 0.06, 0.21\n", r"hand\.csv: line 1: missing header"),
-    ("# c\ntime, x, y\n0, 1, 2\n", r"hand\.csv: line 2: unknown header"),
-    ("t_s, x_m, y_m\n", r"hand\.csv: no data rows"),
-    ("t_s, x_m, y_m\n0, 0.06, 0.21\n0.1, 0.06\n", r"line 3: expected 3 columns"),
-    ("t_s, x_m, y_m\n0, 0.06, 0.21\n0.1, abc, 0.2\n", r"line 3, column 2 \(x_m\): not a number"),
-    ("t_s, fx_N, fy_N\n0, 0, 0\n0.1, 1, nan\n", r"line 3, column 3 \(fy_N\): not finite"),
-    ("t_s, x_m, y_m\n0, 0.06, 0.21\n0.2, 0.06, 0.21\n0.2, 0.07, 0.21\n",
-     r"line 4, column 1 \(t_s\): time 0.2 s is not greater"),
-    ("t_s, x_m, y_m\n0.3, 0.06, 0.21\n0.1, 0.06, 0.21\n", r"line 3, column 1 \(t_s\)"),
-])
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("", r"hand\.csv: missing header"),
+        ("0.0, 0.06, 0.21\n", r"hand\.csv: line 1: missing header"),
+        ("# c\ntime, x, y\n0, 1, 2\n", r"hand\.csv: line 2: unknown header"),
+        ("t_s, x_m, y_m\n", r"hand\.csv: no data rows"),
+        ("t_s, x_m, y_m\n0, 0.06, 0.21\n0.1, 0.06\n", r"line 3: expected 3 columns"),
+        ("t_s, x_m, y_m\n0, 0.06, 0.21\n0.1, abc, 0.2\n", r"line 3, column 2 \(x_m\): not a number"),
+        ("t_s, fx_N, fy_N\n0, 0, 0\n0.1, 1, nan\n", r"line 3, column 3 \(fy_N\): not finite"),
+        (
+            "t_s, x_m, y_m\n0, 0.06, 0.21\n0.2, 0.06, 0.21\n0.2, 0.07, 0.21\n",
+            r"line 4, column 1 \(t_s\): time 0.2 s is not greater",
+        ),
+        ("t_s, x_m, y_m\n0.3, 0.06, 0.21\n0.1, 0.06, 0.21\n", r"line 3, column 1 \(t_s\)"),
+    ],
+)
 def test_replay_csv_errors_name_file_line_and_column(tmp_path, text, match):
     write(tmp_path, text)
     with pytest.raises(ValueError, match=match):
@@ -153,6 +171,7 @@ def test_shipped_replay_example_parses_and_is_reproducible(tmp_path):
     kind, times, values = O.read_replay_csv(SUITE / "data" / "reach_tremor.csv")
     assert kind == "path" and times[0] == 0.0 and times[-1] == pytest.approx(4.0)
     import importlib.util
+
     spec = importlib.util.spec_from_file_location("make_replay", SUITE / "data" / "make_replay.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
@@ -164,9 +183,10 @@ def test_shipped_replay_example_parses_and_is_reproducible(tmp_path):
 def test_path_leaves_workspace_finds_the_first_time():
     def slide(t):  # +x along y = 0.225 at 0.04 m/s from x = 0.055
         return 0.055 + 0.04 * t, 0.225
+
     t_out = O.path_leaves_workspace(slide, 300.0, BASE, L1, L2)
     # |r − base| = l1 + l2 at x = −0.112 + sqrt(0.39² − 0.225²).
-    expect = (-0.112 + math.sqrt(0.39 ** 2 - 0.225 ** 2) - 0.055) / 0.04
+    expect = (-0.112 + math.sqrt(0.39**2 - 0.225**2) - 0.055) / 0.04
     assert t_out == pytest.approx(expect, abs=1e-5)
     with pytest.raises(ValueError):  # agrees with fme.inverse just past it
         fme.inverse(slide(t_out + 1e-4), BASE, L1, L2)
@@ -180,6 +200,7 @@ def test_path_leaves_workspace_finds_the_first_time():
 def test_path_too_close_to_the_base_leaves_the_workspace():
     def inward(t):
         return 0.1 - 0.05 * t, 0.0  # straight toward the base, into the inner hole
+
     t_out = O.path_leaves_workspace(inward, 10.0, BASE, L1, L2)
     x, y = inward(t_out)
     assert math.hypot(x - BASE[0], y - BASE[1]) == pytest.approx(0.07, abs=1e-6)
@@ -193,8 +214,7 @@ def suite_operator(path):
     wall = W.make_wall(doc["wall"])
     section = op(**doc["operator"])
     if section.kind == "slide":
-        o = operators.Slide(section, SimpleNamespace(point_m=wall.point_m,
-                                                     normal=wall.normal_vector))
+        o = operators.Slide(section, SimpleNamespace(point_m=wall.point_m, normal=wall.normal_vector))
     else:
         o = O.make(section, wall, path.parent)
     return doc, wall, section, o
@@ -205,8 +225,16 @@ SUITE_FILES = sorted(SUITE.glob("*.toml"))
 
 def test_suite_has_the_nine_tasks():
     assert {p.stem for p in SUITE_FILES} == {
-        "plane_50hz", "plane_20hz", "tilted_plane_50hz", "disc_convex", "hole_concave",
-        "square_corners", "channel", "friction_wall", "replay_hand"}
+        "plane_50hz",
+        "plane_20hz",
+        "tilted_plane_50hz",
+        "disc_convex",
+        "hole_concave",
+        "square_corners",
+        "channel",
+        "friction_wall",
+        "replay_hand",
+    }
 
 
 @pytest.mark.parametrize("path", SUITE_FILES, ids=lambda p: p.stem)

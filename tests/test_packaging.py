@@ -23,8 +23,12 @@ PACKAGE = ROOT / "passive_haptic"
 LAYERS = (
     ("passive_haptic.errors", "passive_haptic.resources"),
     ("passive_haptic.scenario.schema",),
-    ("passive_haptic.environments.walls", "passive_haptic.environments.polygon_checks",
-     "passive_haptic.environments.wall_base", "passive_haptic.environments.polygon"),
+    (
+        "passive_haptic.environments.walls",
+        "passive_haptic.environments.polygon_checks",
+        "passive_haptic.environments.wall_base",
+        "passive_haptic.environments.polygon",
+    ),
     ("passive_haptic.environments",),
     ("passive_haptic.scenario",),
     ("passive_haptic.device",),
@@ -96,8 +100,9 @@ def test_imports_run_down_the_layers():
                 if imported == "passive_haptic" or imported.startswith(importer + "."):
                     continue
                 if _rank(imported) > _rank(importer) and not any(
-                        importer == a and (imported == b or imported.startswith(b + "."))
-                        for a, b in ALLOWED_UPWARD):
+                    importer == a and (imported == b or imported.startswith(b + "."))
+                    for a, b in ALLOWED_UPWARD
+                ):
                     upward.append(f"{importer} imports {imported}")
     assert not upward, "imports up the layers:\n" + "\n".join(upward)
 
@@ -114,8 +119,11 @@ def test_pyproject_lists_every_package():
 
 
 def test_no_module_is_over_600_lines():
-    long = {str(p.relative_to(ROOT)): n for p in PACKAGE.rglob("*.py")
-            if (n := len(p.read_text(encoding="utf-8").splitlines())) > 600}
+    long = {
+        str(p.relative_to(ROOT)): n
+        for p in PACKAGE.rglob("*.py")
+        if (n := len(p.read_text(encoding="utf-8").splitlines())) > 600
+    }
     assert not long, long
 
 
@@ -153,8 +161,11 @@ def _long_functions(source: str, limit: int = MAX_FUNCTION_LINES) -> dict[str, i
 
 
 def test_no_function_is_over_120_lines_but_the_hot_loop():
-    long = {(str(p.relative_to(ROOT)), name): n for p in PACKAGE.rglob("*.py")
-            for name, n in _long_functions(p.read_text(encoding="utf-8")).items()}
+    long = {
+        (str(p.relative_to(ROOT)), name): n
+        for p in PACKAGE.rglob("*.py")
+        for name, n in _long_functions(p.read_text(encoding="utf-8")).items()
+    }
     assert {k: n for k, n in long.items() if k not in LONG_FUNCTIONS} == {}
     # The exception is still needed (else drop it), and names a function that exists.
     assert set(LONG_FUNCTIONS) <= set(long), set(LONG_FUNCTIONS) - set(long)
@@ -167,12 +178,26 @@ def test_the_function_length_check_counts_methods_nested_functions_and_decorator
         head.append(f"{indent}def {name}():")
         return "\n".join(head + [f"{indent}    x = {i}" for i in range(lines - len(head))])
 
-    source = "\n".join([
-        func("at_limit", 120), func("over", 121), func("decorated", 121, decorator=True),
-        "class A:", func("method", 121, "    "), func("short_method", 120, "    "),
-        "def outer():", func("inner", 121, "    "), "    y = 1"])
-    assert _long_functions(source) == {"over": 121, "decorated": 121, "A.method": 121,
-                                       "outer": 123, "outer.inner": 121}
+    source = "\n".join(
+        [
+            func("at_limit", 120),
+            func("over", 121),
+            func("decorated", 121, decorator=True),
+            "class A:",
+            func("method", 121, "    "),
+            func("short_method", 120, "    "),
+            "def outer():",
+            func("inner", 121, "    "),
+            "    y = 1",
+        ]
+    )
+    assert _long_functions(source) == {
+        "over": 121,
+        "decorated": 121,
+        "A.method": 121,
+        "outer": 123,
+        "outer.inner": 121,
+    }
 
 
 @pytest.mark.slow
@@ -181,16 +206,26 @@ def test_wheel_runs_a_shipped_scenario_by_name_from_an_empty_folder(tmp_path):
     borrowed from this one through a path file, so nothing is downloaded), and run from an empty
     folder: the models and scenarios must come from the wheel."""
     wheels = tmp_path / "wheels"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
-                    "-q", "-w", str(wheels), str(ROOT)], check=True, capture_output=True)
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(ROOT)],
+        check=True,
+        capture_output=True,
+    )
     wheel = next(wheels.glob("passive_haptic-*.whl"))
     env_dir = tmp_path / "env"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(env_dir)], check=True)
     python = env_dir / "bin" / "python"
-    site = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
-                          check=True, capture_output=True, text=True).stdout.strip()
-    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", site,
-                    str(wheel)], check=True, capture_output=True)
+    site = subprocess.run(
+        [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.strip()
+    subprocess.run(
+        [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", site, str(wheel)],
+        check=True,
+        capture_output=True,
+    )
     # This environment's dependencies, but not its editable passive_haptic (a path added by a
     # .pth line is not scanned for further .pth files, so the editable finder stays off).
     (pathlib.Path(site) / "deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
@@ -199,11 +234,23 @@ def test_wheel_runs_a_shipped_scenario_by_name_from_an_empty_folder(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"} | {"MUJOCO_GL": "disabled"}
 
     def cli(*args):
-        return subprocess.run([str(python), "-m", "passive_haptic", *args], cwd=empty, env=env,
-                              capture_output=True, text=True, timeout=300)
+        return subprocess.run(
+            [str(python), "-m", "passive_haptic", *args],
+            cwd=empty,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
 
-    where = subprocess.run([str(python), "-c", "import passive_haptic; print(passive_haptic.__file__)"],
-                           cwd=empty, env=env, capture_output=True, text=True, check=True).stdout
+    where = subprocess.run(
+        [str(python), "-c", "import passive_haptic; print(passive_haptic.__file__)"],
+        cwd=empty,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
     assert where.startswith(site), where
     listing = cli("list")
     assert listing.returncode == 0, listing.stderr
@@ -222,6 +269,8 @@ def test_a_shipped_copy_of_a_suite_task_is_reached_by_its_folder():
     shipped = resources.shipped_scenarios()
     assert shipped["disc_convex"].parent.name == "suite"
     assert shipped["suite_five_bar/disc_convex"].parent.name == "suite_five_bar"
-    assert resources.resolve_scenario("suite_five_bar_pter/disc_convex") == shipped[
-        "suite_five_bar_pter/disc_convex"]
+    assert (
+        resources.resolve_scenario("suite_five_bar_pter/disc_convex")
+        == shipped["suite_five_bar_pter/disc_convex"]
+    )
     assert set(resources.shipped_models()) == {"coupled_tendon_arm", "five_bar", "five_bar_pter"}

@@ -1,6 +1,5 @@
 """`sdof` and `band`: the peers' rules on hand-built states, and physics invariants in a run."""
 
-
 import numpy as np
 import pytest
 
@@ -25,8 +24,8 @@ def _state(G=((0.3, 0.05), (0.1, 0.25)), gap=-2e-4, fd=(0.0, -2e3), fh=(0.5, 2.0
 
 def _params(**kw):
     from types import SimpleNamespace
-    return SimpleNamespace(**({"sdof_band_width_m": 1e-3, "lock_torque_N_m": 1.0,
-                               "band_depth_m": 1e-3} | kw))
+
+    return SimpleNamespace(**({"sdof_band_width_m": 1e-3, "lock_torque_N_m": 1.0, "band_depth_m": 1e-3} | kw))
 
 
 def test_sdof_locks_the_brake_whose_free_line_is_most_tangent_with_the_lock_torque():
@@ -55,7 +54,7 @@ def test_band_uses_one_brake_with_the_normal_component_of_fd():
     t = brake_torques(s, fx, fy)
     i = normal_brake(s)
     assert abs(t[1 - i]) < 1e-9 * abs(t[i])
-    assert fx * s.fd_x + fy * s.fd_y == pytest.approx(s.fd_x ** 2 + s.fd_y ** 2)
+    assert fx * s.fd_x + fy * s.fd_y == pytest.approx(s.fd_x**2 + s.fd_y**2)
 
 
 def test_band_renders_fd_deeper_than_the_band():
@@ -71,8 +70,7 @@ def test_handle_force_inverts_brake_torques():
 @pytest.mark.parametrize("kind", ["sdof", "band"])
 def test_peer_run_keeps_alpha_in_unit_interval_and_brake_energy_nonpositive(kind):
     assert kind in registry.BUILTIN
-    s = ph.load_scenario(SCENARIO_DIR / "plain_wall_50hz.toml").with_overrides(
-        {"duration_s": 1.5})
+    s = ph.load_scenario(SCENARIO_DIR / "plain_wall_50hz.toml").with_overrides({"duration_s": 1.5})
     r = ph.run_scenario(s, controller=kind)
     alpha = r.recording["alpha"]
     assert np.all((alpha >= 0.0) & (alpha <= 1.0))

@@ -74,8 +74,11 @@ def test_run_completes_with_finite_signals_and_no_mujoco_warning(runs, path, kin
     assert np.isfinite(table).all()
     assert all(w.number == 0 for w in result.physics.data.ptr.warning)
     for name, value in result.metrics.items():
-        if isinstance(value, float) and name not in ("approx_angle_deg_min", "approx_angle_deg_max",
-                                                     "alpha_mean"):
+        if isinstance(value, float) and name not in (
+            "approx_angle_deg_min",
+            "approx_angle_deg_max",
+            "alpha_mean",
+        ):
             assert math.isfinite(value), name
 
 
@@ -85,8 +88,9 @@ def test_same_seed_same_trace(runs, path, kind):
     again = ph.run_scenario(ph.load_scenario(path), controller=kind)
     np.testing.assert_array_equal(first.recording.table, again.recording.table)
     drop = ("wall_time_s",)
-    assert {k: v for k, v in first.metrics.items() if k not in drop} == \
-           {k: v for k, v in again.metrics.items() if k not in drop}
+    assert {k: v for k, v in first.metrics.items() if k not in drop} == {
+        k: v for k, v in again.metrics.items() if k not in drop
+    }
 
 
 # Open (measured, issue 10): on the plain walls turned ±8° the chattering runs are not converged
@@ -96,17 +100,29 @@ def test_same_seed_same_trace(runs, path, kind):
 # −2.5° the wall normal lines up with R2 and the handle is close to the jam boundary, so a
 # stick-slip event that shifts by one step changes the answer. Strict: a fix shows up here.
 NOT_TIMESTEP_CONVERGED = {
-    ("plain_wall_m8_20hz", "none"), ("plain_wall_m8_20hz", "tdpc"),
-    ("plain_wall_m8_20hz", "indirect"), ("plain_wall_m8_20hz", "band"),
-    ("plain_wall_m8_50hz", "none"), ("plain_wall_m8_50hz", "indirect"),
-    ("plain_wall_p8_20hz", "none"), ("plain_wall_p8_20hz", "tdpc"),
+    ("plain_wall_m8_20hz", "none"),
+    ("plain_wall_m8_20hz", "tdpc"),
+    ("plain_wall_m8_20hz", "indirect"),
+    ("plain_wall_m8_20hz", "band"),
+    ("plain_wall_m8_50hz", "none"),
+    ("plain_wall_m8_50hz", "indirect"),
+    ("plain_wall_p8_20hz", "none"),
+    ("plain_wall_p8_20hz", "tdpc"),
     ("plain_wall_p8_20hz", "band"),
 }
 TIMESTEP_CASES = [
-    pytest.param(p, k, id=f"{p.stem}-{k}", marks=pytest.mark.xfail(
-        strict=True, reason="open: not timestep-converged near the jam boundary (issue 10)"))
-    if (p.stem, k) in NOT_TIMESTEP_CONVERGED else pytest.param(p, k, id=f"{p.stem}-{k}")
-    for p, k in CASES]
+    pytest.param(
+        p,
+        k,
+        id=f"{p.stem}-{k}",
+        marks=pytest.mark.xfail(
+            strict=True, reason="open: not timestep-converged near the jam boundary (issue 10)"
+        ),
+    )
+    if (p.stem, k) in NOT_TIMESTEP_CONVERGED
+    else pytest.param(p, k, id=f"{p.stem}-{k}")
+    for p, k in CASES
+]
 
 
 @pytest.mark.parametrize("path,kind", TIMESTEP_CASES)
@@ -115,13 +131,16 @@ def test_halving_the_timestep_does_not_change_the_answer(runs, path, kind):
     fine = runs(path, kind, **{"device.timestep_s": coarse.scenario.device.timestep_s / 2})
     assert fine.scenario.substeps == 2 * coarse.scenario.substeps
     assert abs(fine.metrics["max_penetration_m"] - coarse.metrics["max_penetration_m"]) < PENETRATION_TOL_M
-    assert abs(fine.metrics["tangential_distance_m"] - coarse.metrics["tangential_distance_m"]) < DISTANCE_TOL_M
+    assert (
+        abs(fine.metrics["tangential_distance_m"] - coarse.metrics["tangential_distance_m"]) < DISTANCE_TOL_M
+    )
 
 
 def _creep_m_per_s(noslip_iterations: int, push_N: float = 3.0, torque_N_m: float = 1.0) -> float:
     """Both brakes held at `torque_N_m` against a constant hand push; mean handle speed."""
-    doc = minimal_document(device={"noslip_iterations": noslip_iterations,
-                                   "brake_max_torque_N_m": torque_N_m})
+    doc = minimal_document(
+        device={"noslip_iterations": noslip_iterations, "brake_max_torque_N_m": torque_N_m}
+    )
     scenario = ph.scenario_from_dict(doc)
     physics = build_physics(scenario)
     m, d = physics.model.ptr, physics.data.ptr
@@ -158,9 +177,15 @@ def test_both_brakes_stuck_make_the_device_rigid_in_every_direction():
     """Known limit (SPEC §4): with both brakes holding, a passive device resists every direction
     up to its torque limits, so it cannot render a frictionless wall then."""
     for direction in ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.7, -0.7)):
-        doc = minimal_document(operator={"kind": "profile", "start_m": [0.08, 0.2],
-                                         "times_s": [0.0, 1.0], "force_N": [list(direction), list(direction)],
-                                         "damping_N_s_per_m": 0.0})
+        doc = minimal_document(
+            operator={
+                "kind": "profile",
+                "start_m": [0.08, 0.2],
+                "times_s": [0.0, 1.0],
+                "force_N": [list(direction), list(direction)],
+                "damping_N_s_per_m": 0.0,
+            }
+        )
         scenario = ph.scenario_from_dict(doc)
         physics = build_physics(scenario)
         m, d = physics.model.ptr, physics.data.ptr

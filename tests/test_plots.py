@@ -70,8 +70,9 @@ def test_compare_figure_has_fig8_rows_and_shared_scales(two_runs):
     np.testing.assert_array_equal(axes[1, 1].lines[0].get_ydata(), rec["penetration_m"] * 1e3)
     speed = axes[plots.ROWS.index("brake_speed"), 1]
     for b in range(plots.brake_count(rec)):
-        assert any(np.array_equal(line.get_ydata(), rec["shaft_rate_rad_per_s"][:, b])
-                   for line in speed.lines), b
+        assert any(
+            np.array_equal(line.get_ydata(), rec["shaft_rate_rad_per_s"][:, b]) for line in speed.lines
+        ), b
 
 
 def test_brake_torque_row_draws_command_and_torque_of_every_brake_and_shades_saturation(two_runs):
@@ -90,14 +91,14 @@ def test_brake_torque_row_draws_command_and_torque_of_every_brake_and_shades_sat
     dt = result.scenario.control_period_s
     sat = rec["brake_command_N_m"] >= limit * (1.0 - 1e-9)
     assert sat.sum() > 0  # no control saturates brake 2 at every contact
-    runs = sum(int(np.count_nonzero(np.diff(np.r_[0, sat[:, b].astype(int)]) == 1))
-               for b in range(sat.shape[1]))
+    runs = sum(
+        int(np.count_nonzero(np.diff(np.r_[0, sat[:, b].astype(int)]) == 1)) for b in range(sat.shape[1])
+    )
     assert len(ax.patches) == runs
     widths = [p.get_width() for p in ax.patches]
     assert sum(widths) == pytest.approx(sat.sum() * dt)
     # The legend names every brake in the colour its lines are drawn in.
-    legend = {t.get_text(): h for t, h in zip(fig.legends[0].get_texts(),
-                                               fig.legends[0].legend_handles)}
+    legend = {t.get_text(): h for t, h in zip(fig.legends[0].get_texts(), fig.legends[0].legend_handles)}
     for b in range(plots.brake_count(rec)):
         assert legend[f"brake {b + 1}"].get_color() == plots.BRAKE_COLORS[b]
         assert any(line.get_color() == plots.BRAKE_COLORS[b] for line in ax.lines)
@@ -134,10 +135,24 @@ def test_stuck_intervals_are_the_contiguous_runs():
 @pytest.mark.slow
 def test_compare_rrd_holds_one_recording_per_controller(tmp_path):
     out, rrd = tmp_path / "cmp.png", tmp_path / "cmp.rrd"
-    assert cli.main(["compare", str(_scenario_file(tmp_path, 0.5)), "--plot", str(out),
-                     "--controllers", "none,direct", "--rrd", str(rrd)]) == 0
-    verify = subprocess.run([sys.executable, "-m", "rerun_cli", "rrd", "verify", str(rrd)],
-                            capture_output=True, text=True)
+    assert (
+        cli.main(
+            [
+                "compare",
+                str(_scenario_file(tmp_path, 0.5)),
+                "--plot",
+                str(out),
+                "--controllers",
+                "none,direct",
+                "--rrd",
+                str(rrd),
+            ]
+        )
+        == 0
+    )
+    verify = subprocess.run(
+        [sys.executable, "-m", "rerun_cli", "rrd", "verify", str(rrd)], capture_output=True, text=True
+    )
     assert verify.returncode == 0, verify.stderr
     assert len(trace.rr.chunk.RrdReader(str(rrd)).recordings()) == 2
 
@@ -160,10 +175,12 @@ def test_bad_figure_names_are_bad_input(tmp_path):
     scenario = str(_scenario_file(tmp_path))
     assert cli.main(["compare", scenario, "--plot", str(tmp_path / "x.pdf")]) == 2
     assert cli.main(["compare", scenario, "--plot", str(tmp_path / "no" / "x.png")]) == 2
-    assert cli.main(["compare", scenario, "--plot", str(tmp_path / "x.png"),
-                     "--controllers", "none,nope"]) == 2
-    assert cli.main(["fme", "--theta1-deg", "45", "--theta2-deg", "0",
-                     "--plot", str(tmp_path / "x.png")]) == 2  # stretched arm: singular
+    assert (
+        cli.main(["compare", scenario, "--plot", str(tmp_path / "x.png"), "--controllers", "none,nope"]) == 2
+    )
+    assert (
+        cli.main(["fme", "--theta1-deg", "45", "--theta2-deg", "0", "--plot", str(tmp_path / "x.png")]) == 2
+    )  # stretched arm: singular
 
 
 def test_fme_fig2_writes_a_png(tmp_path, capsys):
@@ -196,15 +213,29 @@ def test_fme_fig3_labels_the_samples_with_the_regions_fme_computes(tmp_path, cap
         region, Fc, _ = fme.approximate(s.desired_N, case.G, rates, -s.desired_N, 0.0)
         assert s.region == region
         np.testing.assert_allclose(s.control_N, Fc)
-        words = {fme.REGION_I: "region I", fme.REGION_II: "region II",
-                 fme.REGION_ACTIVE: "active"}[region]
+        words = {fme.REGION_I: "region I", fme.REGION_II: "region II", fme.REGION_ACTIVE: "active"}[region]
         assert f"{s.label} → {words}" in drawn
     # The paper's reading of Fig. 3: Fd1 region I, Fd2 region II, Fd3 active; FME 2 available.
     assert [s.region for s in samples] == [fme.REGION_I, fme.REGION_II, fme.REGION_ACTIVE]
     assert fme_plot.available_quadrant(rates) == 1
     out = tmp_path / "fig3.png"
-    assert cli.main(["fme", "--theta1-deg", "45", "--theta2-deg", "90", "--velocity", "0", "-0.05",
-                     "--plot", str(out)]) == 0
+    assert (
+        cli.main(
+            [
+                "fme",
+                "--theta1-deg",
+                "45",
+                "--theta2-deg",
+                "90",
+                "--velocity",
+                "0",
+                "-0.05",
+                "--plot",
+                str(out),
+            ]
+        )
+        == 0
+    )
     assert _is_png(out)
     printed = capsys.readouterr().out
     assert "Fd1" in printed and "region I" in printed and "region II" in printed
@@ -220,6 +251,23 @@ def test_fme_tendon_coupling_uses_the_model_geometry(tmp_path):
     link1 = np.array([np.cos(case.q_rad[0]), np.sin(case.q_rad[0])])
     assert abs(r2[0] * link1[1] - r2[1] * link1[0]) < 1e-9 * np.linalg.norm(r2)
     out = tmp_path / "t.png"
-    assert cli.main(["fme", "--theta1-deg", "80", "--theta2-deg", "-110", "--coupling", "tendon",
-                     "--velocity", "0.03", "0", "--plot", str(out)]) == 0
+    assert (
+        cli.main(
+            [
+                "fme",
+                "--theta1-deg",
+                "80",
+                "--theta2-deg",
+                "-110",
+                "--coupling",
+                "tendon",
+                "--velocity",
+                "0.03",
+                "0",
+                "--plot",
+                str(out),
+            ]
+        )
+        == 0
+    )
     assert _is_png(out)

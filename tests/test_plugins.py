@@ -46,8 +46,16 @@ def test_registered_controller_runs_by_name_through_the_api(always_release):
 
 def test_registered_controller_runs_by_name_through_the_cli(always_release, tmp_path, capsys):
     out = tmp_path / "m.json"
-    code = cli.main(["run", str(SCENARIO_DIR / "plain_wall_50hz.toml"), "--controller",
-                     "always_release", "--json", str(out)])
+    code = cli.main(
+        [
+            "run",
+            str(SCENARIO_DIR / "plain_wall_50hz.toml"),
+            "--controller",
+            "always_release",
+            "--json",
+            str(out),
+        ]
+    )
     assert code == 0
     metrics = json.loads(out.read_text())
     assert metrics["controller"] == "always_release"
@@ -55,7 +63,11 @@ def test_registered_controller_runs_by_name_through_the_cli(always_release, tmp_
 
 
 def test_scenario_files_name_registered_controllers(always_release, tmp_path):
-    text = (SCENARIO_DIR / "plain_wall_50hz.toml").read_text().replace('kind = "none"', 'kind = "always_release"')
+    text = (
+        (SCENARIO_DIR / "plain_wall_50hz.toml")
+        .read_text()
+        .replace('kind = "none"', 'kind = "always_release"')
+    )
     path = tmp_path / "s.toml"
     path.write_text(text)
     assert ph.load_scenario(path).controller.kind == "always_release"
@@ -69,7 +81,8 @@ def test_register_rejects_non_controllers():
 def test_entry_point_controller_runs_from_the_command_line(tmp_path):
     """A controller in an installed distribution's `passive_haptic.controllers` entry points
     runs by name without editing the package (a dist-info on the path is what pip installs)."""
-    (tmp_path / "my_brake_law.py").write_text(textwrap.dedent("""
+    (tmp_path / "my_brake_law.py").write_text(
+        textwrap.dedent("""
         from passive_haptic.control.controllers import Controller
 
         class HalfAlpha(Controller):
@@ -77,16 +90,31 @@ def test_entry_point_controller_runs_from_the_command_line(tmp_path):
 
             def alpha(self, s):
                 return 0.5
-    """))
+    """)
+    )
     dist = tmp_path / "my_brake_law-0.1.dist-info"
     dist.mkdir()
     (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: my-brake-law\nVersion: 0.1\n")
     (dist / "entry_points.txt").write_text("[passive_haptic.controllers]\nhalf = my_brake_law:HalfAlpha\n")
     out = tmp_path / "m.json"
     env = dict(os.environ, PYTHONPATH=str(tmp_path) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    proc = subprocess.run([sys.executable, "-m", "passive_haptic.cli", "run",
-                           str(SCENARIO_DIR / "plain_wall_50hz.toml"), "--controller", "half",
-                           "--json", str(out)], env=env, capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "passive_haptic.cli",
+            "run",
+            str(SCENARIO_DIR / "plain_wall_50hz.toml"),
+            "--controller",
+            "half",
+            "--json",
+            str(out),
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     metrics = json.loads(out.read_text())
     assert metrics["controller"] == "half"  # the name it was registered and run by
@@ -112,7 +140,9 @@ def test_a_plugins_own_keys_work_under_every_controller(tmp_path, capsys):
         text = text.replace('kind = "none"', 'kind = "scaled_alpha"\nmy_alpha = 0.25')
         text = text.replace("duration_s = 2.0", "duration_s = 0.5")
         path = tmp_path / "s.toml"
-        path.write_text(text + "[expect]\nbrake_energy_J = { max = 0.0 }\n\n[expect.none]\n[expect.scaled_alpha]\n")
+        path.write_text(
+            text + "[expect]\nbrake_energy_J = { max = 0.0 }\n\n[expect.none]\n[expect.scaled_alpha]\n"
+        )
         assert cli.main(["check", str(path)]) == 0
         assert ph.run_scenario(ph.load_scenario(path)).metrics["alpha_mean"] == 0.25
         path.write_text(text.replace("my_alpha = 0.25", "my_alpha = 2.0"))

@@ -55,8 +55,10 @@ def test_section_has_a_row_per_controller_and_device_and_a_verdict():
     v = redundancy.verdict(data)
     assert v["n"] == len(redundancy.controllers())
     assert all(0 <= k <= v["n"] for k in v["better"].values())
-    assert not any(isinstance(r["gamma_mean_deg"], float) and math.isinf(r["gamma_mean_deg"])
-                   for r in data["rows"].values())
+    assert not any(
+        isinstance(r["gamma_mean_deg"], float) and math.isinf(r["gamma_mean_deg"])
+        for r in data["rows"].values()
+    )
 
 
 def test_report_renders_the_section_through_its_hook(monkeypatch):

@@ -39,10 +39,13 @@ def test_each_claim_renders_from_data_without_the_run_cache(module):
 def _run(t_s, penetration_m, W_J):
     """A stand-in RunResult with the columns `passivity_trend` reads."""
     n = len(t_s)
-    rec = {"t_s": np.asarray(t_s, float), "penetration_m": np.asarray(penetration_m, float),
-           "passivity_J": np.asarray(W_J, float), "handle_vel_m_per_s": np.zeros((n, 2))}
-    return SimpleNamespace(recording=rec,
-                           scenario=SimpleNamespace(wall=SimpleNamespace(normal=(0.0, -1.0))))
+    rec = {
+        "t_s": np.asarray(t_s, float),
+        "penetration_m": np.asarray(penetration_m, float),
+        "passivity_J": np.asarray(W_J, float),
+        "handle_vel_m_per_s": np.zeros((n, 2)),
+    }
+    return SimpleNamespace(recording=rec, scenario=SimpleNamespace(wall=SimpleNamespace(normal=(0.0, -1.0))))
 
 
 def test_passivity_trend_leaves_out_the_tick_exactly_at_the_settling_time():
@@ -75,5 +78,5 @@ def test_report_fme_figure_labels_clear_of_each_other_and_of_the_legend():
     for i, box in enumerate(boxes):
         assert not box.overlaps(legend), placed[i].get_text()
         assert frame.contains(box.x0, box.y0) and frame.contains(box.x1, box.y1)
-        for other in boxes[i + 1:]:
+        for other in boxes[i + 1 :]:
             assert not box.overlaps(other)

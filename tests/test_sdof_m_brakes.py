@@ -13,8 +13,12 @@ import pytest
 import passive_haptic as ph
 from passive_haptic.control import fme, fme_m
 from passive_haptic.control.controllers import Controller, ControlState, registry
-from passive_haptic.control.controllers.sdof import (SDOF, choose_lock_and_partner,
-                                                     lock_line_alignments, m_brake_force)
+from passive_haptic.control.controllers.sdof import (
+    SDOF,
+    choose_lock_and_partner,
+    lock_line_alignments,
+    m_brake_force,
+)
 from tests.test_five_bar_runs import ENGAGEMENT_BOUND_J
 
 PTER_C = 4.0 * np.array([[1.0, 0.0], [0.0, 1.0], [1.0, -1.0], [1.0, 1.0]])
@@ -48,9 +52,21 @@ def _fast(Fd, J, C, w, Fh, enabled):
     tq = np.asarray(J, float).T @ np.asarray(Fh, float)
     m = len(C)
     tau, ax, ay = [0.0] * m, [0.0] * m, [0.0] * m
-    region, fx, fy = fme_m.constrain_m(float(Fd[0]), float(Fd[1]), list(R[:, 0]), list(R[:, 1]),
-                                       [float(x) for x in w], share, float(tq[0]), float(tq[1]),
-                                       THRESHOLD, tau, ax, ay, list(enabled))
+    region, fx, fy = fme_m.constrain_m(
+        float(Fd[0]),
+        float(Fd[1]),
+        list(R[:, 0]),
+        list(R[:, 1]),
+        [float(x) for x in w],
+        share,
+        float(tq[0]),
+        float(tq[1]),
+        THRESHOLD,
+        tau,
+        ax,
+        ay,
+        list(enabled),
+    )
     return region, np.array([fx, fy]), np.array(tau)
 
 

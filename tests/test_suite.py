@@ -22,10 +22,18 @@ MM = 1e-3
 
 
 def _row(controller="direct", task="t", seed=0, **metrics):
-    base = {"task": task, "seed": seed, "controller": controller, "error": "",
-            "contact_count": 1, "passivity_min_J": 0.5, "max_penetration_m": 1.0 * MM,
-            "steady_penetration_m": 0.5 * MM, "tangential_distance_m": 0.1,
-            "mean_tangential_hand_force_N": 1.0}
+    base = {
+        "task": task,
+        "seed": seed,
+        "controller": controller,
+        "error": "",
+        "contact_count": 1,
+        "passivity_min_J": 0.5,
+        "max_penetration_m": 1.0 * MM,
+        "steady_penetration_m": 0.5 * MM,
+        "tangential_distance_m": 0.1,
+        "mean_tangential_hand_force_N": 1.0,
+    }
     base.update(metrics)
     return base
 
@@ -58,19 +66,24 @@ def test_bounded_steady_against_the_reference_is_its_max(steady_mm, bounded):
 
 def test_bounded_needs_both_the_task_bounds_and_the_reference_rule():
     ref_max = REF["max_penetration_m"]
-    tight = {"*": {"max_penetration_m": {"max": 0.5 * ref_max}},
-             "direct": {"steady_penetration_m": {"max": 0.4 * ref_max}}}
-    assert judge(_row(max_penetration_m=0.5 * ref_max, steady_penetration_m=0.4 * ref_max),
-                 REF, tight)["bounded"]
-    assert not judge(_row(max_penetration_m=0.51 * ref_max, steady_penetration_m=0.1 * ref_max),
-                     REF, tight)["bounded"]
-    assert not judge(_row(max_penetration_m=0.1 * ref_max, steady_penetration_m=0.41 * ref_max),
-                     REF, tight)["bounded"]
+    tight = {
+        "*": {"max_penetration_m": {"max": 0.5 * ref_max}},
+        "direct": {"steady_penetration_m": {"max": 0.4 * ref_max}},
+    }
+    assert judge(_row(max_penetration_m=0.5 * ref_max, steady_penetration_m=0.4 * ref_max), REF, tight)[
+        "bounded"
+    ]
+    assert not judge(_row(max_penetration_m=0.51 * ref_max, steady_penetration_m=0.1 * ref_max), REF, tight)[
+        "bounded"
+    ]
+    assert not judge(_row(max_penetration_m=0.1 * ref_max, steady_penetration_m=0.41 * ref_max), REF, tight)[
+        "bounded"
+    ]
     # A loose CI guard never loosens the wall: deeper than no control fails all the same.
-    loose = {"*": {"max_penetration_m": {"max": 10 * ref_max},
-                   "steady_penetration_m": {"max": 10 * ref_max}}}
-    assert not judge(_row(max_penetration_m=ref_max, steady_penetration_m=1.01 * ref_max),
-                     REF, loose)["bounded"]
+    loose = {"*": {"max_penetration_m": {"max": 10 * ref_max}, "steady_penetration_m": {"max": 10 * ref_max}}}
+    assert not judge(_row(max_penetration_m=ref_max, steady_penetration_m=1.01 * ref_max), REF, loose)[
+        "bounded"
+    ]
     # the controller's own table applies to that controller only
     other = _row("indirect", max_penetration_m=0.1 * ref_max, steady_penetration_m=0.45 * ref_max)
     assert judge(other, REF, tight)["bounded"]
@@ -91,33 +104,36 @@ def test_a_failed_run_or_a_missing_reference_meets_nothing_that_needs_it():
 
 
 def test_leaderboard_shares_force_and_failing_tasks_per_controller():
-    rows = [_row("none", task="a", seed=0), _row("none", task="b", seed=0),
-            _row("direct", task="a", seed=0, contact_count=5, mean_tangential_hand_force_N=2.0),
-            _row("direct", task="b", seed=0, tangential_distance_m=0.01,
-                 mean_tangential_hand_force_N=4.0),
-            _row("direct", task="b", seed=1, error="boom")]  # no reference for seed 1 either
+    rows = [
+        _row("none", task="a", seed=0),
+        _row("none", task="b", seed=0),
+        _row("direct", task="a", seed=0, contact_count=5, mean_tangential_hand_force_N=2.0),
+        _row("direct", task="b", seed=0, tangential_distance_m=0.01, mean_tangential_hand_force_N=4.0),
+        _row("direct", task="b", seed=1, error="boom"),
+    ]  # no reference for seed 1 either
     board = {b.controller: b for b in leaderboard(rows)}
     assert list(board) == ["none", "direct"]
     d = board["direct"]
     assert d.runs == 3
-    assert d.shares == pytest.approx({"smooth": 1 / 3, "passive": 2 / 3, "bounded": 2 / 3,
-                                      "free": 1 / 3})
+    assert d.shares == pytest.approx({"smooth": 1 / 3, "passive": 2 / 3, "bounded": 2 / 3, "free": 1 / 3})
     assert d.mean_tangential_hand_force_N == pytest.approx(3.0)  # the failed run is left out
-    assert d.failing_tasks == {"smooth": ["a", "b"], "passive": ["b"], "bounded": ["b"],
-                               "free": ["b"]}
+    assert d.failing_tasks == {"smooth": ["a", "b"], "passive": ["b"], "bounded": ["b"], "free": ["b"]}
     assert board["none"].shares == {c: 1.0 for c in CRITERIA}
 
 
 def test_leaderboard_matches_references_by_task_and_seed_even_from_csv_strings():
-    rows = [{k: str(v) for k, v in _row("none", seed=s, tangential_distance_m=d).items()}
-            for s, d in ((0, 0.1), (1, 0.2))]
+    rows = [
+        {k: str(v) for k, v in _row("none", seed=s, tangential_distance_m=d).items()}
+        for s, d in ((0, 0.1), (1, 0.2))
+    ]
     rows.append({k: str(v) for k, v in _row(seed=1, tangential_distance_m=0.15).items()})
     board = {b.controller: b for b in leaderboard(rows)}
     assert board["direct"].shares["free"] == 0.0  # 0.15 < 0.9 × 0.2 (seed 1), not × 0.1
 
 
-@pytest.mark.parametrize("spec,seeds", [("0-5", [0, 1, 2, 3, 4, 5]), ("3", [3]),
-                                        ("0,3,7-8", [0, 3, 7, 8]), ("1-2,2", [1, 2])])
+@pytest.mark.parametrize(
+    "spec,seeds", [("0-5", [0, 1, 2, 3, 4, 5]), ("3", [3]), ("0,3,7-8", [0, 3, 7, 8]), ("1-2,2", [1, 2])]
+)
 def test_seed_specs(spec, seeds):
     assert parse_seeds(spec) == seeds
 
@@ -142,16 +158,29 @@ def short_suite(tmp_path):
     return folder
 
 
-def test_suite_command_runs_tasks_x_controllers_x_seed_with_none_added(short_suite, tmp_path,
-                                                                       capsys):
+def test_suite_command_runs_tasks_x_controllers_x_seed_with_none_added(short_suite, tmp_path, capsys):
     out, plot = tmp_path / "results.csv", tmp_path / "board.png"
-    code = cli_main(["suite", str(short_suite), "--controllers", "direct,indirect_robust",
-                     "--seeds", "2", "--workers", "1", "--out", str(out), "--plot", str(plot)])
+    code = cli_main(
+        [
+            "suite",
+            str(short_suite),
+            "--controllers",
+            "direct,indirect_robust",
+            "--seeds",
+            "2",
+            "--workers",
+            "1",
+            "--out",
+            str(out),
+            "--plot",
+            str(plot),
+        ]
+    )
     assert code == 0
     rows = list(csv.DictReader(out.open()))
     assert sorted((r["task"], r["controller"]) for r in rows) == sorted(
-        (t, c) for t in ("plane_50hz", "disc_convex") for c in ("none", "direct",
-                                                                 "indirect_robust"))
+        (t, c) for t in ("plane_50hz", "disc_convex") for c in ("none", "direct", "indirect_robust")
+    )
     assert {r["seed"] for r in rows} == {"2"} and not any(r["error"] for r in rows)
     printed = capsys.readouterr()
     board_lines = [ln.split()[0] for ln in printed.out.splitlines()[1:4]]
@@ -160,11 +189,14 @@ def test_suite_command_runs_tasks_x_controllers_x_seed_with_none_added(short_sui
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-@pytest.mark.parametrize("args,message", [
-    (["--controllers", "direkt"], "unknown controller 'direkt'"),
-    (["--seeds", "3-1"], "--seeds"),
-    (["--workers", "0"], "--workers"),
-])
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--controllers", "direkt"], "unknown controller 'direkt'"),
+        (["--seeds", "3-1"], "--seeds"),
+        (["--workers", "0"], "--workers"),
+    ],
+)
 def test_suite_bad_input_exits_2_with_a_message(short_suite, tmp_path, capsys, args, message):
     code = cli_main(["suite", str(short_suite), *args, "--out", str(tmp_path / "r.csv")])
     assert code == 2
@@ -249,9 +281,16 @@ def test_suite_task_under_none_keeps_the_physics_invariants(none_runs, path):
 PER_TICK_OPEN = {"disc_convex", "hole_concave", "replay_hand", "square_corners"}
 
 
-@pytest.mark.parametrize("path", [
-    pytest.param(p, marks=pytest.mark.xfail(strict=True, reason="open: per-tick brake work > 0"))
-    if p.stem in PER_TICK_OPEN else p for p in SUITE], ids=[p.stem for p in SUITE])
+@pytest.mark.parametrize(
+    "path",
+    [
+        pytest.param(p, marks=pytest.mark.xfail(strict=True, reason="open: per-tick brake work > 0"))
+        if p.stem in PER_TICK_OPEN
+        else p
+        for p in SUITE
+    ],
+    ids=[p.stem for p in SUITE],
+)
 def test_suite_task_under_none_brake_power_is_never_positive(none_runs, path):
     energy = none_runs[path.stem].recording["brake_energy_J"]
     assert np.all(np.diff(energy) <= 1e-12), "brake power must be ≤ 0 at every tick"

@@ -88,7 +88,7 @@ def _rollout(env, policy):
 @pytest.mark.parametrize("task", environments.TASKS)
 def test_every_suite_task_is_finite_and_deterministic_per_seed(task):
     overrides = {"duration_s": 0.4, "device.ft_noise_N": 0.1}
-    rng_policy = lambda seed: (lambda obs, r=np.random.default_rng(seed): r.uniform(0, 1, 2))  # noqa: E731
+    rng_policy = lambda seed: lambda obs, r=np.random.default_rng(seed): r.uniform(0, 1, 2)  # noqa: E731
     a_obs, a_rew = _rollout(environments.load(task, seed=4, overrides=overrides), rng_policy(0))
     b_obs, b_rew = _rollout(environments.load(task, seed=4, overrides=overrides), rng_policy(0))
     assert len(a_obs) == 401
@@ -100,9 +100,10 @@ def test_every_suite_task_is_finite_and_deterministic_per_seed(task):
     assert all(np.array_equal(a[k], b[k]) for a, b in zip(a_obs, b_obs) for k in a)
     # another seed draws other F/T noise: the first F/T reading already differs
     env_c = environments.load(task, seed=5, overrides=overrides)
-    assert not np.array_equal(env_c.reset().observation["ft_force_N"],
-                              environments.load(task, seed=4, overrides=overrides).reset()
-                              .observation["ft_force_N"])
+    assert not np.array_equal(
+        env_c.reset().observation["ft_force_N"],
+        environments.load(task, seed=4, overrides=overrides).reset().observation["ft_force_N"],
+    )
 
 
 REPRODUCIBLE = ("none", "direct", "indirect", "direct_impedance", "indirect_robust")

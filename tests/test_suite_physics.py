@@ -19,8 +19,6 @@ OPEN_BOUND_J = 1e-6
 DISCRETIZATION_J = 1e-12
 
 
-
-
 @pytest.mark.parametrize("controller", BUILTIN)
 @pytest.mark.parametrize("task", environments.TASKS)
 def test_brake_work_and_warnings_over_every_task_and_controller(task, controller):

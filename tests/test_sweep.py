@@ -54,23 +54,35 @@ def same_row(a: dict, b: dict, ignore=("wall_time_s",)) -> bool:
 
 
 def test_parse_grid_reads_toml_values():
-    grid = sweep.parse_grid(["wall.update_rate_hz=20,50", "device.brake_response_time_s=1e-2,0.02",
-                             "device.brake_response_reading=rise_10_90,time_constant",
-                             "operator.start_m=[0.06,0.215],[0.08, 0.215]",
-                             "device.noslip_iterations=10", "x.flag=true"])
+    grid = sweep.parse_grid(
+        [
+            "wall.update_rate_hz=20,50",
+            "device.brake_response_time_s=1e-2,0.02",
+            "device.brake_response_reading=rise_10_90,time_constant",
+            "operator.start_m=[0.06,0.215],[0.08, 0.215]",
+            "device.noslip_iterations=10",
+            "x.flag=true",
+        ]
+    )
     assert grid["wall.update_rate_hz"] == [20, 50]
     assert grid["device.brake_response_time_s"] == [0.01, 0.02]
     assert grid["device.brake_response_reading"] == ["rise_10_90", "time_constant"]
     assert grid["operator.start_m"] == [[0.06, 0.215], [0.08, 0.215]]
     assert grid["device.noslip_iterations"] == [10]
     assert grid["x.flag"] == [True]
-    assert list(grid) == ["wall.update_rate_hz", "device.brake_response_time_s",
-                          "device.brake_response_reading", "operator.start_m",
-                          "device.noslip_iterations", "x.flag"]
+    assert list(grid) == [
+        "wall.update_rate_hz",
+        "device.brake_response_time_s",
+        "device.brake_response_reading",
+        "operator.start_m",
+        "device.noslip_iterations",
+        "x.flag",
+    ]
 
 
-@pytest.mark.parametrize("spec", ["wall.update_rate_hz", "=1,2", "wall.update_rate_hz=20,,50",
-                                  "wall.update_rate_hz="])
+@pytest.mark.parametrize(
+    "spec", ["wall.update_rate_hz", "=1,2", "wall.update_rate_hz=20,,50", "wall.update_rate_hz="]
+)
 def test_parse_grid_rejects_malformed_specs(spec):
     with pytest.raises(ScenarioError, match="--grid"):
         sweep.parse_grid([spec])
@@ -98,20 +110,24 @@ def test_expand_defaults_to_the_scenarios_controller(short):
     assert [t.controller for t in tasks] == [short.controller.kind] * 2
 
 
-@pytest.mark.parametrize("grid, controllers, match", [
-    ({"wall.no_such_key": [1]}, None, "no_such_key"),
-    ({"wall.update_rate_hz": [50, 7]}, None, "update_rate_hz=7"),  # 7 Hz does not divide 1 kHz
-    ({"controller.kind": ["direct"]}, ["none"], "not both"),
-    ({"seed": [0]}, ["nonesuch"], "unknown controller 'nonesuch'"),
-])
+@pytest.mark.parametrize(
+    "grid, controllers, match",
+    [
+        ({"wall.no_such_key": [1]}, None, "no_such_key"),
+        ({"wall.update_rate_hz": [50, 7]}, None, "update_rate_hz=7"),  # 7 Hz does not divide 1 kHz
+        ({"controller.kind": ["direct"]}, ["none"], "not both"),
+        ({"seed": [0]}, ["nonesuch"], "unknown controller 'nonesuch'"),
+    ],
+)
 def test_expand_rejects_bad_points_before_running(short, grid, controllers, match):
     with pytest.raises(ScenarioError, match=match):
         sweep.expand(short, grid, controllers)
 
 
 def test_two_workers_give_the_rows_of_one(short):
-    tasks = sweep.expand(short, {"wall.update_rate_hz": [20, 50], "device.ft_noise_N": [0.0, 0.1]},
-                         ["tdpc", "indirect"])
+    tasks = sweep.expand(
+        short, {"wall.update_rate_hz": [20, 50], "device.ft_noise_N": [0.0, 0.1]}, ["tdpc", "indirect"]
+    )
     serial = sweep.run_sweep(tasks, workers=1)
     parallel = sweep.run_sweep(tasks, workers=2)
     assert [r["run"] for r in parallel] == list(range(len(tasks)))
@@ -147,18 +163,34 @@ def _read_csv(path):
 
 def test_cli_writes_csv_and_plot(tmp_path, capsys):
     out = tmp_path / "sweep.csv"
-    code = cli.main(["sweep", str(PLAIN), "--grid", "wall.update_rate_hz=20,50",
-                     "--grid", "duration_s=0.3", "--controllers", "none,direct",
-                     "--workers", "2", "--out", str(out)])
+    code = cli.main(
+        [
+            "sweep",
+            str(PLAIN),
+            "--grid",
+            "wall.update_rate_hz=20,50",
+            "--grid",
+            "duration_s=0.3",
+            "--controllers",
+            "none,direct",
+            "--workers",
+            "2",
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0
     rows = _read_csv(out)
     assert len(rows) == 4
     assert list(rows[0])[:4] == ["run", "wall.update_rate_hz", "duration_s", "controller"]
     assert list(rows[0])[-1] == "error"
-    assert {"max_penetration_m", "passivity_min_J", "stick_fraction_brake1",
-            "wall_time_s"} <= set(rows[0])
+    assert {"max_penetration_m", "passivity_min_J", "stick_fraction_brake1", "wall_time_s"} <= set(rows[0])
     assert [(r["wall.update_rate_hz"], r["controller"]) for r in rows] == [
-        ("20", "none"), ("20", "direct"), ("50", "none"), ("50", "direct")]
+        ("20", "none"),
+        ("20", "direct"),
+        ("50", "none"),
+        ("50", "direct"),
+    ]
     assert all(float(r["sim_time_s"]) == pytest.approx(0.3) and r["error"] == "" for r in rows)
     png = out.with_suffix(".png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -168,8 +200,23 @@ def test_cli_writes_csv_and_plot(tmp_path, capsys):
 
 def test_cli_csv_holds_exact_metrics(tmp_path, short):
     out = tmp_path / "s.csv"
-    assert cli.main(["sweep", str(PLAIN), "--grid", "duration_s=0.4", "--controllers",
-                     "indirect", "--workers", "1", "--out", str(out)]) == 0
+    assert (
+        cli.main(
+            [
+                "sweep",
+                str(PLAIN),
+                "--grid",
+                "duration_s=0.4",
+                "--controllers",
+                "indirect",
+                "--workers",
+                "1",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     row = _read_csv(out)[0]
     direct = ph.run_scenario(short, controller="indirect").metrics
     assert float(row["passivity_min_J"]) == direct["passivity_min_J"]  # repr round-trips
@@ -178,9 +225,20 @@ def test_cli_csv_holds_exact_metrics(tmp_path, short):
 
 def test_cli_exit_1_when_a_run_fails(tmp_path, failing_controller, capsys):
     out = tmp_path / "s.csv"
-    code = cli.main(["sweep", str(PLAIN), "--grid", "duration_s=0.4",
-                     "--controllers", f"none,{failing_controller}", "--workers", "1",
-                     "--out", str(out)])
+    code = cli.main(
+        [
+            "sweep",
+            str(PLAIN),
+            "--grid",
+            "duration_s=0.4",
+            "--controllers",
+            f"none,{failing_controller}",
+            "--workers",
+            "1",
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 1
     rows = _read_csv(out)
     assert [bool(r["error"]) for r in rows] == [False, True]
@@ -188,12 +246,15 @@ def test_cli_exit_1_when_a_run_fails(tmp_path, failing_controller, capsys):
     assert "fails in contact" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("args, match", [
-    (["--grid", "wall.update_rate_hz"], "KEY=V1,V2"),
-    (["--grid", "wall.nope=1"], "nope"),
-    (["--grid", "seed=0", "--controllers", "none,bogus"], "bogus"),
-    (["--grid", "seed=0", "--workers", "0"], "--workers"),
-])
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (["--grid", "wall.update_rate_hz"], "KEY=V1,V2"),
+        (["--grid", "wall.nope=1"], "nope"),
+        (["--grid", "seed=0", "--controllers", "none,bogus"], "bogus"),
+        (["--grid", "seed=0", "--workers", "0"], "--workers"),
+    ],
+)
 def test_cli_exit_2_for_bad_grid_input(tmp_path, capsys, args, match):
     out = tmp_path / "s.csv"
     assert cli.main(["sweep", str(PLAIN), *args, "--out", str(out)]) == 2
@@ -202,24 +263,39 @@ def test_cli_exit_2_for_bad_grid_input(tmp_path, capsys, args, match):
 
 
 def test_cli_exit_2_for_a_non_csv_output(tmp_path, capsys):
-    assert cli.main(["sweep", str(PLAIN), "--grid", "seed=0",
-                     "--out", str(tmp_path / "s.parquet")]) == 2
+    assert cli.main(["sweep", str(PLAIN), "--grid", "seed=0", "--out", str(tmp_path / "s.parquet")]) == 2
     assert ".csv" in capsys.readouterr().err
 
 
 @pytest.mark.slow
 def test_dask_local_cluster_gives_the_same_rows(short, tmp_path):
     import distributed  # the test extra installs it (pyproject [test]): missing is a defect
+
     tasks = sweep.expand(short, {"wall.update_rate_hz": [20, 50]}, ["none", "direct"])
     serial = sweep.run_sweep(tasks, workers=1)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
         rows = sweep.run_sweep(tasks, scheduler=cluster.scheduler_address)
         assert all(same_row(a, b) for a, b in zip(serial, rows))
         out = tmp_path / "dask.csv"
-        assert cli.main(["sweep", str(PLAIN), "--grid", "duration_s=0.3", "--controllers",
-                         "none,indirect", "--scheduler", cluster.scheduler_address,
-                         "--out", str(out)]) == 0
+        assert (
+            cli.main(
+                [
+                    "sweep",
+                    str(PLAIN),
+                    "--grid",
+                    "duration_s=0.3",
+                    "--controllers",
+                    "none,indirect",
+                    "--scheduler",
+                    cluster.scheduler_address,
+                    "--out",
+                    str(out),
+                ]
+            )
+            == 0
+        )
     assert len(_read_csv(out)) == 2
 
 
@@ -250,9 +326,22 @@ def test_cli_ctrl_c_writes_the_finished_runs_and_exits_130(tmp_path):
     InterruptsThirdRun.runs = 0
     try:
         out = tmp_path / "s.csv"
-        code = cli.main(["sweep", str(PLAIN), "--grid", "seed=0,1,2,3", "--grid", "duration_s=0.3",
-                         "--controllers", InterruptsThirdRun.name, "--workers", "1",
-                         "--out", str(out)])
+        code = cli.main(
+            [
+                "sweep",
+                str(PLAIN),
+                "--grid",
+                "seed=0,1,2,3",
+                "--grid",
+                "duration_s=0.3",
+                "--controllers",
+                InterruptsThirdRun.name,
+                "--workers",
+                "1",
+                "--out",
+                str(out),
+            ]
+        )
     finally:
         registry.unregister(InterruptsThirdRun.name)
     assert code == 130
@@ -274,10 +363,25 @@ def test_sigint_to_the_parent_alone_keeps_the_runs_that_finished(tmp_path):
     seeds = ",".join(str(i) for i in range(300))
     with open(log, "w") as err:
         proc = subprocess.Popen(
-            [sys.executable, "-m", "passive_haptic.cli", "sweep", str(PLAIN), "--grid",
-             f"seed={seeds}", "--grid", "duration_s=2.0", "--workers", "2", "--out", str(out)],
-            stdout=subprocess.DEVNULL, stderr=err,
-            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+            [
+                sys.executable,
+                "-m",
+                "passive_haptic.cli",
+                "sweep",
+                str(PLAIN),
+                "--grid",
+                f"seed={seeds}",
+                "--grid",
+                "duration_s=2.0",
+                "--workers",
+                "2",
+                "--out",
+                str(out),
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=err,
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        )
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline and " 1/300 runs" not in log.read_text():
             time.sleep(0.05)  # poll the progress line the sweep prints (its readiness line)

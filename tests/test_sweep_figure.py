@@ -16,18 +16,26 @@ from passive_haptic.output.figures import sweep as sweep_fig
 PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "passive_haptic"
 
 
-def _rows(rates=(20, 50), responses=(0.01, 0.02), controllers=("direct", "indirect"),
-          failed_run=None):
+def _rows(rates=(20, 50), responses=(0.01, 0.02), controllers=("direct", "indirect"), failed_run=None):
     rows = []
     for rate in rates:
         for resp in responses:
             for c in controllers:
                 run = len(rows)
-                rows.append({"run": run, "wall.update_rate_hz": rate,
-                             "device.brake_response_time_s": resp, "seed": 0, "controller": c,
-                             "max_penetration_m": 0.001 * (1 + run), "contact_count": run,
-                             "passivity_min_J": -float(run), "mean_tangential_hand_force_N": 0.3,
-                             "error": "SimulationError: x" if run == failed_run else ""})
+                rows.append(
+                    {
+                        "run": run,
+                        "wall.update_rate_hz": rate,
+                        "device.brake_response_time_s": resp,
+                        "seed": 0,
+                        "controller": c,
+                        "max_penetration_m": 0.001 * (1 + run),
+                        "contact_count": run,
+                        "passivity_min_J": -float(run),
+                        "mean_tangential_hand_force_N": 0.3,
+                        "error": "SimulationError: x" if run == failed_run else "",
+                    }
+                )
     return rows
 
 
@@ -96,8 +104,10 @@ def test_units_come_from_the_schema():
     assert sweep_fig.axis_label("seed") == "seed"
 
 
-_PYPLOT = re.compile(r"matplotlib\.use\(|import matplotlib\.pyplot|from matplotlib import pyplot"
-                     r"|\bpyplot\.")
+_PYPLOT = re.compile(
+    r"matplotlib\.use\(|import matplotlib\.pyplot|from matplotlib import pyplot"
+    r"|\bpyplot\."
+)
 
 
 def _pyplot_uses(root: pathlib.Path) -> list[str]:
@@ -117,5 +127,7 @@ def test_the_pyplot_check_finds_a_backend_switch_and_a_pyplot_import(tmp_path):
     (tmp_path / "a.py").write_text('import matplotlib\nmatplotlib.use("Agg")\n')
     (tmp_path / "b.py").write_text("import matplotlib.pyplot as plt  \n# pyplot.figure() in a comment\n")
     (tmp_path / "c.py").write_text("from matplotlib.figure import Figure\n")
-    assert sorted(_pyplot_uses(tmp_path)) == ['a.py:2: matplotlib.use("Agg")',
-                                              "b.py:1: import matplotlib.pyplot as plt"]
+    assert sorted(_pyplot_uses(tmp_path)) == [
+        'a.py:2: matplotlib.use("Agg")',
+        "b.py:1: import matplotlib.pyplot as plt",
+    ]

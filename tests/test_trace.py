@@ -22,13 +22,21 @@ from tests.conftest import SCENARIO_DIR
 
 RERUN = shutil.which("rerun") or os.path.join(os.path.dirname(sys.executable), "rerun")
 ARCHITECTURE_PATHS = (
-    "world/arm", "world/wall", "world/handle",
-    "world/handle/force/desired", "world/handle/force/control", "world/handle/force/hand",
-    "world/handle/fme/quadrants", "world/handle/fme/available", "world/handle/fme/reference",
-    *(f"device/brake{i}/{s}" for i in (1, 2)
-      for s in ("torque_N_m", "shaft_speed_rad_per_s", "stuck")),
-    "controller/alpha", "controller/passivity_J", "controller/approx_angle_deg",
-    "wall/penetration_m", "operator/hand_force_N",
+    "world/arm",
+    "world/wall",
+    "world/handle",
+    "world/handle/force/desired",
+    "world/handle/force/control",
+    "world/handle/force/hand",
+    "world/handle/fme/quadrants",
+    "world/handle/fme/available",
+    "world/handle/fme/reference",
+    *(f"device/brake{i}/{s}" for i in (1, 2) for s in ("torque_N_m", "shaft_speed_rad_per_s", "stuck")),
+    "controller/alpha",
+    "controller/passivity_J",
+    "controller/approx_angle_deg",
+    "wall/penetration_m",
+    "operator/hand_force_N",
 )
 
 
@@ -59,8 +67,7 @@ def short_trace(short_run, tmp_path_factory):
 
 def test_run_rrd_writes_a_verified_trace_with_the_architecture_paths(tmp_path, capsys):
     out = tmp_path / "run.rrd"
-    assert cli.main(["run", str(_scenario_file(tmp_path)), "--controller", "direct",
-                     "--rrd", str(out)]) == 0
+    assert cli.main(["run", str(_scenario_file(tmp_path)), "--controller", "direct", "--rrd", str(out)]) == 0
     assert "rerun " + str(out) in capsys.readouterr().out
     check = _verify(out)
     assert check.returncode == 0, check.stderr
@@ -75,20 +82,24 @@ def test_scalar_series_equal_the_recorded_arrays(short_run, short_trace):
     assert set(series) == set(trace.SCALARS) | set(trace.DERIVED)
     expected_ns = np.round(rec["t_s"] * 1e9).astype(np.int64)
     # entity: (recorded array, its series names in the trace's column order)
-    direct = {"controller/alpha": (rec["alpha"], ("α",)),
-              "controller/passivity_J": (rec["passivity_J"], ("passivity W [J]",)),
-              "wall/penetration_m": (rec["penetration_m"], ("δ [m]",)),
-              "operator/hand_force_N": (rec["hand_force_N"], ("Fhx [N]", "Fhy [N]")),
-              "device/brake2/shaft_speed_rad_per_s": (
-                  np.column_stack([rec["shaft_rate_rad_per_s"][:, 1],
-                                   rec["shaft_rate_est_rad_per_s"][:, 1]]),
-                  ("ωB2 [rad/s]", "ωB2 est. [rad/s]")),
-              "device/brake1/torque_N_m": (
-                  np.column_stack([rec["brake_command_N_m"][:, 0], rec["brake_torque_N_m"][:, 0]]),
-                  ("commanded τ1 [N·m]", "actual τ1 [N·m]")),
-              "device/brake2/torque_N_m": (
-                  np.column_stack([rec["brake_command_N_m"][:, 1], rec["brake_torque_N_m"][:, 1]]),
-                  ("commanded τ2 [N·m]", "actual τ2 [N·m]"))}
+    direct = {
+        "controller/alpha": (rec["alpha"], ("α",)),
+        "controller/passivity_J": (rec["passivity_J"], ("passivity W [J]",)),
+        "wall/penetration_m": (rec["penetration_m"], ("δ [m]",)),
+        "operator/hand_force_N": (rec["hand_force_N"], ("Fhx [N]", "Fhy [N]")),
+        "device/brake2/shaft_speed_rad_per_s": (
+            np.column_stack([rec["shaft_rate_rad_per_s"][:, 1], rec["shaft_rate_est_rad_per_s"][:, 1]]),
+            ("ωB2 [rad/s]", "ωB2 est. [rad/s]"),
+        ),
+        "device/brake1/torque_N_m": (
+            np.column_stack([rec["brake_command_N_m"][:, 0], rec["brake_torque_N_m"][:, 0]]),
+            ("commanded τ1 [N·m]", "actual τ1 [N·m]"),
+        ),
+        "device/brake2/torque_N_m": (
+            np.column_stack([rec["brake_command_N_m"][:, 1], rec["brake_torque_N_m"][:, 1]]),
+            ("commanded τ2 [N·m]", "actual τ2 [N·m]"),
+        ),
+    }
     for entity, (values, names) in direct.items():
         times, got = series[entity]
         assert got.shape == values.shape and len(got) == rec.n == 1000, entity
@@ -150,6 +161,7 @@ def test_an_interrupted_run_still_writes_a_valid_trace_of_what_ran(tmp_path, mon
         def stop(fraction):
             if fraction >= 0.5:
                 raise KeyboardInterrupt
+
         return real(scenario, controller, progress=stop, **kwargs)
 
     monkeypatch.setattr(runner, "run_scenario", interrupted)
@@ -183,8 +195,9 @@ def _complete(path, ticks: int) -> bool:
         series = trace.read_scalars(path)
     except Exception:  # not written yet, or a chunk half-written
         return False
-    return (set(series) == set(trace.SCALARS) | set(trace.DERIVED)
-            and all(len(values) == ticks for _, values in series.values()))
+    return set(series) == set(trace.SCALARS) | set(trace.DERIVED) and all(
+        len(values) == ticks for _, values in series.values()
+    )
 
 
 def test_live_stream_and_file_hold_the_same_data(tmp_path):
@@ -192,16 +205,31 @@ def test_live_stream_and_file_hold_the_same_data(tmp_path):
     assert os.path.exists(RERUN), f"rerun CLI missing at {RERUN}"
     port = _free_port()
     saved = tmp_path / "stream.rrd"
-    viewer = subprocess.Popen([RERUN, "--port", str(port), "--save", str(saved)],
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    viewer = subprocess.Popen(
+        [RERUN, "--port", str(port), "--save", str(saved)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     try:
         deadline = time.monotonic() + 20
         for line in viewer.stdout:  # headless: a gRPC server that saves what it receives
             if "Saving incoming log stream" in line or time.monotonic() > deadline:
                 break
         out = tmp_path / "file.rrd"
-        assert cli.main(["run", str(_scenario_file(tmp_path, 0.6)), "--rrd", str(out),
-                         "--connect", f"rerun+http://127.0.0.1:{port}/proxy"]) == 0
+        assert (
+            cli.main(
+                [
+                    "run",
+                    str(_scenario_file(tmp_path, 0.6)),
+                    "--rrd",
+                    str(out),
+                    "--connect",
+                    f"rerun+http://127.0.0.1:{port}/proxy",
+                ]
+            )
+            == 0
+        )
         deadline = time.monotonic() + 30  # the viewer writes what it receives as it comes
         while not _complete(saved, 600) and time.monotonic() < deadline:
             time.sleep(0.05)

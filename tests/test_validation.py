@@ -20,8 +20,12 @@ BASE = {
     "name": "bad_input",
     "duration_s": 0.05,
     "device": {},
-    "wall": {"point_m": [0.0, 0.225], "normal": [0.0, -1.0], "stiffness_N_per_m": 1.0e7,
-             "update_rate_hz": 50},
+    "wall": {
+        "point_m": [0.0, 0.225],
+        "normal": [0.0, -1.0],
+        "stiffness_N_per_m": 1.0e7,
+        "update_rate_hz": 50,
+    },
     "operator": {"kind": "slide", "start_m": [0.055, 0.215]},
     "controller": {"kind": "none"},
 }
@@ -113,25 +117,32 @@ def test_malformed_toml_through_the_console_script(tmp_path):
     # End to end: the installed `passive-haptic` prints one line, no traceback, exit 2.
     path = tmp_path / "broken.toml"
     path.write_text('name = "x"\nduration_s = 0.05\n[wall]\nnormal = [0.0, -1.0\n')
-    proc = subprocess.run(["passive-haptic", "run", str(path)], capture_output=True, text=True,
-                          timeout=120)
+    proc = subprocess.run(["passive-haptic", "run", str(path)], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert str(path) in proc.stderr and "malformed TOML" in proc.stderr and "line 4" in proc.stderr
 
 
-@pytest.mark.parametrize("dotted, wrong, suggestion, where", [
-    ("wall.stifness_N_per_m", 1.0e7, "stiffness_N_per_m", "in [wall]"),
-    ("operator.max_force", 3.0, "max_force_N", "in [operator]"),
-    ("device.timestep", 0.0005, "timestep_s", "in [device]"),
-    ("controller.alpha_rate_limt", 0.01, "alpha_rate_limit", "in [controller]"),
-    ("duraton_s", 1.0, "duration_s", ""),
-])
-def test_unknown_key_suggests_the_nearest_known_key(tmp_path, capsys, dotted, wrong, suggestion,
-                                                     where):
+@pytest.mark.parametrize(
+    "dotted, wrong, suggestion, where",
+    [
+        ("wall.stifness_N_per_m", 1.0e7, "stiffness_N_per_m", "in [wall]"),
+        ("operator.max_force", 3.0, "max_force_N", "in [operator]"),
+        ("device.timestep", 0.0005, "timestep_s", "in [device]"),
+        ("controller.alpha_rate_limt", 0.01, "alpha_rate_limit", "in [controller]"),
+        ("duraton_s", 1.0, "duration_s", ""),
+    ],
+)
+def test_unknown_key_suggests_the_nearest_known_key(tmp_path, capsys, dotted, wrong, suggestion, where):
     key = dotted.split(".")[-1]
-    assert_bad_input(tmp_path, capsys, document(**{dotted: wrong}), f"unknown key '{key}'",
-                     where, f"did you mean '{suggestion}'?")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        document(**{dotted: wrong}),
+        f"unknown key '{key}'",
+        where,
+        f"did you mean '{suggestion}'?",
+    )
 
 
 def test_unknown_table_suggests_the_nearest_table(tmp_path, capsys):
@@ -140,57 +151,73 @@ def test_unknown_table_suggests_the_nearest_table(tmp_path, capsys):
     assert_bad_input(tmp_path, capsys, doc, "unknown key 'controler'", "did you mean 'controller'?")
 
 
-@pytest.mark.parametrize("dotted, value, expected", [
-    ("wall.stiffness_N_per_m", "stiff", "'wall.stiffness_N_per_m' must be a number, got a string"),
-    ("duration_s", True, "'duration_s' must be a number, got a boolean"),
-    ("seed", 1.5, "'seed' must be an integer"),
-    ("operator.start_m", [0.055], "'operator.start_m' must be an array of two numbers"),
-    ("operator.start_m", [0.055, "a"], "'operator.start_m[1]' must be a number"),
-    ("operator.kind", 3, "'operator.kind' must be a string, got an integer"),
-    ("device.brake_response_reading", 0.02, "'device.brake_response_reading' must be a string"),
-    ("wall", 5, "'wall' must be a table"),
-])
+@pytest.mark.parametrize(
+    "dotted, value, expected",
+    [
+        ("wall.stiffness_N_per_m", "stiff", "'wall.stiffness_N_per_m' must be a number, got a string"),
+        ("duration_s", True, "'duration_s' must be a number, got a boolean"),
+        ("seed", 1.5, "'seed' must be an integer"),
+        ("operator.start_m", [0.055], "'operator.start_m' must be an array of two numbers"),
+        ("operator.start_m", [0.055, "a"], "'operator.start_m[1]' must be a number"),
+        ("operator.kind", 3, "'operator.kind' must be a string, got an integer"),
+        ("device.brake_response_reading", 0.02, "'device.brake_response_reading' must be a string"),
+        ("wall", 5, "'wall' must be a table"),
+    ],
+)
 def test_wrong_type_names_the_key_and_the_expected_type(tmp_path, capsys, dotted, value, expected):
     assert_bad_input(tmp_path, capsys, document(**{dotted: value}), expected)
 
 
-@pytest.mark.parametrize("dotted, expected", [
-    ("name", "missing required key 'name'"),
-    ("duration_s", "missing required key 'duration_s'"),
-    ("operator.kind", "missing required key 'kind' in [operator]"),
-    ("wall", "missing required table [wall]"),
-    ("operator", "missing required table [operator]"),
-])
+@pytest.mark.parametrize(
+    "dotted, expected",
+    [
+        ("name", "missing required key 'name'"),
+        ("duration_s", "missing required key 'duration_s'"),
+        ("operator.kind", "missing required key 'kind' in [operator]"),
+        ("wall", "missing required table [wall]"),
+        ("operator", "missing required table [operator]"),
+    ],
+)
 def test_missing_required_key(tmp_path, capsys, dotted, expected):
     assert_bad_input(tmp_path, capsys, document(**{dotted: None}), expected)
 
 
-@pytest.mark.parametrize("dotted, value, label", [
-    ("wall.stiffness_N_per_m", math.nan, "'wall.stiffness_N_per_m'"),
-    ("wall.stiffness_N_per_m", math.inf, "'wall.stiffness_N_per_m'"),
-    ("duration_s", math.inf, "'duration_s'"),
-    ("operator.start_m", [math.nan, 0.215], "'operator.start_m[0]'"),
-    ("wall.point_m", [0.0, -math.inf], "'wall.point_m[1]'"),
-    ("device.timestep_s", math.nan, "'device.timestep_s'"),
-])
+@pytest.mark.parametrize(
+    "dotted, value, label",
+    [
+        ("wall.stiffness_N_per_m", math.nan, "'wall.stiffness_N_per_m'"),
+        ("wall.stiffness_N_per_m", math.inf, "'wall.stiffness_N_per_m'"),
+        ("duration_s", math.inf, "'duration_s'"),
+        ("operator.start_m", [math.nan, 0.215], "'operator.start_m[0]'"),
+        ("wall.point_m", [0.0, -math.inf], "'wall.point_m[1]'"),
+        ("device.timestep_s", math.nan, "'device.timestep_s'"),
+    ],
+)
 def test_non_finite_number(tmp_path, capsys, dotted, value, label):
     assert_bad_input(tmp_path, capsys, document(**{dotted: value}), label, "must be finite")
 
 
 def test_negative_stiffness(tmp_path, capsys):
-    assert_bad_input(tmp_path, capsys, document(**{"wall.stiffness_N_per_m": -1.0e7}),
-                     "'wall.stiffness_N_per_m' must be > 0, got -1e+07")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        document(**{"wall.stiffness_N_per_m": -1.0e7}),
+        "'wall.stiffness_N_per_m' must be > 0, got -1e+07",
+    )
 
 
-@pytest.mark.parametrize("dotted, value, expected", [
-    ("duration_s", 0.0, "'duration_s' must be > 0"),
-    ("duration_s", 1000.0, "'duration_s' must be ≤ 600"),
-    ("device.brake_max_torque_N_m", -1.0, "'device.brake_max_torque_N_m' must be > 0"),
-    ("device.link1_length_m", 0.0, "'device.link1_length_m' must be ≥ 0.01"),
-    ("operator.max_force_N", 0.0, "'operator.max_force_N' must be > 0"),
-    ("seed", -1, "'seed' must be ≥ 0"),
-    ("device.noslip_iterations", 5000, "'device.noslip_iterations' must be ≤ 1000"),
-])
+@pytest.mark.parametrize(
+    "dotted, value, expected",
+    [
+        ("duration_s", 0.0, "'duration_s' must be > 0"),
+        ("duration_s", 1000.0, "'duration_s' must be ≤ 600"),
+        ("device.brake_max_torque_N_m", -1.0, "'device.brake_max_torque_N_m' must be > 0"),
+        ("device.link1_length_m", 0.0, "'device.link1_length_m' must be ≥ 0.01"),
+        ("operator.max_force_N", 0.0, "'operator.max_force_N' must be > 0"),
+        ("seed", -1, "'seed' must be ≥ 0"),
+        ("device.noslip_iterations", 5000, "'device.noslip_iterations' must be ≤ 1000"),
+    ],
+)
 def test_out_of_range_number(tmp_path, capsys, dotted, value, expected):
     assert_bad_input(tmp_path, capsys, document(**{dotted: value}), expected)
 
@@ -202,8 +229,9 @@ def _bounded_keys():
                 yield section, key
 
 
-@pytest.mark.parametrize("section, key", list(_bounded_keys()),
-                         ids=lambda v: v if isinstance(v, str) else v.name)
+@pytest.mark.parametrize(
+    "section, key", list(_bounded_keys()), ids=lambda v: v if isinstance(v, str) else v.name
+)
 def test_every_documented_bound_is_enforced(section, key):
     # The reference page prints schema bounds; the validator must reject just beyond each one.
     label = f"{section}.{key.name}" if section else key.name
@@ -224,108 +252,183 @@ def test_every_documented_bound_is_enforced(section, key):
 
 
 def test_zero_length_normal(tmp_path, capsys):
-    assert_bad_input(tmp_path, capsys, document(**{"wall.normal": [0.0, 0.0]}),
-                     "'wall.normal' must not be the zero vector")
+    assert_bad_input(
+        tmp_path, capsys, document(**{"wall.normal": [0.0, 0.0]}), "'wall.normal' must not be the zero vector"
+    )
 
 
 def test_virtual_environment_rate_must_divide_the_control_rate(tmp_path, capsys):
-    assert_bad_input(tmp_path, capsys, document(**{"wall.update_rate_hz": 30}),
-                     "'wall.update_rate_hz' = 30 Hz does not divide the control rate 1000 Hz")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        document(**{"wall.update_rate_hz": 30}),
+        "'wall.update_rate_hz' = 30 Hz does not divide the control rate 1000 Hz",
+    )
 
 
 def test_virtual_environment_rate_above_the_control_rate(tmp_path, capsys):
-    assert_bad_input(tmp_path, capsys, document(**{"wall.update_rate_hz": 2000}),
-                     "'wall.update_rate_hz' = 2000 Hz does not divide")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        document(**{"wall.update_rate_hz": 2000}),
+        "'wall.update_rate_hz' = 2000 Hz does not divide",
+    )
 
 
 def test_timestep_must_divide_the_control_period(tmp_path, capsys):
-    assert_bad_input(tmp_path, capsys, document(**{"device.timestep_s": 0.0003}),
-                     "'device.timestep_s' = 0.0003 s does not divide the control period 0.001 s")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        document(**{"device.timestep_s": 0.0003}),
+        "'device.timestep_s' = 0.0003 s does not divide the control period 0.001 s",
+    )
 
 
 def test_brake_time_constant_zero(tmp_path, capsys):
-    assert_bad_input(tmp_path, capsys, document(**{"device.brake_response_time_s": 0.0}),
-                     "'device.brake_response_time_s' must be > 0, got 0")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        document(**{"device.brake_response_time_s": 0.0}),
+        "'device.brake_response_time_s' must be > 0, got 0",
+    )
 
 
 def test_run_shorter_than_one_control_period(tmp_path, capsys):
-    assert_bad_input(tmp_path, capsys, document(duration_s=1e-4),
-                     "'duration_s' = 0.0001 s is shorter than one control period")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        document(duration_s=1e-4),
+        "'duration_s' = 0.0001 s is shorter than one control period",
+    )
 
 
 def test_run_too_long_to_record(tmp_path, capsys):
-    doc = document(duration_s=600.0, **{"device.control_rate_hz": 10000.0,
-                                        "device.timestep_s": 0.0001})
-    assert_bad_input(tmp_path, capsys, doc, "'duration_s'", "'device.control_rate_hz'",
-                     f"at most {schema.MAX_TICKS}")
+    doc = document(duration_s=600.0, **{"device.control_rate_hz": 10000.0, "device.timestep_s": 0.0001})
+    assert_bad_input(
+        tmp_path, capsys, doc, "'duration_s'", "'device.control_rate_hz'", f"at most {schema.MAX_TICKS}"
+    )
 
 
 @pytest.mark.parametrize("start", [[1.0, 1.0], [-0.112, 0.01]], ids=["too_far", "too_near"])
 def test_start_outside_the_workspace(tmp_path, capsys, start):
-    assert_bad_input(tmp_path, capsys, document(**{"operator.start_m": start}),
-                     "'operator.start_m'", "is outside the workspace", "reachable")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        document(**{"operator.start_m": start}),
+        "'operator.start_m'",
+        "is outside the workspace",
+        "reachable",
+    )
 
 
 def test_start_inside_the_wall(tmp_path, capsys):
-    assert_bad_input(tmp_path, capsys, document(**{"operator.start_m": [0.055, 0.23]}),
-                     "'operator.start_m' is inside the wall", "0.005 m deep")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        document(**{"operator.start_m": [0.055, 0.23]}),
+        "'operator.start_m' is inside the wall",
+        "0.005 m deep",
+    )
 
 
 def test_start_on_the_surface_counts_as_inside(tmp_path, capsys):
-    assert_bad_input(tmp_path, capsys, document(**{"operator.start_m": [0.055, 0.225]}),
-                     "'operator.start_m' is inside the wall")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        document(**{"operator.start_m": [0.055, 0.225]}),
+        "'operator.start_m' is inside the wall",
+    )
 
 
 def test_missing_model_file(tmp_path, capsys):
-    assert_bad_input(tmp_path, capsys, document(**{"device.model": "no_such_arm/scene.xml"}),
-                     "'device.model'", "model file not found", "no_such_arm/scene.xml")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        document(**{"device.model": "no_such_arm/scene.xml"}),
+        "'device.model'",
+        "model file not found",
+        "no_such_arm/scene.xml",
+    )
 
 
 def test_model_that_is_not_mjcf(tmp_path, capsys):
     bogus = tmp_path / "bogus.xml"
     bogus.write_text("<mujoco><worldbody><body name='x'></worldbody></mujoco>")
-    assert_bad_input(tmp_path, capsys, document(**{"device.model": str(bogus)}), "'device.model'",
-                     str(bogus))
+    assert_bad_input(tmp_path, capsys, document(**{"device.model": str(bogus)}), "'device.model'", str(bogus))
 
 
 def test_unknown_controller(tmp_path, capsys):
-    assert_bad_input(tmp_path, capsys, document(**{"controller.kind": "indirekt"}),
-                     "'controller.kind': unknown controller 'indirekt'",
-                     "known: none, tdpc, direct, indirect", "did you mean 'indirect'?")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        document(**{"controller.kind": "indirekt"}),
+        "'controller.kind': unknown controller 'indirekt'",
+        "known: none, tdpc, direct, indirect",
+        "did you mean 'indirect'?",
+    )
 
 
 def test_unknown_controller_on_the_command_line(tmp_path, capsys):
-    assert_bad_input(tmp_path, capsys, toml_text(BASE), "unknown controller 'direkt'",
-                     "did you mean 'direct'?", extra=("--controller", "direkt"))
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        toml_text(BASE),
+        "unknown controller 'direkt'",
+        "did you mean 'direct'?",
+        extra=("--controller", "direkt"),
+    )
 
 
 def test_unknown_operator(tmp_path, capsys):
-    assert_bad_input(tmp_path, capsys, document(**{"operator.kind": "slid"}),
-                     "'operator.kind' must be one of slide, pullout, profile", "got 'slid'",
-                     "did you mean 'slide'?")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        document(**{"operator.kind": "slid"}),
+        "'operator.kind' must be one of slide, pullout, profile",
+        "got 'slid'",
+        "did you mean 'slide'?",
+    )
 
 
 def test_operator_key_of_another_operator_kind(tmp_path, capsys):
     doc = document(**{"operator.kind": "pullout", "operator.speed_m_per_s": 0.03})
-    assert_bad_input(tmp_path, capsys, doc,
-                     "'operator.speed_m_per_s' applies to operator kind slide or contour, not 'pullout'")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        doc,
+        "'operator.speed_m_per_s' applies to operator kind slide or contour, not 'pullout'",
+    )
 
 
 def test_profile_breakpoints_must_increase(tmp_path, capsys):
-    doc = document(**{"operator.kind": "profile", "operator.times_s": [0.0, 0.2, 0.1],
-                      "operator.force_N": [[0.0, 1.0], [0.0, 2.0], [0.0, 3.0]]})
+    doc = document(
+        **{
+            "operator.kind": "profile",
+            "operator.times_s": [0.0, 0.2, 0.1],
+            "operator.force_N": [[0.0, 1.0], [0.0, 2.0], [0.0, 3.0]],
+        }
+    )
     assert_bad_input(tmp_path, capsys, doc, "'operator.times_s' must be strictly increasing")
 
 
 def test_slide_direction_normal_to_the_wall(tmp_path, capsys):
-    assert_bad_input(tmp_path, capsys, document(**{"operator.direction": [0.0, 1.0]}),
-                     "'operator.direction' is normal to the wall")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        document(**{"operator.direction": [0.0, 1.0]}),
+        "'operator.direction' is normal to the wall",
+    )
 
 
 def test_unknown_expect_metric(tmp_path, capsys):
     doc = document(expect={"max_penetraton_m": {"max": 0.01}})
-    assert_bad_input(tmp_path, capsys, doc, "unknown key 'max_penetraton_m' in [expect]",
-                     "did you mean 'max_penetration_m'?")
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        doc,
+        "unknown key 'max_penetraton_m' in [expect]",
+        "did you mean 'max_penetration_m'?",
+    )
 
 
 def test_missing_scenario_file(tmp_path, capsys):
@@ -337,13 +440,21 @@ def test_missing_scenario_file(tmp_path, capsys):
 
 def test_output_folder_missing_fails_before_the_run(tmp_path, capsys):
     target = tmp_path / "no_such_folder" / "m.json"
-    assert_bad_input(tmp_path, capsys, toml_text(BASE), "output folder", "does not exist",
-                     extra=("--json", str(target)), names=str(target))
+    assert_bad_input(
+        tmp_path,
+        capsys,
+        toml_text(BASE),
+        "output folder",
+        "does not exist",
+        extra=("--json", str(target)),
+        names=str(target),
+    )
 
 
 def test_output_name_that_is_a_folder_fails_before_the_run(tmp_path, capsys):
-    assert_bad_input(tmp_path, capsys, toml_text(BASE), "is a folder",
-                     extra=("--json", str(tmp_path)), names=str(tmp_path))
+    assert_bad_input(
+        tmp_path, capsys, toml_text(BASE), "is a folder", extra=("--json", str(tmp_path)), names=str(tmp_path)
+    )
 
 
 def test_overrides_are_validated_like_files():

@@ -19,7 +19,8 @@ ESTIMATORS = [k for k in velocity.ESTIMATORS]
 
 def _scenario(estimator: str, **extra):
     return ph.load_scenario(SCENARIO_DIR / "plain_wall_50hz.toml").with_overrides(
-        {"duration_s": 0.8, "device.velocity_estimator": estimator, **extra})
+        {"duration_s": 0.8, "device.velocity_estimator": estimator, **extra}
+    )
 
 
 def test_schema_choices_are_the_device_estimators():
@@ -45,8 +46,7 @@ def test_fast_loop_equals_reference_for_each_estimator(estimator, kind):
 
 
 def test_explicit_default_is_bit_for_bit_the_implicit_one():
-    base = ph.load_scenario(SCENARIO_DIR / "plain_wall_50hz.toml").with_overrides(
-        {"duration_s": 0.8})
+    base = ph.load_scenario(SCENARIO_DIR / "plain_wall_50hz.toml").with_overrides({"duration_s": 0.8})
     a = ph.run_scenario(base, controller="direct").recording.table
     b = ph.run_scenario(_scenario("filtered_difference"), controller="direct").recording.table
     assert first_difference(a, b) is None
@@ -67,8 +67,7 @@ def test_recorded_estimate_is_the_estimator_of_the_recorded_encoders(estimator):
     for i, est in enumerate(sim_setup.rate_estimators(scenario)):
         est.update(float(start[i]))
         expected = np.array([est.update(float(v)) for v in enc[:, i]])
-        np.testing.assert_allclose(r.recording["shaft_rate_est_rad_per_s"][:, i], expected,
-                                   rtol=0, atol=1e-9)
+        np.testing.assert_allclose(r.recording["shaft_rate_est_rad_per_s"][:, i], expected, rtol=0, atol=1e-9)
 
 
 def test_estimators_differ_from_the_default():

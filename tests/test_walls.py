@@ -49,10 +49,13 @@ def test_plane_normal_is_normalized():
     assert w.normal_vector == (0.0, -1.0)
 
 
-@pytest.mark.parametrize("side, inside_point, outside_point, n_expect", [
-    ("outside", (0.11, 0.23), (0.11, 0.22), (0.0, -1.0)),  # disc: below its lowest point
-    ("inside", (0.11, 0.29), (0.11, 0.28), (0.0, -1.0)),  # hole: beyond its top
-])
+@pytest.mark.parametrize(
+    "side, inside_point, outside_point, n_expect",
+    [
+        ("outside", (0.11, 0.23), (0.11, 0.22), (0.0, -1.0)),  # disc: below its lowest point
+        ("inside", (0.11, 0.29), (0.11, 0.28), (0.0, -1.0)),  # hole: beyond its top
+    ],
+)
 def test_circle_sides(side, inside_point, outside_point, n_expect):
     w = W.Circle(center_m=(0.11, 0.255), radius_m=0.03, side=side)
     d_in, nx, ny = w.evaluate(*inside_point)
@@ -163,9 +166,13 @@ def test_surface_point_frame_and_arc_length(wall):
         x, y, tx, ty, nx, ny = wall.surface_point(float(s))
         assert abs(wall.gap(x, y)) < 1e-12
         assert wall.arc_length([[x, y]], unwrap=False)[0] == pytest.approx(
-            s if wall.kind == "plane" else
-            (s + math.pi * wall.radius_m) % (2 * math.pi * wall.radius_m) - math.pi * wall.radius_m
-            if wall.kind == "circle" else s % wall.perimeter_m, abs=1e-12)
+            s
+            if wall.kind == "plane"
+            else (s + math.pi * wall.radius_m) % (2 * math.pi * wall.radius_m) - math.pi * wall.radius_m
+            if wall.kind == "circle"
+            else s % wall.perimeter_m,
+            abs=1e-12,
+        )
         # Moving along the ccw tangent increases the arc length; cw flips the tangent.
         a0, a1 = wall.arc_length([[x, y], [x + 1e-5 * tx, y + 1e-5 * ty]])
         assert a1 > a0
@@ -249,8 +256,12 @@ def test_friction_opposes_tangential_motion_and_is_bounded():
 
 
 def test_friction_regularized_at_zero_speed():
-    w = W.Plane(point_m=(0.0, 0.225), normal=(0.0, -1.0), friction_coefficient=0.5,
-                friction_regularization_m_per_s=1e-3)
+    w = W.Plane(
+        point_m=(0.0, 0.225),
+        normal=(0.0, -1.0),
+        friction_coefficient=0.5,
+        friction_regularization_m_per_s=1e-3,
+    )
     fn = w.stiffness_N_per_m * 0.001
     assert w.desired_force(0.1, 0.226, 0.0, 0.0) == pytest.approx((0.0, -fn))
     assert w.desired_force(0.1, 0.226, 5e-4, 0.0)[0] == pytest.approx(-0.5 * fn * 0.5)  # viscous
@@ -271,25 +282,26 @@ def test_damping_only_inside_and_never_pulls_inward():
 
 
 # -- validation -------------------------------------------------------------------------------
-@pytest.mark.parametrize("section, key", [
-    ({"kind": "circle", "radius_m": 0.0}, "wall.radius_m"),
-    ({"kind": "circle", "radius_m": -0.01}, "wall.radius_m"),
-    ({"kind": "circle", "side": "both"}, "wall.side"),
-    ({"kind": "polygon", "vertices_m": [[0, 0], [1, 0]]}, "wall.vertices_m"),
-    ({"kind": "polygon", "vertices_m": [[0, 0], [1, 1], [1, 0], [0, 1]]}, "wall.vertices_m"),
-    ({"kind": "polygon", "vertices_m": [[0, 0], [0, 1], [1, 1], [1, 0]]}, "wall.vertices_m"),
-    ({"kind": "polygon", "vertices_m": [[0, 0], [1, 0], [1, 0], [1, 1]]}, "wall.vertices_m"),
-    ({"kind": "polygon", "vertices_m": [[0, 0], [2, 0], [1, 0], [1, 1]]}, "wall.vertices_m"),
-    ({"kind": "polygon", "vertices_m": [[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0]]},
-     "wall.vertices_m"),
-    ({"kind": "plane", "normal": [0.0, 0.0]}, "wall.normal"),
-    ({"kind": "plane", "stiffness_N_per_m": 0.0}, "wall.stiffness_N_per_m"),
-    ({"kind": "plane", "friction_coefficient": -0.1}, "wall.friction_coefficient"),
-    ({"kind": "plane", "damping_N_s_per_m": -1.0}, "wall.damping_N_s_per_m"),
-    ({"kind": "plane", "friction_regularization_m_per_s": 0.0},
-     "wall.friction_regularization_m_per_s"),
-    ({"kind": "sphere"}, "wall.kind"),
-])
+@pytest.mark.parametrize(
+    "section, key",
+    [
+        ({"kind": "circle", "radius_m": 0.0}, "wall.radius_m"),
+        ({"kind": "circle", "radius_m": -0.01}, "wall.radius_m"),
+        ({"kind": "circle", "side": "both"}, "wall.side"),
+        ({"kind": "polygon", "vertices_m": [[0, 0], [1, 0]]}, "wall.vertices_m"),
+        ({"kind": "polygon", "vertices_m": [[0, 0], [1, 1], [1, 0], [0, 1]]}, "wall.vertices_m"),
+        ({"kind": "polygon", "vertices_m": [[0, 0], [0, 1], [1, 1], [1, 0]]}, "wall.vertices_m"),
+        ({"kind": "polygon", "vertices_m": [[0, 0], [1, 0], [1, 0], [1, 1]]}, "wall.vertices_m"),
+        ({"kind": "polygon", "vertices_m": [[0, 0], [2, 0], [1, 0], [1, 1]]}, "wall.vertices_m"),
+        ({"kind": "polygon", "vertices_m": [[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0]]}, "wall.vertices_m"),
+        ({"kind": "plane", "normal": [0.0, 0.0]}, "wall.normal"),
+        ({"kind": "plane", "stiffness_N_per_m": 0.0}, "wall.stiffness_N_per_m"),
+        ({"kind": "plane", "friction_coefficient": -0.1}, "wall.friction_coefficient"),
+        ({"kind": "plane", "damping_N_s_per_m": -1.0}, "wall.damping_N_s_per_m"),
+        ({"kind": "plane", "friction_regularization_m_per_s": 0.0}, "wall.friction_regularization_m_per_s"),
+        ({"kind": "sphere"}, "wall.kind"),
+    ],
+)
 def test_validation_names_the_key(section, key):
     with pytest.raises(ValueError, match=f"'{key}'"):
         W.make_wall(section)

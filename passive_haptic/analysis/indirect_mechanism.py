@@ -149,8 +149,9 @@ if __name__ == "__main__":  # python -m passive_haptic.analysis.indirect_mechani
     base = load_shipped(name)
     for K in (1e-4, 1e-2, 1.0):
         for seed in range(6):
-            r = ph.run_scenario(base.with_overrides({"seed": seed, "controller.K": K}),
-                                controller="indirect")
+            r = ph.run_scenario(base.with_overrides({"seed": seed, "controller.K": K}), controller="indirect")
             row = measure(r)
-            print(f"K={K:g} seed={seed} " + " ".join(
-                f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()))
+            print(
+                f"K={K:g} seed={seed} "
+                + " ".join(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items())
+            )

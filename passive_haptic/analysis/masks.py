@@ -40,8 +40,7 @@ def below_stick_threshold(shaft_rate_rad_per_s: Any, stick_threshold_rad_per_s: 
     return np.abs(np.asarray(shaft_rate_rad_per_s, float)) <= stick_threshold_rad_per_s
 
 
-def stuck(shaft_rate_rad_per_s: Any, brake_torque_N_m: Any,
-          stick_threshold_rad_per_s: float) -> np.ndarray:
+def stuck(shaft_rate_rad_per_s: Any, brake_torque_N_m: Any, stick_threshold_rad_per_s: float) -> np.ndarray:
     """Brake holding: |θ̇B| ≤ stick_threshold_rad_per_s and τB > STUCK_TORQUE_N_M.
 
     Args:
@@ -54,7 +53,8 @@ def stuck(shaft_rate_rad_per_s: Any, brake_torque_N_m: Any,
     """
     torque = np.asarray(brake_torque_N_m, float)
     return below_stick_threshold(shaft_rate_rad_per_s, stick_threshold_rad_per_s) & (
-        torque > STUCK_TORQUE_N_M)
+        torque > STUCK_TORQUE_N_M
+    )
 
 
 def contact(penetration_m: Any) -> np.ndarray:
@@ -76,11 +76,13 @@ def steady_contact(t_s: Any, penetration_m: Any, settle_s: float = SETTLE_S) -> 
     return contact(penetration_m) & settled(t_s, penetration_m, settle_s)
 
 
-def stuck_of(rec: Signals, stick_threshold_rad_per_s: float, first: int = 0,
-             end: int | None = None) -> np.ndarray:
+def stuck_of(
+    rec: Signals, stick_threshold_rad_per_s: float, first: int = 0, end: int | None = None
+) -> np.ndarray:
     """(n, m) `stuck` of a recording's rows [first, end)."""
-    return stuck(rec["shaft_rate_rad_per_s"][first:end], rec["brake_torque_N_m"][first:end],
-                 stick_threshold_rad_per_s)
+    return stuck(
+        rec["shaft_rate_rad_per_s"][first:end], rec["brake_torque_N_m"][first:end], stick_threshold_rad_per_s
+    )
 
 
 def steady_contact_of(rec: Signals, settle_s: float = SETTLE_S) -> np.ndarray:
@@ -88,5 +90,13 @@ def steady_contact_of(rec: Signals, settle_s: float = SETTLE_S) -> np.ndarray:
     return steady_contact(rec["t_s"], rec["penetration_m"], settle_s)
 
 
-__all__ = ["SETTLE_S", "STUCK_TORQUE_N_M", "contact", "settled", "steady_contact",
-           "steady_contact_of", "stuck", "stuck_of"]
+__all__ = [
+    "SETTLE_S",
+    "STUCK_TORQUE_N_M",
+    "contact",
+    "settled",
+    "steady_contact",
+    "steady_contact_of",
+    "stuck",
+    "stuck_of",
+]

@@ -72,8 +72,7 @@ def stuck_in_wall(result, brake: int = 1) -> StuckInWall:
     pen = rec["penetration_m"]
     released = stuck[:-1] & ~stuck[1:] & (pen[1:] > 0.0)
     if not sel.any():
-        return StuckInWall(0, float("nan"), float("nan"), float("nan"), float("nan"),
-                           int(released.sum()))
+        return StuckInWall(0, float("nan"), float("nan"), float("nan"), float("nan"), int(released.sum()))
     fd_v = np.sum(rec["desired_force_N"] * rec["handle_vel_est_m_per_s"], axis=1)
     alpha = rec["alpha"]
     return StuckInWall(
@@ -82,7 +81,8 @@ def stuck_in_wall(result, brake: int = 1) -> StuckInWall:
         median_outward_speed_m_per_s=float(np.median(outward_speed(result)[sel])),
         median_alpha=float(np.median(alpha[sel])),
         max_alpha=float(alpha[sel].max()),
-        unstick_events=int(released.sum()))
+        unstick_events=int(released.sum()),
+    )
 
 
 @dataclasses.dataclass
@@ -130,12 +130,18 @@ def alpha_ratchet(result, window_s: float = 0.05) -> Ratchet:
         lo = max(0, k - window)
         after += bool(up[lo:k].any())
         peaks.append(float(alpha[lo:k].max()) if k > lo else float("nan"))
-    return Ratchet(step, median, step / median if median > 0 else float("inf"), int(up.sum()),
-                   int(len(out)), int(after), float(np.median(peaks)) if peaks else float("nan"))
+    return Ratchet(
+        step,
+        median,
+        step / median if median > 0 else float("inf"),
+        int(up.sum()),
+        int(len(out)),
+        int(after),
+        float(np.median(peaks)) if peaks else float("nan"),
+    )
 
 
-def contacts_per_seed(run, scenario, controller: str, seeds, overrides: dict | None = None
-                      ) -> list[int]:
+def contacts_per_seed(run, scenario, controller: str, seeds, overrides: dict | None = None) -> list[int]:
     """`contact_count` for each seed: `run(scenario, controller)` returns a RunResult."""
     out = []
     for seed in seeds:

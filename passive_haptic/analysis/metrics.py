@@ -36,13 +36,21 @@ from passive_haptic.analysis import masks
 from passive_haptic.analysis.masks import SETTLE_S, STUCK_TORQUE_N_M  # noqa: F401 (re-exported)
 from passive_haptic.control import fme
 from passive_haptic.environments import walls
-from passive_haptic.scenario.schema import (BOUNDABLE_METRICS, EXTRA_METRICS, METRIC_NAMES,  # noqa: F401
-                                            PER_BRAKE)
+
+# Re-exported: the metric names live in the schema (one source), readers import them from here.
+from passive_haptic.scenario.schema import (  # noqa: F401
+    BOUNDABLE_METRICS,
+    EXTRA_METRICS,
+    METRIC_NAMES,
+    PER_BRAKE,
+)
 
 CONTACT_HYSTERESIS_M = 5e-5
 
-def contact_entries(penetration: np.ndarray, signed_gap: np.ndarray | None = None,
-                    band: float = CONTACT_HYSTERESIS_M) -> np.ndarray:
+
+def contact_entries(
+    penetration: np.ndarray, signed_gap: np.ndarray | None = None, band: float = CONTACT_HYSTERESIS_M
+) -> np.ndarray:
     """Tick indices at which the handle enters the wall (with hysteresis).
 
     Args:
@@ -66,9 +74,11 @@ def compute(rec, scenario) -> dict:
     m = getattr(rec, "n_brakes", 2)  # per-brake lists: one entry per brake
     out: dict = {}
     if n == 0:
-        return {name: math.nan for name in METRIC_NAMES} | {"stick_fraction": [0.0] * m,
-                                                            "brake_saturation_fraction": [0.0] * m,
-                                                            "contact_count": 0}
+        return {name: math.nan for name in METRIC_NAMES} | {
+            "stick_fraction": [0.0] * m,
+            "brake_saturation_fraction": [0.0] * m,
+            "contact_count": 0,
+        }
     pos = rec["handle_pos_m"]
     gap = walls.make_wall(scenario.wall).signed_gap(pos)  # > 0 in free space, any wall kind
     pen = rec["penetration_m"]
@@ -110,8 +120,9 @@ def compute(rec, scenario) -> dict:
     in_wall = np.any(rec["desired_force_N"] != 0.0, axis=1)
     out["alpha_mean"] = float(rec["alpha"][in_wall].mean()) if in_wall.any() else math.nan
     limit = scenario.device.brake_max_torque_N_m
-    out["brake_saturation_fraction"] = [float((rec["brake_command_N_m"][:, i] >= limit).mean())
-                                        for i in range(m)]
+    out["brake_saturation_fraction"] = [
+        float((rec["brake_command_N_m"][:, i] >= limit).mean()) for i in range(m)
+    ]
     return out
 
 

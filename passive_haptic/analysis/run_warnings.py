@@ -20,12 +20,12 @@ def reach_warning(scenario) -> str | None:
     if reference is None:
         return None
     dev = scenario.device
-    t_out = hand.path_leaves_workspace(reference, scenario.duration_s, dev.base_m,
-                                       dev.link1_length_m, dev.link2_length_m)
+    t_out = hand.path_leaves_workspace(
+        reference, scenario.duration_s, dev.base_m, dev.link1_length_m, dev.link2_length_m
+    )
     if t_out is None:
         return None
-    return hand.workspace_message(reference, t_out, dev.base_m, dev.link1_length_m,
-                                  dev.link2_length_m)
+    return hand.workspace_message(reference, t_out, dev.base_m, dev.link1_length_m, dev.link2_length_m)
 
 
 def jam_warning(scenario, metrics) -> str | None:
@@ -38,9 +38,10 @@ def jam_warning(scenario, metrics) -> str | None:
     asked = op.speed_m_per_s * metrics["sim_time_s"]
     travelled = metrics["tangential_distance_m"]
     if asked > 1e-3 and travelled < JAM_TRAVEL_SHARE * asked:
-        stuck = ", ".join(f"brake {i + 1} {share:.0%}"
-                          for i, share in enumerate(metrics["stick_fraction"]))
-        return (f"the handle travelled {travelled * 1e3:.1f} mm along the surface of the "
-                f"{asked * 1e3:.1f} mm the hand asked for: the device jammed (stuck in contact: "
-                f"{stuck})")
+        stuck = ", ".join(f"brake {i + 1} {share:.0%}" for i, share in enumerate(metrics["stick_fraction"]))
+        return (
+            f"the handle travelled {travelled * 1e3:.1f} mm along the surface of the "
+            f"{asked * 1e3:.1f} mm the hand asked for: the device jammed (stuck in contact: "
+            f"{stuck})"
+        )
     return None

@@ -21,8 +21,7 @@ from passive_haptic.control import fme
 from passive_haptic.device.model import DeviceGeometry, build_physics
 
 
-def ideal_slide(scenario, depth_m: float = 0.0005, path_m: float = 0.115,
-                samples: int = 200) -> dict:
+def ideal_slide(scenario, depth_m: float = 0.0005, path_m: float = 0.115, samples: int = 200) -> dict:
     """Shaft rates along an ideal slide at `depth_m` inside a plane wall.
 
     Returns:
@@ -46,8 +45,7 @@ def ideal_slide(scenario, depth_m: float = 0.0005, path_m: float = 0.115,
     return {"s_m": s, "shaft_rate_rad_per_s": rates}
 
 
-def stick_share(scenario, brake: int = 1, depth_m: float = 0.0005,
-                path_m: float = 0.115) -> float:
+def stick_share(scenario, brake: int = 1, depth_m: float = 0.0005, path_m: float = 0.115) -> float:
     """Share of the ideal slide on which brake `brake` (0-based) turns slower than the stick
     threshold (it would count as stuck on a perfect slide)."""
     rates = ideal_slide(scenario, depth_m, path_m)["shaft_rate_rad_per_s"][:, brake]

@@ -39,8 +39,7 @@ from passive_haptic.device.model import DeviceGeometry, build_physics
 STUCK_BUDGET = 0.2  # issue 10 §3: brake 2 stuck less than 20 % of contact
 
 
-def reverse_zone(scenario, depth_m: float = 0.0005, path_m: float = 0.115,
-                 samples: int = 400) -> dict:
+def reverse_zone(scenario, depth_m: float = 0.0005, path_m: float = 0.115, samples: int = 400) -> dict:
     """The start of the slide where brake 2's shaft turns backward (θ̇B2* ≤ 0) on an ideal slide.
 
     Returns:
@@ -59,8 +58,7 @@ def reverse_zone(scenario, depth_m: float = 0.0005, path_m: float = 0.115,
     forward = rates[:, 1] > 0.0
     k0 = int(np.argmax(forward)) if forward.any() else len(s)
     if k0 == 0:
-        return {"s0_m": 0.0, "c1_max": math.nan, "v_min_m_per_s": math.nan,
-                "sink_along_free_line_m": 0.0}
+        return {"s0_m": 0.0, "c1_max": math.nan, "v_min_m_per_s": math.nan, "sink_along_free_line_m": 0.0}
     c1, v_min = [], []
     for i in range(k0):
         x = surface + s[i] * t
@@ -72,13 +70,20 @@ def reverse_zone(scenario, depth_m: float = 0.0005, path_m: float = 0.115,
         v_min.append(scenario.device.stick_threshold_rad_per_s / float(-(R[:, 1] @ n)))
     speed = scenario.operator.speed_m_per_s
     ds = s[1] - s[0]
-    sink = float(np.sum(-rates[:k0, 1] * np.asarray(v_min) / scenario.device.stick_threshold_rad_per_s) * ds / speed)
-    return {"s0_m": float(s[k0 - 1]), "c1_max": max(c1), "v_min_m_per_s": min(v_min),
-            "sink_along_free_line_m": sink}
+    sink = float(
+        np.sum(-rates[:k0, 1] * np.asarray(v_min) / scenario.device.stick_threshold_rad_per_s) * ds / speed
+    )
+    return {
+        "s0_m": float(s[k0 - 1]),
+        "c1_max": max(c1),
+        "v_min_m_per_s": min(v_min),
+        "sink_along_free_line_m": sink,
+    }
 
 
-def hold_bound(scenario, contact_time_s: float, contact_s_m: float, contact_depth_m: float,
-               depth_m: float = 0.0005) -> dict:
+def hold_bound(
+    scenario, contact_time_s: float, contact_s_m: float, contact_depth_m: float, depth_m: float = 0.0005
+) -> dict:
     """Lower bound on the extra sinking in the reverse zone under the stuck budget.
 
     Args:
@@ -95,8 +100,13 @@ def hold_bound(scenario, contact_time_s: float, contact_s_m: float, contact_dept
     op = scenario.operator
     out = dict(zone)
     if zone["s0_m"] <= 0.0 or not zone["c1_max"] > 0.0:
-        out |= {"ratio_max": math.nan, "t_star_s": math.nan, "forced_s": 0.0, "budget_s": math.nan,
-                "sink_min_m": 0.0 if zone["s0_m"] <= 0.0 else math.inf}
+        out |= {
+            "ratio_max": math.nan,
+            "t_star_s": math.nan,
+            "forced_s": 0.0,
+            "budget_s": math.nan,
+            "sink_min_m": 0.0 if zone["s0_m"] <= 0.0 else math.inf,
+        }
         return out
     c1 = zone["c1_max"]
     r = c1 / math.sqrt(1.0 - c1 * c1)
@@ -105,6 +115,5 @@ def hold_bound(scenario, contact_time_s: float, contact_s_m: float, contact_dept
     forced = max(0.0, t_star - contact_time_s)
     budget = STUCK_BUDGET * (scenario.duration_s - contact_time_s)
     sink = min(zone["v_min_m_per_s"] * max(0.0, forced - budget), zone["sink_along_free_line_m"])
-    out |= {"ratio_max": r, "t_star_s": t_star, "forced_s": forced, "budget_s": budget,
-            "sink_min_m": sink}
+    out |= {"ratio_max": r, "t_star_s": t_star, "forced_s": forced, "budget_s": budget, "sink_min_m": sink}
     return out

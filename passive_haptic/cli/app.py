@@ -25,8 +25,9 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="passive-haptic",
-                     description="MuJoCo testbed for brake-driven (passive) haptic devices.")
+    parser = _Parser(
+        prog="passive-haptic", description="MuJoCo testbed for brake-driven (passive) haptic devices."
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS:
         module = importlib.import_module(f"passive_haptic.cli.{name}")
@@ -54,4 +55,3 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("passive-haptic: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-

@@ -15,10 +15,15 @@ from passive_haptic.sim.runner import run_scenario
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("check", help="run scenarios against their [expect] bounds "
-                                     "(non-zero exit on any failure)")
-    p.add_argument("paths", nargs="+", metavar="PATH",
-                   help="scenario files, folders of them (searched recursively) or shipped names")
+    p = sub.add_parser(
+        "check", help="run scenarios against their [expect] bounds (non-zero exit on any failure)"
+    )
+    p.add_argument(
+        "paths",
+        nargs="+",
+        metavar="PATH",
+        help="scenario files, folders of them (searched recursively) or shipped names",
+    )
     overrides.add_set_argument(p)
     p.set_defaults(func=main)
 
@@ -59,7 +64,9 @@ def evaluate(metrics: dict, bounds: dict) -> list[tuple[str, float, str, float, 
 
 def main(args) -> int:
     sets = overrides.parse_sets(args.set)
-    scenarios = [overrides.apply(scenario_mod.load(p), sets) for p in scenario_files(args.paths)]  # validate all first
+    scenarios = [
+        overrides.apply(scenario_mod.load(p), sets) for p in scenario_files(args.paths)
+    ]  # validate all first
     failures = checked = 0
     sw = max([len("scenario"), *(len(s.name) for s in scenarios)])
     cw = max([len("controller"), *(len(k) for s in scenarios for k in controllers_to_check(s))])
@@ -71,15 +78,19 @@ def main(args) -> int:
         for kind in controllers_to_check(scenario):
             result = run_scenario(scenario, controller=kind)
             if not result.completed:  # Ctrl-C: a cut-short run proves nothing either way
-                print(f"interrupted during {scenario.name} / {kind}: "
-                      f"{checked - failures} passed, {failures} failed so far")
+                print(
+                    f"interrupted during {scenario.name} / {kind}: "
+                    f"{checked - failures} passed, {failures} failed so far"
+                )
                 return 130
             bounds = dict(scenario.expect.get("*", {})) | scenario.expect.get(kind, {})
             for metric, value, op, limit, ok in evaluate(result.metrics, bounds):
                 checked += 1
                 failures += not ok
-                print(f"{scenario.name:<{sw}} {kind:<{cw}} {metric:<32} {value:>12.5g}   "
-                      f"{op} {limit:<10.4g} {'pass' if ok else 'FAIL'}")
+                print(
+                    f"{scenario.name:<{sw}} {kind:<{cw}} {metric:<32} {value:>12.5g}   "
+                    f"{op} {limit:<10.4g} {'pass' if ok else 'FAIL'}"
+                )
     print(f"{checked - failures} passed, {failures} failed")
     if checked == 0:  # a gate that checks nothing must not pass silently
         print("check: no [expect] bounds in any scenario given: nothing was checked", file=sys.stderr)

@@ -24,15 +24,22 @@ from passive_haptic.output.summary import table
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("compare", help="run every controller on one scenario; Fig. 8-like plot",
-                       description="Runs each controller on the same scenario, prints the "
-                                   "metrics table and draws a Fig. 8-like comparison figure.")
+    p = sub.add_parser(
+        "compare",
+        help="run every controller on one scenario; Fig. 8-like plot",
+        description="Runs each controller on the same scenario, prints the "
+        "metrics table and draws a Fig. 8-like comparison figure.",
+    )
     p.add_argument("scenario", help="scenario TOML file, or a shipped scenario's name (passive-haptic list)")
     p.add_argument("--plot", required=True, metavar="FILE.png", help="the comparison figure")
-    p.add_argument("--rrd", metavar="FILE", help="also write a Rerun file with one recording "
-                                                 "per controller (open it with `rerun FILE`)")
-    p.add_argument("--controllers", metavar="A,B",
-                   help=f"comma-separated controllers (default: {','.join(BUILTIN)})")
+    p.add_argument(
+        "--rrd",
+        metavar="FILE",
+        help="also write a Rerun file with one recording per controller (open it with `rerun FILE`)",
+    )
+    p.add_argument(
+        "--controllers", metavar="A,B", help=f"comma-separated controllers (default: {','.join(BUILTIN)})"
+    )
     p.add_argument("--dpi", type=int, default=100, help="figure resolution (default 100)")
     overrides.add_set_argument(p)
     p.set_defaults(func=main)
@@ -45,8 +52,7 @@ def _controllers(arg: str | None) -> list[str]:
     known = registry.names()
     for name in names:
         if name not in known:
-            raise ScenarioError(f"--controllers: unknown controller '{name}' "
-                                f"(known: {', '.join(known)})")
+            raise ScenarioError(f"--controllers: unknown controller '{name}' (known: {', '.join(known)})")
     return names
 
 
@@ -63,12 +69,18 @@ class _Progress:
 
     def __call__(self, fraction: float) -> None:
         if self.tty:
-            print(f"\r  [{self.index + 1}/{self.total}] {self.name:<10} {fraction:4.0%}",
-                  end="", file=sys.stderr, flush=True)
+            print(
+                f"\r  [{self.index + 1}/{self.total}] {self.name:<10} {fraction:4.0%}",
+                end="",
+                file=sys.stderr,
+                flush=True,
+            )
 
     def done(self, status: str) -> None:
-        line = (f"  [{self.index + 1}/{self.total}] {self.name:<10} {status} "
-                f"({time.perf_counter() - self.started:.2f} s)")
+        line = (
+            f"  [{self.index + 1}/{self.total}] {self.name:<10} {status} "
+            f"({time.perf_counter() - self.started:.2f} s)"
+        )
         print(("\r" if self.tty else "") + line, file=sys.stderr, flush=True)
 
 
@@ -83,8 +95,10 @@ def main(args) -> int:
     names = _controllers(args.controllers)
     from passive_haptic.output.figures import compare as plots  # matplotlib only when the command runs
 
-    print(f"{scenario.name}: comparing {', '.join(names)} "
-          f"({scenario.duration_s:g} s simulated each)", file=sys.stderr)
+    print(
+        f"{scenario.name}: comparing {', '.join(names)} ({scenario.duration_s:g} s simulated each)",
+        file=sys.stderr,
+    )
     progress = _Progress(len(names))
     results, failures, interrupted = {}, {}, False
     for index, name in enumerate(names):
@@ -107,8 +121,7 @@ def main(args) -> int:
         progress.done("done")
     if results:
         print(table({name: r.metrics for name, r in results.items()}))
-        title = (f"{scenario.name}: {scenario.description}" if scenario.description
-                 else scenario.name)
+        title = f"{scenario.name}: {scenario.description}" if scenario.description else scenario.name
         fig = plots.compare_figure(results, title=title)
         plots.save_figure(fig, plot, dpi=args.dpi)
         print(f"figure: {plot}")
@@ -134,7 +147,10 @@ def write_traces(path, results: dict) -> None:
             trace.write_trace(part, result)
             parts.append(str(part))
         with atomic_path(path) as tmp:
-            done = subprocess.run([sys.executable, "-m", "rerun_cli", "rrd", "merge", *parts,
-                                   "-o", str(tmp)], capture_output=True, text=True)
+            done = subprocess.run(
+                [sys.executable, "-m", "rerun_cli", "rrd", "merge", *parts, "-o", str(tmp)],
+                capture_output=True,
+                text=True,
+            )
             if done.returncode != 0:
                 raise SimulationError(f"rerun rrd merge failed: {done.stderr.strip()[-500:]}")

@@ -23,23 +23,27 @@ def main_model(args, plot) -> int:
     from passive_haptic.output.figures import fme_device
 
     if args.model not in fme_device.MODELS:
-        raise ScenarioError(f"--model: unknown device '{args.model}' (known: "
-                            f"{', '.join(fme_device.MODELS)})")
+        raise ScenarioError(f"--model: unknown device '{args.model}' (known: {', '.join(fme_device.MODELS)})")
     try:
         pose = fme_device.device_pose(args.model, args.at)
     except ValueError as err:
         raise ScenarioError(f"--at: {err}") from None
     if abs(np.linalg.det(pose.J)) < 1e-12:
         raise ScenarioError(f"--at {args.at[0]:g} {args.at[1]:g}: singular pose")
-    print(f"{args.model}: handle at ({pose.handle_m[0]:g}, {pose.handle_m[1]:g}) m, "
-          f"{len(pose.R)} brakes, C = {pose.C.tolist()}")
+    print(
+        f"{args.model}: handle at ({pose.handle_m[0]:g}, {pose.handle_m[1]:g}) m, "
+        f"{len(pose.R)} brakes, C = {pose.C.tolist()}"
+    )
     for i, r in enumerate(pose.R):
         print(f"  R{i + 1}± = ±({r[0]:+.4g}, {r[1]:+.4g}) N per N·m")
     if args.velocity is not None:
         rates = fme_device.shaft_rates(pose, args.velocity)
-        print("  shaft rates (" + ", ".join(f"{w:+.4g}" for w in rates) + ") rad/s: allowed "
-              + ", ".join(f"R{i + 1}{'−' if w > 0 else '+' if w < 0 else '0'}"
-                          for i, w in enumerate(rates)))
+        print(
+            "  shaft rates ("
+            + ", ".join(f"{w:+.4g}" for w in rates)
+            + ") rad/s: allowed "
+            + ", ".join(f"R{i + 1}{'−' if w > 0 else '+' if w < 0 else '0'}" for i, w in enumerate(rates))
+        )
     fig = fme_device.figure(pose, args.velocity)
     plots.save_figure(fig, plot, dpi=args.dpi)
     print(f"figure: {plot}")

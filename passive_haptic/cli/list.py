@@ -9,10 +9,13 @@ from passive_haptic.control.controllers import registry
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("list", help="list the shipped scenarios, controllers and models",
-                       description="Lists what runs by name: shipped scenarios (for `run NAME`), "
-                                   "controllers (for `--controller`) and device models "
-                                   "(for `[device] model`).")
+    p = sub.add_parser(
+        "list",
+        help="list the shipped scenarios, controllers and models",
+        description="Lists what runs by name: shipped scenarios (for `run NAME`), "
+        "controllers (for `--controller`) and device models "
+        "(for `[device] model`).",
+    )
     p.set_defaults(func=main)
 
 
@@ -28,12 +31,14 @@ def main(args) -> int:
         shown = "" if folder == "." or "/" in name else folder
         print(f"  {name:{width}s}{shown:7s} {_short(description, 100 - width)}")
     print("controllers (--controller KIND):")
-    kinds = {**{k: "the paper's" for k in registry.PAPER},
-             **{k: "extension (ours, not the paper's)" for k in registry.EXTENSIONS},
-             **{k: "peer the paper cites" for k in registry.PEERS}}
+    kinds = {
+        **{k: "the paper's" for k in registry.PAPER},
+        **{k: "extension (ours, not the paper's)" for k in registry.EXTENSIONS},
+        **{k: "peer the paper cites" for k in registry.PEERS},
+    }
     for name in registry.names():
         print(f"  {name:30s} {kinds.get(name, 'registered plugin')}")
-    print("models (fme --model NAME; [device] model = \"FOLDER/SCENE.xml\"):")
+    print('models (fme --model NAME; [device] model = "FOLDER/SCENE.xml"):')
     models = resources.models_dir()
     for name, path in resources.shipped_models().items():
         print(f"  {name:30s} {path.relative_to(models).as_posix()}")

@@ -22,9 +22,15 @@ _BARE_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_.+-]*")
 
 def add_set_argument(parser) -> None:
     """Adds the repeatable `--set KEY=VALUE` option to a subcommand's parser."""
-    parser.add_argument("--set", dest="set", action="append", default=[], metavar="KEY=VALUE",
-                        help="override a scenario key, dotted, with a TOML value (repeatable), "
-                             "e.g. --set device.ft_noise_N=0.1 --set 'wall.center_m=[0.1,0.2]'")
+    parser.add_argument(
+        "--set",
+        dest="set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario key, dotted, with a TOML value (repeatable), "
+        "e.g. --set device.ft_noise_N=0.1 --set 'wall.center_m=[0.1,0.2]'",
+    )
 
 
 def parse_value(key: str, text: str) -> Any:
@@ -34,8 +40,10 @@ def parse_value(key: str, text: str) -> Any:
     except tomllib.TOMLDecodeError as err:
         if _BARE_WORD.fullmatch(text) and text not in ("inf", "nan"):
             return text
-        raise ScenarioError(f"--set {key}={text}: not a TOML value ({err}); strings may need "
-                            "quotes, lists brackets, e.g. --set 'wall.center_m=[0.1, 0.2]'") from None
+        raise ScenarioError(
+            f"--set {key}={text}: not a TOML value ({err}); strings may need "
+            "quotes, lists brackets, e.g. --set 'wall.center_m=[0.1, 0.2]'"
+        ) from None
 
 
 def parse_sets(items: list[str] | None) -> dict[str, Any]:

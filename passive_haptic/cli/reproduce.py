@@ -7,12 +7,16 @@ import time
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("reproduce",
-                       help="reproduce the paper claim by claim; write a report with figures")
-    p.add_argument("--out", default="docs/reproduction", metavar="PATH",
-                   help="report is PATH.md, figures go to PATH/ (default: docs/reproduction)")
-    p.add_argument("--claims", metavar="N,N,...",
-                   help="only these claim numbers (default: all); the report says so")
+    p = sub.add_parser("reproduce", help="reproduce the paper claim by claim; write a report with figures")
+    p.add_argument(
+        "--out",
+        default="docs/reproduction",
+        metavar="PATH",
+        help="report is PATH.md, figures go to PATH/ (default: docs/reproduction)",
+    )
+    p.add_argument(
+        "--claims", metavar="N,N,...", help="only these claim numbers (default: all); the report says so"
+    )
     p.set_defaults(func=main)
 
 

@@ -14,26 +14,38 @@ from passive_haptic.output.summary import table
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("run", help="run one scenario headless and print its metrics",
-                       epilog="What each metric means, of which signal and time window: "
-                              "docs/metrics.md")
+    p = sub.add_parser(
+        "run",
+        help="run one scenario headless and print its metrics",
+        epilog="What each metric means, of which signal and time window: docs/metrics.md",
+    )
     p.add_argument("scenario", help="scenario TOML file, or a shipped scenario's name (passive-haptic list)")
     p.add_argument("--controller", metavar="KIND", help="override [controller] kind")
     p.add_argument("--json", metavar="FILE", help="write the metrics as one JSON object")
-    p.add_argument("--rrd", metavar="FILE",
-                   help="write a Rerun trace of the run (open it with `rerun FILE`)")
-    p.add_argument("--connect", metavar="URL", nargs="?", const="",
-                   help="stream the trace live to a running Rerun viewer "
-                        "(default rerun+http://127.0.0.1:9876/proxy)")
-    p.add_argument("--spawn", action="store_true",
-                   help="start a Rerun viewer and stream the trace to it live")
-    p.add_argument("--signals", metavar="FILE.csv|FILE.parquet",
-                   help="write every recorded signal, one row per control tick, units in the "
-                        "column names (Parquet needs pyarrow)")
+    p.add_argument("--rrd", metavar="FILE", help="write a Rerun trace of the run (open it with `rerun FILE`)")
+    p.add_argument(
+        "--connect",
+        metavar="URL",
+        nargs="?",
+        const="",
+        help="stream the trace live to a running Rerun viewer (default rerun+http://127.0.0.1:9876/proxy)",
+    )
+    p.add_argument(
+        "--spawn", action="store_true", help="start a Rerun viewer and stream the trace to it live"
+    )
+    p.add_argument(
+        "--signals",
+        metavar="FILE.csv|FILE.parquet",
+        help="write every recorded signal, one row per control tick, units in the "
+        "column names (Parquet needs pyarrow)",
+    )
     overrides.add_set_argument(p)
-    p.add_argument("--progress", action="store_true",
-                   help="print the simulated share on stderr for any run, one line per update "
-                        "when stderr is not a terminal (logs; tests wait for it)")
+    p.add_argument(
+        "--progress",
+        action="store_true",
+        help="print the simulated share on stderr for any run, one line per update "
+        "when stderr is not a terminal (logs; tests wait for it)",
+    )
     p.set_defaults(func=main)
 
 
@@ -59,8 +71,10 @@ def main(args) -> int:
             print(file=sys.stderr)
     metrics = dict(result.metrics)
     metrics = {"scenario": scenario.name, "controller": result.controller} | metrics
-    print(f"{scenario.name}: controller {result.controller}, "
-          f"{metrics['sim_time_s']:.3f} s simulated in {metrics['wall_time_s']:.3f} s")
+    print(
+        f"{scenario.name}: controller {result.controller}, "
+        f"{metrics['sim_time_s']:.3f} s simulated in {metrics['wall_time_s']:.3f} s"
+    )
     print(table({result.controller: result.metrics}))
     warning = None if reach else run_warnings.jam_warning(scenario, result.metrics)
     if warning:
@@ -87,8 +101,7 @@ def _progress(scenario, always: bool = False):
 
     def show(fraction: float) -> None:
         text = f"  {scenario.name}: {fraction:4.0%} of {scenario.duration_s:g} s simulated"
-        print("\r" + text if tty else text, end="" if tty else "\n", file=sys.stderr,
-              flush=True)
+        print("\r" + text if tty else text, end="" if tty else "\n", file=sys.stderr, flush=True)
 
     return show
 
@@ -97,8 +110,10 @@ def _run_traced(scenario, args, progress=None):
     """The run with a Rerun trace; the file appears complete under its name or not at all."""
     from passive_haptic.output import trace  # imports rerun only when a trace is asked for
 
-    live = {"connect_url": (args.connect or trace.DEFAULT_URL) if args.connect is not None else None,
-            "spawn": args.spawn}
+    live = {
+        "connect_url": (args.connect or trace.DEFAULT_URL) if args.connect is not None else None,
+        "spawn": args.spawn,
+    }
     if not args.rrd:
         return trace.run_traced(scenario, args.controller, progress=progress, **live)
     with atomic_path(args.rrd) as tmp:

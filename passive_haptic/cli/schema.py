@@ -18,9 +18,12 @@ from passive_haptic.scenario import json_schema
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("schema", help="print or write the JSON Schema of scenario files",
-                       description="The JSON Schema (draft-07) of scenario TOML files, for "
-                                   "editors and TOML language servers.")
+    p = sub.add_parser(
+        "schema",
+        help="print or write the JSON Schema of scenario files",
+        description="The JSON Schema (draft-07) of scenario TOML files, for "
+        "editors and TOML language servers.",
+    )
     p.add_argument("--out", metavar="FILE.json", help="write it here instead of printing it")
     p.set_defaults(func=main)
 

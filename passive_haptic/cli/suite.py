@@ -27,21 +27,43 @@ DEFAULT_SEEDS = "0-5"
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("suite", help="run the task suite × controllers × seeds and print "
-                                     "the leaderboard",
-                       description="Every task in DIR × controller × seed, in parallel; one CSV "
-                                   "row per run and a leaderboard (smooth/passive/bounded/free).")
-    p.add_argument("dir", nargs="?", default=None, metavar="DIR",
-                   help="folder of task scenario files (default: the shipped scenarios/suite)")
-    p.add_argument("--controllers", metavar="A,B",
-                   help="comma-separated controllers (default: every registered one); "
-                        "`none` always runs as the reference")
-    p.add_argument("--seeds", default=DEFAULT_SEEDS, metavar="SPEC",
-                   help=f"seeds: ranges and lists, e.g. 0-5 or 0,3,7-9 (default {DEFAULT_SEEDS})")
-    p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="local worker processes (default: the CPUs available)")
-    p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run on a Dask distributed cluster instead, e.g. tcp://10.0.0.5:8786")
+    p = sub.add_parser(
+        "suite",
+        help="run the task suite × controllers × seeds and print the leaderboard",
+        description="Every task in DIR × controller × seed, in parallel; one CSV "
+        "row per run and a leaderboard (smooth/passive/bounded/free).",
+    )
+    p.add_argument(
+        "dir",
+        nargs="?",
+        default=None,
+        metavar="DIR",
+        help="folder of task scenario files (default: the shipped scenarios/suite)",
+    )
+    p.add_argument(
+        "--controllers",
+        metavar="A,B",
+        help="comma-separated controllers (default: every registered one); "
+        "`none` always runs as the reference",
+    )
+    p.add_argument(
+        "--seeds",
+        default=DEFAULT_SEEDS,
+        metavar="SPEC",
+        help=f"seeds: ranges and lists, e.g. 0-5 or 0,3,7-9 (default {DEFAULT_SEEDS})",
+    )
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="local worker processes (default: the CPUs available)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on a Dask distributed cluster instead, e.g. tcp://10.0.0.5:8786",
+    )
     p.add_argument("--out", required=True, metavar="FILE.csv", help="the results table")
     p.add_argument("--plot", metavar="FILE.png", help="also write the leaderboard bar figure")
     overrides.add_set_argument(p)
@@ -59,8 +81,9 @@ def parse_seeds(spec: str) -> list[int]:
         part = part.strip()
         m = re.fullmatch(r"(\d+)(?:-(\d+))?", part)
         if not m:
-            raise ScenarioError(f"--seeds '{spec}': expected non-negative integers and ranges "
-                                "like 0-5 or 0,3,7-9")
+            raise ScenarioError(
+                f"--seeds '{spec}': expected non-negative integers and ranges like 0-5 or 0,3,7-9"
+            )
         lo, hi = int(m[1]), int(m[2] if m[2] is not None else m[1])
         if hi < lo:
             raise ScenarioError(f"--seeds '{spec}': range {part} is reversed")
@@ -88,8 +111,9 @@ def build_tasks(scenarios, controllers, seeds) -> list[sweep.Task]:
     tasks: list[sweep.Task] = []
     for scenario in scenarios:
         for t in sweep.expand(scenario, {"seed": seeds}, controllers):
-            tasks.append(sweep.Task(len(tasks), {"task": scenario.name, **t.params},
-                                    t.controller, t.scenario))
+            tasks.append(
+                sweep.Task(len(tasks), {"task": scenario.name, **t.params}, t.controller, t.scenario)
+            )
     return tasks
 
 
@@ -107,14 +131,19 @@ def main(args) -> int:
     seeds = parse_seeds(args.seeds)
     controllers = parse_controllers(args.controllers)
     sets = overrides.parse_sets(args.set)
-    scenarios = [overrides.apply(scenario_mod.load(p), sets) for p in scenario_files([folder])]  # validate all first
+    scenarios = [
+        overrides.apply(scenario_mod.load(p), sets) for p in scenario_files([folder])
+    ]  # validate all first
     names = [s.name for s in scenarios]
     if len(set(names)) != len(names):
         raise ScenarioError(f"{folder}: two task files share a scenario name")
     tasks = build_tasks(scenarios, controllers, seeds)
     where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{workers} worker(s)"
-    print(f"suite {folder}: {len(scenarios)} tasks × {len(controllers)} controllers × "
-          f"{len(seeds)} seeds = {len(tasks)} runs on {where}", file=sys.stderr)
+    print(
+        f"suite {folder}: {len(scenarios)} tasks × {len(controllers)} controllers × "
+        f"{len(seeds)} seeds = {len(tasks)} runs on {where}",
+        file=sys.stderr,
+    )
     rows, interrupted, elapsed = sweep.run_with_progress(tasks, workers, args.scheduler)
     sweep.write_csv(out, rows, ["task", "seed"])
     board = leaderboard.leaderboard(rows, {s.name: s.expect for s in scenarios})
@@ -126,11 +155,13 @@ def main(args) -> int:
         with atomic_path(args.plot) as tmp:
             fig.savefig(tmp, dpi=100, format="png")
     failed = [r for r in rows if r["error"]]
-    print(f"{len(rows)} runs in {elapsed:.1f} s, {len(failed)} failed: {out}"
-          + (f", {args.plot}" if args.plot else ""), file=sys.stderr)
+    print(
+        f"{len(rows)} runs in {elapsed:.1f} s, {len(failed)} failed: {out}"
+        + (f", {args.plot}" if args.plot else ""),
+        file=sys.stderr,
+    )
     for row in failed[:10]:
-        print(f"  {row['task']} seed {row['seed']} ({row['controller']}): {row['error']}",
-              file=sys.stderr)
+        print(f"  {row['task']} seed {row['seed']} ({row['controller']}): {row['error']}", file=sys.stderr)
     if interrupted:
         print(f"interrupted: {len(rows)} of {len(tasks)} runs written", file=sys.stderr)
         return 130

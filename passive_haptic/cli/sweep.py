@@ -20,21 +20,44 @@ from passive_haptic.output.files import check_target
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("sweep", help="run a grid of parameter values × controllers in parallel",
-                       description="Sweep scenario keys: the cartesian product of every --grid "
-                                   "times the controllers, one CSV row per run.")
+    p = sub.add_parser(
+        "sweep",
+        help="run a grid of parameter values × controllers in parallel",
+        description="Sweep scenario keys: the cartesian product of every --grid "
+        "times the controllers, one CSV row per run.",
+    )
     p.add_argument("scenario", help="scenario TOML file, or a shipped scenario's name (passive-haptic list)")
-    p.add_argument("--grid", action="append", required=True, metavar="KEY=V1,V2,...",
-                   help="a dotted scenario key and its values, e.g. wall.update_rate_hz=20,50 "
-                        "(repeatable; values are TOML: 50, 1e-2, true, [0.0,0.2], or a word)")
-    p.add_argument("--controllers", metavar="A,B",
-                   help="comma-separated controllers (default: the scenario's [controller] kind)")
-    p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="local worker processes (default: the CPUs available)")
-    p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run on a Dask distributed cluster instead, e.g. tcp://10.0.0.5:8786")
-    p.add_argument("--out", required=True, metavar="FILE.csv",
-                   help="the results table (a summary plot FILE.png is written next to it)")
+    p.add_argument(
+        "--grid",
+        action="append",
+        required=True,
+        metavar="KEY=V1,V2,...",
+        help="a dotted scenario key and its values, e.g. wall.update_rate_hz=20,50 "
+        "(repeatable; values are TOML: 50, 1e-2, true, [0.0,0.2], or a word)",
+    )
+    p.add_argument(
+        "--controllers",
+        metavar="A,B",
+        help="comma-separated controllers (default: the scenario's [controller] kind)",
+    )
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="local worker processes (default: the CPUs available)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on a Dask distributed cluster instead, e.g. tcp://10.0.0.5:8786",
+    )
+    p.add_argument(
+        "--out",
+        required=True,
+        metavar="FILE.csv",
+        help="the results table (a summary plot FILE.png is written next to it)",
+    )
     p.set_defaults(func=main)
 
 
@@ -59,8 +82,10 @@ def main(args) -> int:
     sweep.write_csv(out, rows, list(grid))
     sweep.plot_summary(plot, rows, list(grid), base.name)
     failed = [r for r in rows if r["error"]]
-    print(f"{len(rows)} runs in {elapsed:.1f} s ({len(rows) / elapsed if elapsed else 0:.2f} "
-          f"runs/s), {len(failed)} failed: {out}, {plot}")
+    print(
+        f"{len(rows)} runs in {elapsed:.1f} s ({len(rows) / elapsed if elapsed else 0:.2f} "
+        f"runs/s), {len(failed)} failed: {out}, {plot}"
+    )
     for row in failed[:10]:
         print(f"  run {row['run']} ({row['controller']}): {row['error']}", file=sys.stderr)
     if interrupted:

@@ -40,16 +40,16 @@ REGION_NAMES = {REGION_NONE: "none", REGION_I: "I", REGION_II: "II", REGION_ACTI
 def forward(q, base, l1, l2):
     """Handle position (x, y) for joint angles q."""
     a = q[0] + q[1]
-    return np.array([base[0] + l1 * math.cos(q[0]) + l2 * math.cos(a),
-                     base[1] + l1 * math.sin(q[0]) + l2 * math.sin(a)])
+    return np.array(
+        [base[0] + l1 * math.cos(q[0]) + l2 * math.cos(a), base[1] + l1 * math.sin(q[0]) + l2 * math.sin(a)]
+    )
 
 
 def jacobian(q, l1, l2):
     """Handle Jacobian J = ∂x/∂q (2×2)."""
     a = q[0] + q[1]
     s1, c1, s12, c12 = math.sin(q[0]), math.cos(q[0]), math.sin(a), math.cos(a)
-    return np.array([[-l1 * s1 - l2 * s12, -l2 * s12],
-                     [l1 * c1 + l2 * c12, l2 * c12]])
+    return np.array([[-l1 * s1 - l2 * s12, -l2 * s12], [l1 * c1 + l2 * c12, l2 * c12]])
 
 
 def inverse(x, base, l1, l2, elbow_sign=-1.0):
@@ -194,8 +194,9 @@ def jacobians(q: np.ndarray, l1: float, l2: float) -> np.ndarray:
     return J
 
 
-def available_signs(G: np.ndarray, shaft_rate: np.ndarray, hand_force: np.ndarray,
-                    stick_threshold: float) -> np.ndarray:
+def available_signs(
+    G: np.ndarray, shaft_rate: np.ndarray, hand_force: np.ndarray, stick_threshold: float
+) -> np.ndarray:
     """(n, 2) brake torque signs the passive constraint allows (Eq. 1): opposite to the shaft
     rate when slipping, opposite to the hand's torque Gᵀ Fh on the shaft when stuck (−1 when
     that is zero). G (n, 2, 2), shaft_rate and hand_force (n, 2)."""

@@ -130,6 +130,7 @@ def _cross(a, b) -> float:
 def _extreme_rays(rays, idx):
     """(lo, hi) indices of the cone's clockwise and counter-clockwise boundary rays, or None if
     the rays positively span the plane. Parallel duplicates: the longest ray wins."""
+
     def is_lo(i):
         a = rays[i]
         for j in idx:
@@ -159,8 +160,7 @@ def _extreme_rays(rays, idx):
     lo, hi = longest(los), longest(his)
     if len(los) > 1 and any(rays[i] @ rays[lo] < 0 for i in los):
         # antiparallel rays on both ends: a half-plane; lo is the one with the others ccw of it
-        lo = next(i for i in los if all(_cross(rays[i], rays[j]) >= 0 or rays[i] @ rays[j] > 0
-                                        for j in idx))
+        lo = next(i for i in los if all(_cross(rays[i], rays[j]) >= 0 or rays[i] @ rays[j] > 0 for j in idx))
     return lo, hi
 
 
@@ -174,7 +174,7 @@ def least_torque_solution(Fd, rays, idx):
     best, cost = None, math.inf
     for k, i in enumerate(idx):
         a = rays[i]
-        for j in idx[k + 1:]:
+        for j in idx[k + 1 :]:
             b = rays[j]
             den = _cross(a, b)
             if abs(den) <= _PARALLEL_RTOL * np.linalg.norm(a) * np.linalg.norm(b):
@@ -223,8 +223,7 @@ def approximate(Fd, J, C, shaft_rate, hand_force, stick_threshold, enabled=None)
     return approximate_from_signs(Fd, R, signs)
 
 
-def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay,
-                enabled=None):
+def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay, enabled=None):
     """Allocation-free fast path of `approximate` for the control loop (plain floats).
 
     Args:
@@ -325,8 +324,9 @@ def constrain_m(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay
 
 def _longer_same(ax, ay, i, j) -> bool:
     """Ray i replaces candidate j: same direction and longer."""
-    return ax[i] * ax[j] + ay[i] * ay[j] > 0.0 and \
-        ax[i] * ax[i] + ay[i] * ay[i] > ax[j] * ax[j] + ay[j] * ay[j]
+    return (
+        ax[i] * ax[j] + ay[i] * ay[j] > 0.0 and ax[i] * ax[i] + ay[i] * ay[i] > ax[j] * ax[j] + ay[j] * ay[j]
+    )
 
 
 def _exact(fdx, fdy, ax, ay, nz, nr, tau_out, rx, ry):
@@ -370,8 +370,12 @@ def _exact(fdx, fdy, ax, ay, nz, nr, tau_out, rx, ry):
 def _fallback(fdx, fdy, rx, ry, ax, ay):
     """The rare degenerate cones, through the numpy reference (rays already signed)."""
     R = np.column_stack([rx, ry])
-    signs = np.array([0.0 if (x == 0.0 and y == 0.0) else (1.0 if x * r1 + y * r2 > 0 else -1.0)
-                      for x, y, r1, r2 in zip(ax, ay, rx, ry)])
+    signs = np.array(
+        [
+            0.0 if (x == 0.0 and y == 0.0) else (1.0 if x * r1 + y * r2 > 0 else -1.0)
+            for x, y, r1, r2 in zip(ax, ay, rx, ry)
+        ]
+    )
     return approximate_from_signs(np.array([fdx, fdy]), R, signs)
 
 

@@ -77,11 +77,18 @@ class FiveBarGeometry:
         a = tuple(float(np.linalg.norm(elbows[i] - bases[i])) for i in range(2))
         b = tuple(float(np.linalg.norm(tips[i] - elbows[i])) for i in range(2))
         theta0 = tuple(_angle(elbows[i] - bases[i]) for i in range(2))
-        side = tuple(math.copysign(1.0, _cross(tips[0] - bases[i], elbows[i] - bases[i]))
-                     for i in range(2))
+        side = tuple(math.copysign(1.0, _cross(tips[0] - bases[i], elbows[i] - bases[i])) for i in range(2))
         branch = math.copysign(1.0, _cross(elbows[1] - elbows[0], tips[0] - elbows[0]))
-        return cls(base_m=bases, proximal_m=a, distal_m=b, theta0_rad=theta0, elbow_side=side,
-                   home_handle_m=tips[0].copy(), branch=branch, coupling=brake_coupling(model))
+        return cls(
+            base_m=bases,
+            proximal_m=a,
+            distal_m=b,
+            theta0_rad=theta0,
+            elbow_side=side,
+            home_handle_m=tips[0].copy(),
+            branch=branch,
+            coupling=brake_coupling(model),
+        )
 
     def elbows(self, q) -> np.ndarray:
         """Elbow positions E_1, E_2 (2×2, rows) for base joint angles q."""
@@ -118,8 +125,9 @@ class FiveBarGeometry:
         """
         q = np.empty(2)
         for i in range(2):
-            e = _elbow(self.base_m[i], np.asarray(p, float), self.proximal_m[i],
-                       self.distal_m[i], self.elbow_side[i])
+            e = _elbow(
+                self.base_m[i], np.asarray(p, float), self.proximal_m[i], self.distal_m[i], self.elbow_side[i]
+            )
             q[i] = _wrap(_angle(e - self.base_m[i]) - self.theta0_rad[i])
         return q
 

@@ -36,21 +36,33 @@ def device_kind(model: mujoco.MjModel) -> str:
     Raises:
       ValueError: the model is neither (it lacks the names docs/devices.md lists).
     """
+
     def has(kind, name):
         return mujoco.mj_name2id(model, kind, name) >= 0
 
     obj = mujoco.mjtObj
-    if not (has(obj.mjOBJ_SITE, "handle") and has(obj.mjOBJ_JOINT, "j1")
-            and has(obj.mjOBJ_JOINT, "j2") and has(obj.mjOBJ_TENDON, "brake1")):
-        raise ValueError("the device model needs site 'handle', joints 'j1', 'j2' and tendons "
-                         "'brake1' … 'brakeM' (docs/devices.md)")
+    if not (
+        has(obj.mjOBJ_SITE, "handle")
+        and has(obj.mjOBJ_JOINT, "j1")
+        and has(obj.mjOBJ_JOINT, "j2")
+        and has(obj.mjOBJ_TENDON, "brake1")
+    ):
+        raise ValueError(
+            "the device model needs site 'handle', joints 'j1', 'j2' and tendons "
+            "'brake1' … 'brakeM' (docs/devices.md)"
+        )
     if has(obj.mjOBJ_BODY, "link1") and has(obj.mjOBJ_BODY, "link2"):
         return ARM
-    if (has(obj.mjOBJ_EQUALITY, "closure") and has(obj.mjOBJ_JOINT, "elbow1")
-            and has(obj.mjOBJ_JOINT, "elbow2")):
+    if (
+        has(obj.mjOBJ_EQUALITY, "closure")
+        and has(obj.mjOBJ_JOINT, "elbow1")
+        and has(obj.mjOBJ_JOINT, "elbow2")
+    ):
         return FIVE_BAR
-    raise ValueError("the device model is neither the coupled tendon arm (bodies 'link1', "
-                     "'link2') nor a five-bar (equality 'closure', joints 'elbow1', 'elbow2')")
+    raise ValueError(
+        "the device model is neither the coupled tendon arm (bodies 'link1', "
+        "'link2') nor a five-bar (equality 'closure', joints 'elbow1', 'elbow2')"
+    )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -112,14 +124,22 @@ def _arm(model, C, qadr, dadr) -> Kinematics:
 
     def fj(q1, q2):
         s1, c1, s12, c12 = sin(q1), cos(q1), sin(q1 + q2), cos(q1 + q2)
-        return (bx + l1 * c1 + l2 * c12, by + l1 * s1 + l2 * s12,
-                -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12)
+        return (
+            bx + l1 * c1 + l2 * c12,
+            by + l1 * s1 + l2 * s12,
+            -l1 * s1 - l2 * s12,
+            -l2 * s12,
+            l1 * c1 + l2 * c12,
+            l2 * c12,
+        )
 
     def reach_error(p):
         reach = math.hypot(p[0] - bx, p[1] - by)
         if not abs(l1 - l2) + 1e-6 < reach < l1 + l2 - 1e-6:
-            return (f"position ({p[0]:g}, {p[1]:g}) is out of reach ({reach:.4f} m from the "
-                    f"base, reachable {abs(l1 - l2):.4f}..{l1 + l2:.4f} m)")
+            return (
+                f"position ({p[0]:g}, {p[1]:g}) is out of reach ({reach:.4f} m from the "
+                f"base, reachable {abs(l1 - l2):.4f}..{l1 + l2:.4f} m)"
+            )
         return None
 
     def qpos_at(p):
@@ -134,9 +154,16 @@ def _arm(model, C, qadr, dadr) -> Kinematics:
         out[list(qadr)] = (q1, q2)
         return out
 
-    return Kinematics(ARM, C, qadr, dadr, fj, qpos_at,
-                      f"coupled tendon arm, l1 = {l1:g} m, l2 = {l2:g} m, base ({bx:g}, {by:g}) m",
-                      reach_error)
+    return Kinematics(
+        ARM,
+        C,
+        qadr,
+        dadr,
+        fj,
+        qpos_at,
+        f"coupled tendon arm, l1 = {l1:g} m, l2 = {l2:g} m, base ({bx:g}, {by:g}) m",
+        reach_error,
+    )
 
 
 # Poses closer than this to a singularity are refused as "out of the workspace": the
@@ -194,14 +221,15 @@ def _five_bar(model, C, qadr, dadr) -> Kinematics:
             wx, wy = px - ex, py - ey  # distal link, elbow to handle
             sine = abs((ex - ax) * wy - (ey - ay) * wx) / (a * math.hypot(wx, wy))
             if sine < MIN_SERIAL_SINE:
-                return (f"position ({px:g}, {py:g}) is near a serial singularity (chain {i + 1} "
-                        "almost straight or folded)")
+                return (
+                    f"position ({px:g}, {py:g}) is near a serial singularity (chain {i + 1} "
+                    "almost straight or folded)"
+                )
             d.append((wx, wy))
         (x1, y1), (x2, y2) = d
         cos = (x1 * x2 + y1 * y2) / (math.hypot(x1, y1) * math.hypot(x2, y2))
         if abs(cos) > cos_max:
-            return (f"position ({px:g}, {py:g}) is within {MIN_TRANSMISSION_DEG:g}° of a "
-                    "parallel singularity")
+            return f"position ({px:g}, {py:g}) is within {MIN_TRANSMISSION_DEG:g}° of a parallel singularity"
         return None
 
     def qpos_at(p):
@@ -211,6 +239,13 @@ def _five_bar(model, C, qadr, dadr) -> Kinematics:
         return geo.qpos(model, p)
 
     return Kinematics(
-        FIVE_BAR, C, qadr, dadr, fj, qpos_at,
+        FIVE_BAR,
+        C,
+        qadr,
+        dadr,
+        fj,
+        qpos_at,
         f"five-bar, bases ({a1x:g}, {a1y:g}) and ({a2x:g}, {a2y:g}) m, proximal {p1:g}/{p2:g} m, "
-        f"distal {b1:g}/{b2:g} m", reach_error)
+        f"distal {b1:g}/{b2:g} m",
+        reach_error,
+    )

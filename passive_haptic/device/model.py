@@ -47,17 +47,29 @@ class Physics(mjcf.Physics):
 
 
 # [device] keys that edit the MJCF tree, and how.
-def _set_base(root, v): root.find("body", "base").pos = [v[0], v[1], 0.0]
+def _set_base(root, v):
+    root.find("body", "base").pos = [v[0], v[1], 0.0]
+
+
 def _set_l1(root, v):
     root.find("geom", "link1_geom").fromto = [0, 0, 0, v, 0, 0]
     root.find("body", "link2").pos = [v, 0, 0]
+
+
 def _set_l2(root, v):
     root.find("geom", "link2_geom").fromto = [0, 0, 0, v, 0, 0]
     root.find("body", "handle").pos = [v, 0, 0]
-def _set_k1(root, v): root.find("tendon", "brake1").joint[0].coef = v
+
+
+def _set_k1(root, v):
+    root.find("tendon", "brake1").joint[0].coef = v
+
+
 def _set_k2(root, v):
     for entry in root.find("tendon", "brake2").joint:
         entry.coef = v
+
+
 def _set_armature(root, v):
     for name in BRAKES:
         root.find("tendon", name).armature = v
@@ -81,8 +93,7 @@ _NEEDED = "body base, geom link1_geom, body link2, geom link2_geom, body handle,
 
 def _user_device_keys(scenario) -> dict:
     """The [device] tree edits of the keys the scenario file itself sets (the model has the rest)."""
-    return {name: getattr(scenario.device, name) for name in _TREE_EDITS
-            if name in scenario.device_keys_set}
+    return {name: getattr(scenario.device, name) for name in _TREE_EDITS if name in scenario.device_keys_set}
 
 
 def build_mjcf(scenario) -> mjcf.RootElement:
@@ -106,9 +117,12 @@ def _mjcf_tree(path: pathlib.Path, edits: dict, source: str) -> mjcf.RootElement
                 raise ScenarioError(
                     f"{source}: 'device.{name}': this key edits the coupled tendon arm's model; "
                     f"{path} is another device: change its dimensions in the model file "
-                    "(docs/devices.md)") from None
-            raise ScenarioError(f"{source}: 'device.{name}': the model {path} "
-                                f"lacks an element this key edits (the device needs: {_NEEDED})") from None
+                    "(docs/devices.md)"
+                ) from None
+            raise ScenarioError(
+                f"{source}: 'device.{name}': the model {path} "
+                f"lacks an element this key edits (the device needs: {_NEEDED})"
+            ) from None
     return root
 
 
@@ -147,11 +161,16 @@ def model_values(model: mujoco.MjModel) -> dict:
     except KeyError as err:
         raise ScenarioError(f"the device model lacks an element ({err}); it needs: {_NEEDED}") from None
     return {
-        "base_m": geo.base_m, "link1_length_m": geo.link1_m, "link2_length_m": geo.link2_m,
-        "link1_mass_kg": mass["link1"], "link2_mass_kg": mass["link2"],
+        "base_m": geo.base_m,
+        "link1_length_m": geo.link1_m,
+        "link2_length_m": geo.link2_m,
+        "link1_mass_kg": mass["link1"],
+        "link2_mass_kg": mass["link2"],
         "handle_mass_kg": mass["handle"],
-        "reduction_ratio_1": float(geo.coupling[0, 0]), "reduction_ratio_2": float(geo.coupling[1, 0]),
-        "brake_armature_kg_m2": armature, "timestep_s": float(model.opt.timestep),
+        "reduction_ratio_1": float(geo.coupling[0, 0]),
+        "reduction_ratio_2": float(geo.coupling[1, 0]),
+        "brake_armature_kg_m2": armature,
+        "timestep_s": float(model.opt.timestep),
         "noslip_iterations": int(model.opt.noslip_iterations),
     }
 
@@ -161,12 +180,14 @@ def _five_bar_values(model: mujoco.MjModel) -> dict:
 
     geo = FiveBarGeometry.from_model(model)
     base = geo.base_m.mean(axis=0)
-    mass = {name: float(model.body_mass[model.body(name).id])
-            for name in ("proximal1", "distal1", "handle")}
+    mass = {name: float(model.body_mass[model.body(name).id]) for name in ("proximal1", "distal1", "handle")}
     return {
-        "base_m": (float(base[0]), float(base[1])), "link1_length_m": geo.proximal_m[0],
-        "link2_length_m": geo.distal_m[0], "link1_mass_kg": mass["proximal1"],
-        "link2_mass_kg": mass["distal1"], "handle_mass_kg": mass["handle"],
+        "base_m": (float(base[0]), float(base[1])),
+        "link1_length_m": geo.proximal_m[0],
+        "link2_length_m": geo.distal_m[0],
+        "link1_mass_kg": mass["proximal1"],
+        "link2_mass_kg": mass["distal1"],
+        "handle_mass_kg": mass["handle"],
         "reduction_ratio_1": float(geo.coupling[0, 0]),
         "reduction_ratio_2": float(geo.coupling[1, 1]),
         "brake_armature_kg_m2": float(model.tendon_armature[model.tendon("brake1").id]),
@@ -257,7 +278,9 @@ class DeviceGeometry:
             adr, num = int(model.tendon_adr[tid]), int(model.tendon_num[tid])
             for w in range(adr, adr + num):
                 coupling[row, joint_col[int(model.wrap_objid[w])]] += model.wrap_prm[w]
-        return cls(base_m=(float(base[0]), float(base[1])),
-                   link1_m=float(np.hypot(link2[0], link2[1])),
-                   link2_m=float(np.hypot(handle[0], handle[1])),
-                   coupling=coupling)
+        return cls(
+            base_m=(float(base[0]), float(base[1])),
+            link1_m=float(np.hypot(link2[0], link2[1])),
+            link2_m=float(np.hypot(handle[0], handle[1])),
+            coupling=coupling,
+        )

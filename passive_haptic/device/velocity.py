@@ -111,8 +111,15 @@ class Levant:
         return self.z1
 
 
-def make(kind: str, dt_s: float, *, cutoff_hz: float = 50.0, band: float = 1e-4,
-         max_window: int = 16, accel_bound: float = 1e3):
+def make(
+    kind: str,
+    dt_s: float,
+    *,
+    cutoff_hz: float = 50.0,
+    band: float = 1e-4,
+    max_window: int = 16,
+    accel_bound: float = 1e3,
+):
     """An estimator by name (`ESTIMATORS`)."""
     if kind == "filtered_difference":
         return FilteredDifference(dt_s, cutoff_hz)

@@ -18,8 +18,7 @@ def _on_the_arm(path) -> bool:
     return str(model).startswith("coupled_tendon_arm/")
 
 
-ALL_TASKS = tuple(sorted(name for name, path in _resources.shipped_scenarios().items()
-                         if _on_the_arm(path)))
+ALL_TASKS = tuple(sorted(name for name, path in _resources.shipped_scenarios().items() if _on_the_arm(path)))
 
 
 def load(task, seed=None, overrides=None, ticks_per_step=1, **reward):

@@ -10,7 +10,10 @@ import pathlib
 
 from passive_haptic.environments import operators, surface_operators, walls
 from passive_haptic.environments.surface_operators import (  # noqa: F401  (re-exported)
-    path_leaves_workspace, reference_of, workspace_message)
+    path_leaves_workspace,
+    reference_of,
+    workspace_message,
+)
 
 
 def make(scenario, wall: walls.Wall | None = None):

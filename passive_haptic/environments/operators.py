@@ -49,8 +49,7 @@ class Impedance(Operator):
 
     def force(self, t, x, y, vx, vy):
         rx, ry = self.reference(t)
-        return self._saturate(self.k * (rx - x) - self.damping * vx,
-                              self.k * (ry - y) - self.damping * vy)
+        return self._saturate(self.k * (rx - x) - self.damping * vx, self.k * (ry - y) - self.damping * vy)
 
 
 class Slide(Impedance):
@@ -114,4 +113,3 @@ class Profile(Operator):
 
 
 KINDS = {"slide": Slide, "pullout": Pullout, "profile": Profile}
-

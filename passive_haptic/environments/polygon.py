@@ -11,7 +11,13 @@ import numpy as np
 from passive_haptic.environments.polygon_checks import cross as _cross
 from passive_haptic.environments.polygon_checks import segments_intersect as _segments_intersect
 from passive_haptic.environments.wall_base import (
-    _DEFAULTS, _REPEAT_TOLERANCE_M, Wall, _get, _sense_sign, _vec2)
+    _DEFAULTS,
+    _REPEAT_TOLERANCE_M,
+    Wall,
+    _get,
+    _sense_sign,
+    _vec2,
+)
 from passive_haptic.scenario.schema import WALL_SIDES as SIDES
 
 
@@ -29,8 +35,11 @@ class Polygon(Wall):
 
     @classmethod
     def from_section(cls, section: Any) -> "Polygon":
-        return cls(vertices_m=_get(section, "vertices_m", _DEFAULTS["vertices_m"]),
-                   side=_get(section, "side", "outside"), **cls._common(section))
+        return cls(
+            vertices_m=_get(section, "vertices_m", _DEFAULTS["vertices_m"]),
+            side=_get(section, "side", "outside"),
+            **cls._common(section),
+        )
 
     def _validate_geometry(self) -> None:
         key = "vertices_m"
@@ -44,8 +53,10 @@ class Polygon(Wall):
         for i in range(n):
             for j in range(i + 1, n):
                 if math.dist(verts[i], verts[j]) <= _REPEAT_TOLERANCE_M:
-                    raise ValueError(f"'wall.{key}': vertices {i} and {j} repeat the point "
-                                     f"[{verts[i][0]:g}, {verts[i][1]:g}]")
+                    raise ValueError(
+                        f"'wall.{key}': vertices {i} and {j} repeat the point "
+                        f"[{verts[i][0]:g}, {verts[i][1]:g}]"
+                    )
         for i in range(n):
             for j in range(i + 1, n):
                 a, b = verts[i], verts[(i + 1) % n]
@@ -54,22 +65,31 @@ class Polygon(Wall):
                 if adjacent:
                     # Adjacent edges share one vertex; they may only meet there (no fold-back).
                     shared, p, q = (b, a, d) if j == i + 1 else (a, b, c)
-                    if (_cross(shared, p, q) == 0.0 and
-                            (p[0] - shared[0]) * (q[0] - shared[0])
-                            + (p[1] - shared[1]) * (q[1] - shared[1]) > 0.0):
-                        raise ValueError(f"'wall.{key}' is not simple: edges {i} and {j} "
-                                         "overlap (the outline folds back on itself)")
+                    if (
+                        _cross(shared, p, q) == 0.0
+                        and (p[0] - shared[0]) * (q[0] - shared[0]) + (p[1] - shared[1]) * (q[1] - shared[1])
+                        > 0.0
+                    ):
+                        raise ValueError(
+                            f"'wall.{key}' is not simple: edges {i} and {j} "
+                            "overlap (the outline folds back on itself)"
+                        )
                 elif _segments_intersect(a, b, c, d):
-                    raise ValueError(f"'wall.{key}' is not simple: edge {i} "
-                                     f"(vertex {i} to {(i + 1) % n}) crosses edge {j} "
-                                     f"(vertex {j} to {(j + 1) % n})")
-        area2 = sum(verts[i][0] * verts[(i + 1) % n][1] - verts[(i + 1) % n][0] * verts[i][1]
-                    for i in range(n))
+                    raise ValueError(
+                        f"'wall.{key}' is not simple: edge {i} "
+                        f"(vertex {i} to {(i + 1) % n}) crosses edge {j} "
+                        f"(vertex {j} to {(j + 1) % n})"
+                    )
+        area2 = sum(
+            verts[i][0] * verts[(i + 1) % n][1] - verts[(i + 1) % n][0] * verts[i][1] for i in range(n)
+        )
         if area2 <= 0.0:
-            raise ValueError(f"'wall.{key}' must be counter-clockwise (signed area "
-                             f"{area2 / 2:.4g} m² ≤ 0); reverse the vertex order")
+            raise ValueError(
+                f"'wall.{key}' must be counter-clockwise (signed area "
+                f"{area2 / 2:.4g} m² ≤ 0); reverse the vertex order"
+            )
         if self.side not in SIDES:
-            raise ValueError(f"'wall.side' must be \"outside\" or \"inside\", got {self.side!r}")
+            raise ValueError(f'\'wall.side\' must be "outside" or "inside", got {self.side!r}')
         self.vertices_m = verts
         self._s = 1.0 if self.side == "outside" else -1.0
         edges, cum = [], [0.0]
@@ -79,8 +99,7 @@ class Polygon(Wall):
             ex, ey = bx - ax, by - ay
             length = math.sqrt(ex * ex + ey * ey)
             # Edge tuple: start, direction, 1/|e|², polygon-outward unit normal, |e|.
-            edges.append((ax, ay, ex, ey, 1.0 / (ex * ex + ey * ey), ey / length, -ex / length,
-                          length))
+            edges.append((ax, ay, ex, ey, 1.0 / (ex * ex + ey * ey), ey / length, -ex / length, length))
             cum.append(cum[-1] + length)
         self._edges = tuple(edges)
         self._cum = tuple(cum)
@@ -92,8 +111,7 @@ class Polygon(Wall):
             before, after = edges[j - 1], edges[j]
             sx, sy = before[5] + after[5], before[6] + after[6]
             norm = math.sqrt(sx * sx + sy * sy)
-            bis.append((sx, sy, sx / norm, sy / norm) if norm > 0 else
-                       (sx, sy, before[5], before[6]))
+            bis.append((sx, sy, sx / norm, sy / norm) if norm > 0 else (sx, sy, before[5], before[6]))
         self._bisectors = tuple(bis)
         self._A = np.array(verts)
         self._E = np.array([(e[2], e[3]) for e in edges])
@@ -196,5 +214,4 @@ class Polygon(Wall):
             i += 1
         ax, ay, ex, ey, _inv, nx, ny, length = self._edges[i]
         u = (s - cum[i]) / length
-        return (ax + u * ex, ay + u * ey, sign * ex / length, sign * ey / length,
-                self._s * nx, self._s * ny)
+        return (ax + u * ex, ay + u * ey, sign * ex / length, sign * ey / length, self._s * nx, self._s * ny)

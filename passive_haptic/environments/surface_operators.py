@@ -173,30 +173,39 @@ def read_replay_csv(path) -> tuple[str, list[float], list[tuple[float, float]]]:
             except ValueError:
                 missing = False
             what = "missing header" if missing else f"unknown header {', '.join(fields)!r}"
-            raise ReplayCSVError(f"{path}: line {number}: {what}; the first row must be "
-                                 f"'{', '.join(PATH_HEADER)}' or '{', '.join(FORCE_HEADER)}'")
+            raise ReplayCSVError(
+                f"{path}: line {number}: {what}; the first row must be "
+                f"'{', '.join(PATH_HEADER)}' or '{', '.join(FORCE_HEADER)}'"
+            )
         if len(fields) != 3:
-            raise ReplayCSVError(f"{path}: line {number}: expected 3 columns "
-                                 f"({', '.join(header)}), got {len(fields)}")
+            raise ReplayCSVError(
+                f"{path}: line {number}: expected 3 columns ({', '.join(header)}), got {len(fields)}"
+            )
         row = []
         for column, (name, field) in enumerate(zip(header, fields), start=1):
             try:
                 value = float(field)
             except ValueError:
-                raise ReplayCSVError(f"{path}: line {number}, column {column} ({name}): "
-                                     f"not a number: {field!r}") from None
+                raise ReplayCSVError(
+                    f"{path}: line {number}, column {column} ({name}): not a number: {field!r}"
+                ) from None
             if not math.isfinite(value):
-                raise ReplayCSVError(f"{path}: line {number}, column {column} ({name}): "
-                                     f"not finite: {field!r}")
+                raise ReplayCSVError(
+                    f"{path}: line {number}, column {column} ({name}): not finite: {field!r}"
+                )
             row.append(value)
         if times and row[0] <= times[-1]:
-            raise ReplayCSVError(f"{path}: line {number}, column 1 (t_s): time {row[0]:g} s is "
-                                 f"not greater than the previous row's {times[-1]:g} s")
+            raise ReplayCSVError(
+                f"{path}: line {number}, column 1 (t_s): time {row[0]:g} s is "
+                f"not greater than the previous row's {times[-1]:g} s"
+            )
         times.append(row[0])
         values.append((row[1], row[2]))
     if header is None:
-        raise ReplayCSVError(f"{path}: missing header (the file has no rows); the first row "
-                             f"must be '{', '.join(PATH_HEADER)}' or '{', '.join(FORCE_HEADER)}'")
+        raise ReplayCSVError(
+            f"{path}: missing header (the file has no rows); the first row "
+            f"must be '{', '.join(PATH_HEADER)}' or '{', '.join(FORCE_HEADER)}'"
+        )
     if not times:
         raise ReplayCSVError(f"{path}: no data rows after the header")
     return kind, times, values
@@ -238,8 +247,9 @@ class Replay(operators.Impedance):
     def force(self, t, x, y, vx, vy):
         if self.kind == "path":
             rx, ry = self._sample(t)
-            return self._saturate(self.k * (rx - x) - self.damping * vx,
-                                  self.k * (ry - y) - self.damping * vy)
+            return self._saturate(
+                self.k * (rx - x) - self.damping * vx, self.k * (ry - y) - self.damping * vy
+            )
         fx, fy = self._sample(t)
         return self._saturate(fx - self.damping * vx, fy - self.damping * vy)
 
@@ -275,9 +285,16 @@ def _out_of_reach(x, y, bx, by, r_min, r_max):
     return not (r_min <= r <= r_max)
 
 
-def path_leaves_workspace(reference: Callable[[float], tuple[float, float]], duration_s: float,
-                          base_m, l1_m: float, l2_m: float, step_s: float = 0.01,
-                          margin_m: float = 0.0, tolerance_s: float = 1e-6) -> float | None:
+def path_leaves_workspace(
+    reference: Callable[[float], tuple[float, float]],
+    duration_s: float,
+    base_m,
+    l1_m: float,
+    l2_m: float,
+    step_s: float = 0.01,
+    margin_m: float = 0.0,
+    tolerance_s: float = 1e-6,
+) -> float | None:
     """First time [s] in [0, duration_s] at which the reference leaves the arm's reach.
 
     The reach is the annulus r_min + margin ≤ |r − base| ≤ r_max − margin about the base, with
@@ -312,12 +329,13 @@ def path_leaves_workspace(reference: Callable[[float], tuple[float, float]], dur
     return None
 
 
-def workspace_message(reference, t_s: float, base_m, l1_m: float, l2_m: float,
-                      key: str = "operator") -> str:
+def workspace_message(reference, t_s: float, base_m, l1_m: float, l2_m: float, key: str = "operator") -> str:
     """A message naming the time, the point and the reach, for an error or a warning."""
     x, y = reference(t_s)
     r = math.hypot(x - base_m[0], y - base_m[1])
     r_min, r_max = reach_annulus(l1_m, l2_m)
-    return (f"'{key}': the hand's reference leaves the workspace at t = {t_s:.3f} s, at "
-            f"[{x:.4f}, {y:.4f}] m, {r:.4f} m from the base [{base_m[0]:g}, {base_m[1]:g}] "
-            f"(reach {r_min:.4f}..{r_max:.4f} m); shorten the run or slow the operator")
+    return (
+        f"'{key}': the hand's reference leaves the workspace at t = {t_s:.3f} s, at "
+        f"[{x:.4f}, {y:.4f}] m, {r:.4f} m from the base [{base_m[0]:g}, {base_m[1]:g}] "
+        f"(reach {r_min:.4f}..{r_max:.4f} m); shorten the run or slow the operator"
+    )

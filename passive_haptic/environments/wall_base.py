@@ -50,9 +50,14 @@ class Wall:
 
     kind = ""
 
-    def __init__(self, stiffness_N_per_m: float = 1.0e7, update_rate_hz: float = 50.0,
-                 damping_N_s_per_m: float = 0.0, friction_coefficient: float = 0.0,
-                 friction_regularization_m_per_s: float = 1e-3):
+    def __init__(
+        self,
+        stiffness_N_per_m: float = 1.0e7,
+        update_rate_hz: float = 50.0,
+        damping_N_s_per_m: float = 0.0,
+        friction_coefficient: float = 0.0,
+        friction_regularization_m_per_s: float = 1e-3,
+    ):
         self.stiffness_N_per_m = stiffness_N_per_m
         self.update_rate_hz = update_rate_hz
         self.damping_N_s_per_m = damping_N_s_per_m
@@ -61,10 +66,11 @@ class Wall:
 
     @staticmethod
     def _common(section: Any) -> dict:
-        out = {"stiffness_N_per_m": _get(section, "stiffness_N_per_m", 1.0e7),
-               "update_rate_hz": _get(section, "update_rate_hz", 50.0)}
-        for name in ("damping_N_s_per_m", "friction_coefficient",
-                     "friction_regularization_m_per_s"):
+        out = {
+            "stiffness_N_per_m": _get(section, "stiffness_N_per_m", 1.0e7),
+            "update_rate_hz": _get(section, "update_rate_hz", 50.0),
+        }
+        for name in ("damping_N_s_per_m", "friction_coefficient", "friction_regularization_m_per_s"):
             out[name] = _get(section, name, _DEFAULTS[name])
         return out
 
@@ -188,4 +194,4 @@ def _sense_sign(sense: str) -> float:
         return 1.0
     if sense == "cw":
         return -1.0
-    raise ValueError(f"'operator.sense' must be \"ccw\" or \"cw\", got {sense!r}")
+    raise ValueError(f'\'operator.sense\' must be "ccw" or "cw", got {sense!r}')

@@ -63,7 +63,14 @@ import numpy as np
 
 from passive_haptic.environments.polygon import Polygon  # noqa: F401 (re-exported)
 from passive_haptic.environments.wall_base import (  # noqa: F401 (Wall and the readers re-exported)
-    _DEFAULTS, _REPEAT_TOLERANCE_M, Wall, _finite, _get, _sense_sign, _vec2)
+    _DEFAULTS,
+    _REPEAT_TOLERANCE_M,
+    Wall,
+    _finite,
+    _get,
+    _sense_sign,
+    _vec2,
+)
 from passive_haptic.scenario.schema import WALL_KINDS as KINDS, WALL_SIDES as SIDES
 
 
@@ -80,8 +87,11 @@ class Plane(Wall):
 
     @classmethod
     def from_section(cls, section: Any) -> "Plane":
-        return cls(point_m=_get(section, "point_m", (0.0, 0.225)),
-                   normal=_get(section, "normal", (0.0, -1.0)), **cls._common(section))
+        return cls(
+            point_m=_get(section, "point_m", (0.0, 0.225)),
+            normal=_get(section, "normal", (0.0, -1.0)),
+            **cls._common(section),
+        )
 
     def _validate_geometry(self) -> None:
         self.point_m = _vec2(self.point_m, "point_m")
@@ -145,9 +155,12 @@ class Circle(Wall):
 
     @classmethod
     def from_section(cls, section: Any) -> "Circle":
-        return cls(center_m=_get(section, "center_m", _DEFAULTS["center_m"]),
-                   radius_m=_get(section, "radius_m", _DEFAULTS["radius_m"]),
-                   side=_get(section, "side", "outside"), **cls._common(section))
+        return cls(
+            center_m=_get(section, "center_m", _DEFAULTS["center_m"]),
+            radius_m=_get(section, "radius_m", _DEFAULTS["radius_m"]),
+            side=_get(section, "side", "outside"),
+            **cls._common(section),
+        )
 
     def _validate_geometry(self) -> None:
         self.center_m = _vec2(self.center_m, "center_m")
@@ -155,7 +168,7 @@ class Circle(Wall):
         if self.radius_m <= 0.0:
             raise ValueError(f"'wall.radius_m' must be > 0, got {self.radius_m:g}")
         if self.side not in SIDES:
-            raise ValueError(f"'wall.side' must be \"outside\" or \"inside\", got {self.side!r}")
+            raise ValueError(f'\'wall.side\' must be "outside" or "inside", got {self.side!r}')
         self._cx, self._cy = self.center_m
         self._r = self.radius_m
         self._s = 1.0 if self.side == "outside" else -1.0  # g = s (d − R), n_d = s (x − c)/d
@@ -181,8 +194,7 @@ class Circle(Wall):
         s = self._s
         g = s * (d - self._r)
         safe = np.where(d > 0.0, d, 1.0)
-        n = np.column_stack((np.where(d > 0.0, s * dx / safe, s),
-                             np.where(d > 0.0, s * dy / safe, 0.0)))
+        n = np.column_stack((np.where(d > 0.0, s * dx / safe, s), np.where(d > 0.0, s * dy / safe, 0.0)))
         return g, n
 
     @property
@@ -200,9 +212,14 @@ class Circle(Wall):
         sign = _sense_sign(sense)
         a = s / self._r
         ux, uy = math.cos(a), math.sin(a)
-        return (self._cx + self._r * ux, self._cy + self._r * uy, -sign * uy, sign * ux,
-                self._s * ux, self._s * uy)
-
+        return (
+            self._cx + self._r * ux,
+            self._cy + self._r * uy,
+            -sign * uy,
+            sign * ux,
+            self._s * ux,
+            self._s * uy,
+        )
 
 
 _CLASSES: dict[str, type[Plane | Circle | Polygon]] = {"plane": Plane, "circle": Circle, "polygon": Polygon}
@@ -223,7 +240,9 @@ def make_wall(section: Any) -> Wall:
 def check_start(walls, start_m, key: str = "operator.start_m") -> None:
     """Raises ValueError naming `key` when the start lies inside (or on) any of `walls`."""
     x, y = float(start_m[0]), float(start_m[1])
-    for wall in ([walls] if isinstance(walls, Wall) else walls):
+    for wall in [walls] if isinstance(walls, Wall) else walls:
         if wall.contains(x, y):
-            raise ValueError(f"'{key}' is inside the wall ({wall.kind}; [{x:g}, {y:g}] is "
-                             f"{max(0.0, -wall.gap(x, y)):.4g} m deep); start in free space")
+            raise ValueError(
+                f"'{key}' is inside the wall ({wall.kind}; [{x:g}, {y:g}] is "
+                f"{max(0.0, -wall.gap(x, y)):.4g} m deep); start in free space"
+            )

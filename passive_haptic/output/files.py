@@ -16,8 +16,7 @@ import tempfile
 from passive_haptic.errors import ScenarioError
 
 
-def check_target(path: str | os.PathLike, suffix: str | None = None,
-                 option: str = "") -> pathlib.Path:
+def check_target(path: str | os.PathLike, suffix: str | None = None, option: str = "") -> pathlib.Path:
     """Checks that an output file can be written, so a bad name fails before a long run.
 
     Args:

@@ -61,15 +61,16 @@ def check_signals_target(path: str | pathlib.Path) -> pathlib.Path:
     path = pathlib.Path(path)
     suffix = path.suffix.lower()
     if suffix not in SUFFIXES:
-        raise ScenarioError(f"--signals {path}: written as CSV or Parquet; give a .csv or "
-                            ".parquet name")
+        raise ScenarioError(f"--signals {path}: written as CSV or Parquet; give a .csv or .parquet name")
     check_target(path, option="--signals")
     if suffix == ".parquet":
         try:
             import pyarrow  # noqa: F401
         except ImportError:
-            raise ScenarioError(f"--signals {path}: Parquet needs pyarrow, which is not "
-                                "installed; use a .csv name or `pip install pyarrow`") from None
+            raise ScenarioError(
+                f"--signals {path}: Parquet needs pyarrow, which is not "
+                "installed; use a .csv name or `pip install pyarrow`"
+            ) from None
     return path
 
 
@@ -78,8 +79,11 @@ def write_signals(path: str | pathlib.Path, rec: Recording) -> None:
     path = check_signals_target(path)
     names = column_names()
     table = rec.table[: rec.n]
-    assert table.shape[1] == len(names) == max(
-        (c.stop if isinstance(c, slice) else c + 1) for c in COLUMNS.values())
+    assert (
+        table.shape[1]
+        == len(names)
+        == max((c.stop if isinstance(c, slice) else c + 1) for c in COLUMNS.values())
+    )
     with atomic_path(path) as tmp:
         if path.suffix.lower() == ".parquet":
             import pyarrow as pa

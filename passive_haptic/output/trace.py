@@ -105,28 +105,37 @@ REFERENCE_LABELS = ("R1+", "R1-", "R2+", "R2-")
 SCALARS = {
     "device/brake1/torque_N_m": (
         ("brake_command_N_m", 0, (120, 120, 255), "commanded τ1 [N·m]"),
-        ("brake_torque_N_m", 0, (30, 30, 200), "actual τ1 [N·m]")),
+        ("brake_torque_N_m", 0, (30, 30, 200), "actual τ1 [N·m]"),
+    ),
     "device/brake1/shaft_speed_rad_per_s": (
         ("shaft_rate_rad_per_s", 0, (30, 30, 200), "ωB1 [rad/s]"),
-        ("shaft_rate_est_rad_per_s", 0, (140, 140, 230), "ωB1 est. [rad/s]")),
+        ("shaft_rate_est_rad_per_s", 0, (140, 140, 230), "ωB1 est. [rad/s]"),
+    ),
     "device/brake2/torque_N_m": (
         ("brake_command_N_m", 1, (255, 140, 120), "commanded τ2 [N·m]"),
-        ("brake_torque_N_m", 1, (200, 40, 30), "actual τ2 [N·m]")),
+        ("brake_torque_N_m", 1, (200, 40, 30), "actual τ2 [N·m]"),
+    ),
     "device/brake2/shaft_speed_rad_per_s": (
         ("shaft_rate_rad_per_s", 1, (200, 40, 30), "ωB2 [rad/s]"),
-        ("shaft_rate_est_rad_per_s", 1, (230, 140, 130), "ωB2 est. [rad/s]")),
+        ("shaft_rate_est_rad_per_s", 1, (230, 140, 130), "ωB2 est. [rad/s]"),
+    ),
     "device/brake_energy_J": (("brake_energy_J", None, (90, 90, 90), "brake energy [J]"),),
     "controller/alpha": (("alpha", None, (20, 140, 60), "α"),),
     "controller/passivity_J": (("passivity_J", None, (120, 40, 160), "passivity W [J]"),),
-    "controller/region": (("region", None, (100, 100, 100),
-                           "region (0 none, 1 I, 2 II, 3 active)"),),
+    "controller/region": (("region", None, (100, 100, 100), "region (0 none, 1 I, 2 II, 3 active)"),),
     "wall/penetration_m": (("penetration_m", None, (200, 40, 30), "δ [m]"),),
-    "wall/desired_force_N": (("desired_force_N", 0, (230, 120, 0), "Fd x [N]"),
-                             ("desired_force_N", 1, (150, 80, 0), "Fd y [N]")),
-    "operator/hand_force_N": (("hand_force_N", 0, (0, 120, 200), "Fhx [N]"),
-                              ("hand_force_N", 1, (0, 60, 120), "Fhy [N]")),
-    "handle/position_m": (("handle_pos_m", 0, (60, 60, 60), "x [m]"),
-                          ("handle_pos_m", 1, (140, 140, 140), "y [m]")),
+    "wall/desired_force_N": (
+        ("desired_force_N", 0, (230, 120, 0), "Fd x [N]"),
+        ("desired_force_N", 1, (150, 80, 0), "Fd y [N]"),
+    ),
+    "operator/hand_force_N": (
+        ("hand_force_N", 0, (0, 120, 200), "Fhx [N]"),
+        ("hand_force_N", 1, (0, 60, 120), "Fhy [N]"),
+    ),
+    "handle/position_m": (
+        ("handle_pos_m", 0, (60, 60, 60), "x [m]"),
+        ("handle_pos_m", 1, (140, 140, 140), "y [m]"),
+    ),
 }
 DERIVED = {  # entity: ((colour, series name),), computed by `scalar_series`
     "device/brake1/stuck": (((30, 30, 200), "brake 1 stuck (1 = stuck)"),),
@@ -155,38 +164,66 @@ def _styles() -> list:
     """(entity, archetype) styles that do not depend on the run."""
     styles: list[tuple[str, Any]] = [("world", rr.Transform3D(scale=[1.0, -1.0, 1.0]))]
     for entity, series in SCALARS.items():
-        styles.append((entity, rr.SeriesLines(colors=[s[2] for s in series],
-                                              names=[s[3] for s in series],
-                                              widths=[1.5] * len(series))))
+        styles.append(
+            (
+                entity,
+                rr.SeriesLines(
+                    colors=[s[2] for s in series], names=[s[3] for s in series], widths=[1.5] * len(series)
+                ),
+            )
+        )
     for entity, derived in DERIVED.items():
-        styles.append((entity, rr.SeriesLines(colors=[s[0] for s in derived],
-                                              names=[s[1] for s in derived],
-                                              widths=[1.5] * len(derived))))
-    styles.extend([
-        ("world/arm", rr.LineStrips2D.from_fields(colors=[(140, 150, 170)], radii=[0.006])),
-        ("world/arm", rr.Points2D.from_fields(colors=[(60, 60, 60)], radii=[0.008])),
-        ("world/handle", rr.Points2D.from_fields(colors=[(230, 115, 25)], radii=[0.010])),
-        *((entity, rr.Arrows2D.from_fields(colors=[color], radii=[0.0015],
-                                           labels=[entity.rsplit("/", 1)[1]]))
-          for entity, (_, color) in FORCE_ARROWS.items()),
-        ("world/handle/fme/quadrants",
-         rr.LineStrips2D.from_fields(colors=QUADRANT_COLORS, radii=[0.0006],
-                                     labels=[f"passive FME {i + 1}" for i in range(4)])),
-        ("world/handle/fme/available",
-         rr.LineStrips2D.from_fields(colors=[(20, 20, 20)], radii=[0.0015],
-                                     labels=["available passive FME"])),
-        ("world/handle/fme/reference",
-         rr.Arrows2D.from_fields(colors=[(40, 40, 40)], radii=[0.0008],
-                                 labels=list(REFERENCE_LABELS))),
-    ])
+        styles.append(
+            (
+                entity,
+                rr.SeriesLines(
+                    colors=[s[0] for s in derived], names=[s[1] for s in derived], widths=[1.5] * len(derived)
+                ),
+            )
+        )
+    styles.extend(
+        [
+            ("world/arm", rr.LineStrips2D.from_fields(colors=[(140, 150, 170)], radii=[0.006])),
+            ("world/arm", rr.Points2D.from_fields(colors=[(60, 60, 60)], radii=[0.008])),
+            ("world/handle", rr.Points2D.from_fields(colors=[(230, 115, 25)], radii=[0.010])),
+            *(
+                (
+                    entity,
+                    rr.Arrows2D.from_fields(
+                        colors=[color], radii=[0.0015], labels=[entity.rsplit("/", 1)[1]]
+                    ),
+                )
+                for entity, (_, color) in FORCE_ARROWS.items()
+            ),
+            (
+                "world/handle/fme/quadrants",
+                rr.LineStrips2D.from_fields(
+                    colors=QUADRANT_COLORS, radii=[0.0006], labels=[f"passive FME {i + 1}" for i in range(4)]
+                ),
+            ),
+            (
+                "world/handle/fme/available",
+                rr.LineStrips2D.from_fields(
+                    colors=[(20, 20, 20)], radii=[0.0015], labels=["available passive FME"]
+                ),
+            ),
+            (
+                "world/handle/fme/reference",
+                rr.Arrows2D.from_fields(colors=[(40, 40, 40)], radii=[0.0008], labels=list(REFERENCE_LABELS)),
+            ),
+        ]
+    )
     return styles
 
 
 def _static_chunk(entity: str, archetype) -> "rr.chunk.Chunk":
     """One static row of `archetype` at `entity`, as `log(..., static=True)` would send it."""
-    columns = [rr.ComponentColumn(b.component_descriptor(), b,
-                                  offsets=np.array([0, len(b.as_arrow_array())], np.int32))
-               for b in archetype.as_component_batches()]
+    columns = [
+        rr.ComponentColumn(
+            b.component_descriptor(), b, offsets=np.array([0, len(b.as_arrow_array())], np.int32)
+        )
+        for b in archetype.as_component_batches()
+    ]
     return rr.chunk.Chunk.from_columns(entity, indexes=[], columns=columns)
 
 
@@ -216,25 +253,31 @@ _STRIP_TYPES: list = []
 def _strips(strips: np.ndarray) -> _Arrow:
     """(k, m, 2) points → k line strips of m points, as one arrow array (no per-strip loop)."""
     if not _STRIP_TYPES:  # the component's arrow types, from the SDK itself
-        _STRIP_TYPES.extend([rr.components.LineStrip2DBatch([[[0.0, 0.0], [1.0, 1.0]]])
-                             .as_arrow_array().type,
-                             rr.components.Position2DBatch([[0.0, 0.0]]).as_arrow_array().type])
+        _STRIP_TYPES.extend(
+            [
+                rr.components.LineStrip2DBatch([[[0.0, 0.0], [1.0, 1.0]]]).as_arrow_array().type,
+                rr.components.Position2DBatch([[0.0, 0.0]]).as_arrow_array().type,
+            ]
+        )
     strip_type, point_type = _STRIP_TYPES
     k, m = strips.shape[:2]
     points = pa.FixedSizeListArray.from_arrays(
-        pa.array(np.ascontiguousarray(strips, dtype=np.float32).reshape(-1)), type=point_type)
+        pa.array(np.ascontiguousarray(strips, dtype=np.float32).reshape(-1)), type=point_type
+    )
     offsets = pa.array(np.arange(0, k * m + 1, m, dtype=np.int32))
     return _Arrow(pa.ListArray.from_arrays(offsets, points, type=strip_type))
 
 
 def _column(descriptor, batch, per_row: int, n: int) -> "rr.ComponentColumn":
     """A column of n rows of `per_row` instances each from a flat component batch."""
-    return rr.ComponentColumn(descriptor, batch,
-                              offsets=np.arange(0, per_row * n + 1, per_row, dtype=np.int32))
+    return rr.ComponentColumn(
+        descriptor, batch, offsets=np.arange(0, per_row * n + 1, per_row, dtype=np.int32)
+    )
 
 
-def stuck_mask(rec: Recording, stick_threshold_rad_per_s: float, first: int = 0,
-               end: int | None = None) -> np.ndarray:
+def stuck_mask(
+    rec: Recording, stick_threshold_rad_per_s: float, first: int = 0, end: int | None = None
+) -> np.ndarray:
     """(n, m) bool: brake i holding (`passive_haptic.analysis.masks.stuck`)."""
     return masks.stuck_of(rec, stick_threshold_rad_per_s, first, end)
 
@@ -245,8 +288,9 @@ def approx_angle_deg(rec: Recording, first: int = 0, end: int | None = None) -> 
     return fme.approximation_angle_deg(fd, fc)
 
 
-def scalar_series(rec: Recording, scenario: Scenario, first: int = 0,
-                  end: int | None = None) -> dict[str, np.ndarray]:
+def scalar_series(
+    rec: Recording, scenario: Scenario, first: int = 0, end: int | None = None
+) -> dict[str, np.ndarray]:
     """The values each scalar entity of a trace holds for rows [first, end): {entity: (n,) for
     one series, (n, k) for k series (columns in the order of `series_names`)}."""
     out = {}
@@ -285,23 +329,31 @@ def blueprint(scenario: Scenario, geometry: DeviceGeometry) -> rrb.Blueprint:
     reach = geometry.link1_m + geometry.link2_m
     bx, by = geometry.base_m
     world = rrb.Spatial2DView(
-        name="arm and wall (y up)", origin="/", contents=["world/**"],
-        visual_bounds=rrb.VisualBounds2D(x_range=[bx - 0.2 * reach, bx + 1.2 * reach],
-                                         y_range=[-(by + 1.1 * reach), -(by - 0.1 * reach)]))
+        name="arm and wall (y up)",
+        origin="/",
+        contents=["world/**"],
+        visual_bounds=rrb.VisualBounds2D(
+            x_range=[bx - 0.2 * reach, bx + 1.2 * reach], y_range=[-(by + 1.1 * reach), -(by - 0.1 * reach)]
+        ),
+    )
     series = rrb.Vertical(
         rrb.TimeSeriesView(name="handle position [m]", origin="handle/position_m"),
         rrb.TimeSeriesView(name="penetration δ [m]", origin="wall/penetration_m"),
         rrb.TimeSeriesView(name="passivity W [J]", origin="controller/passivity_J"),
-        rrb.TimeSeriesView(name="α", origin="controller/alpha",
-                           axis_y=rrb.ScalarAxis(range=(0.0, 1.05))),
+        rrb.TimeSeriesView(name="α", origin="controller/alpha", axis_y=rrb.ScalarAxis(range=(0.0, 1.05))),
         rrb.TimeSeriesView(name="hand force [N]", origin="operator/hand_force_N"),
-        rrb.TimeSeriesView(name="brake 2 speed [rad/s] and stuck",
-                           contents=["device/brake2/shaft_speed_rad_per_s", "device/brake2/stuck"]),
-        rrb.TimeSeriesView(name="approximation angle γ [deg]",
-                           origin="controller/approx_angle_deg"),
-        rrb.TimeSeriesView(name="brake torques [N·m]", origin="device",
-                           contents=["device/brake1/torque_N_m", "device/brake2/torque_N_m"]),
-        name="Fig. 8-like")
+        rrb.TimeSeriesView(
+            name="brake 2 speed [rad/s] and stuck",
+            contents=["device/brake2/shaft_speed_rad_per_s", "device/brake2/stuck"],
+        ),
+        rrb.TimeSeriesView(name="approximation angle γ [deg]", origin="controller/approx_angle_deg"),
+        rrb.TimeSeriesView(
+            name="brake torques [N·m]",
+            origin="device",
+            contents=["device/brake1/torque_N_m", "device/brake2/torque_N_m"],
+        ),
+        name="Fig. 8-like",
+    )
     return rrb.Blueprint(rrb.Horizontal(world, series, column_shares=[2, 3]), collapse_panels=True)
 
 
@@ -322,10 +374,19 @@ class TraceWriter:
       warn: where warnings go (a viewer that cannot be reached is a warning, not a failure).
     """
 
-    def __init__(self, scenario: Scenario, controller: str, geometry: DeviceGeometry, *,
-                 rrd_path=None, connect_url: str | None = None, spawn: bool = False,
-                 spatial_rate_hz: float = SPATIAL_RATE_HZ, fme_rate_hz: float = FME_RATE_HZ,
-                 warn: Callable[[str], None] | None = None):
+    def __init__(
+        self,
+        scenario: Scenario,
+        controller: str,
+        geometry: DeviceGeometry,
+        *,
+        rrd_path=None,
+        connect_url: str | None = None,
+        spawn: bool = False,
+        spatial_rate_hz: float = SPATIAL_RATE_HZ,
+        fme_rate_hz: float = FME_RATE_HZ,
+        warn: Callable[[str], None] | None = None,
+    ):
         self.scenario, self.geometry, self.controller = scenario, geometry, controller
         self._warn = warn or (lambda msg: print(f"passive-haptic: warning: {msg}", file=sys.stderr))
         rate = scenario.device.control_rate_hz
@@ -349,9 +410,12 @@ class TraceWriter:
                 self._warn(f"no Rerun viewer listening at {connect_url}: writing the file only")
                 self._streaming = False
             else:
-                hint = ("the spawned viewer did not start listening (no display?); start one with "
-                        "`rerun --serve-grpc` and use --connect" if spawn else
-                        "start one with `rerun` (or `rerun --serve-grpc` without a display), or use --spawn")
+                hint = (
+                    "the spawned viewer did not start listening (no display?); start one with "
+                    "`rerun --serve-grpc` and use --connect"
+                    if spawn
+                    else "start one with `rerun` (or `rerun --serve-grpc` without a display), or use --spawn"
+                )
                 raise ScenarioError(f"no Rerun viewer listening at {connect_url} ({hint})")
         if not sinks:
             raise ValueError("TraceWriter needs a file, a viewer URL or spawn")
@@ -370,10 +434,16 @@ class TraceWriter:
         half = 2.0 * (g.link1_m + g.link2_m)
         surface = [[px - half * tx, py - half * ty], [px + half * tx, py + half * ty]]
         inside = [[x - 0.01 * nx, y - 0.01 * ny] for x, y in surface]
-        self.stream.log("world/wall",
-                        rr.LineStrips2D([surface, inside], colors=[(90, 90, 90), (200, 200, 200)],
-                                        radii=[0.0015, 0.0005],
-                                        labels=["wall surface", "1 cm inside"]), static=True)
+        self.stream.log(
+            "world/wall",
+            rr.LineStrips2D(
+                [surface, inside],
+                colors=[(90, 90, 90), (200, 200, 200)],
+                radii=[0.0015, 0.0005],
+                labels=["wall surface", "1 cm inside"],
+            ),
+            static=True,
+        )
 
     # -- bulk data --------------------------------------------------------------------------
     def send(self, rec: Recording, first: int, end: int) -> None:
@@ -393,9 +463,12 @@ class TraceWriter:
         for entity, values in scalar_series(rec, self.scenario, first, end).items():
             per_row = 1 if values.ndim == 1 else values.shape[1]
             flat = pa.array(np.ascontiguousarray(values, dtype=np.float64).reshape(-1))
-            rr.send_columns(entity, indexes=time_col,
-                            columns=[_column(scalars, _Arrow(flat), per_row, n)],
-                            recording=stream)
+            rr.send_columns(
+                entity,
+                indexes=time_col,
+                columns=[_column(scalars, _Arrow(flat), per_row, n)],
+                recording=stream,
+            )
 
     def send_spatial(self, rec: Recording, first: int, end: int) -> None:
         """Sends the decimated spatial entities (arm, handle, arrows, FMEs) of rows [first, end)."""
@@ -420,22 +493,32 @@ class TraceWriter:
         points = np.stack([base, elbow, handle], axis=1)  # (n, 3, 2)
         comps = rr.components
         handle_batch = comps.Position2DBatch(handle)
-        rr.send_columns("world/arm", indexes=time_col,
-                        columns=[_column(rr.LineStrips2D.descriptor_strips(),
-                                         _strips(points), 1, n),
-                                 _column(rr.Points2D.descriptor_positions(),
-                                         comps.Position2DBatch(points.reshape(-1, 2)), 3, n)],
-                        recording=stream)
-        rr.send_columns("world/handle", indexes=time_col,
-                        columns=[_column(rr.Points2D.descriptor_positions(), handle_batch, 1, n)],
-                        recording=stream)
+        rr.send_columns(
+            "world/arm",
+            indexes=time_col,
+            columns=[
+                _column(rr.LineStrips2D.descriptor_strips(), _strips(points), 1, n),
+                _column(
+                    rr.Points2D.descriptor_positions(), comps.Position2DBatch(points.reshape(-1, 2)), 3, n
+                ),
+            ],
+            recording=stream,
+        )
+        rr.send_columns(
+            "world/handle",
+            indexes=time_col,
+            columns=[_column(rr.Points2D.descriptor_positions(), handle_batch, 1, n)],
+            recording=stream,
+        )
         vectors, origins = rr.Arrows2D.descriptor_vectors(), rr.Arrows2D.descriptor_origins()
         for entity, (signal, _) in FORCE_ARROWS.items():
             arrows = comps.Vector2DBatch(_arrow_vectors(rec[signal][rows]))
-            rr.send_columns(entity, indexes=time_col,
-                            columns=[_column(vectors, arrows, 1, n),
-                                     _column(origins, handle_batch, 1, n)],
-                            recording=stream)
+            rr.send_columns(
+                entity,
+                indexes=time_col,
+                columns=[_column(vectors, arrows, 1, n), _column(origins, handle_batch, 1, n)],
+                recording=stream,
+            )
 
     def _send_fme(self, rec: Recording, first: int, end: int) -> None:
         rows = self._frames(first, end, self.fme_every)
@@ -455,27 +538,44 @@ class TraceWriter:
         # (n, 4, m, 2): forces G^-T τ on the quadrant outlines, drawn around the handle.
         outlines = np.einsum("qmj,nij->nqmi", fme.quadrant_torques(tau_max), GinvT) * scale
         outlines += handle[:, None, None, :]
-        signs = fme.available_signs(G, rec["shaft_rate_est_rad_per_s"][rows],
-                                rec["hand_force_meas_N"][rows], dev.stick_threshold_rad_per_s)
+        signs = fme.available_signs(
+            G,
+            rec["shaft_rate_est_rad_per_s"][rows],
+            rec["hand_force_meas_N"][rows],
+            dev.stick_threshold_rad_per_s,
+        )
         available = outlines[np.arange(n), fme.quadrant_index(signs)]
         r = GinvT * (tau_max * scale)  # columns: R1+, R2+
         refs = np.stack([r[:, :, 0], -r[:, :, 0], r[:, :, 1], -r[:, :, 1]], axis=1)  # (n, 4, 2)
         time_col = [_sim_time(rec["t_s"][rows])]
         m = outlines.shape[2]
         comps, strips = rr.components, rr.LineStrips2D.descriptor_strips()
-        rr.send_columns("world/handle/fme/quadrants", indexes=time_col,
-                        columns=[_column(strips, _strips(outlines.reshape(n * 4, m, 2)), 4, n)],
-                        recording=stream)
-        rr.send_columns("world/handle/fme/available", indexes=time_col,
-                        columns=[_column(strips, _strips(available), 1, n)],
-                        recording=stream)
-        rr.send_columns("world/handle/fme/reference", indexes=time_col,
-                        columns=[_column(rr.Arrows2D.descriptor_vectors(),
-                                         comps.Vector2DBatch(refs.reshape(-1, 2)), 4, n),
-                                 _column(rr.Arrows2D.descriptor_origins(),
-                                         comps.Position2DBatch(np.repeat(handle, 4, axis=0)),
-                                         4, n)],
-                        recording=stream)
+        rr.send_columns(
+            "world/handle/fme/quadrants",
+            indexes=time_col,
+            columns=[_column(strips, _strips(outlines.reshape(n * 4, m, 2)), 4, n)],
+            recording=stream,
+        )
+        rr.send_columns(
+            "world/handle/fme/available",
+            indexes=time_col,
+            columns=[_column(strips, _strips(available), 1, n)],
+            recording=stream,
+        )
+        rr.send_columns(
+            "world/handle/fme/reference",
+            indexes=time_col,
+            columns=[
+                _column(rr.Arrows2D.descriptor_vectors(), comps.Vector2DBatch(refs.reshape(-1, 2)), 4, n),
+                _column(
+                    rr.Arrows2D.descriptor_origins(),
+                    comps.Position2DBatch(np.repeat(handle, 4, axis=0)),
+                    4,
+                    n,
+                ),
+            ],
+            recording=stream,
+        )
 
     def close(self) -> None:
         """Flushes and closes every sink (the file is complete, footer included, on return)."""
@@ -515,11 +615,18 @@ def _new_id() -> str:
     return str(uuid.uuid4())
 
 
-def write_trace(path, result, spatial_rate_hz: float = SPATIAL_RATE_HZ,
-                fme_rate_hz: float = FME_RATE_HZ) -> None:
+def write_trace(
+    path, result, spatial_rate_hz: float = SPATIAL_RATE_HZ, fme_rate_hz: float = FME_RATE_HZ
+) -> None:
     """Writes a finished (or interrupted) run's trace to `path` (the caller makes it atomic)."""
-    writer = make_writer(result.scenario, result.controller, result.physics.model.ptr,
-                         rrd_path=path, spatial_rate_hz=spatial_rate_hz, fme_rate_hz=fme_rate_hz)
+    writer = make_writer(
+        result.scenario,
+        result.controller,
+        result.physics.model.ptr,
+        rrd_path=path,
+        spatial_rate_hz=spatial_rate_hz,
+        fme_rate_hz=fme_rate_hz,
+    )
     try:
         writer.send(result.recording, 0, result.recording.n)
     finally:
@@ -544,9 +651,16 @@ def geometry_of(scenario: Scenario) -> DeviceGeometry:
     return DeviceGeometry.from_model(build_physics(scenario).model.ptr)
 
 
-def run_traced(scenario: Scenario, controller: str | None = None, *, rrd_path=None,
-               connect_url: str | None = None, spawn: bool = False,
-               progress: Callable[[float], None] | None = None, chunk_s: float = 0.25):
+def run_traced(
+    scenario: Scenario,
+    controller: str | None = None,
+    *,
+    rrd_path=None,
+    connect_url: str | None = None,
+    spawn: bool = False,
+    progress: Callable[[float], None] | None = None,
+    chunk_s: float = 0.25,
+):
     """Runs a scenario with a trace: streamed chunk by chunk (every `chunk_s` simulated seconds)
     if a viewer is asked for, otherwise written once after the run (fewer, larger chunks: the
     cheapest). Either way an interrupted run's trace holds every recorded tick and the file is
@@ -565,12 +679,14 @@ def run_traced(scenario: Scenario, controller: str | None = None, *, rrd_path=No
     kind = controller or scenario.controller.kind
     from passive_haptic.device.model import compiled_model
 
-    writer = make_writer(scenario, kind, compiled_model(scenario), rrd_path=rrd_path,
-                         connect_url=connect_url, spawn=spawn)
+    writer = make_writer(
+        scenario, kind, compiled_model(scenario), rrd_path=rrd_path, connect_url=connect_url, spawn=spawn
+    )
     try:
         chunk_ticks = max(1, int(round(chunk_s * scenario.device.control_rate_hz)))
-        result = run_scenario(scenario, controller=controller, progress=progress,
-                              on_chunk=writer.send, chunk_ticks=chunk_ticks)
+        result = run_scenario(
+            scenario, controller=controller, progress=progress, on_chunk=writer.send, chunk_ticks=chunk_ticks
+        )
     finally:
         writer.close()
     return result

@@ -55,8 +55,11 @@ def key_schema(key: Key) -> dict[str, Any]:
     elif key.kind == "floats":
         out = {"type": "array", "items": number, "minItems": 1}
     elif key.kind == "vec2s":
-        out = {"type": "array", "minItems": 1,
-               "items": {"type": "array", "items": number, "minItems": 2, "maxItems": 2}}
+        out = {
+            "type": "array",
+            "minItems": 1,
+            "items": {"type": "array", "items": number, "minItems": 2, "maxItems": 2},
+        }
     else:
         raise ValueError(f"key '{key.name}': no JSON Schema for kind '{key.kind}'")
     unit = key.unit_text()
@@ -82,8 +85,11 @@ def _json_value(value: Any) -> Any:
 def section_schema(keys: Sequence[Key], description: str) -> dict[str, Any]:
     """A table of keys: no other keys, the REQUIRED ones required, the kinds' keys per kind."""
     out: dict[str, Any] = {
-        "type": "object", "description": description,
-        "properties": {k.name: key_schema(k) for k in keys}, "additionalProperties": False}
+        "type": "object",
+        "description": description,
+        "properties": {k.name: key_schema(k) for k in keys},
+        "additionalProperties": False,
+    }
     required = [k.name for k in keys if k.default is REQUIRED]
     if required:
         out["required"] = required
@@ -95,8 +101,7 @@ def section_schema(keys: Sequence[Key], description: str) -> dict[str, Any]:
             banned = [k.name for k in per_kind if choice not in k.applies_to]
             if not banned:
                 continue
-            is_kind: dict[str, Any] = {"required": ["kind"],
-                                       "properties": {"kind": {"const": choice}}}
+            is_kind: dict[str, Any] = {"required": ["kind"], "properties": {"kind": {"const": choice}}}
             if kind.default == choice:  # an absent kind is this one
                 is_kind = {"anyOf": [{"not": {"required": ["kind"]}}, is_kind]}
             rules.append({"if": is_kind, "then": {"properties": {n: False for n in banned}}})
@@ -107,19 +112,28 @@ def section_schema(keys: Sequence[Key], description: str) -> dict[str, Any]:
 def bound_schema() -> dict[str, Any]:
     """`{ min = ..., max = ... }` (one or both); `#/definitions/bound`."""
     number = {"type": "number"}
-    return {"type": "object", "properties": {"min": number, "max": number},
-            "additionalProperties": False, "minProperties": 1}
+    return {
+        "type": "object",
+        "properties": {"min": number, "max": number},
+        "additionalProperties": False,
+        "minProperties": 1,
+    }
 
 
 def _bound_schema(metric: str) -> dict[str, Any]:
-    return {"description": f"Bounds on the metric `{metric}` (SI units).",
-            "allOf": [{"$ref": "#/definitions/bound"}]}
+    return {
+        "description": f"Bounds on the metric `{metric}` (SI units).",
+        "allOf": [{"$ref": "#/definitions/bound"}],
+    }
 
 
 def metric_bounds_schema() -> dict[str, Any]:
     """A table of metric bounds (one controller's, in [expect.KIND]); `#/definitions/bounds`."""
-    return {"type": "object", "additionalProperties": False,
-            "properties": {m: _bound_schema(m) for m in schema.BOUNDABLE_METRICS}}
+    return {
+        "type": "object",
+        "additionalProperties": False,
+        "properties": {m: _bound_schema(m) for m in schema.BOUNDABLE_METRICS},
+    }
 
 
 def expect_schema(controller_kinds: Sequence[str]) -> dict[str, Any]:
@@ -127,12 +141,18 @@ def expect_schema(controller_kinds: Sequence[str]) -> dict[str, Any]:
     (a reference to `#/definitions/bounds`, so the table is written once)."""
     props: dict[str, Any] = {m: _bound_schema(m) for m in schema.BOUNDABLE_METRICS}
     for kind in controller_kinds:
-        props[kind] = {"description": f"Bounds for controller `{kind}` only.",
-                       "allOf": [{"$ref": "#/definitions/bounds"}]}
-    return {"type": "object", "additionalProperties": False, "properties": props,
-            "description": "Optional bounds checked by `passive-haptic check`: "
-                           "`metric = { min = ..., max = ... }`, or per controller in "
-                           "[expect.KIND]."}
+        props[kind] = {
+            "description": f"Bounds for controller `{kind}` only.",
+            "allOf": [{"$ref": "#/definitions/bounds"}],
+        }
+    return {
+        "type": "object",
+        "additionalProperties": False,
+        "properties": props,
+        "description": "Optional bounds checked by `passive-haptic check`: "
+        "`metric = { min = ..., max = ... }`, or per controller in "
+        "[expect.KIND].",
+    }
 
 
 SECTION_DOCS = {
@@ -143,8 +163,7 @@ SECTION_DOCS = {
 }
 
 
-def build(controller_kinds: Sequence[str] = (),
-          controller_keys: Sequence[Key] = ()) -> dict[str, Any]:
+def build(controller_kinds: Sequence[str] = (), controller_keys: Sequence[Key] = ()) -> dict[str, Any]:
     """The JSON Schema of a scenario file.
 
     Args:
@@ -165,15 +184,25 @@ def build(controller_kinds: Sequence[str] = (),
     if controller_kinds:
         kind = next(k for k in controller_keys_all if k.name == "kind")
         controller_keys_all[controller_keys_all.index(kind)] = dataclasses.replace(
-            kind, choices=tuple(controller_kinds))
+            kind, choices=tuple(controller_kinds)
+        )
     top = section_schema(schema.TOP, "A passive_haptic scenario.")
-    for section, keys in (("device", schema.DEVICE), ("wall", schema.WALL),
-                          ("operator", schema.OPERATOR), ("controller", controller_keys_all)):
+    for section, keys in (
+        ("device", schema.DEVICE),
+        ("wall", schema.WALL),
+        ("operator", schema.OPERATOR),
+        ("controller", controller_keys_all),
+    ):
         top["properties"][section] = section_schema(keys, SECTION_DOCS[section])
     top["properties"]["expect"] = expect_schema(controller_kinds)
     top["required"] = list(top.get("required", [])) + list(schema.REQUIRED_SECTIONS)
-    return {"$schema": DRAFT, "$id": SCHEMA_ID, "title": "passive_haptic scenario", **top,
-            "definitions": {"bound": bound_schema(), "bounds": metric_bounds_schema()}}
+    return {
+        "$schema": DRAFT,
+        "$id": SCHEMA_ID,
+        "title": "passive_haptic scenario",
+        **top,
+        "definitions": {"bound": bound_schema(), "bounds": metric_bounds_schema()},
+    }
 
 
 # --------------------------------------------------------------------------------------------
@@ -185,14 +214,35 @@ _TYPES = {
     "string": lambda v: isinstance(v, str),
     "boolean": lambda v: isinstance(v, bool),
     "integer": lambda v: isinstance(v, int) and not isinstance(v, bool),
-    "number": lambda v: (isinstance(v, (int, float)) and not isinstance(v, bool)
-                         and math.isfinite(v)),
+    "number": lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v),
 }
-_SUPPORTED = {"$schema", "$id", "$ref", "definitions", "title", "description", "default",
-              "type", "properties",
-              "additionalProperties", "required", "enum", "const", "minimum", "maximum",
-              "exclusiveMinimum", "items", "minItems", "maxItems", "minProperties", "allOf",
-              "anyOf", "not", "if", "then"}
+_SUPPORTED = {
+    "$schema",
+    "$id",
+    "$ref",
+    "definitions",
+    "title",
+    "description",
+    "default",
+    "type",
+    "properties",
+    "additionalProperties",
+    "required",
+    "enum",
+    "const",
+    "minimum",
+    "maximum",
+    "exclusiveMinimum",
+    "items",
+    "minItems",
+    "maxItems",
+    "minProperties",
+    "allOf",
+    "anyOf",
+    "not",
+    "if",
+    "then",
+}
 
 
 def validate(instance: Any, sch: Any, path: str = "", root: Any = None) -> list[str]:

@@ -21,7 +21,6 @@ from passive_haptic.environments import walls
 from passive_haptic.errors import ScenarioError
 
 
-
 @dataclasses.dataclass(frozen=True)
 class Scenario:
     """A validated, immutable scenario.
@@ -140,10 +139,10 @@ def from_dict(document: Mapping[str, Any], source: str = "<dict>") -> Scenario:
             keys = keys + _plugin_keys(raw, source)
         sections[section] = (keys, _section(raw, section, keys, source))
 
-    _check_kind_keys(document.get("operator", {}), "operator", schema.OPERATOR,
-                     sections["operator"][1]["kind"], source)
-    _check_kind_keys(document.get("wall", {}), "wall", schema.WALL, sections["wall"][1]["kind"],
-                     source)
+    _check_kind_keys(
+        document.get("operator", {}), "operator", schema.OPERATOR, sections["operator"][1]["kind"], source
+    )
+    _check_kind_keys(document.get("wall", {}), "wall", schema.WALL, sections["wall"][1]["kind"], source)
     wall = sections["wall"][1]
     nx, ny = wall["normal"]
     norm = math.hypot(nx, ny)
@@ -162,10 +161,19 @@ def from_dict(document: Mapping[str, Any], source: str = "<dict>") -> Scenario:
         return schema.section_type(section, keys)(**values)
 
     scenario = Scenario(
-        name=top["name"], description=top["description"], duration_s=top["duration_s"],
-        seed=top["seed"], device=typed("device"), wall=typed("wall"),
-        operator=typed("operator"), controller=typed("controller"), expect=expect,
-        source=source, document=dict(document), device_keys_set=device_set)
+        name=top["name"],
+        description=top["description"],
+        duration_s=top["duration_s"],
+        seed=top["seed"],
+        device=typed("device"),
+        wall=typed("wall"),
+        operator=typed("operator"),
+        controller=typed("controller"),
+        expect=expect,
+        source=source,
+        document=dict(document),
+        device_keys_set=device_set,
+    )
     _cross_checks(scenario)
     return scenario
 
@@ -183,8 +191,9 @@ def _plugin_keys(raw: Mapping[str, Any], source: str) -> tuple[schema.Key, ...]:
         known = registry.names()
         close = difflib.get_close_matches(kind, known, n=1)
         hint = f"; did you mean '{close[0]}'?" if close else registry.UNKNOWN_HINT
-        raise ScenarioError(f"{source}: 'controller.kind': unknown controller '{kind}' "
-                            f"(known: {', '.join(known)}){hint}") from None
+        raise ScenarioError(
+            f"{source}: 'controller.kind': unknown controller '{kind}' (known: {', '.join(known)}){hint}"
+        ) from None
     # Every registered controller's keys are accepted (each validated by its own Key), so one
     # file can carry a plugin's keys and still run under any controller (compare, check).
     builtin = {k.name for k in schema.CONTROLLER}
@@ -225,8 +234,14 @@ def _section(raw: Mapping[str, Any], section: str, keys: tuple[schema.Key, ...],
 
 
 def _type_name(value: Any) -> str:
-    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
-            list: "an array", dict: "a table"}.get(type(value), type(value).__name__)
+    return {
+        bool: "a boolean",
+        int: "an integer",
+        float: "a number",
+        str: "a string",
+        list: "an array",
+        dict: "a table",
+    }.get(type(value), type(value).__name__)
 
 
 def _number(value: Any, label: str, source: str, integer: bool = False) -> float | int:
@@ -235,7 +250,7 @@ def _number(value: Any, label: str, source: str, integer: bool = False) -> float
         raise ScenarioError(f"{source}: '{label}' must be {want}, got {_type_name(value)} ({value!r})")
     if integer and not isinstance(value, int):
         raise ScenarioError(f"{source}: '{label}' must be an integer, got {value!r}")
-    if isinstance(value, int) and not -2**63 <= value < 2**63:  # TOML's range; overrides may exceed it
+    if isinstance(value, int) and not -(2**63) <= value < 2**63:  # TOML's range; overrides may exceed it
         raise ScenarioError(f"{source}: '{label}' must be a 64-bit integer, got {value}")
     if not math.isfinite(value):
         raise ScenarioError(f"{source}: '{label}' must be finite, got {value!r}")
@@ -250,8 +265,9 @@ def _coerce(value: Any, key: schema.Key, label: str, source: str) -> Any:
         if key.choices and value not in key.choices:
             close = difflib.get_close_matches(value, key.choices, n=1)
             hint = f"; did you mean '{close[0]}'?" if close else ""
-            raise ScenarioError(f"{source}: '{label}' must be one of "
-                                f"{', '.join(key.choices)}; got '{value}'{hint}")
+            raise ScenarioError(
+                f"{source}: '{label}' must be one of {', '.join(key.choices)}; got '{value}'{hint}"
+            )
         return value
     if kind == "bool":
         if not isinstance(value, bool):
@@ -288,13 +304,16 @@ def _range(number: float, key: schema.Key, label: str, source: str) -> None:
         raise ScenarioError(f"{source}: '{label}' must be ≤ {key.high:g}, got {number:g}")
 
 
-def _check_kind_keys(raw: Mapping[str, Any], section: str, keys: tuple[schema.Key, ...],
-                     kind: str, source: str) -> None:
+def _check_kind_keys(
+    raw: Mapping[str, Any], section: str, keys: tuple[schema.Key, ...], kind: str, source: str
+) -> None:
     """A key that applies to other kinds of the section is an error (a typo'd kind, a stale key)."""
     for key in keys:
         if key.name in raw and key.applies_to and kind not in key.applies_to:
-            raise ScenarioError(f"{source}: '{section}.{key.name}' applies to {section} kind "
-                                f"{' or '.join(key.applies_to)}, not '{kind}'")
+            raise ScenarioError(
+                f"{source}: '{section}.{key.name}' applies to {section} kind "
+                f"{' or '.join(key.applies_to)}, not '{kind}'"
+            )
 
 
 def _expect(raw: Any, source: str) -> dict:
@@ -310,8 +329,9 @@ def _expect(raw: Any, source: str) -> dict:
             if metric not in schema.BOUNDABLE_METRICS:
                 raise ScenarioError(_unknown(source, metric, sorted(schema.BOUNDABLE_METRICS), where))
             if not isinstance(bound, Mapping) or not bound or set(bound) - {"min", "max"}:
-                raise ScenarioError(f"{source}: '{label}' must be a table like "
-                                    "{ min = 0.0 } or { max = 0.01 } or both")
+                raise ScenarioError(
+                    f"{source}: '{label}' must be a table like {{ min = 0.0 }} or {{ max = 0.01 }} or both"
+                )
             into[metric] = {b: _number(v, f"{label}.{b}", source) for b, v in bound.items()}
             if "min" in bound and "max" in bound and into[metric]["min"] > into[metric]["max"]:
                 raise ScenarioError(f"{source}: '{label}': min is greater than max")
@@ -319,12 +339,16 @@ def _expect(raw: Any, source: str) -> dict:
     known = registry.names()
     common = {k: v for k, v in raw.items() if not (isinstance(v, Mapping) and k in known)}
     for name, value in common.items():  # a table that is no metric bound: a misspelt controller
-        if (isinstance(value, Mapping) and (not value or not set(value) <= {"min", "max"})
-                and name not in schema.BOUNDABLE_METRICS):
+        if (
+            isinstance(value, Mapping)
+            and (not value or not set(value) <= {"min", "max"})
+            and name not in schema.BOUNDABLE_METRICS
+        ):
             close = difflib.get_close_matches(name, known, n=1)
             hint = f"; did you mean '{close[0]}'?" if close else ""
-            raise ScenarioError(f"{source}: [expect.{name}]: unknown controller '{name}' "
-                                f"(known: {', '.join(known)}){hint}")
+            raise ScenarioError(
+                f"{source}: [expect.{name}]: unknown controller '{name}' (known: {', '.join(known)}){hint}"
+            )
     bounds(common, "expect", out.setdefault("*", {}))
     for kind, table in raw.items():
         if kind in common:
@@ -343,19 +367,24 @@ def _cross_checks(s: Scenario) -> None:
     if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
         raise ScenarioError(
             f"{src}: 'device.timestep_s' = {dev.timestep_s:g} s does not divide the control "
-            f"period {s.control_period_s:g} s (1/control_rate_hz) into a whole number of steps")
+            f"period {s.control_period_s:g} s (1/control_rate_hz) into a whole number of steps"
+        )
     if s.n_ticks < 1:
-        raise ScenarioError(f"{src}: 'duration_s' = {s.duration_s:g} s is shorter than one control "
-                            f"period ({s.control_period_s:g} s)")
+        raise ScenarioError(
+            f"{src}: 'duration_s' = {s.duration_s:g} s is shorter than one control "
+            f"period ({s.control_period_s:g} s)"
+        )
     if s.n_ticks > schema.MAX_TICKS:
         raise ScenarioError(
             f"{src}: 'duration_s' × 'device.control_rate_hz' = {s.n_ticks} control ticks; at most "
-            f"{schema.MAX_TICKS} are recorded (one row each): shorten the run or lower the rate")
+            f"{schema.MAX_TICKS} are recorded (one row each): shorten the run or lower the rate"
+        )
     ratio = dev.control_rate_hz / s.wall.update_rate_hz
     if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
         raise ScenarioError(
             f"{src}: 'wall.update_rate_hz' = {s.wall.update_rate_hz:g} Hz does not divide the "
-            f"control rate {dev.control_rate_hz:g} Hz into a whole number of control ticks")
+            f"control rate {dev.control_rate_hz:g} Hz into a whole number of control ticks"
+        )
     start = s.operator.start_m
     dx, dy = start[0] - dev.base_m[0], start[1] - dev.base_m[1]
     reach = math.hypot(dx, dy)
@@ -366,7 +395,8 @@ def _cross_checks(s: Scenario) -> None:
     elif not (abs(l1 - l2) + 1e-6 < reach < l1 + l2 - 1e-6):
         raise ScenarioError(
             f"{src}: 'operator.start_m' = [{start[0]:g}, {start[1]:g}] is outside the workspace "
-            f"(distance {reach:.4f} m from the base, reachable {abs(l1 - l2):.4f}..{l1 + l2:.4f} m)")
+            f"(distance {reach:.4f} m from the base, reachable {abs(l1 - l2):.4f}..{l1 + l2:.4f} m)"
+        )
     try:
         wall = walls.make_wall(s.wall)
         wall.validate()
@@ -375,21 +405,26 @@ def _cross_checks(s: Scenario) -> None:
         raise ScenarioError(f"{src}: {err}") from None
     op = s.operator
     if op.kind in ("slide", "pullout") and s.wall.kind != "plane":
-        raise ScenarioError(f"{src}: 'operator.kind' = '{op.kind}' needs a plane wall; use "
-                            f"kind = \"contour\" to follow a {s.wall.kind}")
+        raise ScenarioError(
+            f"{src}: 'operator.kind' = '{op.kind}' needs a plane wall; use "
+            f'kind = "contour" to follow a {s.wall.kind}'
+        )
     _check_operator(s, wall)
     if op.kind == "profile":
         if len(op.times_s) != len(op.force_N):
-            raise ScenarioError(f"{src}: 'operator.times_s' and 'operator.force_N' must have the "
-                                f"same length ({len(op.times_s)} vs {len(op.force_N)})")
+            raise ScenarioError(
+                f"{src}: 'operator.times_s' and 'operator.force_N' must have the "
+                f"same length ({len(op.times_s)} vs {len(op.force_N)})"
+            )
         if any(b <= a for a, b in zip(op.times_s, op.times_s[1:])):
             raise ScenarioError(f"{src}: 'operator.times_s' must be strictly increasing")
     if op.kind == "slide":
         tx, ty = op.direction
         t_along = tx * -s.wall.normal[1] + ty * s.wall.normal[0]
         if abs(t_along) < 1e-9:
-            raise ScenarioError(f"{src}: 'operator.direction' is normal to the wall; its "
-                                "projection onto the wall is zero")
+            raise ScenarioError(
+                f"{src}: 'operator.direction' is normal to the wall; its projection onto the wall is zero"
+            )
 
 
 def _kinematics(s: Scenario):
@@ -416,7 +451,8 @@ def _check_device_reach(s: Scenario, kin) -> None:
     if not kin.reachable(start):
         raise ScenarioError(
             f"{s.source}: 'operator.start_m' = [{start[0]:g}, {start[1]:g}] is outside the "
-            f"workspace of the {kin.describe}")
+            f"workspace of the {kin.describe}"
+        )
     try:
         reference = hand.reference_of(hand.make(s))
     except ValueError:
@@ -431,7 +467,8 @@ def _check_device_reach(s: Scenario, kin) -> None:
             raise ScenarioError(
                 f"{s.source}: 'operator': the hand's reference leaves the workspace of the "
                 f"{kin.describe} at t = {t:.2f} s, at [{x:.4f}, {y:.4f}] m; shorten the run, "
-                "slow the operator or move its start")
+                "slow the operator or move its start"
+            )
 
 
 def _check_operator(s: Scenario, wall) -> None:
@@ -462,8 +499,9 @@ def _model_values(device_values: dict, device_set: frozenset, source: str) -> di
         return device.model_defaults(path, {k: device_values[k] for k in device_set})
     except ScenarioError as err:
         message = str(err)
-        raise ScenarioError(message if message.startswith(source)
-                            else f"{source}: 'device.model': {message}") from None
+        raise ScenarioError(
+            message if message.startswith(source) else f"{source}: 'device.model': {message}"
+        ) from None
 
 
 def model_path(model: str) -> pathlib.Path:

@@ -38,8 +38,9 @@ SIGNALS = (
 )
 
 
-BRAKE_SIGNALS = frozenset({"shaft_rate_rad_per_s", "shaft_rate_est_rad_per_s",
-                           "brake_command_N_m", "brake_torque_N_m"})
+BRAKE_SIGNALS = frozenset(
+    {"shaft_rate_rad_per_s", "shaft_rate_est_rad_per_s", "brake_command_N_m", "brake_torque_N_m"}
+)
 
 
 def layout(n_brakes: int = 2) -> tuple[dict, int]:

@@ -60,8 +60,7 @@ def handle_jacobian(q, geometry):
     l1, l2 = geometry.link1_m, geometry.link2_m
     s1, c1 = math.sin(q[0]), math.cos(q[0])
     s12, c12 = math.sin(q[0] + q[1]), math.cos(q[0] + q[1])
-    return ((-l1 * s1 - l2 * s12, -l2 * s12),
-            (l1 * c1 + l2 * c12, l2 * c12))
+    return ((-l1 * s1 - l2 * s12, -l2 * s12), (l1 * c1 + l2 * c12, l2 * c12))
 
 
 def quantize(angle, quantum):
@@ -153,21 +152,29 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
         # Shaft rates: backward difference, low-pass, noise.
         raw_rate = tuple((encoder[i] - encoder_prev[i]) / dt for i in range(2))
         if estimators is None:
-            rate_filtered = tuple(rate_filtered[i] + beta * (raw_rate[i] - rate_filtered[i])
-                                  for i in range(2))
+            rate_filtered = tuple(
+                rate_filtered[i] + beta * (raw_rate[i] - rate_filtered[i]) for i in range(2)
+            )
         else:
             rate_filtered = tuple(est.update(encoder[i]) for i, est in enumerate(estimators))
         encoder_prev = encoder
-        rate_est = (rate_filtered if vel_noise is None else
-                    tuple(rate_filtered[i] + float(vel_noise[k, i]) for i in range(2)))
+        rate_est = (
+            rate_filtered
+            if vel_noise is None
+            else tuple(rate_filtered[i] + float(vel_noise[k, i]) for i in range(2))
+        )
         vel_est = mat_vec(G, rate_est)
         # The hand and the F/T sensor.
         hand = operator.force(t, pos[0], pos[1], vel[0], vel[1])
         bias = dev.ft_bias_N
-        hand_biased = (hand if bias[0] == 0.0 and bias[1] == 0.0 else
-                       tuple(hand[i] + bias[i] for i in range(2)))
-        hand_meas = (hand_biased if ft_noise is None else
-                     tuple(hand_biased[i] + float(ft_noise[k, i]) for i in range(2)))
+        hand_biased = (
+            hand if bias[0] == 0.0 and bias[1] == 0.0 else tuple(hand[i] + bias[i] for i in range(2))
+        )
+        hand_meas = (
+            hand_biased
+            if ft_noise is None
+            else tuple(hand_biased[i] + float(ft_noise[k, i]) for i in range(2))
+        )
         # Virtual wall, sampled at its update rate and held.
         if k % scenario.ticks_per_update == 0:
             depth, *n = wall.evaluate(pos_meas[0], pos_meas[1])
@@ -186,8 +193,7 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
         state.gap_m = wall.gap(pos_meas[0], pos_meas[1])
         state.x_meas_m, state.y_meas_m = pos_meas
         ctrl_fd = ctrl.desired_force(state)
-        region, fc, tau_c = passive_constraint(ctrl_fd, G, rate_est, hand_meas,
-                                               dev.stick_threshold_rad_per_s)
+        region, fc, tau_c = passive_constraint(ctrl_fd, G, rate_est, hand_meas, dev.stick_threshold_rad_per_s)
         state.fc_x, state.fc_y, state.region = fc[0], fc[1], region
         alpha = ctrl.alpha(state)
         command = [min(abs(alpha * tau_c[i]), dev.brake_max_torque_N_m) for i in range(2)]
@@ -201,21 +207,36 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
                 brake_torque[i] += (command[i] - brake_torque[i]) * lag
                 model.tendon_frictionloss[i] = brake_torque[i]
             mujoco.mj_step(model, data)
-            brake_energy += (float(data.qfrc_constraint[0]) * float(data.qvel[0])
-                             + float(data.qfrc_constraint[1]) * float(data.qvel[1])) * h
+            brake_energy += (
+                float(data.qfrc_constraint[0]) * float(data.qvel[0])
+                + float(data.qfrc_constraint[1]) * float(data.qvel[1])
+            ) * h
         depth_true = -wall.gap(pos[0], pos[1])
-        rows.append({
-            "t_s": t, "q_rad": q, "handle_pos_m": pos, "handle_vel_m_per_s": vel,
-            "handle_pos_meas_m": pos_meas, "handle_vel_est_m_per_s": vel_est,
-            "shaft_rate_rad_per_s": mat_vec(C, dq), "shaft_rate_est_rad_per_s": rate_est,
-            "desired_force_N": fd, "controller_desired_force_N": ctrl_fd,
-            "control_force_N": fc, "command_force_N": (alpha * fc[0], alpha * fc[1]),
-            "hand_force_N": hand, "hand_force_meas_N": hand_meas, "alpha": alpha,
-            "region": region, "brake_command_N_m": command,
-            "brake_torque_N_m": list(brake_torque),
-            "penetration_m": depth_true if depth_true > 0.0 else 0.0,
-            "passivity_J": passivity, "brake_energy_J": brake_energy,
-        })
+        rows.append(
+            {
+                "t_s": t,
+                "q_rad": q,
+                "handle_pos_m": pos,
+                "handle_vel_m_per_s": vel,
+                "handle_pos_meas_m": pos_meas,
+                "handle_vel_est_m_per_s": vel_est,
+                "shaft_rate_rad_per_s": mat_vec(C, dq),
+                "shaft_rate_est_rad_per_s": rate_est,
+                "desired_force_N": fd,
+                "controller_desired_force_N": ctrl_fd,
+                "control_force_N": fc,
+                "command_force_N": (alpha * fc[0], alpha * fc[1]),
+                "hand_force_N": hand,
+                "hand_force_meas_N": hand_meas,
+                "alpha": alpha,
+                "region": region,
+                "brake_command_N_m": command,
+                "brake_torque_N_m": list(brake_torque),
+                "penetration_m": depth_true if depth_true > 0.0 else 0.0,
+                "passivity_J": passivity,
+                "brake_energy_J": brake_energy,
+            }
+        )
     rec = Recording(n_ticks)
     for k, row in enumerate(rows):
         for name, value in row.items():

@@ -34,8 +34,11 @@ from passive_haptic.sim import setup
 from passive_haptic.sim.recording import WIDTH, Recording
 from passive_haptic.sim.setup import initial_joint_angles, make_controller  # noqa: F401
 
-_BAD_STATE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
-                       mujoco.mjtWarning.mjWARN_BADQVEL)
+_BAD_STATE_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+)
 _NOISE_BLOCK_TICKS = 4096
 DIVERGENCE_SPEED_M_PER_S = 100.0  # a handle faster than this has diverged
 
@@ -61,10 +64,13 @@ class RunResult:
     physics: Physics
 
 
-def run_scenario(scenario: Scenario, controller: str | None = None,
-                 progress: Callable[[float], None] | None = None,
-                 on_chunk: Callable[[Recording, int, int], None] | None = None,
-                 chunk_ticks: int = 250) -> RunResult:
+def run_scenario(
+    scenario: Scenario,
+    controller: str | None = None,
+    progress: Callable[[float], None] | None = None,
+    on_chunk: Callable[[Recording, int, int], None] | None = None,
+    chunk_ticks: int = 250,
+) -> RunResult:
     """Runs one scenario headless.
 
     Args:
@@ -197,10 +203,12 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
             x, y = bx + l1 * co1 + l2 * co12, by + l1 * s1 + l2 * s12
             j11, j12, j21, j22 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * co1 + l2 * co12, l2 * co12
             vx, vy = j11 * dq1 + j12 * dq2, j21 * dq1 + j22 * dq2
-            if vx * vx + vy * vy > DIVERGENCE_SPEED_M_PER_S ** 2:
-                raise SimulationError("divergence: handle speed above "
-                                      f"{DIVERGENCE_SPEED_M_PER_S:g} m/s", t,
-                                      f"v = ({vx:.3g}, {vy:.3g}) m/s, q = ({q1:.4f}, {q2:.4f})")
+            if vx * vx + vy * vy > DIVERGENCE_SPEED_M_PER_S**2:
+                raise SimulationError(
+                    f"divergence: handle speed above {DIVERGENCE_SPEED_M_PER_S:g} m/s",
+                    t,
+                    f"v = ({vx:.3g}, {vy:.3g}) m/s, q = ({q1:.4f}, {q2:.4f})",
+                )
             # Encoders, measured kinematics, shaft-rate estimate.
             m1 = round((c11 * q1 + c12 * q2) / quantum) * quantum
             m2 = round((c21 * q1 + c22 * q2) / quantum) * quantum
@@ -248,8 +256,7 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
             st.gap_m = wall_gap(xm, ym)
             st.x_meas_m, st.y_meas_m = xm, ym
             dfx, dfy = desired_force(st) if own_desired else (fdx, fdy)
-            region, fcx, fcy, t1, t2 = constrain(dfx, dfy, g11, g12, g21, g22, we1, we2,
-                                                 fmx, fmy, threshold)
+            region, fcx, fcy, t1, t2 = constrain(dfx, dfy, g11, g12, g21, g22, we1, we2, fmx, fmy, threshold)
             st.fc_x, st.fc_y, st.region = fcx, fcy, region
             alpha = alpha_of(st) if own_alpha else 1.0
             cmd1, cmd2 = abs(alpha * t1), abs(alpha * t2)
@@ -275,15 +282,52 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
             for w in warnings:
                 if w.number:
                     raise SimulationError(
-                        f"MuJoCo warning {_warning_names(d)} (bad state, simulation reset)", t,
+                        f"MuJoCo warning {_warning_names(d)} (bad state, simulation reset)",
+                        t,
                         f"q = ({q1:.4f}, {q2:.4f}) rad, hand force = ({fhx:.3g}, {fhy:.3g}) N, "
-                        f"brake commands = ({cmd1:.3g}, {cmd2:.3g}) N·m")
+                        f"brake commands = ({cmd1:.3g}, {cmd2:.3g}) N·m",
+                    )
             delta_true = -wall_gap(x, y)
-            pack_row(buffer, k * row_bytes, t, q1, q2, x, y, vx, vy, xm, ym, vex, vey,
-                     c11 * dq1 + c12 * dq2, c21 * dq1 + c22 * dq2, we1, we2,
-                     fdx, fdy, dfx, dfy, fcx, fcy, alpha * fcx, alpha * fcy,
-                     fhx, fhy, fmx, fmy, alpha, region, cmd1, cmd2, tau1, tau2,
-                     delta_true if delta_true > 0.0 else 0.0, passivity, energy)
+            pack_row(
+                buffer,
+                k * row_bytes,
+                t,
+                q1,
+                q2,
+                x,
+                y,
+                vx,
+                vy,
+                xm,
+                ym,
+                vex,
+                vey,
+                c11 * dq1 + c12 * dq2,
+                c21 * dq1 + c22 * dq2,
+                we1,
+                we2,
+                fdx,
+                fdy,
+                dfx,
+                dfy,
+                fcx,
+                fcy,
+                alpha * fcx,
+                alpha * fcy,
+                fhx,
+                fhy,
+                fmx,
+                fmy,
+                alpha,
+                region,
+                cmd1,
+                cmd2,
+                tau1,
+                tau2,
+                delta_true if delta_true > 0.0 else 0.0,
+                passivity,
+                energy,
+            )
             if k + 1 - last_chunk >= chunk_ticks:
                 rec.n = k + 1
                 _check_finite(rec, last_chunk, k + 1)
@@ -298,8 +342,11 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
     except (ArithmeticError, ValueError) as err:  # e.g. a division by zero in a controller
         if isinstance(err, ScenarioError):
             raise
-        raise SimulationError(f"numerical fault in the control loop ({type(err).__name__}: {err})",
-                              k * dt, f"tick {k}, q = ({q1:.4f}, {q2:.4f}) rad") from err
+        raise SimulationError(
+            f"numerical fault in the control loop ({type(err).__name__}: {err})",
+            k * dt,
+            f"tick {k}, q = ({q1:.4f}, {q2:.4f}) rad",
+        ) from err
     rec.n = k
     _check_all_warnings(d, rec.n * dt)
     _check_finite(rec, last_chunk, rec.n)
@@ -321,15 +368,19 @@ def _check_finite(rec: Recording, start: int, end: int) -> None:
         return
     i, col = (int(v) for v in np.argwhere(bad)[0])
     columns = rec.columns
-    name = next(n for n, c in columns.items()
-                if (col == c if isinstance(c, int) else c.start <= col < c.stop))
+    name = next(
+        n for n, c in columns.items() if (col == c if isinstance(c, int) else c.start <= col < c.stop)
+    )
     row = rows[i]
     q, cmd = row[columns["q_rad"]], row[columns["brake_command_N_m"]]
     rec.n = start + i
-    raise SimulationError(f"non-finite {name} (NaN or inf)", float(row[columns["t_s"]]),
-                          f"tick {start + i}, q = ({q[0]:.4f}, {q[1]:.4f}) rad, alpha = "
-                          f"{row[columns['alpha']]:.4g}, brake commands = "
-                          f"({', '.join(f'{c:.3g}' for c in cmd)}) N·m")
+    raise SimulationError(
+        f"non-finite {name} (NaN or inf)",
+        float(row[columns["t_s"]]),
+        f"tick {start + i}, q = ({q[0]:.4f}, {q[1]:.4f}) rad, alpha = "
+        f"{row[columns['alpha']]:.4g}, brake commands = "
+        f"({', '.join(f'{c:.3g}' for c in cmd)}) N·m",
+    )
 
 
 def _warning_names(d) -> str:

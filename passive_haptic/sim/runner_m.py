@@ -49,8 +49,11 @@ from passive_haptic.scenario import Scenario
 from passive_haptic.sim import setup
 from passive_haptic.sim.recording import Recording
 
-_BAD_STATE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
-                       mujoco.mjtWarning.mjWARN_BADQVEL)
+_BAD_STATE_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+)
 _FRICTION_TENDON = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON)
 DIVERGENCE_SPEED_M_PER_S = 100.0
 
@@ -71,8 +74,11 @@ def prepare(scenario: Scenario, controller: str | None = None):
     n_ticks = scenario.n_ticks
     rng = np.random.default_rng(scenario.seed)
     ft = rng.normal(0.0, dev.ft_noise_N, size=(n_ticks, 2)) if dev.ft_noise_N > 0 else None
-    vel = (rng.normal(0.0, dev.velocity_noise_rad_per_s, size=(n_ticks, kin.n_brakes))
-           if dev.velocity_noise_rad_per_s > 0 else None)
+    vel = (
+        rng.normal(0.0, dev.velocity_noise_rad_per_s, size=(n_ticks, kin.n_brakes))
+        if dev.velocity_noise_rad_per_s > 0
+        else None
+    )
     wall = walls.make_wall(scenario.wall)
     try:
         d.qpos[:] = kin.qpos_at(scenario.operator.start_m)
@@ -84,8 +90,9 @@ def prepare(scenario: Scenario, controller: str | None = None):
     return scenario, ctrl, physics, kin, wall, hand.make(scenario, wall), ft, vel
 
 
-def run_scenario(scenario: Scenario, controller: str | None = None, progress=None,
-                 on_chunk=None, chunk_ticks: int = 250):
+def run_scenario(
+    scenario: Scenario, controller: str | None = None, progress=None, on_chunk=None, chunk_ticks: int = 250
+):
     """As `passive_haptic.sim.runner.run_scenario`, for any device (returns its RunResult)."""
     from passive_haptic.sim.runner import RunResult
 
@@ -127,8 +134,7 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
     jac = np.zeros((3, m.nv))
     quantum = sensors.quantum_rad(dev.encoder_counts_per_rev)
     beta = sensors.filter_gain(dev.velocity_filter_hz, dt)
-    gain = brakes.lag_gain(h, brakes.time_constant_s(dev.brake_response_time_s,
-                                                     dev.brake_response_reading))
+    gain = brakes.lag_gain(h, brakes.time_constant_s(dev.brake_response_time_s, dev.brake_response_reading))
     threshold = dev.stick_threshold_rad_per_s
     tau_max = dev.brake_max_torque_N_m
     bias_x, bias_y = dev.ft_bias_N
@@ -149,8 +155,12 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
     subset_shares: dict = {}  # enabled subset → its share matrix rows (fme_m.subset_share_matrix)
     qpos, qvel, qfa, friction = d.qpos, d.qvel, d.qfrc_applied, m.tendon_frictionloss
     warnings = [d.warning[int(w)] for w in _BAD_STATE_WARNINGS]
-    step, kinematics_of, com_pos, jac_site = (mujoco.mj_step, mujoco.mj_kinematics,
-                                             mujoco.mj_comPos, mujoco.mj_jacSite)
+    step, kinematics_of, com_pos, jac_site = (
+        mujoco.mj_step,
+        mujoco.mj_kinematics,
+        mujoco.mj_comPos,
+        mujoco.mj_jacSite,
+    )
     site_xpos = d.site_xpos[site]
     rng_b = range(nb)
     tid_to_brake = {t: i for i, t in enumerate(tendon)}
@@ -191,10 +201,12 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
             jx, jy, _ = jac.tolist()
             vx = sum(map(mul, jx, vs))
             vy = sum(map(mul, jy, vs))
-            if vx * vx + vy * vy > DIVERGENCE_SPEED_M_PER_S ** 2:
-                raise SimulationError("divergence: handle speed above "
-                                      f"{DIVERGENCE_SPEED_M_PER_S:g} m/s", t,
-                                      f"v = ({vx:.3g}, {vy:.3g}) m/s, q = ({q1:.4f}, {q2:.4f})")
+            if vx * vx + vy * vy > DIVERGENCE_SPEED_M_PER_S**2:
+                raise SimulationError(
+                    f"divergence: handle speed above {DIVERGENCE_SPEED_M_PER_S:g} m/s",
+                    t,
+                    f"v = ({vx:.3g}, {vy:.3g}) m/s, q = ({q1:.4f}, {q2:.4f})",
+                )
             # Encoders, measured kinematics, shaft-rate estimates.
             meas = [round((c1 * q1 + c2 * q2) / quantum) * quantum for c1, c2 in c]
             qm1 = sum(map(mul, cp0, meas))
@@ -240,15 +252,17 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
             tqx, tqy = a11 * fmx + a21 * fmy, a12 * fmx + a22 * fmy
             en = enabled.tolist()  # ControlState.brake_enabled: the FME over that subset
             if all(en):
-                region, fcx, fcy = constrain(dfx, dfy, rx, ry, we, share, tqx, tqy, threshold,
-                                             tau_out, ax, ay)
+                region, fcx, fcy = constrain(
+                    dfx, dfy, rx, ry, we, share, tqx, tqy, threshold, tau_out, ax, ay
+                )
             else:
                 key = tuple(en)
                 share_s = subset_shares.get(key)
                 if share_s is None:
                     share_s = subset_shares[key] = fme_m.subset_share_matrix(C, en).tolist()
-                region, fcx, fcy = constrain(dfx, dfy, rx, ry, we, share_s, tqx, tqy,
-                                             threshold, tau_out, ax, ay, en)
+                region, fcx, fcy = constrain(
+                    dfx, dfy, rx, ry, we, share_s, tqx, tqy, threshold, tau_out, ax, ay, en
+                )
             st.fc_x, st.fc_y, st.region = fcx, fcy, region
             alpha = ctrl.alpha(st) if own_alpha else 1.0
             for i, ti in enumerate(tau_out):
@@ -280,23 +294,57 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
                                 c1, c2 = c[bi]
                                 energy += forces[r] * (c1 * u1 + c2 * u2) * h
                 else:
-                    for r_type, r_id, r_force in zip(d.efc_type.tolist(), d.efc_id.tolist(),
-                                                     d.efc_force.tolist()):
+                    for r_type, r_id, r_force in zip(
+                        d.efc_type.tolist(), d.efc_id.tolist(), d.efc_force.tolist()
+                    ):
                         if r_type == _FRICTION_TENDON and r_id in tid_to_brake:
                             ci = c[tid_to_brake[r_id]]
                             energy += r_force * (ci[0] * u1 + ci[1] * u2) * h
             for wn in warnings:
                 if wn.number:
                     raise SimulationError(
-                        f"MuJoCo warning {_warning_names(d)} (bad state, simulation reset)", t,
+                        f"MuJoCo warning {_warning_names(d)} (bad state, simulation reset)",
+                        t,
                         f"q = ({q1:.4f}, {q2:.4f}) rad, hand force = ({fhx:.3g}, {fhy:.3g}) N, "
-                        f"brake commands = ({', '.join(f'{v:.3g}' for v in cmd)}) N·m")
+                        f"brake commands = ({', '.join(f'{v:.3g}' for v in cmd)}) N·m",
+                    )
             delta_true = -wall_gap(x, y)
-            pack_row(buffer, k * row_bytes, t, q1, q2, x, y, vx, vy, xm, ym, vex, vey,
-                     *[ci[0] * dq1 + ci[1] * dq2 for ci in c], *we,
-                     fdx, fdy, dfx, dfy, fcx, fcy, alpha * fcx, alpha * fcy,
-                     fhx, fhy, fmx, fmy, alpha, region, *cmd, *tau,
-                     delta_true if delta_true > 0.0 else 0.0, passivity, energy)
+            pack_row(
+                buffer,
+                k * row_bytes,
+                t,
+                q1,
+                q2,
+                x,
+                y,
+                vx,
+                vy,
+                xm,
+                ym,
+                vex,
+                vey,
+                *[ci[0] * dq1 + ci[1] * dq2 for ci in c],
+                *we,
+                fdx,
+                fdy,
+                dfx,
+                dfy,
+                fcx,
+                fcy,
+                alpha * fcx,
+                alpha * fcy,
+                fhx,
+                fhy,
+                fmx,
+                fmy,
+                alpha,
+                region,
+                *cmd,
+                *tau,
+                delta_true if delta_true > 0.0 else 0.0,
+                passivity,
+                energy,
+            )
             if k + 1 - last_chunk >= chunk_ticks:
                 rec.n = k + 1
                 _check_finite(rec, last_chunk, k + 1)
@@ -311,8 +359,11 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
     except (ArithmeticError, ValueError) as err:
         if isinstance(err, ScenarioError):
             raise
-        raise SimulationError(f"numerical fault in the control loop ({type(err).__name__}: {err})",
-                              k * dt, f"tick {k}, q = ({q1:.4f}, {q2:.4f}) rad") from err
+        raise SimulationError(
+            f"numerical fault in the control loop ({type(err).__name__}: {err})",
+            k * dt,
+            f"tick {k}, q = ({q1:.4f}, {q2:.4f}) rad",
+        ) from err
     rec.n = k
     _check_all_warnings(d, rec.n * dt)
     _check_finite(rec, last_chunk, rec.n)
@@ -334,5 +385,6 @@ def _warning_names(d) -> str:
 def _check_all_warnings(d, t):
     for i, w in enumerate(d.warning):
         if w.number:
-            raise SimulationError(f"MuJoCo warning {mujoco.mjtWarning(i).name} "
-                                  f"(x{w.number}, last info {w.lastinfo})", t)
+            raise SimulationError(
+                f"MuJoCo warning {mujoco.mjtWarning(i).name} (x{w.number}, last info {w.lastinfo})", t
+            )

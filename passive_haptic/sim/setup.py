@@ -66,8 +66,9 @@ def make_controller(scenario: Scenario, kind: str | None = None) -> Controller:
     try:
         cls = registry.get(kind)
     except KeyError:
-        raise ScenarioError(f"unknown controller '{kind}' (known: {', '.join(registry.names())})"
-                            f"{registry.UNKNOWN_HINT}") from None
+        raise ScenarioError(
+            f"unknown controller '{kind}' (known: {', '.join(registry.names())}){registry.UNKNOWN_HINT}"
+        ) from None
     response = scenario.device.brake_response_time_s
     return cls(scenario.controller, scenario.control_period_s, response)
 
@@ -81,8 +82,10 @@ def check_brake_count(ctrl: Controller, n_brakes: int, source: str) -> None:
     supported = type(ctrl).supported_brakes
     if supported is not None and n_brakes not in supported:
         counts = " or ".join(str(n) for n in supported)
-        raise ScenarioError(f"{source}: controller '{type(ctrl).name}' supports only "
-                            f"{counts}-brake devices; this device has {n_brakes} brakes")
+        raise ScenarioError(
+            f"{source}: controller '{type(ctrl).name}' supports only "
+            f"{counts}-brake devices; this device has {n_brakes} brakes"
+        )
 
 
 def is_arm(scenario: Scenario) -> bool:
@@ -98,8 +101,9 @@ def is_arm(scenario: Scenario) -> bool:
 
 def initial_joint_angles(scenario: Scenario, geometry: DeviceGeometry) -> np.ndarray:
     """Joint angles putting the handle at operator.start_m, elbow θ2 < 0."""
-    return fme.inverse(scenario.operator.start_m, geometry.base_m, geometry.link1_m,
-                       geometry.link2_m, elbow_sign=-1.0)
+    return fme.inverse(
+        scenario.operator.start_m, geometry.base_m, geometry.link1_m, geometry.link2_m, elbow_sign=-1.0
+    )
 
 
 def prepare(scenario: Scenario, controller: str | None = None) -> RunSetup:
@@ -123,8 +127,11 @@ def prepare(scenario: Scenario, controller: str | None = None) -> RunSetup:
     n_ticks = scenario.n_ticks
     rng = np.random.default_rng(scenario.seed)
     ft = rng.normal(0.0, dev.ft_noise_N, size=(n_ticks, 2)) if dev.ft_noise_N > 0 else None
-    vel = (rng.normal(0.0, dev.velocity_noise_rad_per_s, size=(n_ticks, 2))
-           if dev.velocity_noise_rad_per_s > 0 else None)
+    vel = (
+        rng.normal(0.0, dev.velocity_noise_rad_per_s, size=(n_ticks, 2))
+        if dev.velocity_noise_rad_per_s > 0
+        else None
+    )
     wall = walls.make_wall(scenario.wall)
     q0 = initial_joint_angles(scenario, geometry)
     d.qpos[:] = q0
@@ -132,14 +139,22 @@ def prepare(scenario: Scenario, controller: str | None = None) -> RunSetup:
     m.tendon_frictionloss[:] = 0.0
     mujoco.mj_forward(m, d)
     return RunSetup(
-        scenario=scenario, controller=ctrl, physics=physics, geometry=geometry, wall=wall,
+        scenario=scenario,
+        controller=ctrl,
+        physics=physics,
+        geometry=geometry,
+        wall=wall,
         operator=hand.make(scenario, wall),
         quantum_rad=sensors.quantum_rad(dev.encoder_counts_per_rev),
         filter_gain=sensors.filter_gain(dev.velocity_filter_hz, scenario.control_period_s),
-        lag_gain=brakes.lag_gain(m.opt.timestep, brakes.time_constant_s(
-            dev.brake_response_time_s, dev.brake_response_reading)),
-        ft_noise_N=ft, velocity_noise_rad_per_s=vel, q0_rad=q0,
-        rate_estimators=rate_estimators(scenario))
+        lag_gain=brakes.lag_gain(
+            m.opt.timestep, brakes.time_constant_s(dev.brake_response_time_s, dev.brake_response_reading)
+        ),
+        ft_noise_N=ft,
+        velocity_noise_rad_per_s=vel,
+        q0_rad=q0,
+        rate_estimators=rate_estimators(scenario),
+    )
 
 
 def rate_estimators(scenario: Scenario) -> tuple | None:
@@ -149,8 +164,13 @@ def rate_estimators(scenario: Scenario) -> tuple | None:
     if dev.velocity_estimator == "filtered_difference":
         return None
     quantum = sensors.quantum_rad(dev.encoder_counts_per_rev)
-    return tuple(velocity.make(dev.velocity_estimator, scenario.control_period_s,
-                               band=dev.velocity_foaw_band_counts * quantum,
-                               max_window=dev.velocity_foaw_max_window,
-                               accel_bound=dev.velocity_levant_accel_bound_rad_per_s2)
-                 for _ in range(2))
+    return tuple(
+        velocity.make(
+            dev.velocity_estimator,
+            scenario.control_period_s,
+            band=dev.velocity_foaw_band_counts * quantum,
+            max_window=dev.velocity_foaw_max_window,
+            accel_bound=dev.velocity_levant_accel_bound_rad_per_s2,
+        )
+        for _ in range(2)
+    )

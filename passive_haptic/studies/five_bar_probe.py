@@ -25,8 +25,7 @@ from passive_haptic.device.five_bar import FiveBarGeometry
 MODELS = pathlib.Path(__file__).resolve().parents[2] / "models" / "five_bar"
 
 
-def probe(scene: str, xs, y_m=0.225, speed_m_per_s=0.03, threshold=0.01,
-          hand_N=(1.0, 3.0), fd_N=(0.0, -1.0)):
+def probe(scene: str, xs, y_m=0.225, speed_m_per_s=0.03, threshold=0.01, hand_N=(1.0, 3.0), fd_N=(0.0, -1.0)):
     """Rows (x, region, γ°, brakes used) along the wall for one scene."""
     model = mujoco.MjModel.from_xml_path(str(MODELS / scene))
     geo = FiveBarGeometry.from_model(model)
@@ -35,8 +34,9 @@ def probe(scene: str, xs, y_m=0.225, speed_m_per_s=0.03, threshold=0.01,
         q = geo.inverse((x, y_m))
         J = geo.jacobian(q)
         w = geo.coupling @ np.linalg.solve(J, np.array([speed_m_per_s, 0.0]))
-        region, fc, tau, _ = fme_m.approximate(np.array(fd_N), J, geo.coupling, w,
-                                               np.array(hand_N), threshold)
+        region, fc, tau, _ = fme_m.approximate(
+            np.array(fd_N), J, geo.coupling, w, np.array(hand_N), threshold
+        )
         gamma = float(fme.approximation_angle_deg(fd_N, fc)) if region in (1, 2) else float("nan")
         rows.append((x, region, gamma, tuple(int(i) + 1 for i in np.flatnonzero(tau))))
     return rows
@@ -50,8 +50,10 @@ def time_fast_path(m_brakes: int, n=20000) -> float:
     R = fme_m.reference_forces(J, C)
     rx, ry = list(R[:, 0]), list(R[:, 1])
     share = [tuple(p) for p in fme_m.share_matrix(C)]
-    cases = [(float(a), float(b), [float(v) for v in rng.normal(size=m_brakes) * 0.3], float(c), float(d))
-             for a, b, c, d in rng.normal(size=(n, 4))]
+    cases = [
+        (float(a), float(b), [float(v) for v in rng.normal(size=m_brakes) * 0.3], float(c), float(d))
+        for a, b, c, d in rng.normal(size=(n, 4))
+    ]
     tau, ax, ay = [0.0] * m_brakes, [0.0] * m_brakes, [0.0] * m_brakes
     start = time.perf_counter()
     for fdx, fdy, w, tqx, tqy in cases:
@@ -67,8 +69,10 @@ def main():
         print(f"{scene}: γ along the wall (x m: region, γ°, brakes used)")
         for x, region, gamma, used in rows:
             print(f"  {x:.3f}: {fme.REGION_NAMES[region]:>6} {gamma:6.1f}  {used}")
-        print(f"  γ min {np.nanmin(g):.1f}°, max {np.nanmax(g):.1f}°, mean {np.nanmean(g):.1f}°; "
-              f"active at {int(np.isnan(g).sum())} of {len(g)} poses")
+        print(
+            f"  γ min {np.nanmin(g):.1f}°, max {np.nanmax(g):.1f}°, mean {np.nanmean(g):.1f}°; "
+            f"active at {int(np.isnan(g).sum())} of {len(g)} poses"
+        )
     for m_brakes in (2, 4):
         print(f"constrain_m, m = {m_brakes}: {time_fast_path(m_brakes):.2f} µs per call")
     J = fme.jacobian((0.9, -1.1), 0.23, 0.16)

@@ -81,8 +81,7 @@ def _bound(expect: Mapping | None, controller: str, metric: str) -> float | None
     return None if limit is None else float(limit)
 
 
-def judge(row: Mapping, reference: Mapping | None,
-          expect: Mapping | None = None) -> dict[str, bool]:
+def judge(row: Mapping, reference: Mapping | None, expect: Mapping | None = None) -> dict[str, bool]:
     """The four criteria for one run.
 
     Args:
@@ -112,13 +111,15 @@ def judge(row: Mapping, reference: Mapping | None,
         "passive": _num(row, "passivity_min_J") >= PASSIVE_MIN_J,
         "bounded": p_max <= max_bound and p_steady <= steady_bound,
         # With no forward travel under no control there is no distance to keep up with.
-        "free": (_num(row, "tangential_distance_m") >= FREE_FRACTION * ref_distance
-                 if not ref_distance <= 0.0 else True),
+        "free": (
+            _num(row, "tangential_distance_m") >= FREE_FRACTION * ref_distance
+            if not ref_distance <= 0.0
+            else True
+        ),
     }
 
 
-def leaderboard(rows: Iterable[Mapping],
-                expects: Mapping[str, Mapping] | None = None) -> list[BoardRow]:
+def leaderboard(rows: Iterable[Mapping], expects: Mapping[str, Mapping] | None = None) -> list[BoardRow]:
     """One `BoardRow` per controller, in the order controllers first appear in `rows`.
 
     Args:
@@ -131,8 +132,7 @@ def leaderboard(rows: Iterable[Mapping],
     """
     rows = list(rows)
     expects = expects or {}
-    references = {(r.get("task"), str(r.get("seed"))): r for r in rows
-                  if r.get("controller") == REFERENCE}
+    references = {(r.get("task"), str(r.get("seed"))): r for r in rows if r.get("controller") == REFERENCE}
     order: list[str] = []
     judged: dict[str, list[tuple[Mapping, dict[str, bool]]]] = {}
     for row in rows:
@@ -148,12 +148,17 @@ def leaderboard(rows: Iterable[Mapping],
         n = len(entries)
         forces = [_num(r, "mean_tangential_hand_force_N") for r, _ in entries if _ok(r)]
         forces = [f for f in forces if not math.isnan(f)]
-        board.append(BoardRow(
-            controller=name, runs=n,
-            shares={c: sum(v[c] for _, v in entries) / n for c in CRITERIA},
-            mean_tangential_hand_force_N=sum(forces) / len(forces) if forces else math.nan,
-            failing_tasks={c: sorted({str(r.get("task")) for r, v in entries if not v[c]})
-                           for c in CRITERIA}))
+        board.append(
+            BoardRow(
+                controller=name,
+                runs=n,
+                shares={c: sum(v[c] for _, v in entries) / n for c in CRITERIA},
+                mean_tangential_hand_force_N=sum(forces) / len(forces) if forces else math.nan,
+                failing_tasks={
+                    c: sorted({str(r.get("task")) for r, v in entries if not v[c]}) for c in CRITERIA
+                },
+            )
+        )
     return board
 
 
@@ -161,15 +166,17 @@ def format_board(board: Sequence[BoardRow]) -> str:
     """The board as a plain-text table (shares in %), then, per controller, the tasks it fails
     under each criterion (one line per criterion, so the table stays narrow)."""
     width = max([len("controller"), *(len(r.controller) for r in board)]) + 2
-    head = (f"{'controller':<{width}}{'runs':>5}" + "".join(f"{c:>9}" for c in CRITERIA)
-            + f"{'F_t mean N':>12}")
+    head = (
+        f"{'controller':<{width}}{'runs':>5}" + "".join(f"{c:>9}" for c in CRITERIA) + f"{'F_t mean N':>12}"
+    )
     lines = [head]
     for row in board:
-        lines.append(f"{row.controller:<{width}}{row.runs:>5}"
-                     + "".join(f"{100 * row.shares[c]:>8.0f}%" for c in CRITERIA)
-                     + f"{row.mean_tangential_hand_force_N:>12.3f}")
-    failing = [(row.controller, c, tasks) for row in board
-               for c, tasks in row.failing_tasks.items() if tasks]
+        lines.append(
+            f"{row.controller:<{width}}{row.runs:>5}"
+            + "".join(f"{100 * row.shares[c]:>8.0f}%" for c in CRITERIA)
+            + f"{row.mean_tangential_hand_force_N:>12.3f}"
+        )
+    failing = [(row.controller, c, tasks) for row in board for c, tasks in row.failing_tasks.items() if tasks]
     if failing:
         lines += ["", "tasks failed (in any seed):"]
         lines += [f"  {name:<{width}}{c:<9}{', '.join(tasks)}" for name, c, tasks in failing]

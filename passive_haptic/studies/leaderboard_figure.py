@@ -23,8 +23,9 @@ def board_figure(board: list[BoardRow], title: str = "suite leaderboard") -> Fig
         bars = ax_share.bar(offsets, shares, width, label=criterion)
         for xo, share in zip(offsets, shares):
             if share == 0:  # a 0 % bar has no height: say so instead of leaving a gap
-                ax_share.text(xo, 1.0, "0", ha="center", va="bottom", fontsize=6,
-                              color=bars.patches[0].get_facecolor())
+                ax_share.text(
+                    xo, 1.0, "0", ha="center", va="bottom", fontsize=6, color=bars.patches[0].get_facecolor()
+                )
     ax_share.set_xticks(x, names, rotation=30, ha="right")
     ax_share.set_ylabel("runs meeting the criterion (%)")
     ax_share.set_ylim(0, 118)  # room for the legend above 100 %

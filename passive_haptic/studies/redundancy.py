@@ -49,8 +49,9 @@ def run_measures(result) -> dict:
     fd, fc = rec["controller_desired_force_N"], rec["control_force_N"]
     in_wall = np.any(rec["desired_force_N"] != 0.0, axis=1)
     both = in_wall & np.any(fd != 0.0, axis=1) & np.any(fc != 0.0, axis=1)
-    cos = np.sum(fd[both] * fc[both], axis=1) / (np.linalg.norm(fd[both], axis=1)
-                                                 * np.linalg.norm(fc[both], axis=1))
+    cos = np.sum(fd[both] * fc[both], axis=1) / (
+        np.linalg.norm(fd[both], axis=1) * np.linalg.norm(fc[both], axis=1)
+    )
     gamma = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
     released = in_wall & ~np.any(fc != 0.0, axis=1)
     n = result.scenario.wall.normal
@@ -66,8 +67,7 @@ def run_measures(result) -> dict:
         "tangential_force_N": float(M["mean_tangential_hand_force_N"]),
         "passivity_min_J": float(M["passivity_min_J"]),
         "travel_m": float(M["tangential_distance_m"]),
-        "vn_rms_mm_per_s": float(1e3 * np.sqrt(np.mean(vn[contact] ** 2))) if contact.any()
-        else math.nan,
+        "vn_rms_mm_per_s": float(1e3 * np.sqrt(np.mean(vn[contact] ** 2))) if contact.any() else math.nan,
     }
 
 
@@ -82,8 +82,10 @@ def compute(run: Callable | None = None, seeds=SEEDS) -> dict:
         import passive_haptic as ph
 
         def run(name, controller, seed):
-            return ph.run_scenario(ph.load_scenario(name).with_overrides({"seed": seed}),
-                                   controller=controller)
+            return ph.run_scenario(
+                ph.load_scenario(name).with_overrides({"seed": seed}), controller=controller
+            )
+
     rows = {}
     for name, m in SCENES:
         for c in controllers():
@@ -91,13 +93,15 @@ def compute(run: Callable | None = None, seeds=SEEDS) -> dict:
             gamma = np.concatenate([p["gamma_deg"] for p in per])
             mean = lambda key: float(np.mean([p[key] for p in per]))  # noqa: E731
             rows[(name, c)] = {
-                "brakes": m, "seeds": len(per),
+                "brakes": m,
+                "seeds": len(per),
                 "gamma_mean_deg": float(gamma.mean()) if gamma.size else math.nan,
                 "gamma_p95_deg": float(np.percentile(gamma, 95)) if gamma.size else math.nan,
                 "released_share": mean("released_share"),
                 "contacts_mean": mean("contacts"),
                 "contacts_range": (min(p["contacts"] for p in per), max(p["contacts"] for p in per)),
-                "stick_mean": mean("stick_mean"), "stick_max": mean("stick_max"),
+                "stick_mean": mean("stick_mean"),
+                "stick_max": mean("stick_max"),
                 "tangential_force_N": mean("tangential_force_N"),
                 "passivity_min_J": mean("passivity_min_J"),
                 "passivity_worst_J": float(min(p["passivity_min_J"] for p in per)),
@@ -116,8 +120,15 @@ def verdict(data: dict) -> dict:
     """Counts, over the controllers, of where four brakes beat two on each figure."""
     rows, names = data["rows"], data["controllers"]
     two, four = SCENES[0][0], SCENES[1][0]
-    better = {"gamma_mean_deg": 0, "gamma_p95_deg": 0, "released_share": 0, "contacts_mean": 0,
-              "vn_rms_mm_per_s": 0, "passivity_min_J": 0, "tangential_force_N": 0}
+    better = {
+        "gamma_mean_deg": 0,
+        "gamma_p95_deg": 0,
+        "released_share": 0,
+        "contacts_mean": 0,
+        "vn_rms_mm_per_s": 0,
+        "passivity_min_J": 0,
+        "tangential_force_N": 0,
+    }
     for c in names:
         a, b = rows[(two, c)], rows[(four, c)]
         for key in better:
@@ -139,7 +150,8 @@ def render_section(data: dict | None) -> list[str]:
     v = verdict(data)
     b, n = v["better"], v["n"]
     lines = [
-        "## Redundancy: the five-bar with two and with four brakes", "",
+        "## Redundancy: the five-bar with two and with four brakes",
+        "",
         "The plain-wall task (slide +x along y = 0.225 m, x 0.055 → 0.175 m, pressing, VE at "
         "50 Hz) on the five-bar (`models/five_bar`): `five_bar_plain_wall` (two brakes on the "
         "base joints) and `five_bar_pter_plain_wall` (P-TER's four: base joints, their "
@@ -151,7 +163,8 @@ def render_section(data: dict | None) -> list[str]:
         "stick fractions (mean / largest brake); Ft: mean tangential hand force; W min: the "
         "passivity observer's minimum (mean over seeds; worst); travel: the shortest of the "
         "seeds (0.12 m asked); jams: seeds with travel < "
-        f"{JAM_TRAVEL_M * 1e3:.0f} mm; v_n RMS: handle normal speed in contact (chatter).", "",
+        f"{JAM_TRAVEL_M * 1e3:.0f} mm; v_n RMS: handle normal speed in contact (chatter).",
+        "",
         "| controller | brakes | γ mean [°] | γ p95 [°] | released | contacts (range) | stick "
         "mean / max | Ft [N] | W min [J] (worst) | travel min [mm] | jams | v_n RMS [mm/s] |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
@@ -166,7 +179,8 @@ def render_section(data: dict | None) -> list[str]:
                 f"{r['stick_mean']:.0%} / {r['stick_max']:.0%} | {r['tangential_force_N']:.2f} | "
                 f"{r['passivity_min_J']:.1f} ({r['passivity_worst_J']:.1f}) | "
                 f"{r['travel_min_m'] * 1e3:.0f} | {r['jams']}/{r['seeds']} | "
-                f"{_fmt(r['vn_rms_mm_per_s'], '.2f')} |")
+                f"{_fmt(r['vn_rms_mm_per_s'], '.2f')} |"
+            )
     lines += [
         "",
         f"**What the numbers say.** Four brakes against two, over the {n} controllers: smaller "
@@ -175,7 +189,8 @@ def render_section(data: dict | None) -> list[str]:
         f"less normal chatter (v_n RMS) for {b['vn_rms_mm_per_s']}, a higher passivity minimum "
         f"for {b['passivity_min_J']}, a smaller tangential hand force for "
         f"{b['tangential_force_N']}; jammed seeds: {v['jams'][2]} with two brakes, "
-        f"{v['jams'][4]} with four. " + _claim_sentence(v), "",
+        f"{v['jams'][4]} with four. " + _claim_sentence(v),
+        "",
     ]
     return lines
 
@@ -186,12 +201,13 @@ def _claim_sentence(v: dict) -> str:
     smooth = b["contacts_mean"] + b["vn_rms_mm_per_s"]
     parts = []
     if angles >= 1.5 * n:
-        parts.append("The approximation-angle claim holds: with four brakes a reference force "
-                     "lies nearer the wall normal (brake 3, resisting q1 − q2, pushes almost "
-                     "along it on this path), so γ drops")
+        parts.append(
+            "The approximation-angle claim holds: with four brakes a reference force "
+            "lies nearer the wall normal (brake 3, resisting q1 − q2, pushes almost "
+            "along it on this path), so γ drops"
+        )
     elif angles <= 0.5 * n:
-        parts.append("The approximation-angle claim does not hold here: γ is not smaller with "
-                     "four brakes")
+        parts.append("The approximation-angle claim does not hold here: γ is not smaller with four brakes")
     else:
         parts.append("The approximation-angle claim holds only for some controllers")
     if smooth >= 1.5 * n:
@@ -202,13 +218,17 @@ def _claim_sentence(v: dict) -> str:
         parts.append("while smoothness improves for some controllers and not others")
     text = "; ".join(parts) + "."
     if b["tangential_force_N"] <= n / 2:
-        text += (f" The operator pays for it along the wall: the tangential hand force is "
-                 f"larger with four brakes for {n - b['tangential_force_N']} of {n} controllers "
-                 "(more brakes engage against the slide).")
+        text += (
+            f" The operator pays for it along the wall: the tangential hand force is "
+            f"larger with four brakes for {n - b['tangential_force_N']} of {n} controllers "
+            "(more brakes engage against the slide)."
+        )
     if v["jams"][4] > v["jams"][2]:
-        text += (" The cost of redundancy is visible too: more brakes that can stick means more "
-                 "seeds where the stuck brakes hold the handle (jams), since a stuck brake set is "
-                 "rigid in every direction it spans.")
+        text += (
+            " The cost of redundancy is visible too: more brakes that can stick means more "
+            "seeds where the stuck brakes hold the handle (jams), since a stuck brake set is "
+            "rigid in every direction it spans."
+        )
     return text
 
 

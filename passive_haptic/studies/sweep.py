@@ -104,8 +104,7 @@ def parse_grid(specs: Iterable[str]) -> dict[str, list]:
         key, sep, values = spec.partition("=")
         key = key.strip()
         if not sep or not key:
-            raise ScenarioError(f"--grid '{spec}': expected KEY=V1,V2,... (e.g. "
-                                "wall.update_rate_hz=20,50)")
+            raise ScenarioError(f"--grid '{spec}': expected KEY=V1,V2,... (e.g. wall.update_rate_hz=20,50)")
         if key in grid:
             raise ScenarioError(f"--grid '{spec}': key '{key}' is given twice")
         texts = _split_values(values)
@@ -115,8 +114,7 @@ def parse_grid(specs: Iterable[str]) -> dict[str, list]:
     return grid
 
 
-def expand(scenario: Scenario, grid: dict[str, list],
-           controllers: Sequence[str] | None = None) -> list[Task]:
+def expand(scenario: Scenario, grid: dict[str, list], controllers: Sequence[str] | None = None) -> list[Task]:
     """The cartesian product of the grid values times the controllers, every run validated.
 
     Args:
@@ -131,16 +129,18 @@ def expand(scenario: Scenario, grid: dict[str, list],
     from passive_haptic.control.controllers import registry
 
     if controllers and "controller.kind" in grid:
-        raise ScenarioError("give the controllers either as --controllers or as "
-                            "--grid controller.kind=..., not both")
+        raise ScenarioError(
+            "give the controllers either as --controllers or as --grid controller.kind=..., not both"
+        )
     names: list[str | None] = list(controllers) if controllers else [None]
     known = registry.names()
     for name in names:
         if name is not None and name not in known:
             close = difflib.get_close_matches(name, known, n=1)
             hint = f"; did you mean '{close[0]}'?" if close else ""
-            raise ScenarioError(f"--controllers: unknown controller '{name}' "
-                                f"(known: {', '.join(known)}){hint}")
+            raise ScenarioError(
+                f"--controllers: unknown controller '{name}' (known: {', '.join(known)}){hint}"
+            )
     keys = list(grid)
     tasks: list[Task] = []
     for values in itertools.product(*(grid[k] for k in keys)):
@@ -176,13 +176,21 @@ def run_task(task: Task) -> dict:
 
 
 def _error_row(task: Task, err: BaseException) -> dict:
-    return {"run": task.index, **task.params, "controller": task.controller,
-            "error": f"{type(err).__name__}: {err}"}
+    return {
+        "run": task.index,
+        **task.params,
+        "controller": task.controller,
+        "error": f"{type(err).__name__}: {err}",
+    }
 
 
-def run_sweep(tasks: Sequence[Task], workers: int = 1, scheduler: str | None = None,
-              progress: Progress | None = None,
-              connect_timeout_s: float = CONNECT_TIMEOUT_S) -> list[dict]:
+def run_sweep(
+    tasks: Sequence[Task],
+    workers: int = 1,
+    scheduler: str | None = None,
+    progress: Progress | None = None,
+    connect_timeout_s: float = CONNECT_TIMEOUT_S,
+) -> list[dict]:
     """Runs every task; returns the rows in task order.
 
     Args:
@@ -250,16 +258,19 @@ def _run_dask(tasks, scheduler, finished, timeout_s) -> None:
         from distributed import Client
         from distributed import as_completed as dask_completed
     except ImportError:
-        raise ScenarioError("--scheduler needs Dask distributed: "
-                            "pip install 'passive_haptic[dask]'") from None
+        raise ScenarioError(
+            "--scheduler needs Dask distributed: pip install 'passive_haptic[dask]'"
+        ) from None
     try:
         client = Client(scheduler, timeout=f"{timeout_s}s")
     except (OSError, TimeoutError, ValueError) as err:
         raise ScenarioError(f"--scheduler {scheduler}: cannot connect ({err})") from None
     try:
         tag = uuid.uuid4().hex[:8]
-        futures = {client.submit(run_task, task, key=f"passive-haptic-{tag}-{task.index}",
-                                 pure=False): task for task in tasks}
+        futures = {
+            client.submit(run_task, task, key=f"passive-haptic-{tag}-{task.index}", pure=False): task
+            for task in tasks
+        }
         try:
             for future in dask_completed(list(futures)):
                 try:
@@ -306,8 +317,7 @@ def write_csv(path, rows: Sequence[dict], param_keys: Sequence[str]) -> None:
                 writer.writerow([_text(row.get(col)) for col in header])
 
 
-def plot_summary(path, rows: Sequence[dict], param_keys: Sequence[str],
-                 scenario_name: str = "") -> None:
+def plot_summary(path, rows: Sequence[dict], param_keys: Sequence[str], scenario_name: str = "") -> None:
     """Writes the sweep figure (`passive_haptic.output.figures.sweep`) as a PNG, atomically."""
     from passive_haptic.output.figures.compare import save_figure
     from passive_haptic.output.figures.sweep import sweep_figure
@@ -329,9 +339,11 @@ class ProgressBar:
         elapsed = time.perf_counter() - self.started
         eta = elapsed / done * (total - done) if done else math.inf
         filled = int(self.width * done / total) if total else self.width
-        text = (f"[{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} runs"
-                f"{f', {failed} failed' if failed else ''}, {elapsed:.1f} s"
-                f"{f', ETA {eta:.0f} s' if done < total else ''}")
+        text = (
+            f"[{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} runs"
+            f"{f', {failed} failed' if failed else ''}, {elapsed:.1f} s"
+            f"{f', ETA {eta:.0f} s' if done < total else ''}"
+        )
         if self.tty:
             self.stream.write("\r" + text + ("\n" if done == total else ""))
             self.stream.flush()
@@ -350,8 +362,19 @@ def default_workers() -> int:
         return os.cpu_count() or 1
 
 
-__all__ = ["Task", "ProgressBar", "default_workers", "expand", "metric_columns", "parse_grid",
-           "parse_value", "plot_summary", "run_sweep", "run_task", "write_csv"]
+__all__ = [
+    "Task",
+    "ProgressBar",
+    "default_workers",
+    "expand",
+    "metric_columns",
+    "parse_grid",
+    "parse_value",
+    "plot_summary",
+    "run_sweep",
+    "run_task",
+    "write_csv",
+]
 
 
 def run_with_progress(tasks, workers: int, scheduler: str | None) -> tuple[list[dict], bool, float]:

@@ -29,9 +29,13 @@ def suite_tasks() -> tuple[str, ...]:
     return tuple(sorted(p.stem for p in (resources.scenarios_dir() / "suite").glob("*.toml")))
 
 
-def load(task: str | pathlib.Path, seed: int | None = None,
-         overrides: Mapping[str, Any] | None = None, ticks_per_step: int = 1,
-         **reward: Any) -> BrakeEnv:
+def load(
+    task: str | pathlib.Path,
+    seed: int | None = None,
+    overrides: Mapping[str, Any] | None = None,
+    ticks_per_step: int = 1,
+    **reward: Any,
+) -> BrakeEnv:
     """A suite task (bare name, any shipped scenario's name, or a scenario file) as an env.
 
     Args:

@@ -76,8 +76,11 @@ from passive_haptic.sim.recording import COLUMNS, Recording
 from passive_haptic.sim.reference import handle_jacobian, handle_position, quantize
 from passive_haptic.sim.runner import DIVERGENCE_SPEED_M_PER_S
 
-_BAD_STATE = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
-              mujoco.mjtWarning.mjWARN_BADQVEL)
+_BAD_STATE = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+)
 
 
 def _mat_vec(a, v):
@@ -97,8 +100,10 @@ def _mat_t_vec(a, v):
 
 
 def _mat_mul(a, b):
-    return [[sum_ordered([a[i][k] * b[k][j] for k in range(len(b))]) for j in range(len(b[0]))]
-            for i in range(len(a))]
+    return [
+        [sum_ordered([a[i][k] * b[k][j] for k in range(len(b))]) for j in range(len(b[0]))]
+        for i in range(len(a))
+    ]
 
 
 def sum_ordered(terms):
@@ -119,16 +124,25 @@ class BrakeEnv(dm_env.Environment):
       record: keep a `Recording` of every tick (the runner's columns; m = 2 only).
     """
 
-    def __init__(self, scenario: Scenario, ticks_per_step: int = 1, *,
-                 penetration_scale_m: float = 1e-3, entry_cost: float = 1.0,
-                 energy_scale_J: float = 1e-3, drag_cost: float = 0.01, record: bool = True):
+    def __init__(
+        self,
+        scenario: Scenario,
+        ticks_per_step: int = 1,
+        *,
+        penetration_scale_m: float = 1e-3,
+        entry_cost: float = 1.0,
+        energy_scale_J: float = 1e-3,
+        drag_cost: float = 0.01,
+        record: bool = True,
+    ):
         if int(ticks_per_step) != ticks_per_step or ticks_per_step < 1:
             raise ValueError(f"ticks_per_step must be a whole number ≥ 1, got {ticks_per_step}")
         if not setup.is_arm(scenario):
             raise ScenarioError(
                 f"{scenario.name}: the dm_env environment drives the coupled tendon arm only "
                 f"(device.model = {scenario.device.model!r}); other devices run through "
-                "`run_scenario`")
+                "`run_scenario`"
+            )
         self.scenario = scenario.with_overrides({"controller.kind": "none"})
         self.ticks_per_step = int(ticks_per_step)
         self.penetration_scale_m = penetration_scale_m
@@ -153,11 +167,22 @@ class BrakeEnv(dm_env.Environment):
     def observation_spec(self):
         m = self.n_brakes
         shapes = {
-            "joint_angles_rad": (2,), "shaft_rates_rad_per_s": (m,), "ft_force_N": (2,),
-            "desired_force_N": (2,), "desired_force_normal": (2,), "control_force_N": (2,),
-            "brake_torques_available_N_m": (m,), "handle_pos_m": (2,),
-            "handle_vel_m_per_s": (2,), "force_map": (2, m), "penetration_m": (),
-            "gap_m": (), "region": (), "in_wall": (), "time_s": ()}
+            "joint_angles_rad": (2,),
+            "shaft_rates_rad_per_s": (m,),
+            "ft_force_N": (2,),
+            "desired_force_N": (2,),
+            "desired_force_normal": (2,),
+            "control_force_N": (2,),
+            "brake_torques_available_N_m": (m,),
+            "handle_pos_m": (2,),
+            "handle_vel_m_per_s": (2,),
+            "force_map": (2, m),
+            "penetration_m": (),
+            "gap_m": (),
+            "region": (),
+            "in_wall": (),
+            "time_s": (),
+        }
         return {k: specs.Array(s, np.float64, name=k) for k, s in shapes.items()}
 
     def reward_spec(self):
@@ -225,9 +250,12 @@ class BrakeEnv(dm_env.Environment):
         vel = _mat_vec(J, dq)
         if not all(math.isfinite(v) for v in (*q, *dq)):
             raise SimulationError("non-finite state", t, f"q = {q}, q̇ = {dq}")
-        if vel[0] * vel[0] + vel[1] * vel[1] > DIVERGENCE_SPEED_M_PER_S ** 2:
-            raise SimulationError(f"divergence: handle speed above {DIVERGENCE_SPEED_M_PER_S:g} m/s",
-                                  t, f"v = ({vel[0]:.3g}, {vel[1]:.3g}) m/s")
+        if vel[0] * vel[0] + vel[1] * vel[1] > DIVERGENCE_SPEED_M_PER_S**2:
+            raise SimulationError(
+                f"divergence: handle speed above {DIVERGENCE_SPEED_M_PER_S:g} m/s",
+                t,
+                f"v = ({vel[0]:.3g}, {vel[1]:.3g}) m/s",
+            )
         encoder = [quantize(a, run.quantum_rad) for a in _mat_vec(self._C, q)]
         q_meas = _mat_vec(self._C_inv, encoder)
         pos_meas = handle_position(q_meas, geometry)
@@ -235,51 +263,87 @@ class BrakeEnv(dm_env.Environment):
         G = _mat_mul(J_meas, self._C_inv)
         beta = run.filter_gain
         raw = [(encoder[i] - self._encoder_prev[i]) / dt for i in range(m)]
-        self._rate_filtered = [self._rate_filtered[i] + beta * (raw[i] - self._rate_filtered[i])
-                               for i in range(m)]
+        self._rate_filtered = [
+            self._rate_filtered[i] + beta * (raw[i] - self._rate_filtered[i]) for i in range(m)
+        ]
         self._encoder_prev = encoder
         noise = run.velocity_noise_rad_per_s
-        rate_est = (list(self._rate_filtered) if noise is None else
-                    [self._rate_filtered[i] + float(noise[k, i]) for i in range(m)])
+        rate_est = (
+            list(self._rate_filtered)
+            if noise is None
+            else [self._rate_filtered[i] + float(noise[k, i]) for i in range(m)]
+        )
         vel_est = _mat_vec(G, rate_est)
         hand = run.operator.force(t, pos[0], pos[1], vel[0], vel[1])
         bias = dev.ft_bias_N
-        hand_biased = (hand if bias[0] == 0.0 and bias[1] == 0.0 else
-                       tuple(hand[i] + bias[i] for i in range(2)))
+        hand_biased = (
+            hand if bias[0] == 0.0 and bias[1] == 0.0 else tuple(hand[i] + bias[i] for i in range(2))
+        )
         ft = run.ft_noise_N
-        hand_meas = (hand_biased if ft is None else
-                     tuple(hand_biased[i] + float(ft[k, i]) for i in range(2)))
+        hand_meas = hand_biased if ft is None else tuple(hand_biased[i] + float(ft[k, i]) for i in range(2))
         if k % scenario.ticks_per_update == 0:
             depth, *n = wall.evaluate(pos_meas[0], pos_meas[1])
             self._n = tuple(n)
             self._in_wall = depth > 0.0
-            self._fd = (wall.desired_force(pos_meas[0], pos_meas[1], *vel_est)
-                        if self._in_wall else (0.0, 0.0))
+            self._fd = wall.desired_force(pos_meas[0], pos_meas[1], *vel_est) if self._in_wall else (0.0, 0.0)
         fd, threshold = self._fd, dev.stick_threshold_rad_per_s
         if m == 2:
-            region, fcx, fcy, t1, t2 = fme.constrain(fd[0], fd[1], G[0][0], G[0][1], G[1][0],
-                                                     G[1][1], rate_est[0], rate_est[1],
-                                                     hand_meas[0], hand_meas[1], threshold)
+            region, fcx, fcy, t1, t2 = fme.constrain(
+                fd[0],
+                fd[1],
+                G[0][0],
+                G[0][1],
+                G[1][0],
+                G[1][1],
+                rate_est[0],
+                rate_est[1],
+                hand_meas[0],
+                hand_meas[1],
+                threshold,
+            )
             fc, tau_c = (fcx, fcy), [t1, t2]
         else:
             Jm = np.array(J_meas)
-            region, fc_arr, tau_arr, _ = fme_m.approximate(np.array(fd), Jm, np.array(self._C),
-                                                           np.array(rate_est), np.array(hand_meas),
-                                                           threshold)
+            region, fc_arr, tau_arr, _ = fme_m.approximate(
+                np.array(fd), Jm, np.array(self._C), np.array(rate_est), np.array(hand_meas), threshold
+            )
             fc, tau_c = (float(fc_arr[0]), float(fc_arr[1])), [float(v) for v in tau_arr]
         gap = wall.gap(pos_meas[0], pos_meas[1])
-        self._tick_state = dict(t=t, q=q, dq=dq, pos=pos, J=J, vel=vel, pos_meas=pos_meas, G=G,
-                                rate_est=rate_est, vel_est=vel_est, hand=hand,
-                                hand_meas=hand_meas, fd=fd, fc=fc, tau_c=tau_c, region=region)
+        self._tick_state = dict(
+            t=t,
+            q=q,
+            dq=dq,
+            pos=pos,
+            J=J,
+            vel=vel,
+            pos_meas=pos_meas,
+            G=G,
+            rate_est=rate_est,
+            vel_est=vel_est,
+            hand=hand,
+            hand_meas=hand_meas,
+            fd=fd,
+            fc=fc,
+            tau_c=tau_c,
+            region=region,
+        )
         self._obs = {
-            "joint_angles_rad": np.array(q_meas), "shaft_rates_rad_per_s": np.array(rate_est),
-            "ft_force_N": np.array(hand_meas), "desired_force_N": np.array(fd),
-            "desired_force_normal": np.array(self._n), "control_force_N": np.array(fc),
-            "brake_torques_available_N_m": np.array(tau_c), "handle_pos_m": np.array(pos_meas),
-            "handle_vel_m_per_s": np.array(vel_est), "force_map": np.array(G),
-            "penetration_m": np.array(-gap if gap < 0.0 else 0.0), "gap_m": np.array(gap),
-            "region": np.array(float(region)), "in_wall": np.array(1.0 if self._in_wall else 0.0),
-            "time_s": np.array(t)}
+            "joint_angles_rad": np.array(q_meas),
+            "shaft_rates_rad_per_s": np.array(rate_est),
+            "ft_force_N": np.array(hand_meas),
+            "desired_force_N": np.array(fd),
+            "desired_force_normal": np.array(self._n),
+            "control_force_N": np.array(fc),
+            "brake_torques_available_N_m": np.array(tau_c),
+            "handle_pos_m": np.array(pos_meas),
+            "handle_vel_m_per_s": np.array(vel_est),
+            "force_map": np.array(G),
+            "penetration_m": np.array(-gap if gap < 0.0 else 0.0),
+            "gap_m": np.array(gap),
+            "region": np.array(float(region)),
+            "in_wall": np.array(1.0 if self._in_wall else 0.0),
+            "time_s": np.array(t),
+        }
         return self._obs
 
     def _tick(self, alpha) -> float:
@@ -310,26 +374,43 @@ class BrakeEnv(dm_env.Environment):
                 self._brake_torque[i] += (command[i] - self._brake_torque[i]) * lag
                 model.tendon_frictionloss[i] = self._brake_torque[i]
             mujoco.mj_step(model, data)
-            self._brake_energy += (float(data.qfrc_constraint[0]) * float(data.qvel[0])
-                                   + float(data.qfrc_constraint[1]) * float(data.qvel[1])) * h
+            self._brake_energy += (
+                float(data.qfrc_constraint[0]) * float(data.qvel[0])
+                + float(data.qfrc_constraint[1]) * float(data.qvel[1])
+            ) * h
         for w in _BAD_STATE:
             if data.warning[int(w)].number:
-                raise SimulationError(f"MuJoCo warning {mujoco.mjtWarning(int(w)).name}", s["t"],
-                                      f"brake commands = {command} N·m")
+                raise SimulationError(
+                    f"MuJoCo warning {mujoco.mjtWarning(int(w)).name}",
+                    s["t"],
+                    f"brake commands = {command} N·m",
+                )
         wall, pos = run.wall, s["pos"]
         depth_true = -wall.gap(pos[0], pos[1])
         if self.recording is not None:
             row = {
-                "t_s": s["t"], "q_rad": s["q"], "handle_pos_m": pos, "handle_vel_m_per_s": vel,
-                "handle_pos_meas_m": s["pos_meas"], "handle_vel_est_m_per_s": s["vel_est"],
+                "t_s": s["t"],
+                "q_rad": s["q"],
+                "handle_pos_m": pos,
+                "handle_vel_m_per_s": vel,
+                "handle_pos_meas_m": s["pos_meas"],
+                "handle_vel_est_m_per_s": s["vel_est"],
                 "shaft_rate_rad_per_s": _mat_vec(self._C, s["dq"]),
-                "shaft_rate_est_rad_per_s": s["rate_est"], "desired_force_N": s["fd"],
-                "controller_desired_force_N": s["fd"], "control_force_N": fc,
-                "command_force_N": command_force, "hand_force_N": hand,
-                "hand_force_meas_N": s["hand_meas"], "alpha": alpha_rec, "region": s["region"],
-                "brake_command_N_m": command, "brake_torque_N_m": list(self._brake_torque),
+                "shaft_rate_est_rad_per_s": s["rate_est"],
+                "desired_force_N": s["fd"],
+                "controller_desired_force_N": s["fd"],
+                "control_force_N": fc,
+                "command_force_N": command_force,
+                "hand_force_N": hand,
+                "hand_force_meas_N": s["hand_meas"],
+                "alpha": alpha_rec,
+                "region": s["region"],
+                "brake_command_N_m": command,
+                "brake_torque_N_m": list(self._brake_torque),
                 "penetration_m": depth_true if depth_true > 0.0 else 0.0,
-                "passivity_J": self._passivity, "brake_energy_J": self._brake_energy}
+                "passivity_J": self._passivity,
+                "brake_energy_J": self._brake_energy,
+            }
             table = self.recording.table
             for name, value in row.items():
                 table[self._k, COLUMNS[name]] = value
@@ -364,8 +445,12 @@ class BrakeEnv(dm_env.Environment):
             along = hand[0] * tx + hand[1] * ty
             drag = max(0.0, along)
         scale_f = self.scenario.operator.max_force_N or 1.0
-        return -(depth / self.penetration_scale_m + self.entry_cost * entry
-                 + active / self.energy_scale_J + self.drag_cost * drag / scale_f)
+        return -(
+            depth / self.penetration_scale_m
+            + self.entry_cost * entry
+            + active / self.energy_scale_J
+            + self.drag_cost * drag / scale_f
+        )
 
     def _travel_sign(self) -> float:
         op = self.scenario.operator
@@ -382,8 +467,10 @@ class BrakeEnv(dm_env.Environment):
         d = self._data
         for i, w in enumerate(d.warning):
             if w.number:
-                raise SimulationError(f"MuJoCo warning {mujoco.mjtWarning(i).name} "
-                                      f"(x{w.number})", self._k * self.scenario.control_period_s)
+                raise SimulationError(
+                    f"MuJoCo warning {mujoco.mjtWarning(i).name} (x{w.number})",
+                    self._k * self.scenario.control_period_s,
+                )
         return self._obs
 
     def close(self) -> None:

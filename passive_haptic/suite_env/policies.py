@@ -16,8 +16,9 @@ from passive_haptic.scenario import Scenario
 from passive_haptic.sim import setup
 
 
-def control_state(obs: dict, dt_s: float, stick_threshold_rad_per_s: float,
-                  state: ControlState | None = None, coupling=None) -> ControlState:
+def control_state(
+    obs: dict, dt_s: float, stick_threshold_rad_per_s: float, state: ControlState | None = None, coupling=None
+) -> ControlState:
     """The controller's view of the tick an observation describes (m brakes from the
     observation's shaft rates; `coupling` C, if given, is copied into the state)."""
     n_brakes = len(obs["shaft_rates_rad_per_s"])
@@ -56,8 +57,10 @@ class ControllerPolicy:
         if isinstance(controller, str):
             controller = setup.make_controller(scenario, controller)
         if type(controller).desired_force is not Controller.desired_force:
-            raise ScenarioError(f"controller '{controller.name}' reshapes the desired force "
-                                "before the passive constraint; an α policy cannot reproduce it")
+            raise ScenarioError(
+                f"controller '{controller.name}' reshapes the desired force "
+                "before the passive constraint; an α policy cannot reproduce it"
+            )
         self.controller = controller
         self.dt_s = scenario.control_period_s
         self.threshold = scenario.device.stick_threshold_rad_per_s

@@ -3,5 +3,4 @@
 from passive_haptic.control.controllers.base import AlphaLimiter, Controller, ControlState
 from passive_haptic.control.controllers.registry import BUILTIN, get, names, register, unregister
 
-__all__ = ["AlphaLimiter", "BUILTIN", "Controller", "ControlState", "get", "names", "register",
-           "unregister"]
+__all__ = ["AlphaLimiter", "BUILTIN", "Controller", "ControlState", "get", "names", "register", "unregister"]

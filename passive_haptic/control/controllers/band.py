@@ -57,9 +57,14 @@ class Band(Controller):
     name = "band"
     reads_device_arrays = True
     PARAMETERS = (
-        Key("band_depth_m", "float", 0.001,
+        Key(
+            "band_depth_m",
+            "float",
+            0.001,
             doc="band: depth inside the surface within which only one brake is active.",
-            low=0.0, high=0.1),
+            low=0.0,
+            high=0.1,
+        ),
     )
 
     def reset(self) -> None:

@@ -59,9 +59,31 @@ class ControlState:
     runner always fills them.
     """
 
-    __slots__ = ("t_s", "dt_s", "fd_x", "fd_y", "nd_x", "nd_y", "v_x", "v_y", "fh_x", "fh_y",
-                 "fc_x", "fc_y", "region", "n_brakes", "shaft_rate_rad_per_s", "in_wall", "G", "coupling",
-                 "gap_m", "stick_threshold_rad_per_s", "x_meas_m", "y_meas_m", "brake_enabled")
+    __slots__ = (
+        "t_s",
+        "dt_s",
+        "fd_x",
+        "fd_y",
+        "nd_x",
+        "nd_y",
+        "v_x",
+        "v_y",
+        "fh_x",
+        "fh_y",
+        "fc_x",
+        "fc_y",
+        "region",
+        "n_brakes",
+        "shaft_rate_rad_per_s",
+        "in_wall",
+        "G",
+        "coupling",
+        "gap_m",
+        "stick_threshold_rad_per_s",
+        "x_meas_m",
+        "y_meas_m",
+        "brake_enabled",
+    )
 
     def __init__(self, dt_s: float, n_brakes: int = 2):
         self.dt_s = dt_s

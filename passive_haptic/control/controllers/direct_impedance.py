@@ -69,15 +69,31 @@ from passive_haptic.scenario.schema import Key
 class DirectImpedance(Controller):
     name = "direct_impedance"
     PARAMETERS = (
-        Key("normal_damping_N_s_per_m", "float", 20.0,
+        Key(
+            "normal_damping_N_s_per_m",
+            "float",
+            20.0,
             doc="direct_impedance: damping b of the normal resultant, (Fh + αFc)·n = "
-                "−b v_n + k_s(δ − δ_ref).", low=0.0, high=1e5),
-        Key("normal_stiffness_N_per_m", "float", 300.0,
-            doc="direct_impedance: stiffness k_s about the reference depth.", low=0.0,
-            high=1e7),
-        Key("reference_depth_m", "float", 0.0005,
+            "−b v_n + k_s(δ − δ_ref).",
+            low=0.0,
+            high=1e5,
+        ),
+        Key(
+            "normal_stiffness_N_per_m",
+            "float",
+            300.0,
+            doc="direct_impedance: stiffness k_s about the reference depth.",
+            low=0.0,
+            high=1e7,
+        ),
+        Key(
+            "reference_depth_m",
+            "float",
+            0.0005,
             doc="direct_impedance: depth δ_ref the spring holds (inside the surface).",
-            low=0.0, high=0.1),
+            low=0.0,
+            high=0.1,
+        ),
     )
 
     def reset(self) -> None:

@@ -56,34 +56,73 @@ from passive_haptic.scenario.schema import Key
 from passive_haptic.device.velocity import FilteredDifference
 
 PARAMETERS = (
-    Key("depth_ratio", "float", 0.6,
+    Key(
+        "depth_ratio",
+        "float",
+        0.6,
         doc="indirect_robust: δ_ref = ratio × the first contact's deepest penetration "
-            "(below 1 keeps the servoed depth shallower than no control's).",
-        low=0.0, high=1.0, low_open=True),
-    Key("initial_force_N", "float", 3.0,
+        "(below 1 keeps the servoed depth shallower than no control's).",
+        low=0.0,
+        high=1.0,
+        low_open=True,
+    ),
+    Key(
+        "initial_force_N",
+        "float",
+        3.0,
         doc="indirect_robust: F̂ when the servo starts: a bound on the hand's normal push (the "
-            "paper's 'under about 3 N'), so the brake first holds, and the anti-jam release "
-            "lowers F̂ (e-fold per integral_time_s) until the handle slides.",
-        low=0.0, high=1e3, low_open=True),
-    Key("integral_time_s", "float", 0.05,
+        "paper's 'under about 3 N'), so the brake first holds, and the anti-jam release "
+        "lowers F̂ (e-fold per integral_time_s) until the handle slides.",
+        low=0.0,
+        high=1e3,
+        low_open=True,
+    ),
+    Key(
+        "integral_time_s",
+        "float",
+        0.05,
         doc="indirect_robust: T_i of the multiplicative integral on ln F̂.",
-        low=0.0, high=100.0, low_open=True),
-    Key("depth_gain", "float", 1.5,
+        low=0.0,
+        high=100.0,
+        low_open=True,
+    ),
+    Key(
+        "depth_gain",
+        "float",
+        1.5,
         doc="indirect_robust: κ_p, relative normal stiffness (F_n = F̂ (1 + κ_p e + …)); ≥ 1 "
-            "releases the brake before the handle reaches the surface.",
-        low=0.0, high=1e3),
-    Key("derivative_time_s", "float", 0.01,
+        "releases the brake before the handle reaches the surface.",
+        low=0.0,
+        high=1e3,
+    ),
+    Key(
+        "derivative_time_s",
+        "float",
+        0.01,
         doc="indirect_robust: T_d, relative normal damping on δ̇ / δ_ref.",
-        low=0.0, high=10.0),
-    Key("stuck_speed_m_per_s", "float", 0.002,
+        low=0.0,
+        high=10.0,
+    ),
+    Key(
+        "stuck_speed_m_per_s",
+        "float",
+        0.002,
         doc="indirect_robust: a handle slower than this (encoder positions, filtered) is held "
-            "by the brakes; F̂ then falls as if at the surface (anti-jam). The slide moves at "
-            "20–40 mm/s; 2 mm/s is a tenth of the slowest.",
-        low=0.0, high=10.0),
-    Key("depth_rate_filter_hz", "float", 30.0,
+        "by the brakes; F̂ then falls as if at the surface (anti-jam). The slide moves at "
+        "20–40 mm/s; 2 mm/s is a tenth of the slowest.",
+        low=0.0,
+        high=10.0,
+    ),
+    Key(
+        "depth_rate_filter_hz",
+        "float",
+        30.0,
         doc="indirect_robust: cut-off of the first-order low-pass on the backward difference "
-            "of the encoder penetration δ (the δ̇ the law damps with).",
-        low=0.0, high=1e5, low_open=True),
+        "of the encoder penetration δ (the δ̇ the law damps with).",
+        low=0.0,
+        high=1e5,
+        low_open=True,
+    ),
 )
 
 # A handle sinking at 0.06 mm/s or more reaches a new encoder count (≈ 0.3 µm of δ) within this;

@@ -26,8 +26,10 @@ from passive_haptic.control.controllers.sdof import SDOF
 from passive_haptic.control.controllers.tdpc import TDPC
 
 ENTRY_POINT_GROUP = "passive_haptic.controllers"
-UNKNOWN_HINT = (f" (`register()` in a script lasts for that Python process; for the command line, "
-                f"declare the class under the '{ENTRY_POINT_GROUP}' entry point of your package)")
+UNKNOWN_HINT = (
+    f" (`register()` in a script lasts for that Python process; for the command line, "
+    f"declare the class under the '{ENTRY_POINT_GROUP}' entry point of your package)"
+)
 # The paper's four, then the extensions (ours), then the peers the paper cites (SPEC §8).
 PAPER = ("none", "tdpc", "direct", "indirect")
 EXTENSIONS = ("direct_impedance", "indirect_robust")
@@ -35,8 +37,8 @@ PEERS = ("sdof", "band")
 BUILTIN = PAPER + EXTENSIONS + PEERS
 
 _registry: dict[str, type[Controller]] = {
-    c.name: c for c in (NoControl, TDPC, Direct, Indirect, DirectImpedance, IndirectRobust, SDOF,
-                        Band)}
+    c.name: c for c in (NoControl, TDPC, Direct, Indirect, DirectImpedance, IndirectRobust, SDOF, Band)
+}
 _entry_points_loaded = False
 C = TypeVar("C", bound=type[Controller])
 

@@ -102,8 +102,12 @@ def jacobian(s: ControlState) -> tuple[float, float, float, float]:
     """(j11, j12, j21, j22) of J = G C (G = J C⁺, C⁺C = I), from the state's arrays."""
     G, C = s.G.tolist(), s.coupling.tolist()
     m = len(C)
-    return (sum(G[0][k] * C[k][0] for k in range(m)), sum(G[0][k] * C[k][1] for k in range(m)),
-            sum(G[1][k] * C[k][0] for k in range(m)), sum(G[1][k] * C[k][1] for k in range(m)))
+    return (
+        sum(G[0][k] * C[k][0] for k in range(m)),
+        sum(G[0][k] * C[k][1] for k in range(m)),
+        sum(G[1][k] * C[k][0] for k in range(m)),
+        sum(G[1][k] * C[k][1] for k in range(m)),
+    )
 
 
 def lock_line_alignments(s: ControlState, jac=None) -> list[float]:
@@ -160,12 +164,23 @@ class SDOF(Controller):
     name = "sdof"
     reads_device_arrays = True
     PARAMETERS = (
-        Key("sdof_band_width_m", "float", 0.001,
+        Key(
+            "sdof_band_width_m",
+            "float",
+            0.001,
             doc="sdof: distance outside the surface within which one brake is locked.",
-            low=0.0, high=0.1),
-        Key("lock_torque_N_m", "float", 1.0,
+            low=0.0,
+            high=0.1,
+        ),
+        Key(
+            "lock_torque_N_m",
+            "float",
+            1.0,
             doc="sdof: torque commanded on the locked brake (clipped to the brake limit).",
-            low=0.0, high=1000.0, low_open=True),
+            low=0.0,
+            high=1000.0,
+            low_open=True,
+        ),
     )
 
     def reset(self) -> None:

@@ -24,8 +24,7 @@ from matplotlib.patches import Patch
 from passive_haptic.analysis import masks, metrics
 from passive_haptic.output.files import atomic_path
 
-ROWS = ("path", "penetration", "passivity", "alpha", "hand_x", "hand_y", "brake_torque",
-        "brake_speed")
+ROWS = ("path", "penetration", "passivity", "alpha", "hand_x", "hand_y", "brake_torque", "brake_speed")
 ROW_LABELS = {
     "path": "handle y\n[mm]",
     "penetration": "penetration\nδ [mm]",
@@ -36,9 +35,18 @@ ROW_LABELS = {
     "brake_torque": "brake torque\nτB [N·m]",
     "brake_speed": "shaft speed\nωB [rad/s]",
 }
-COLORS = {"path": "tab:blue", "wall": "0.25", "contact": "tab:red", "penetration": "tab:red",
-          "passivity": "tab:purple", "alpha": "tab:green", "hand_x": "tab:brown",
-          "hand_y": "navy", "stuck": "gold", "saturated": "tab:red"}
+COLORS = {
+    "path": "tab:blue",
+    "wall": "0.25",
+    "contact": "tab:red",
+    "penetration": "tab:red",
+    "passivity": "tab:purple",
+    "alpha": "tab:green",
+    "hand_x": "tab:brown",
+    "hand_y": "navy",
+    "stuck": "gold",
+    "saturated": "tab:red",
+}
 BRAKE_COLORS = ("tab:orange", "tab:cyan", "tab:olive", "tab:pink", "tab:gray", "tab:purple")
 SATURATION_TOL = 1e-9  # a command within this share of the limit counts as saturated
 
@@ -101,18 +109,23 @@ def compare_figure(results: dict, title: str | None = None) -> Figure:
     first = next(iter(results.values()))
     brakes = brake_count(first.recording)
     limit = first.scenario.device.brake_max_torque_N_m
-    handles = [Line2D([], [], color=COLORS["path"], label="handle path"),
-               Line2D([], [], color=COLORS["wall"], lw=2, label="wall surface"),
-               Line2D([], [], color=COLORS["contact"], marker="x", ls="", label="wall entries"),
-               Patch(color="0.85", label="inside the wall")]
-    handles += [Line2D([], [], color=BRAKE_COLORS[b % len(BRAKE_COLORS)], label=f"brake {b + 1}")
-                for b in range(brakes)]
-    handles += [Line2D([], [], color="black", ls="--", lw=0.8, label="commanded torque"),
-                Line2D([], [], color="black", lw=0.8, label="actual torque"),
-                Line2D([], [], color=COLORS["saturated"], ls=":", lw=0.8,
-                       label=f"torque limit {limit:g} N·m"),
-                Patch(color=COLORS["saturated"], alpha=0.15, label="command saturated"),
-                Patch(color="0.45", alpha=0.55, label="stuck (bar in the brake's colour)")]
+    handles = [
+        Line2D([], [], color=COLORS["path"], label="handle path"),
+        Line2D([], [], color=COLORS["wall"], lw=2, label="wall surface"),
+        Line2D([], [], color=COLORS["contact"], marker="x", ls="", label="wall entries"),
+        Patch(color="0.85", label="inside the wall"),
+    ]
+    handles += [
+        Line2D([], [], color=BRAKE_COLORS[b % len(BRAKE_COLORS)], label=f"brake {b + 1}")
+        for b in range(brakes)
+    ]
+    handles += [
+        Line2D([], [], color="black", ls="--", lw=0.8, label="commanded torque"),
+        Line2D([], [], color="black", lw=0.8, label="actual torque"),
+        Line2D([], [], color=COLORS["saturated"], ls=":", lw=0.8, label=f"torque limit {limit:g} N·m"),
+        Patch(color=COLORS["saturated"], alpha=0.15, label="command saturated"),
+        Patch(color="0.45", alpha=0.55, label="stuck (bar in the brake's colour)"),
+    ]
     width_in = fig.get_figwidth()
     legend_cols = max(1, min(len(handles), int(width_in / 1.75)))
     legend_rows = -(-len(handles) // legend_cols)
@@ -131,8 +144,9 @@ def _column(axes, result, name):
     t = rec["t_s"]
     pos_mm = rec["handle_pos_m"] * 1e3
     m = result.metrics
-    axes[0].set_title(f"{name}\nmax δ {m['max_penetration_m'] * 1e3:.3g} mm, "
-                      f"{m['contact_count']} entries", fontsize=9)
+    axes[0].set_title(
+        f"{name}\nmax δ {m['max_penetration_m'] * 1e3:.3g} mm, {m['contact_count']} entries", fontsize=9
+    )
     # Path against the wall (the wall line through p0 along its tangent), in mm.
     (px, py), (nx, ny) = (np.asarray(scenario.wall.point_m) * 1e3), scenario.wall.normal
     ax = axes[0]
@@ -143,14 +157,18 @@ def _column(axes, result, name):
             ax.plot(xs, py - nx * (xs - px) / ny, color=COLORS["wall"], lw=2)
         else:
             ax.axvline(px, color=COLORS["wall"], lw=2)
-        entries = metrics.contact_entries(rec["penetration_m"],
-                                          ((pos_mm[:, 0] - px) * nx + (pos_mm[:, 1] - py) * ny)
-                                          * 1e-3)
+        entries = metrics.contact_entries(
+            rec["penetration_m"], ((pos_mm[:, 0] - px) * nx + (pos_mm[:, 1] - py) * ny) * 1e-3
+        )
         ax.plot(pos_mm[entries, 0], pos_mm[entries, 1], "x", color=COLORS["contact"], ms=5)
     # Time series.
-    series = {"penetration": rec["penetration_m"] * 1e3, "passivity": rec["passivity_J"],
-              "alpha": rec["alpha"], "hand_x": rec["hand_force_N"][:, 0],
-              "hand_y": rec["hand_force_N"][:, 1]}
+    series = {
+        "penetration": rec["penetration_m"] * 1e3,
+        "passivity": rec["passivity_J"],
+        "alpha": rec["alpha"],
+        "hand_x": rec["hand_force_N"][:, 0],
+        "hand_y": rec["hand_force_N"][:, 1],
+    }
     for ax, key in zip(axes[1:], ROWS[1:]):
         if key in series:
             ax.plot(t, series[key], color=COLORS[key], lw=0.8)
@@ -188,9 +206,14 @@ def _brake_rows(ax_torque, ax_speed, result) -> None:
         ax_speed.plot(t, rec["shaft_rate_rad_per_s"][:, b], color=color, lw=0.8)
         spans = [(a, e - a) for a, e in stuck_intervals(t, brake_stuck(rec, scenario, b), dt)]
         if spans:
-            ax_speed.broken_barh(spans, (STUCK_LANE * b + 0.02, 0.8 * STUCK_LANE), lw=0,
-                                 facecolors=color, alpha=0.55,
-                                 transform=ax_speed.get_xaxis_transform())
+            ax_speed.broken_barh(
+                spans,
+                (STUCK_LANE * b + 0.02, 0.8 * STUCK_LANE),
+                lw=0,
+                facecolors=color,
+                alpha=0.55,
+                transform=ax_speed.get_xaxis_transform(),
+            )
 
 
 def _zoom_on_wall(ax, results) -> None:
@@ -198,8 +221,7 @@ def _zoom_on_wall(ax, results) -> None:
     so millimetre penetrations show; the wall's inside is shaded."""
     scenario = next(iter(results.values())).scenario
     (px, py), (nx, ny) = np.asarray(scenario.wall.point_m) * 1e3, scenario.wall.normal
-    deepest = max((r.metrics["max_penetration_m"] for r in results.values()
-                   if r.recording.n), default=0.0)
+    deepest = max((r.metrics["max_penetration_m"] for r in results.values() if r.recording.n), default=0.0)
     margin = 1e3 * max(2e-3, 2.0 * (deepest if np.isfinite(deepest) else 0.0))  # mm
     if abs(ny) >= abs(nx):  # a wall seen edge-on in y: zoom y around the surface
         xs = np.concatenate([1e3 * r.recording["handle_pos_m"][:, 0] for r in results.values()])
@@ -210,8 +232,7 @@ def _zoom_on_wall(ax, results) -> None:
         ax.set_ylim(lo, hi)
         for axis in ax.get_shared_y_axes().get_siblings(ax):
             inside_hi = hi if ny < 0 else lo  # inside the wall is the side −n points to
-            axis.fill_between(np.array([xs.min(), xs.max()]), ys, inside_hi, color="0.85",
-                              zorder=0, lw=0)
+            axis.fill_between(np.array([xs.min(), xs.max()]), ys, inside_hi, color="0.85", zorder=0, lw=0)
     else:
         ys = np.concatenate([1e3 * r.recording["handle_pos_m"][:, 1] for r in results.values()])
         if len(ys) == 0:

@@ -77,8 +77,12 @@ class Sample:
 
     @property
     def region_name(self) -> str:
-        return {fme.REGION_I: "region I", fme.REGION_II: "region II",
-                fme.REGION_ACTIVE: "active", fme.REGION_NONE: "none"}[self.region]
+        return {
+            fme.REGION_I: "region I",
+            fme.REGION_II: "region II",
+            fme.REGION_ACTIVE: "active",
+            fme.REGION_NONE: "none",
+        }[self.region]
 
 
 def make_case(theta1_deg: float, theta2_deg: float, coupling: str = "identity") -> FmeCase:
@@ -88,8 +92,7 @@ def make_case(theta1_deg: float, theta2_deg: float, coupling: str = "identity") 
         return FmeCase("identity", q, PAPER_LINK_M, PAPER_LINK_M, (0.0, 0.0), np.eye(2))
     if coupling == "tendon":
         geometry = default_geometry()
-        return FmeCase("tendon", q, geometry.link1_m, geometry.link2_m, geometry.base_m,
-                       geometry.coupling)
+        return FmeCase("tendon", q, geometry.link1_m, geometry.link2_m, geometry.base_m, geometry.coupling)
     raise ValueError(f"coupling must be one of {', '.join(COUPLINGS)}, got '{coupling}'")
 
 
@@ -125,8 +128,7 @@ def sample_forces(case: FmeCase, velocity_m_per_s) -> list[Sample]:
     s1, s2 = QUADRANT_SIGNS[available_quadrant(rates)]
     Ginv_T = np.linalg.inv(G).T
     r1, r2 = s1 * Ginv_T[:, 0], s2 * Ginv_T[:, 1]  # the available R1, R2
-    candidates = {"Fd1": 0.6 * r1 + 0.3 * r2, "Fd2": 0.5 * r2 - 0.2 * r1,
-                  "Fd3": -(0.6 * r1 + 0.3 * r2)}
+    candidates = {"Fd1": 0.6 * r1 + 0.3 * r2, "Fd2": 0.5 * r2 - 0.2 * r1, "Fd3": -(0.6 * r1 + 0.3 * r2)}
     out = []
     for label, Fd in candidates.items():
         region, Fc, _ = fme.approximate(Fd, G, rates, -Fd, STICK_THRESHOLD_RAD_PER_S)
@@ -158,8 +160,10 @@ def figure(case: FmeCase, velocity_m_per_s=None):
     _arm_panel(ax_arm, case, velocity_m_per_s)
     deg = np.degrees(case.q_rad)
     what = "Fig. 3: force approximation" if samples else "Fig. 2: a set of passive FMEs"
-    fig.suptitle(f"{what} — θ1 = {deg[0]:g}°, θ2 = {deg[1]:g}°, {case.name} coupling "
-                 f"(l1 = {case.link1_m:g} m, l2 = {case.link2_m:g} m)")
+    fig.suptitle(
+        f"{what} — θ1 = {deg[0]:g}°, θ2 = {deg[1]:g}°, {case.name} coupling "
+        f"(l1 = {case.link1_m:g} m, l2 = {case.link2_m:g} m)"
+    )
     fig.tight_layout()
     arrow_labels.place(ax_f, pending, obstacles=fixed)  # R1±, R2±, Fd, Fc clear of each other
     return fig, samples or []
@@ -169,19 +173,34 @@ def _torque_panel(ax, case, available, rates):
     sym = "τ" if case.name == "identity" else "τB"
     for i, signs in enumerate(QUADRANT_SIGNS):
         phi = np.linspace(0.0, math.pi / 2, ARC_POINTS)
-        pts = np.vstack([[0, 0], np.column_stack([signs[0] * np.cos(phi), signs[1] * np.sin(phi)]),
-                         [0, 0]])
+        pts = np.vstack([[0, 0], np.column_stack([signs[0] * np.cos(phi), signs[1] * np.sin(phi)]), [0, 0]])
         faded = available is not None and i != available
-        ax.add_patch(Polygon(pts, closed=True, facecolor=QUADRANT_COLORS[i],
-                             alpha=0.15 if faded else 0.45, edgecolor="k", lw=0.6))
+        ax.add_patch(
+            Polygon(
+                pts,
+                closed=True,
+                facecolor=QUADRANT_COLORS[i],
+                alpha=0.15 if faded else 0.45,
+                edgecolor="k",
+                lw=0.6,
+            )
+        )
         c = 0.55 * np.array(signs) / math.sqrt(2)
-        ax.text(c[0], c[1], f"{i + 1}\n{sym}1 {'>' if signs[0] > 0 else '<'} 0\n"
-                            f"{sym}2 {'>' if signs[1] > 0 else '<'} 0",
-                ha="center", va="center", fontsize=8)
+        ax.text(
+            c[0],
+            c[1],
+            f"{i + 1}\n{sym}1 {'>' if signs[0] > 0 else '<'} 0\n{sym}2 {'>' if signs[1] > 0 else '<'} 0",
+            ha="center",
+            va="center",
+            fontsize=8,
+        )
     if rates is not None:
-        ax.set_title(f"(a) {case.torque_name} space; shaft rates "
-                     f"({rates[0]:+.3g}, {rates[1]:+.3g}) rad/s:\nonly quadrant {available + 1} "
-                     "satisfies the passive constraint", fontsize=9)
+        ax.set_title(
+            f"(a) {case.torque_name} space; shaft rates "
+            f"({rates[0]:+.3g}, {rates[1]:+.3g}) rad/s:\nonly quadrant {available + 1} "
+            "satisfies the passive constraint",
+            fontsize=9,
+        )
     else:
         ax.set_title(f"(a) {case.torque_name} space, ‖{sym}‖ ≤ 1 N·m", fontsize=9)
     ax.axhline(0, color="k", lw=0.5)
@@ -203,22 +222,38 @@ def _force_panel(ax, case, Ginv_T, refs, available, samples):
         poly = quadrant_polygon(Ginv_T, signs)
         extent = max(extent, np.abs(poly).max())
         faded = available is not None and i != available
-        ax.add_patch(Polygon(poly, closed=True, facecolor=QUADRANT_COLORS[i],
-                             alpha=0.12 if faded else 0.4, edgecolor="k",
-                             lw=1.8 if (available == i) else 0.6,
-                             label=f"passive FME {i + 1}"
-                             + (" (available)" if available == i else "")))
+        ax.add_patch(
+            Polygon(
+                poly,
+                closed=True,
+                facecolor=QUADRANT_COLORS[i],
+                alpha=0.12 if faded else 0.4,
+                edgecolor="k",
+                lw=1.8 if (available == i) else 0.6,
+                label=f"passive FME {i + 1}" + (" (available)" if available == i else ""),
+            )
+        )
         tag = Ginv_T @ (0.85 * np.array(signs) / math.sqrt(2))  # mid-arc, inside the outline
-        fixed.append(ax.text(tag[0], tag[1], str(i + 1), ha="center", va="center", fontsize=11,
-                             fontweight="bold", color="0.3"))
+        fixed.append(
+            ax.text(
+                tag[0],
+                tag[1],
+                str(i + 1),
+                ha="center",
+                va="center",
+                fontsize=11,
+                fontweight="bold",
+                color="0.3",
+            )
+        )
     origin = np.zeros(2)
     for name, r in refs.items():
         ax.annotate("", xy=r, xytext=(0, 0), arrowprops=dict(arrowstyle="-|>", color="k", lw=1.2))
-        pending.append(arrow_labels.ArrowLabel(name, np.asarray(r, float), origin,
-                                               dict(fontsize=10, fontweight="bold")))
+        pending.append(
+            arrow_labels.ArrowLabel(name, np.asarray(r, float), origin, dict(fontsize=10, fontweight="bold"))
+        )
     if samples:
-        extent = max([extent] + [np.abs(x).max() for smp in samples
-                                 for x in (smp.desired_N, smp.control_N)])
+        extent = max([extent] + [np.abs(x).max() for smp in samples for x in (smp.desired_N, smp.control_N)])
         colors = ("tab:green", "tab:orange", "tab:red")
         for smp, color in zip(samples, colors):
             pending += _sample_arrows(ax, smp, color)
@@ -230,11 +265,19 @@ def _force_panel(ax, case, Ginv_T, refs, available, samples):
                 line += f" (Fc{smp.label[2:]}: force approximation, γ = {gamma:.0f}°)"
             lines.append(line)
         for k, (line, color) in enumerate(zip(lines, colors)):
-            fixed.append(ax.text(0.02, 0.03 + 0.055 * (len(lines) - 1 - k), line,
-                                 transform=ax.transAxes, color=color, fontsize=8,
-                                 fontweight="bold", va="bottom",
-                                 bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none",
-                                           alpha=0.8)))
+            fixed.append(
+                ax.text(
+                    0.02,
+                    0.03 + 0.055 * (len(lines) - 1 - k),
+                    line,
+                    transform=ax.transAxes,
+                    color=color,
+                    fontsize=8,
+                    fontweight="bold",
+                    va="bottom",
+                    bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.8),
+                )
+            )
     lim = 1.25 * extent
     ax.set_ylim(-lim, lim)
     ax.set_aspect("equal", adjustable="datalim")  # fill the panel's width, keep 1:1
@@ -242,9 +285,11 @@ def _force_panel(ax, case, Ginv_T, refs, available, samples):
     ax.axvline(0, color="k", lw=0.4)
     ax.set_xlabel("handle force Fx [N]")
     ax.set_ylabel("handle force Fy [N]")
-    ax.set_title("(b) passive FMEs in task space, F = G⁻ᵀ τ, ‖τ‖ ≤ 1 N·m"
-                 + ("\nsample desired forces, labelled with fme.approximate's region" if samples
-                    else ""), fontsize=9)
+    ax.set_title(
+        "(b) passive FMEs in task space, F = G⁻ᵀ τ, ‖τ‖ ≤ 1 N·m"
+        + ("\nsample desired forces, labelled with fme.approximate's region" if samples else ""),
+        fontsize=9,
+    )
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=7, frameon=False)
     return pending, fixed
 
@@ -253,13 +298,18 @@ def _sample_arrows(ax, smp, color) -> list[arrow_labels.ArrowLabel]:
     """Draws a sample Fd (and its Fc in region II); returns their tip labels to place."""
     fd, fc = smp.desired_N, smp.control_N
     origin = np.zeros(2)
-    out = [arrow_labels.ArrowLabel(smp.label, np.asarray(fd, float), origin,
-                                   dict(color=color, fontsize=9, fontweight="bold"))]
+    out = [
+        arrow_labels.ArrowLabel(
+            smp.label, np.asarray(fd, float), origin, dict(color=color, fontsize=9, fontweight="bold")
+        )
+    ]
     if smp.region == fme.REGION_II:
-        ax.annotate("", xy=fc, xytext=(0, 0),
-                    arrowprops=dict(arrowstyle="-|>", color=color, lw=1.2, ls="--"))
-        out.append(arrow_labels.ArrowLabel(f"Fc{smp.label[2:]}", np.asarray(fc, float), origin,
-                                           dict(color=color, fontsize=8)))
+        ax.annotate("", xy=fc, xytext=(0, 0), arrowprops=dict(arrowstyle="-|>", color=color, lw=1.2, ls="--"))
+        out.append(
+            arrow_labels.ArrowLabel(
+                f"Fc{smp.label[2:]}", np.asarray(fc, float), origin, dict(color=color, fontsize=8)
+            )
+        )
     ax.annotate("", xy=fd, xytext=(0, 0), arrowprops=dict(arrowstyle="-|>", color=color, lw=2.0))
     return out
 
@@ -275,16 +325,20 @@ def _arm_panel(ax, case, velocity):
     if velocity is not None:
         v = np.asarray(velocity, float)
         vn = v / (np.linalg.norm(v) or 1.0) * 0.3 * reach
-        ax.annotate("", xy=hand + vn, xytext=hand,
-                    arrowprops=dict(arrowstyle="-|>", color="tab:purple", lw=2))
-        ax.text(*(hand + vn * 1.15), f"v = ({v[0]:g}, {v[1]:g}) m/s", color="tab:purple",
-                fontsize=8, ha="center")
+        ax.annotate(
+            "", xy=hand + vn, xytext=hand, arrowprops=dict(arrowstyle="-|>", color="tab:purple", lw=2)
+        )
+        ax.text(
+            *(hand + vn * 1.15), f"v = ({v[0]:g}, {v[1]:g}) m/s", color="tab:purple", fontsize=8, ha="center"
+        )
     ax.set_xlim(bx - 0.6 * reach, bx + 1.1 * reach)
     ax.set_ylim(by - 0.3 * reach, by + 1.2 * reach)
     ax.set_aspect("equal")
     ax.grid(True, lw=0.3)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_title(f"(c) pose: θ1 = {math.degrees(q1):g}°, θ2 = {math.degrees(q2):g}° "
-                 "(θ2 relative to link 1)", fontsize=9)
+    ax.set_title(
+        f"(c) pose: θ1 = {math.degrees(q1):g}°, θ2 = {math.degrees(q2):g}° (θ2 relative to link 1)",
+        fontsize=9,
+    )
     ax.legend(loc="upper left", fontsize=7)

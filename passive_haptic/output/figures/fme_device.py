@@ -27,8 +27,10 @@ from passive_haptic.control import fme_m
 from passive_haptic.device import kinematics
 from passive_haptic.output.figures import labels as arrow_labels
 
-MODELS = {name: path.relative_to(resources.models_dir()).as_posix()
-          for name, path in resources.shipped_models().items()}  # coupled_tendon_arm, five_bar, five_bar_pter
+MODELS = {
+    name: path.relative_to(resources.models_dir()).as_posix()
+    for name, path in resources.shipped_models().items()
+}  # coupled_tendon_arm, five_bar, five_bar_pter
 BRAKE_COLORS = ("#4285f4", "#ea4335", "#34a853", "#fbbc05", "#9c27b0", "#00acc1")
 
 
@@ -78,8 +80,9 @@ def device_pose(name: str, handle_m) -> DevicePose:
     for b in range(1, model.nbody):  # a chain's last body to the handle (closure side)
         if not any(model.body_parentid[c] == b for c in range(model.nbody)):
             segments.append((data.xpos[b][:2].copy(), site.copy()))
-    return DevicePose(name, np.array([x, y]), J, kin.coupling,
-                      fme_m.reference_forces(J, kin.coupling), tuple(segments))
+    return DevicePose(
+        name, np.array([x, y]), J, kin.coupling, fme_m.reference_forces(J, kin.coupling), tuple(segments)
+    )
 
 
 def shaft_rates(pose: DevicePose, velocity_m_per_s) -> np.ndarray:
@@ -90,8 +93,10 @@ def shaft_rates(pose: DevicePose, velocity_m_per_s) -> np.ndarray:
 def zonogon(generators) -> np.ndarray:
     """Vertices (counter-clockwise) of Σ [0, g_i]: the hull of all subset sums."""
     g = np.atleast_2d(np.asarray(generators, float))
-    points = [np.sum([g[i] for i in range(len(g)) if mask[i]], axis=0) if any(mask) else np.zeros(2)
-              for mask in itertools.product((0, 1), repeat=len(g))]
+    points = [
+        np.sum([g[i] for i in range(len(g)) if mask[i]], axis=0) if any(mask) else np.zeros(2)
+        for mask in itertools.product((0, 1), repeat=len(g))
+    ]
     return _hull(np.array(points))
 
 
@@ -112,6 +117,7 @@ def _hull(p: np.ndarray) -> np.ndarray:
                 out.pop()
             out.append(q)
         return out[:-1]
+
     return np.array(half(p) + half(p[::-1]))
 
 
@@ -124,27 +130,34 @@ def figure(pose: DevicePose, velocity_m_per_s=None) -> Figure:
     m = len(R)
     full = zonogon(2.0 * R) - R.sum(axis=0)  # Σ [−R_i, R_i]
     pending: list[arrow_labels.ArrowLabel] = []  # placed once the layout is final
-    ax.add_patch(Polygon(full, closed=True, fill=False, ec="0.4", lw=1.0,
-                         label="FME (|τB_i| ≤ 1 N·m)"))
+    ax.add_patch(Polygon(full, closed=True, fill=False, ec="0.4", lw=1.0, label="FME (|τB_i| ≤ 1 N·m)"))
     if velocity_m_per_s is not None:
         signs = -np.sign(shaft_rates(pose, velocity_m_per_s))
         if np.any(signs):
             avail = zonogon(R * signs[:, None])
-            ax.add_patch(Polygon(avail, closed=True, alpha=0.3, fc="#34a853", ec="#34a853",
-                                 label="available passive FME"))
+            ax.add_patch(
+                Polygon(
+                    avail, closed=True, alpha=0.3, fc="#34a853", ec="#34a853", label="available passive FME"
+                )
+            )
         v = np.asarray(velocity_m_per_s, float)
         scale = 0.5 * np.abs(full).max() / np.linalg.norm(v)
-        ax.annotate("", xy=v * scale, xytext=(0, 0),
-                    arrowprops=dict(arrowstyle="->", color="k", lw=1.2, ls="--"))
+        ax.annotate(
+            "", xy=v * scale, xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="k", lw=1.2, ls="--")
+        )
         pending.append(arrow_labels.ArrowLabel("v", v * scale, np.zeros(2), {"fontsize": 9}))
     for i in range(m):
         color = BRAKE_COLORS[i % len(BRAKE_COLORS)]
         for sign, style in ((1.0, "-"), (-1.0, ":")):
             tip = sign * R[i]
-            ax.annotate("", xy=tip, xytext=(0, 0),
-                        arrowprops=dict(arrowstyle="->", color=color, lw=1.4, ls=style))
-            pending.append(arrow_labels.ArrowLabel(f"R{i + 1}{'+' if sign > 0 else '−'}", tip,
-                                                   np.zeros(2), {"color": color, "fontsize": 9}))
+            ax.annotate(
+                "", xy=tip, xytext=(0, 0), arrowprops=dict(arrowstyle="->", color=color, lw=1.4, ls=style)
+            )
+            pending.append(
+                arrow_labels.ArrowLabel(
+                    f"R{i + 1}{'+' if sign > 0 else '−'}", tip, np.zeros(2), {"color": color, "fontsize": 9}
+                )
+            )
     lim = 1.2 * np.abs(full).max()
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)

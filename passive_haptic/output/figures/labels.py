@@ -52,20 +52,20 @@ def _directions(u: np.ndarray) -> list[tuple[np.ndarray, float]]:
     beyond the tip, the two normals, the four diagonals at the tip, then the two normals at
     the arrow's middle (along-fraction 0.5)."""
     n = np.array([-u[1], u[0]])
-    diag = [(u + n) / math.sqrt(2), (u - n) / math.sqrt(2), (-u + n) / math.sqrt(2),
-            (-u - n) / math.sqrt(2)]
-    return ([(u, 1.0), (n, 1.0), (-n, 1.0)] + [(d, 1.0) for d in diag]
-            + [(n, 0.5), (-n, 0.5)])
+    diag = [(u + n) / math.sqrt(2), (u - n) / math.sqrt(2), (-u + n) / math.sqrt(2), (-u - n) / math.sqrt(2)]
+    return [(u, 1.0), (n, 1.0), (-n, 1.0)] + [(d, 1.0) for d in diag] + [(n, 0.5), (-n, 0.5)]
 
 
 def _hits_segment(box: Bbox, a: np.ndarray, b: np.ndarray) -> bool:
     pts = a + np.linspace(0.0, 1.0, SEGMENT_SAMPLES)[:, None] * (b - a)
-    return bool(np.any((pts[:, 0] >= box.x0) & (pts[:, 0] <= box.x1)
-                       & (pts[:, 1] >= box.y0) & (pts[:, 1] <= box.y1)))
+    return bool(
+        np.any((pts[:, 0] >= box.x0) & (pts[:, 0] <= box.x1) & (pts[:, 1] >= box.y0) & (pts[:, 1] <= box.y1))
+    )
 
 
-def place(ax, labels: Sequence[ArrowLabel], segments: Sequence[tuple[Any, Any]] = (),
-          obstacles: Sequence[Any] = ()) -> list:
+def place(
+    ax, labels: Sequence[ArrowLabel], segments: Sequence[tuple[Any, Any]] = (), obstacles: Sequence[Any] = ()
+) -> list:
     """Adds the labels to `ax` where they collide least (see the module docstring).
 
     Call once the figure's layout is final (after `tight_layout`): positions are chosen in
@@ -110,10 +110,11 @@ def place(ax, labels: Sequence[ArrowLabel], segments: Sequence[tuple[Any, Any]] 
                 centre = base + direction * (dist * px_per_pt + half)
                 text.set_position(ax.transData.inverted().transform(centre))
                 box = text.get_window_extent(renderer)
-                cost = (100.0 * (not frame.contains(box.x0, box.y0)
-                                 or not frame.contains(box.x1, box.y1))
-                        + 10.0 * sum(box.overlaps(b) for b in boxes)
-                        + 3.0 * sum(_hits_segment(box, a, b) for a, b in segs))
+                cost = (
+                    100.0 * (not frame.contains(box.x0, box.y0) or not frame.contains(box.x1, box.y1))
+                    + 10.0 * sum(box.overlaps(b) for b in boxes)
+                    + 3.0 * sum(_hits_segment(box, a, b) for a, b in segs)
+                )
                 if best is None or cost < best[0]:
                     best = (cost, centre)
                 if cost == 0.0:

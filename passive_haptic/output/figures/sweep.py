@@ -31,8 +31,18 @@ PANELS = (
     ("passivity_min_J", "passivity observer, minimum", "min W [J]", 1.0),
     ("mean_tangential_hand_force_N", "mean tangential hand force (retarding)", "Fh,t [N]", 1.0),
 )
-COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown",
-          "tab:pink", "tab:gray", "tab:olive", "tab:cyan")
+COLORS = (
+    "tab:blue",
+    "tab:orange",
+    "tab:green",
+    "tab:red",
+    "tab:purple",
+    "tab:brown",
+    "tab:pink",
+    "tab:gray",
+    "tab:olive",
+    "tab:cyan",
+)
 LINESTYLES: tuple[LineStyleType, ...] = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 3)))
 MARKERS = ("o", "s", "^", "D", "v", "P")
 CONTROLLER = "controller"
@@ -77,8 +87,7 @@ def _distinct(rows: Sequence[Mapping], key: str) -> list[str]:
     return seen
 
 
-def sweep_figure(rows: Sequence[Mapping], param_keys: Sequence[str],
-                 scenario_name: str = "") -> Figure:
+def sweep_figure(rows: Sequence[Mapping], param_keys: Sequence[str], scenario_name: str = "") -> Figure:
     """Draws the sweep summary.
 
     Args:
@@ -119,9 +128,15 @@ def sweep_figure(rows: Sequence[Mapping], param_keys: Sequence[str],
             ci, si = colors.index(color), styles.index(style)
             # Earlier colours drawn wider, so a line that coincides with a later one shows.
             width = 1.4 + 1.8 * (len(colors) - 1 - ci) / max(1, len(colors) - 1)
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], color=COLORS[ci % len(COLORS)],
-                    linestyle=LINESTYLES[si % len(LINESTYLES)],
-                    marker=MARKERS[si % len(MARKERS)], markersize=4 + width, lw=width)
+            ax.plot(
+                [p[0] for p in pts],
+                [p[1] for p in pts],
+                color=COLORS[ci % len(COLORS)],
+                linestyle=LINESTYLES[si % len(LINESTYLES)],
+                marker=MARKERS[si % len(MARKERS)],
+                markersize=4 + width,
+                lw=width,
+            )
         ax.set_title(title)
         ax.set_ylabel(ylabel)
         ax.set_xlabel(axis_label(x_key))
@@ -130,17 +145,25 @@ def sweep_figure(rows: Sequence[Mapping], param_keys: Sequence[str],
             ax.margins(x=0.2)  # room for the outer tick labels
         ax.grid(True, alpha=0.3)
     failed = len(rows) - len(ok)
-    fig.suptitle(f"sweep of {scenario_name or 'a scenario'}: {len(rows)} runs"
-                 + (f", {failed} failed (not shown)" if failed else ""), fontsize="large")
+    fig.suptitle(
+        f"sweep of {scenario_name or 'a scenario'}: {len(rows)} runs"
+        + (f", {failed} failed (not shown)" if failed else ""),
+        fontsize="large",
+    )
     handles = _legend_handles(color_key, colors, style_keys, styles)
     fixed = ", ".join(f"{k} = {value_text(rows[0].get(k))}" for k in constant) if rows else ""
     bottom = 0.13 if handles else 0.06
     if handles:
-        fig.legend(handles=handles, loc="lower center", ncol=min(6, len(handles)),
-                   fontsize="small", frameon=False, bbox_to_anchor=(0.5, 0.0))
+        fig.legend(
+            handles=handles,
+            loc="lower center",
+            ncol=min(6, len(handles)),
+            fontsize="small",
+            frameon=False,
+            bbox_to_anchor=(0.5, 0.0),
+        )
     if fixed:
-        fig.text(0.5, 0.935, f"held constant: {fixed}", ha="center", fontsize="small",
-                 color="0.3")
+        fig.text(0.5, 0.935, f"held constant: {fixed}", ha="center", fontsize="small", color="0.3")
     fig.subplots_adjust(left=0.08, right=0.98, top=0.88, bottom=bottom, hspace=0.42, wspace=0.25)
     return fig
 
@@ -152,8 +175,9 @@ def _scaled(value: Any, factor: float) -> float:
         return math.nan
 
 
-def _legend_handles(color_key: str | None, colors: list[str], style_keys: list[str],
-                    styles: list[tuple[str, ...]]) -> list[Line2D]:
+def _legend_handles(
+    color_key: str | None, colors: list[str], style_keys: list[str], styles: list[tuple[str, ...]]
+) -> list[Line2D]:
     """Proxy artists: one coloured line per colour value, one grey line per style value."""
     handles = []
     if color_key:
@@ -163,9 +187,17 @@ def _legend_handles(color_key: str | None, colors: list[str], style_keys: list[s
     if style_keys:
         for i, values in enumerate(styles):
             label = ", ".join(f"{k} = {v}" for k, v in zip(style_keys, values))
-            handles.append(Line2D([], [], color="0.3", lw=1.5,
-                                  linestyle=LINESTYLES[i % len(LINESTYLES)],
-                                  marker=MARKERS[i % len(MARKERS)], label=label))
+            handles.append(
+                Line2D(
+                    [],
+                    [],
+                    color="0.3",
+                    lw=1.5,
+                    linestyle=LINESTYLES[i % len(LINESTYLES)],
+                    marker=MARKERS[i % len(MARKERS)],
+                    label=label,
+                )
+            )
     return handles
 
 

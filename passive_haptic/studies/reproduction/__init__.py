@@ -19,10 +19,20 @@ The names below are re-exported for tests and notebooks.
 
 from passive_haptic.studies.reproduction.claims import CLAIMS  # noqa: F401
 from passive_haptic.studies.reproduction.context import (  # noqa: F401
-    SCENARIO_DIR, Context, fingerprint, load_shipped, plain_wall_overrides, robustness_variants,
-    seeded)
+    SCENARIO_DIR,
+    Context,
+    fingerprint,
+    load_shipped,
+    plain_wall_overrides,
+    robustness_variants,
+    seeded,
+)
 from passive_haptic.studies.reproduction.criteria import *  # noqa: F401,F403
 from passive_haptic.studies.reproduction.measures import *  # noqa: F401,F403
 from passive_haptic.studies.reproduction.results import (  # noqa: F401
-    ClaimResult, SeedCount, count_holding, verdict_from)
+    ClaimResult,
+    SeedCount,
+    count_holding,
+    verdict_from,
+)
 from passive_haptic.studies.reproduction.studies import *  # noqa: F401,F403

@@ -33,8 +33,14 @@ PAPER = ("none", "tdpc", "direct", "indirect")
 EXTENSIONS = ("direct_impedance", "indirect_robust")
 PEERS = ("sdof", "band")
 CONTROLLERS = PAPER + EXTENSIONS + PEERS
-PLAIN_WALLS = ("plain_wall_50hz", "plain_wall_20hz", "plain_wall_p8_50hz", "plain_wall_m8_50hz",
-               "plain_wall_p8_20hz", "plain_wall_m8_20hz")
+PLAIN_WALLS = (
+    "plain_wall_50hz",
+    "plain_wall_20hz",
+    "plain_wall_p8_50hz",
+    "plain_wall_m8_50hz",
+    "plain_wall_p8_20hz",
+    "plain_wall_m8_20hz",
+)
 FIGURE_SCENARIOS = ("plain_wall_50hz", "plain_wall_m8_50hz")
 FIGURE_CONTROLLERS = ("direct", "indirect", "direct_impedance", "indirect_robust", "sdof", "band")
 SLIDE_ROTATIONS_DEG = (-8.0, -3.0, 0.0, 3.0, 8.0)
@@ -47,13 +53,15 @@ SENSOR_VARIANTS = (
     ("direct_impedance", "F/T bias +0.05 N", {"device.ft_bias_N": [0.05, 0.05]}),
     ("direct_impedance", "F/T bias −0.05 N", {"device.ft_bias_N": [-0.05, -0.05]}),
     ("indirect_robust", "velocity noise 0.3 rad/s", {"device.velocity_noise_rad_per_s": 0.3}),
-    ("indirect_robust", "velocity noise 0.3 rad/s, F/T noise 0.2 N",
-     {"device.velocity_noise_rad_per_s": 0.3, "device.ft_noise_N": 0.2}),
+    (
+        "indirect_robust",
+        "velocity noise 0.3 rad/s, F/T noise 0.2 N",
+        {"device.velocity_noise_rad_per_s": 0.3, "device.ft_noise_N": 0.2},
+    ),
 )
 SENSOR_SCENARIOS = ("plain_wall_50hz", "plain_wall_20hz")
 FIGURE_DECIMATE = 5  # every 5th control tick in the figures' data
-LABEL = {c: "paper" for c in PAPER} | {c: "extension" for c in EXTENSIONS} | {
-    c: "peer" for c in PEERS}
+LABEL = {c: "paper" for c in PAPER} | {c: "extension" for c in EXTENSIONS} | {c: "peer" for c in PEERS}
 LABEL["none"] = "reference"
 
 
@@ -90,14 +98,16 @@ def compute(ctx: Context, progress=None, workers: int | None = None) -> dict:
     tasks: list[sweep.Task] = []
     for name, sc in scenarios.items():
         for t in sweep.expand(sc, {"seed": list(ctx.seeds)}, CONTROLLERS):
-            tasks.append(sweep.Task(len(tasks), {"task": name, **t.params}, t.controller,
-                                    t.scenario))
+            tasks.append(sweep.Task(len(tasks), {"task": name, **t.params}, t.controller, t.scenario))
     for name in SENSOR_SCENARIOS:
         for controller, label, over in SENSOR_VARIANTS:
             point = scenarios[name].with_overrides(over)
             for t in sweep.expand(point, {"seed": list(ctx.seeds)}, [controller, lb.REFERENCE]):
-                tasks.append(sweep.Task(len(tasks), {"task": f"{name} | {label}", **t.params},
-                                        t.controller, t.scenario))
+                tasks.append(
+                    sweep.Task(
+                        len(tasks), {"task": f"{name} | {label}", **t.params}, t.controller, t.scenario
+                    )
+                )
     if progress is not None:
         progress(f"beyond the paper: {len(tasks)} runs in worker processes")
     rows = sweep.run_sweep(tasks, workers=workers or _workers())
@@ -105,9 +115,19 @@ def compute(ctx: Context, progress=None, workers: int | None = None) -> dict:
     ctx.sim_time_s += sum(float(r.get("sim_time_s") or 0.0) for r in rows)
     expects = {name: sc.expect for name, sc in scenarios.items()}
     refs = {(r["task"], r["seed"]): r for r in rows if r["controller"] == lb.REFERENCE}
-    keep = ("task", "seed", "controller", "error", "contact_count", "passivity_min_J",
-            "max_penetration_m", "steady_penetration_m", "tangential_distance_m",
-            "mean_tangential_hand_force_N", "stick_fraction_brake2")
+    keep = (
+        "task",
+        "seed",
+        "controller",
+        "error",
+        "contact_count",
+        "passivity_min_J",
+        "max_penetration_m",
+        "steady_penetration_m",
+        "tangential_distance_m",
+        "mean_tangential_hand_force_N",
+        "stick_fraction_brake2",
+    )
     judged = []
     for r in rows:
         verdict = lb.judge(r, refs.get((r["task"], r["seed"])), expects.get(r["task"]))
@@ -120,11 +140,23 @@ def compute(ctx: Context, progress=None, workers: int | None = None) -> dict:
         sc = load_shipped("plain_wall_50hz")
         sc = sc.with_overrides(plain_wall_overrides(wall_rotation_deg=rot, base=sc))
         geometry[rot] = slide_geometry.stick_share(sc, brake=1)
-    return {"seeds": list(ctx.seeds), "scenarios": list(scenarios), "rows": judged,
-            "slide_stick_share": geometry, "sensor_rows": sensor_rows,
-            "board": [{"controller": b.controller, "runs": b.runs, "shares": b.shares,
-                       "force": b.mean_tangential_hand_force_N} for b in board],
-            "figures": figure_data(ctx)}
+    return {
+        "seeds": list(ctx.seeds),
+        "scenarios": list(scenarios),
+        "rows": judged,
+        "slide_stick_share": geometry,
+        "sensor_rows": sensor_rows,
+        "board": [
+            {
+                "controller": b.controller,
+                "runs": b.runs,
+                "shares": b.shares,
+                "force": b.mean_tangential_hand_force_N,
+            }
+            for b in board
+        ],
+        "figures": figure_data(ctx),
+    }
 
 
 def figure_data(ctx: Context) -> dict:
@@ -137,10 +169,13 @@ def figure_data(ctx: Context) -> dict:
             rec, sc = r.recording, r.scenario
             pos = rec["handle_pos_m"][::FIGURE_DECIMATE]
             s_m = (pos - np.asarray(sc.operator.start_m)) @ np.asarray(sc.operator.direction)
-            runs[c] = {"t_s": rec["t_s"][::FIGURE_DECIMATE].copy(), "s_m": s_m,
-                       "penetration_m": rec["penetration_m"][::FIGURE_DECIMATE].copy(),
-                       "alpha": rec["alpha"][::FIGURE_DECIMATE].copy(),
-                       "contacts": int(r.metrics["contact_count"])}
+            runs[c] = {
+                "t_s": rec["t_s"][::FIGURE_DECIMATE].copy(),
+                "s_m": s_m,
+                "penetration_m": rec["penetration_m"][::FIGURE_DECIMATE].copy(),
+                "alpha": rec["alpha"][::FIGURE_DECIMATE].copy(),
+                "contacts": int(r.metrics["contact_count"]),
+            }
         out[name] = runs
     return out
 
@@ -150,8 +185,7 @@ def _cell_range(values, scale: float = 1.0, fmt: str = "{:.2f}") -> str:
     if not vals:
         return "–"
     lo, hi = min(vals), max(vals)
-    return fmt.format(lo) if fmt.format(lo) == fmt.format(hi) else (
-        f"{fmt.format(lo)}–{fmt.format(hi)}")
+    return fmt.format(lo) if fmt.format(lo) == fmt.format(hi) else (f"{fmt.format(lo)}–{fmt.format(hi)}")
 
 
 def table_rows(d: dict) -> list[list]:
@@ -162,8 +196,9 @@ def table_rows(d: dict) -> list[list]:
     out = []
     for name in d["scenarios"]:
         ref = by.get((name, lb.REFERENCE), [])
-        ref_force = _mean([float(r["mean_tangential_hand_force_N"] or math.nan)
-                                for r in ref]) if ref else math.nan
+        ref_force = (
+            _mean([float(r["mean_tangential_hand_force_N"] or math.nan) for r in ref]) if ref else math.nan
+        )
         for c in CONTROLLERS:
             rs = by.get((name, c), [])
             if not rs:
@@ -171,16 +206,24 @@ def table_rows(d: dict) -> list[list]:
             n = len(rs)
             ok = lambda key: sum(bool(r[key]) for r in rs)  # noqa: E731
             every = sum(all(r[k] for k in lb.CRITERIA) for r in rs)
-            force = _mean([float(r["mean_tangential_hand_force_N"] or math.nan)
-                                for r in rs])
-            out.append([name, c, LABEL[c],
-                        _cell_range([r["contact_count"] for r in rs], fmt="{:.0f}"),
-                        f"{ok('smooth')}/{n}",
-                        _cell_range([r["max_penetration_m"] for r in rs], 1e3),
-                        _cell_range([r["steady_penetration_m"] for r in rs], 1e3),
-                        f"{ok('bounded')}/{n}", f"{ok('passive')}/{n}", f"{ok('free')}/{n}",
-                        _cell_range([r["stick_fraction_brake2"] for r in rs]),
-                        f"{force:.2f} ({ref_force:.2f})", f"**{every}/{n}**"])
+            force = _mean([float(r["mean_tangential_hand_force_N"] or math.nan) for r in rs])
+            out.append(
+                [
+                    name,
+                    c,
+                    LABEL[c],
+                    _cell_range([r["contact_count"] for r in rs], fmt="{:.0f}"),
+                    f"{ok('smooth')}/{n}",
+                    _cell_range([r["max_penetration_m"] for r in rs], 1e3),
+                    _cell_range([r["steady_penetration_m"] for r in rs], 1e3),
+                    f"{ok('bounded')}/{n}",
+                    f"{ok('passive')}/{n}",
+                    f"{ok('free')}/{n}",
+                    _cell_range([r["stick_fraction_brake2"] for r in rs]),
+                    f"{force:.2f} ({ref_force:.2f})",
+                    f"**{every}/{n}**",
+                ]
+            )
     return out
 
 
@@ -189,7 +232,8 @@ def render(d: dict, fig_folder: str) -> list[str]:
     seeds = d["seeds"]
     n_runs = len(d["rows"])
     lines = [
-        "## Beyond the paper: extensions and peers", "",
+        "## Beyond the paper: extensions and peers",
+        "",
         "Not the paper's method: `direct_impedance` and `indirect_robust` are this testbed's "
         "**extensions** (laws in their modules' docstrings, `control/controllers/`), `sdof` "
         "(Swanson and Book) and `band` (Sakaguchi et al.) the **peers** the paper cites, "
@@ -202,22 +246,48 @@ def render(d: dict, fig_folder: str) -> list[str]:
         "(and the task's own `[expect]` bounds); *free* tangential distance ≥ "
         f"{lb.FREE_FRACTION:g} × no control's (no jam). Scenarios: the shipped plain walls "
         "(50 and 20 Hz, straight and turned ±8°) and every suite task; seeds "
-        f"{seeds[0]}–{seeds[-1]}; {n_runs} runs. A cell \"k/N\" counts the seeds meeting a "
+        f'{seeds[0]}–{seeds[-1]}; {n_runs} runs. A cell "k/N" counts the seeds meeting a '
         "criterion; ranges are over the seeds. Penetration stands beside smoothness on "
         "purpose: a law that lets the handle sink to the hand's reference depth is smooth and "
-        "passive and no wall at all.", "",
-        "### Board (all scenarios and seeds)", "",
-        md_table(["controller", "kind", "runs"] + [f"{c} [%]" for c in lb.CRITERIA]
-                 + ["all four [%]", "mean tangential hand force [N]"],
-                 [[b["controller"], LABEL.get(b["controller"], ""), b["runs"]]
-                  + [f"{100 * b['shares'][c]:.0f}" for c in lb.CRITERIA]
-                  + [f"{100 * _all_share(d, b['controller']):.0f}", f"{b['force']:.3f}"]
-                  for b in d["board"]]), "",
-        "### Per scenario", "",
-        md_table(["scenario", "controller", "kind", "contacts", "smooth", "max pen. [mm]",
-                  "steady pen. [mm]", "bounded", "passive", "free", "brake 2 stuck",
-                  "tangential hand force [N] (none's)", "all four"], table_rows(d)), "",
-        _force_sentence(d), "",
+        "passive and no wall at all.",
+        "",
+        "### Board (all scenarios and seeds)",
+        "",
+        md_table(
+            ["controller", "kind", "runs"]
+            + [f"{c} [%]" for c in lb.CRITERIA]
+            + ["all four [%]", "mean tangential hand force [N]"],
+            [
+                [b["controller"], LABEL.get(b["controller"], ""), b["runs"]]
+                + [f"{100 * b['shares'][c]:.0f}" for c in lb.CRITERIA]
+                + [f"{100 * _all_share(d, b['controller']):.0f}", f"{b['force']:.3f}"]
+                for b in d["board"]
+            ],
+        ),
+        "",
+        "### Per scenario",
+        "",
+        md_table(
+            [
+                "scenario",
+                "controller",
+                "kind",
+                "contacts",
+                "smooth",
+                "max pen. [mm]",
+                "steady pen. [mm]",
+                "bounded",
+                "passive",
+                "free",
+                "brake 2 stuck",
+                "tangential hand force [N] (none's)",
+                "all four",
+            ],
+            table_rows(d),
+        ),
+        "",
+        _force_sentence(d),
+        "",
     ]
     lines += _gaps(d)
     lines += _sensor(d)
@@ -237,33 +307,36 @@ def _force_sentence(d: dict) -> str:
     for r in d["rows"]:
         if r["task"] in PLAIN_WALLS and not r["error"]:
             by.setdefault(r["controller"], []).append(r)
-    mean = {c: float(_mean([float(r["mean_tangential_hand_force_N"]) for r in rs]))
-            for c, rs in by.items()}
+    mean = {c: float(_mean([float(r["mean_tangential_hand_force_N"]) for r in rs])) for c, rs in by.items()}
     ref = mean.get(lb.REFERENCE, math.nan)
     parts = ", ".join(f"{c} {mean[c]:.2f} N" for c in CONTROLLERS if c in mean)
-    return (f"Tangential hand force over the plain walls (mean over runs): {parts} (no control "
-            f"{ref:.2f} N). Claim 8 found that it follows the hand's normal push × tan γ for "
-            "every law, so it moves with how hard and how long the handle is held in the wall: "
-            "a chattering run spends time out of the wall (no force at all) and a law that "
-            "lets the handle sink is held by the hand's spring, not the wall; a lower mean is "
-            "not by itself better, which is why the table puts it beside contacts and "
-            "penetration.")
+    return (
+        f"Tangential hand force over the plain walls (mean over runs): {parts} (no control "
+        f"{ref:.2f} N). Claim 8 found that it follows the hand's normal push × tan γ for "
+        "every law, so it moves with how hard and how long the handle is held in the wall: "
+        "a chattering run spends time out of the wall (no force at all) and a law that "
+        "lets the handle sink is held by the hand's spring, not the wall; a lower mean is "
+        "not by itself better, which is why the table puts it beside contacts and "
+        "penetration."
+    )
 
 
 def _margins(r: dict, ref: dict | None) -> dict:
     """Per goal: the margin (≥ 0 met) in the goal's own unit, against no control's run."""
-    out = {"contacts ≤ 2": lb.SMOOTH_MAX_CONTACTS - float(r["contact_count"]),
-           "passivity ≥ 0 [J]": float(r["passivity_min_J"]),
-           STICK2_NAME: STICK2_GOAL - float(r["stick_fraction_brake2"])}
+    out = {
+        "contacts ≤ 2": lb.SMOOTH_MAX_CONTACTS - float(r["contact_count"]),
+        "passivity ≥ 0 [J]": float(r["passivity_min_J"]),
+        STICK2_NAME: STICK2_GOAL - float(r["stick_fraction_brake2"]),
+    }
     if ref is not None and not ref["error"]:
         rmax = float(ref["max_penetration_m"])
         out["steady pen. ≤ none's max [mm]"] = 1e3 * (rmax - float(r["steady_penetration_m"]))
         out["max pen. ≤ 1.1 none's + 0.1 mm [mm]"] = 1e3 * (
-            lb.REFERENCE_MAX_FACTOR * rmax + lb.REFERENCE_MAX_MARGIN_M
-            - float(r["max_penetration_m"]))
+            lb.REFERENCE_MAX_FACTOR * rmax + lb.REFERENCE_MAX_MARGIN_M - float(r["max_penetration_m"])
+        )
         out["travel ≥ 0.9 none's [mm]"] = 1e3 * (
-            float(r["tangential_distance_m"]) - lb.FREE_FRACTION
-            * float(ref["tangential_distance_m"]))
+            float(r["tangential_distance_m"]) - lb.FREE_FRACTION * float(ref["tangential_distance_m"])
+        )
     return out
 
 
@@ -276,13 +349,23 @@ def gap_rows(d: dict, controllers=EXTENSIONS, scenarios=PLAIN_WALLS) -> list[lis
         for c in controllers:
             rs = [r for r in d["rows"] if r["task"] == name and r["controller"] == c]
             per = [_margins(r, refs.get((name, r["seed"]))) for r in rs if not r["error"]]
-            for goal in (per[0] if per else {}):
+            for goal in per[0] if per else {}:
                 vals = [m[goal] for m in per if goal in m]
-                bad = [r["seed"] for r, m in zip(rs, per)
-                       if goal in m and (m[goal] <= 0.0 if goal == STICK2_NAME else m[goal] < 0.0)]
+                bad = [
+                    r["seed"]
+                    for r, m in zip(rs, per)
+                    if goal in m and (m[goal] <= 0.0 if goal == STICK2_NAME else m[goal] < 0.0)
+                ]
                 if bad:
-                    out.append([name, c, goal, f"{len(bad)}/{len(rs)} (seeds "
-                                + ",".join(str(b) for b in bad) + ")", f"{min(vals):+.3g}"])
+                    out.append(
+                        [
+                            name,
+                            c,
+                            goal,
+                            f"{len(bad)}/{len(rs)} (seeds " + ",".join(str(b) for b in bad) + ")",
+                            f"{min(vals):+.3g}",
+                        ]
+                    )
     return out
 
 
@@ -292,8 +375,7 @@ def _sensor(d: dict) -> list[str]:
     rows_in = d.get("sensor_rows", [])
     if not rows_in:
         return []
-    tasks = sorted({r["task"] for r in rows_in}, key=lambda t: [r["task"] for r in rows_in]
-                   .index(t))
+    tasks = sorted({r["task"] for r in rows_in}, key=lambda t: [r["task"] for r in rows_in].index(t))
     rows = []
     for task in tasks:
         name, label = task.split(" | ")
@@ -304,13 +386,26 @@ def _sensor(d: dict) -> list[str]:
         missed = set()
         for g in gaps:
             missed |= {int(x) for x in g[3].split("seeds ")[1].rstrip(")").split(",")}
-        rows.append([name, controller, label, f"{n - len(missed)}/{n}",
-                     "; ".join(f"{g[2]}: {g[3]}, worst {g[4]}" for g in gaps) or "–"])
-    return ["### Sensor goals of issue 10 §3", "",
-            "Every goal (contacts ≤ 2, passivity ≥ 0, brake 2 stuck < 0.2, penetrations and "
-            "travel against no control under the same sensor) per seed:", "",
-            md_table(["scenario", "controller", "sensor", "all goals met on", "missed (seeds, "
-                      "worst margin)"], rows), ""]
+        rows.append(
+            [
+                name,
+                controller,
+                label,
+                f"{n - len(missed)}/{n}",
+                "; ".join(f"{g[2]}: {g[3]}, worst {g[4]}" for g in gaps) or "–",
+            ]
+        )
+    return [
+        "### Sensor goals of issue 10 §3",
+        "",
+        "Every goal (contacts ≤ 2, passivity ≥ 0, brake 2 stuck < 0.2, penetrations and "
+        "travel against no control under the same sensor) per seed:",
+        "",
+        md_table(
+            ["scenario", "controller", "sensor", "all goals met on", "missed (seeds, worst margin)"], rows
+        ),
+        "",
+    ]
 
 
 def _gaps(d: dict) -> list[str]:
@@ -318,11 +413,14 @@ def _gaps(d: dict) -> list[str]:
     share = d.get("slide_stick_share", {})
     geo = ", ".join(f"{rot:+g}°: {100 * v:.0f} %" for rot, v in share.items())
     return [
-        "### Where the extensions miss the goals of issue 10 §3 (plain walls)", "",
-        "Margins in each goal's unit (negative: missed by that much), worst over the seeds "
-        "that miss it:", "",
+        "### Where the extensions miss the goals of issue 10 §3 (plain walls)",
+        "",
+        "Margins in each goal's unit (negative: missed by that much), worst over the seeds that miss it:",
+        "",
         md_table(["scenario", "controller", "goal", "missed on", "worst margin"], rows)
-        if rows else "Every goal is met on every plain wall and seed.", "",
+        if rows
+        else "Every goal is met on every plain wall and seed.",
+        "",
         "Why, from the signals (`passive_haptic/analysis/slide_geometry.py`, and the laws' "
         "docstrings): on walls turned toward −8° the slide itself needs almost no turn of "
         "brake 2's shaft, and it reverses along the path; on an *ideal* slide at 0.5 mm depth "
@@ -344,7 +442,9 @@ def _gaps(d: dict) -> list[str]:
         "law's estimated velocity is not the observer's true one) and raised brake 2's stuck "
         "share there from 0.19 to 0.32. Neither law was changed here: the tilted-wall misses "
         "need a command beyond α Fc (loading brake 1 along its free line), not a retuned "
-        "constant.", ""]
+        "constant.",
+        "",
+    ]
 
 
 DRAWN = tuple(f"beyond_{name}.png" for name in FIGURE_SCENARIOS)

@@ -12,9 +12,14 @@ from matplotlib.figure import Figure
 
 from passive_haptic.studies.reproduction import beyond
 
-STYLE = {"direct": ("tab:blue", "-"), "indirect": ("tab:orange", "-"),
-         "direct_impedance": ("tab:green", "-"), "indirect_robust": ("tab:red", "-"),
-         "sdof": ("tab:purple", "--"), "band": ("tab:brown", "--")}
+STYLE = {
+    "direct": ("tab:blue", "-"),
+    "indirect": ("tab:orange", "-"),
+    "direct_impedance": ("tab:green", "-"),
+    "indirect_robust": ("tab:red", "-"),
+    "sdof": ("tab:purple", "--"),
+    "band": ("tab:brown", "--"),
+}
 
 
 def paths_and_alpha(name: str, runs: dict) -> Figure:
@@ -24,10 +29,8 @@ def paths_and_alpha(name: str, runs: dict) -> Figure:
     for c, run in runs.items():
         color, ls = STYLE.get(c, ("k", ":"))
         label = f"{c} ({beyond.LABEL.get(c, '')}, {run['contacts']} contacts)"
-        ax_path.plot(run["s_m"] * 1e3, run["penetration_m"] * 1e3, color=color, ls=ls, lw=0.9,
-                     label=label)
-        ax_alpha.plot(run["t_s"], np.clip(run["alpha"], 1e-7, 1.0), color=color, ls=ls, lw=0.8,
-                      label=c)
+        ax_path.plot(run["s_m"] * 1e3, run["penetration_m"] * 1e3, color=color, ls=ls, lw=0.9, label=label)
+        ax_alpha.plot(run["t_s"], np.clip(run["alpha"], 1e-7, 1.0), color=color, ls=ls, lw=0.8, label=c)
     ax_path.axhline(0.0, color="k", lw=1.5)
     ax_path.set_xlabel("handle travel along the slide s [mm]")
     ax_path.set_ylabel("penetration δ [mm] (0: wall surface; out of the wall: 0)")
@@ -45,5 +48,7 @@ def paths_and_alpha(name: str, runs: dict) -> Figure:
 
 def drawers() -> dict:
     """{file name: drawing function of its data} for `figures.DRAWERS`."""
-    return {f"beyond_{name}.png": (lambda runs, name=name: paths_and_alpha(name, runs))
-            for name in beyond.FIGURE_SCENARIOS}
+    return {
+        f"beyond_{name}.png": (lambda runs, name=name: paths_and_alpha(name, runs))
+        for name in beyond.FIGURE_SCENARIOS
+    }

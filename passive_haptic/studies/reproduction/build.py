@@ -22,8 +22,7 @@ from typing import Callable
 from passive_haptic.errors import ScenarioError
 from passive_haptic.output.files import atomic_path
 from passive_haptic.studies.reproduction import claims as claims_pkg
-from passive_haptic.studies.reproduction import (
-    beyond, figures, mechanisms_report, render, series, studies)
+from passive_haptic.studies.reproduction import beyond, figures, mechanisms_report, render, series, studies
 from passive_haptic.studies.reproduction.context import Context
 from passive_haptic.studies.reproduction.criteria import NOT_REPRODUCED, PARTLY, REPRODUCED
 from passive_haptic.studies.reproduction.results import ClaimResult
@@ -49,8 +48,7 @@ class Reproduction:
     sim_time_s: float
 
     def verdict_counts(self) -> dict[str, int]:
-        return {v: sum(r.verdict == v for r in self.results)
-                for v in (REPRODUCED, PARTLY, NOT_REPRODUCED)}
+        return {v: sum(r.verdict == v for r in self.results) for v in (REPRODUCED, PARTLY, NOT_REPRODUCED)}
 
 
 def parse_claims(text: str | None) -> list[int]:
@@ -68,8 +66,7 @@ def parse_claims(text: str | None) -> list[int]:
     return numbers
 
 
-def compute(numbers: list[int], progress: Callable[[str], None],
-            ctx: Context | None = None) -> Reproduction:
+def compute(numbers: list[int], progress: Callable[[str], None], ctx: Context | None = None) -> Reproduction:
     """Phase 1: the claims `numbers`, the studies (for a full report) and the figures' data."""
     ctx = ctx or Context(progress=None)
     partial = len(numbers) < len(claims_pkg.CLAIMS)
@@ -102,8 +99,14 @@ def write(rep: Reproduction, out: pathlib.Path, progress: Callable[[str], None])
         progress("figures")
         figures.draw_all(rep.figure_data, tmp_dir, progress)
         progress(f"report ({rep.run_count} runs, {rep.sim_time_s:.0f} s simulated)")
-        text = render.render(rep.results, rep.studies, fig_dir.name, partial=rep.partial,
-                             run_count=rep.run_count, sim_time_s=rep.sim_time_s)
+        text = render.render(
+            rep.results,
+            rep.studies,
+            fig_dir.name,
+            partial=rep.partial,
+            run_count=rep.run_count,
+            sim_time_s=rep.sim_time_s,
+        )
         _replace_dir(tmp_dir, fig_dir)
         with atomic_path(report_path) as tmp:
             tmp.write_text(text, encoding="utf-8")
@@ -125,8 +128,10 @@ def build(out, claims: str | None, progress: Callable[[str], None]) -> Reproduct
         progress(f"interrupted: nothing written ({report_path} and {fig_dir}/ unchanged)")
         raise
     write(rep, out, progress)
-    progress(f"wrote {report_path} and {fig_dir}/: " +
-             ", ".join(f"{n} {v}" for v, n in rep.verdict_counts().items()))
+    progress(
+        f"wrote {report_path} and {fig_dir}/: "
+        + ", ".join(f"{n} {v}" for v, n in rep.verdict_counts().items())
+    )
     return rep
 
 

@@ -14,7 +14,12 @@ from passive_haptic import resources
 from passive_haptic.scenario import Scenario, load
 from passive_haptic.sim.runner import RunResult, run_scenario
 from passive_haptic.studies.reproduction.criteria import (
-    BEYOND_RANGE, PATH_LENGTH_M, ROBUSTNESS_RANGE, ROBUSTNESS_UNITS, SEEDS)
+    BEYOND_RANGE,
+    PATH_LENGTH_M,
+    ROBUSTNESS_RANGE,
+    ROBUSTNESS_UNITS,
+    SEEDS,
+)
 from passive_haptic.studies.reproduction.measures import summarize
 from passive_haptic.studies.reproduction.results import SeedCount
 
@@ -37,9 +42,13 @@ def rotate(vec, degrees: float) -> list[float]:
     return [c * vec[0] - s * vec[1], s * vec[0] + c * vec[1]]
 
 
-def plain_wall_overrides(speed_m_per_s: float | None = None, depth_m: float | None = None,
-                         max_force_N: float | None = None, wall_rotation_deg: float = 0.0,
-                         base: Scenario | None = None) -> dict:
+def plain_wall_overrides(
+    speed_m_per_s: float | None = None,
+    depth_m: float | None = None,
+    max_force_N: float | None = None,
+    wall_rotation_deg: float = 0.0,
+    base: Scenario | None = None,
+) -> dict:
     """Overrides of the plain-wall scenario for one point of the robustness range.
 
     The run lasts long enough to cover PATH_LENGTH_M at the given speed; a rotated wall pivots
@@ -96,9 +105,13 @@ class Context:
       seeds: the noise seeds the claims repeat their noisy checks over (default SEEDS).
     """
 
-    def __init__(self, duration_s: float | None = None,
-                 progress: Callable[[str], None] | None = None, keep: int = 24,
-                 seeds: tuple[int, ...] = SEEDS):
+    def __init__(
+        self,
+        duration_s: float | None = None,
+        progress: Callable[[str], None] | None = None,
+        keep: int = 24,
+        seeds: tuple[int, ...] = SEEDS,
+    ):
         if not seeds:
             raise ValueError("Context: at least one noise seed is needed")
         self.duration_s = duration_s
@@ -165,31 +178,29 @@ class Context:
             self.result(name, controller, overrides)
         return self._summaries[key]
 
-    def seed_summaries(self, name: str, controller: str,
-                       overrides: dict | None = None) -> list[dict]:
+    def seed_summaries(self, name: str, controller: str, overrides: dict | None = None) -> list[dict]:
         """`summary` of the run for each of `self.seeds` (the seed overrides the scenario's)."""
         return [self.summary(name, controller, seeded(overrides, seed)) for seed in self.seeds]
 
-    def over_seeds(self, check: Callable[..., bool], runs: list[tuple[str, str, dict]]
-                   ) -> SeedCount:
+    def over_seeds(self, check: Callable[..., bool], runs: list[tuple[str, str, dict]]) -> SeedCount:
         """For how many seeds `check(*summaries)` holds, `runs` = (scenario, controller,
         overrides) made once per seed (the summaries passed in that order)."""
-        per_seed = [[self.summary(n, c, seeded(o, seed)) for n, c, o in runs]
-                    for seed in self.seeds]
+        per_seed = [[self.summary(n, c, seeded(o, seed)) for n, c, o in runs] for seed in self.seeds]
         k = sum(bool(check(*summaries)) for summaries in per_seed)
-        identical = all(len({summaries[i]["fingerprint"] for summaries in per_seed}) == 1
-                        for i in range(len(runs)))
+        identical = all(
+            len({summaries[i]["fingerprint"] for summaries in per_seed}) == 1 for i in range(len(runs))
+        )
         return SeedCount(k, len(self.seeds), identical)
 
-    def seeds_for(self, check: Callable[[dict], bool], name: str, controller: str,
-                  overrides: dict | None = None) -> SeedCount:
+    def seeds_for(
+        self, check: Callable[[dict], bool], name: str, controller: str, overrides: dict | None = None
+    ) -> SeedCount:
         """`over_seeds` for a check on one run."""
         return self.over_seeds(check, [(name, controller, dict(overrides or {}))])
 
 
 # Sensor readings: the only recorded signals the noise reaches directly (left out of fingerprints).
-READINGS = ("hand_force_meas_N", "handle_pos_meas_m", "handle_vel_est_m_per_s",
-            "shaft_rate_est_rad_per_s")
+READINGS = ("hand_force_meas_N", "handle_pos_meas_m", "handle_vel_est_m_per_s", "shaft_rate_est_rad_per_s")
 
 
 def fingerprint(result: RunResult) -> str:

@@ -5,8 +5,6 @@ robustness range, the shared variants and the sensitivity-study grids (constants
 from __future__ import annotations
 
 
-
-
 REPRODUCED, PARTLY, NOT_REPRODUCED = "reproduced", "partly", "not reproduced"
 PROPOSED = ("direct", "indirect")
 CONTROLLERS = ("none", "tdpc", "direct", "indirect")
@@ -46,8 +44,7 @@ ROBUSTNESS_RANGE = {
 # Reported beside the range, not counted: at a wall turned by −2.5° or more the wall normal lines
 # up with R2− at the start (γ = 0) and the uncontrolled handle jams there (see claim 3).
 BEYOND_RANGE = {"wall_rotation_deg": (-3.0, 3.0)}
-ROBUSTNESS_UNITS = {"speed_m_per_s": "m/s", "depth_m": "m", "max_force_N": "N",
-                    "wall_rotation_deg": "°"}
+ROBUSTNESS_UNITS = {"speed_m_per_s": "m/s", "depth_m": "m", "max_force_N": "N", "wall_rotation_deg": "°"}
 
 
 QUIET_FT = {"device.ft_noise_N": 0.0}

@@ -15,8 +15,15 @@ from matplotlib.figure import Figure
 from passive_haptic.control import fme
 from passive_haptic.output.figures import labels as arrow_labels
 from passive_haptic.studies.reproduction.criteria import (
-    FT_NOISES, GAMMA_PAPER_DEG, GAMMA_POINTS_X_M, K_VALUES, PROPOSED, UPDATE_RATES_HZ,
-    TIME_CONSTANTS_S, VELOCITY_NOISES)
+    FT_NOISES,
+    GAMMA_PAPER_DEG,
+    GAMMA_POINTS_X_M,
+    K_VALUES,
+    PROPOSED,
+    UPDATE_RATES_HZ,
+    TIME_CONSTANTS_S,
+    VELOCITY_NOISES,
+)
 from passive_haptic.studies.reproduction.measures import GAMMA_BIN_EDGES_DEG
 
 DPI = 90
@@ -38,10 +45,12 @@ def draw_all(data: dict, folder: pathlib.Path, progress=None) -> list[str]:
 def _fig3(d: dict) -> Figure:
     fig = Figure(figsize=(6, 6))
     ax = fig.subplots()
-    colors = {fme.REGION_I: "tab:green", fme.REGION_II: "tab:orange",
-              fme.REGION_ACTIVE: "tab:red"}
-    labels = {fme.REGION_I: "region I: exact", fme.REGION_II: "region II: approximated",
-              fme.REGION_ACTIVE: "active: Fc = 0"}
+    colors = {fme.REGION_I: "tab:green", fme.REGION_II: "tab:orange", fme.REGION_ACTIVE: "tab:red"}
+    labels = {
+        fme.REGION_I: "region I: exact",
+        fme.REGION_II: "region II: approximated",
+        fme.REGION_ACTIVE: "active: Fc = 0",
+    }
     seen = set()
     for Fd, region in d["rays"]:
         lab = labels[region] if region not in seen else None
@@ -54,15 +63,18 @@ def _fig3(d: dict) -> Figure:
     pending = []
     for name, r in d["references"].items():
         ax.annotate("", xy=r, xytext=(0, 0), arrowprops=dict(arrowstyle="->", lw=1.6))
-        pending.append(arrow_labels.ArrowLabel(name, np.asarray(r, float), origin,
-                                               dict(fontsize=10, fontweight="bold")))
+        pending.append(
+            arrow_labels.ArrowLabel(name, np.asarray(r, float), origin, dict(fontsize=10, fontweight="bold"))
+        )
     vv = d["v"] / np.linalg.norm(d["v"]) * d["scale"] * 0.6
     ax.annotate("", xy=vv, xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="blue", lw=2))
     pending.append(arrow_labels.ArrowLabel("v", vv, origin, dict(color="blue", fontsize=10)))
     ax.set_aspect("equal")
-    ax.set_title("Fig. 3 configuration (θ = 45°, 90°; l1 = l2; C = I), v along −y:\n"
-                 "class of each desired-force direction under the per-brake passive constraint",
-                 fontsize=9)
+    ax.set_title(
+        "Fig. 3 configuration (θ = 45°, 90°; l1 = l2; C = I), v along −y:\n"
+        "class of each desired-force direction under the per-brake passive constraint",
+        fontsize=9,
+    )
     legend = ax.legend(loc="lower left", fontsize=8)
     ax.grid(True, lw=0.3)
     # The labels keep clear of each other, the arrows, the FME outline and the legend (placed
@@ -78,11 +90,19 @@ def _pullout(d: dict) -> Figure:
     for (name, run), ax in zip(d["runs"].items(), axes):
         for c, (t, fhn) in run["curves"].items():
             dashed = c == "indirect"
-            ax.plot(t, fhn, label=c, lw=2.5 if dashed else 1.2, ls="--" if dashed else "-",
-                    zorder=2 if dashed else 3)
+            ax.plot(
+                t,
+                fhn,
+                label=c,
+                lw=2.5 if dashed else 1.2,
+                ls="--" if dashed else "-",
+                zorder=2 if dashed else 3,
+            )
         ax.axvline(run["press_end_s"], color="0.5", ls=":")
-        ax.set_title(f"{name}, withdraw {d['speed_m_per_s']:g} m/s (indirect dashed: it "
-                     "coincides with none)", fontsize=9)
+        ax.set_title(
+            f"{name}, withdraw {d['speed_m_per_s']:g} m/s (indirect dashed: it coincides with none)",
+            fontsize=9,
+        )
         ax.set_xlabel("t [s]")
         ax.set_ylabel("hand force along the outward normal Fh·n [N]")
         ax.grid(True, lw=0.3)
@@ -102,8 +122,7 @@ def _paths(d: dict) -> Figure:
     ax.invert_yaxis()
     ax.set_xlabel("handle x [m]")
     ax.set_ylabel(f"handle y [mm] (wall at {wall_mm:g}, inside below the line)")
-    ax.set_title("plain_wall_50hz: handle paths (y axis inverted: the wall is at the bottom)",
-                 fontsize=9)
+    ax.set_title("plain_wall_50hz: handle paths (y axis inverted: the wall is at the bottom)", fontsize=9)
     ax.legend(fontsize=8, loc="upper left")
     ax.grid(True, lw=0.3)
     fig.tight_layout()
@@ -113,8 +132,7 @@ def _paths(d: dict) -> Figure:
 def _signals(d: dict) -> Figure:
     from passive_haptic.output.figures import compare
 
-    return compare.compare_figure(d["results"],
-                                  title="plain_wall_50hz (the paper's Fig. 8 layout)")
+    return compare.compare_figure(d["results"], title="plain_wall_50hz (the paper's Fig. 8 layout)")
 
 
 def _series(ax, x, ys: dict, xlabel, ylabel, logx=False):
@@ -134,10 +152,22 @@ def _ft_noise(d: dict) -> Figure:
     fig = Figure(figsize=(10, 3.8))
     axes = fig.subplots(1, 2)
     xlabel = "F/T noise std [N] (0 drawn at 1e-3)"
-    _series(axes[0], x, {c: [s[v][c]["contact_count"] for v in FT_NOISES] for c in PROPOSED},
-            xlabel, "contacts", logx=True)
-    _series(axes[1], x, {c: [s[v][c]["stick2"] for v in FT_NOISES] for c in PROPOSED},
-            xlabel, "brake 2 stuck (share of contact)", logx=True)
+    _series(
+        axes[0],
+        x,
+        {c: [s[v][c]["contact_count"] for v in FT_NOISES] for c in PROPOSED},
+        xlabel,
+        "contacts",
+        logx=True,
+    )
+    _series(
+        axes[1],
+        x,
+        {c: [s[v][c]["stick2"] for v in FT_NOISES] for c in PROPOSED},
+        xlabel,
+        "brake 2 stuck (share of contact)",
+        logx=True,
+    )
     fig.suptitle("plain_wall_50hz: F/T sensor noise", fontsize=10)
     fig.tight_layout()
     return fig
@@ -151,12 +181,16 @@ def _brake_tau(tc: dict) -> Figure:
         ax.plot(taus, [p * 1e3 for p in pens], "o-", label=f"{rate} Hz VE, brake {tmax:g} N·m")
     for i, (reading, tau, pen) in enumerate(tc["readings"]):
         ax.plot(tau * 1e3, pen * 1e3, "k*", ms=10)
-        ax.annotate(reading, (tau * 1e3, pen * 1e3), textcoords="offset points",
-                    xytext=(4, 8 + 12 * i), fontsize=7)
+        ax.annotate(
+            reading, (tau * 1e3, pen * 1e3), textcoords="offset points", xytext=(4, 8 + 12 * i), fontsize=7
+        )
     ax.set_xlabel("brake lag time constant τ [ms]")
     ax.set_ylabel("first-contact penetration [mm]")
-    ax.set_title("First-contact penetration vs τ (no control, phase-averaged);\n"
-                 "★ = the three readings of \"20 ms\" (50 Hz, 1 N·m)", fontsize=9)
+    ax.set_title(
+        "First-contact penetration vs τ (no control, phase-averaged);\n"
+        '★ = the three readings of "20 ms" (50 Hz, 1 N·m)',
+        fontsize=9,
+    )
     ax.grid(True, lw=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -168,8 +202,7 @@ def _contact_speed(sp: dict) -> Figure:
     ax = fig.subplots()
     ax.plot(sp["speed_m_per_s"], [p * 1e3 for p in sp["penetration_m"]], "o-")
     for b, v, p in zip(sp["damping"], sp["speed_m_per_s"], sp["penetration_m"]):
-        ax.annotate(f"B = {b:g}", (v, p * 1e3), textcoords="offset points", xytext=(4, -10),
-                    fontsize=7)
+        ax.annotate(f"B = {b:g}", (v, p * 1e3), textcoords="offset points", xytext=(4, -10), fontsize=7)
     ax.set_xlabel("contact speed [m/s]")
     ax.set_ylabel("first-contact penetration [mm]")
     ax.set_title("First-contact penetration vs contact speed (no control, 50 Hz VE)", fontsize=9)
@@ -199,13 +232,11 @@ def _tangential(d: dict) -> Figure:
     edges = GAMMA_BIN_EDGES_DEG
     mids = [(a + b) / 2 for a, b in zip(edges[:-1], edges[1:])]
     for label, felt, predicted in d["runs"]:
-        line, = ax.plot(mids, felt, "o-", label=label)
-        ax.plot(mids, predicted, "x--", color=line.get_color(), lw=0.8,
-                label=f"{label}: normal push × tan γ")
+        (line,) = ax.plot(mids, felt, "o-", label=label)
+        ax.plot(mids, predicted, "x--", color=line.get_color(), lw=0.8, label=f"{label}: normal push × tan γ")
     ax.set_xlabel("approximation angle γ (bin centre) [°]")
     ax.set_ylabel("mean tangential hand force [N]")
-    ax.set_title("Retarding force felt along the wall vs γ (plain_wall_50hz, steady contact)",
-                 fontsize=9)
+    ax.set_title("Retarding force felt along the wall vs γ (plain_wall_50hz, steady contact)", fontsize=9)
     ax.grid(True, lw=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -234,13 +265,30 @@ def _update_rate(d: dict) -> Figure:
     fig = Figure(figsize=(13, 3.8))
     axes = fig.subplots(1, 3)
     cs = ("none",) + PROPOSED
-    _series(axes[0], rates, {c: [ur[r][c]["contact_count"] for r in rates] for c in cs},
-            "VE update rate [Hz]", "contacts", logx=True)
-    _series(axes[1], rates, {c: [ur[r][c]["passivity_min_J"] for r in rates] for c in cs},
-            "VE update rate [Hz]", "passivity min [J]", logx=True)
-    _series(axes[2], rates, {"none (phase-averaged)": [1e3 * d["phase_averaged"][r]
-                                                       for r in rates]},
-            "VE update rate [Hz]", "first-contact penetration [mm]", logx=True)
+    _series(
+        axes[0],
+        rates,
+        {c: [ur[r][c]["contact_count"] for r in rates] for c in cs},
+        "VE update rate [Hz]",
+        "contacts",
+        logx=True,
+    )
+    _series(
+        axes[1],
+        rates,
+        {c: [ur[r][c]["passivity_min_J"] for r in rates] for c in cs},
+        "VE update rate [Hz]",
+        "passivity min [J]",
+        logx=True,
+    )
+    _series(
+        axes[2],
+        rates,
+        {"none (phase-averaged)": [1e3 * d["phase_averaged"][r] for r in rates]},
+        "VE update rate [Hz]",
+        "first-contact penetration [mm]",
+        logx=True,
+    )
     fig.suptitle("plain_wall_50hz with the VE update rate varied", fontsize=10)
     fig.tight_layout()
     return fig
@@ -249,12 +297,19 @@ def _update_rate(d: dict) -> Figure:
 def _gain(K: dict) -> Figure:
     fig = Figure(figsize=(13, 3.8))
     axes = fig.subplots(1, 3)
-    for key, ax, label in (("contact_count", axes[0], "contacts"),
-                           ("passivity_min_J", axes[1], "passivity min [J]"),
-                           ("alpha_mean", axes[2], "α mean (Fd ≠ 0)")):
-        _series(ax, list(K_VALUES), {f"alpha_reset = {reset}": [s[key] for s in series]
-                                     for reset, series in K.items()},
-                "indirect gain K [W·J]", label, logx=True)
+    for key, ax, label in (
+        ("contact_count", axes[0], "contacts"),
+        ("passivity_min_J", axes[1], "passivity min [J]"),
+        ("alpha_mean", axes[2], "α mean (Fd ≠ 0)"),
+    ):
+        _series(
+            ax,
+            list(K_VALUES),
+            {f"alpha_reset = {reset}": [s[key] for s in series] for reset, series in K.items()},
+            "indirect gain K [W·J]",
+            label,
+            logx=True,
+        )
     fig.suptitle("plain_wall_50hz, indirect: the gain K", fontsize=10)
     fig.tight_layout()
     return fig
@@ -267,11 +322,12 @@ def _velocity_noise(d: dict) -> Figure:
     fig = Figure(figsize=(13, 3.8))
     axes = fig.subplots(1, 3)
     xlabel = "velocity noise std [rad/s] (0 drawn at 1e-3)"
-    for ax, key, ylabel in ((axes[0], "contact_count", "contacts"),
-                            (axes[1], "travel_ratio", "travel / hand travel"),
-                            (axes[2], "passivity_min_J", "passivity min [J]")):
-        _series(ax, x, {c: [s[v][c][key] for v in VELOCITY_NOISES] for c in cs}, xlabel,
-                ylabel, logx=True)
+    for ax, key, ylabel in (
+        (axes[0], "contact_count", "contacts"),
+        (axes[1], "travel_ratio", "travel / hand travel"),
+        (axes[2], "passivity_min_J", "passivity min [J]"),
+    ):
+        _series(ax, x, {c: [s[v][c][key] for v in VELOCITY_NOISES] for c in cs}, xlabel, ylabel, logx=True)
     fig.suptitle("plain_wall_50hz: brake-shaft velocity noise", fontsize=10)
     fig.tight_layout()
     return fig
@@ -282,13 +338,13 @@ def _seed_drift(d: dict) -> Figure:
     fig = Figure(figsize=(9, 6))
     axes = fig.subplots(2, 1, sharex=True)
     for s in d["seeds"]:
-        style = dict(lw=0.8, ls="--" if s["smooth"] else "-",
-                     label=f"seed {s['seed']} ({s['contacts']} contacts)")
+        style = dict(
+            lw=0.8, ls="--" if s["smooth"] else "-", label=f"seed {s['seed']} ({s['contacts']} contacts)"
+        )
         axes[0].plot(s["t_s"], s["penetration_m"] * 1e3, **style)
         axes[1].plot(s["t_s"], s["impulse_N_s"] * 1e3, **style)
     axes[0].set_ylabel("penetration δ [mm]")
-    axes[0].set_title(f"direct, {d['scenario']}, {d['label']}: solid = chatters, dashed = smooth",
-                      fontsize=9)
+    axes[0].set_title(f"direct, {d['scenario']}, {d['label']}: solid = chatters, dashed = smooth", fontsize=9)
     axes[1].set_ylabel("running ∫ F/T noise·n dt [mN·s]\n(< 0: reading overstates the push)")
     axes[1].set_xlabel("t [s]")
     for ax in axes:
@@ -300,12 +356,19 @@ def _seed_drift(d: dict) -> Figure:
 
 
 DRAWERS = {
-    "fig3_fme.png": _fig3, "pullout.png": _pullout, "plain_wall_paths.png": _paths,
-    "plain_wall_signals.png": _signals, "ft_noise.png": _ft_noise,
-    "brake_time_constant.png": _brake_tau, "contact_speed.png": _contact_speed,
-    "approximation_angle.png": _gamma, "tangential_force.png": _tangential,
-    "passivity.png": _passivity, "update_rate.png": _update_rate,
-    "indirect_gain.png": _gain, "velocity_noise.png": _velocity_noise,
+    "fig3_fme.png": _fig3,
+    "pullout.png": _pullout,
+    "plain_wall_paths.png": _paths,
+    "plain_wall_signals.png": _signals,
+    "ft_noise.png": _ft_noise,
+    "brake_time_constant.png": _brake_tau,
+    "contact_speed.png": _contact_speed,
+    "approximation_angle.png": _gamma,
+    "tangential_force.png": _tangential,
+    "passivity.png": _passivity,
+    "update_rate.png": _update_rate,
+    "indirect_gain.png": _gain,
+    "velocity_noise.png": _velocity_noise,
     "seed_drift.png": _seed_drift,
 }
 

@@ -23,11 +23,10 @@ def fmt_number(value, digits: int = 3) -> str:
 
 def md_table(header: list[str], rows: list[list]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(fmt_number(c) if not isinstance(c, str) else c for c in row) + " |"
-              for row in rows]
+    lines += [
+        "| " + " | ".join(fmt_number(c) if not isinstance(c, str) else c for c in row) + " |" for row in rows
+    ]
     return "\n".join(lines)
-
-
 
 
 def md_escape(text: str) -> str:

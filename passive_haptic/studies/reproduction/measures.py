@@ -12,9 +12,19 @@ from passive_haptic.analysis import masks, metrics
 from passive_haptic.control import fme
 from passive_haptic.sim.runner import RunResult
 from passive_haptic.studies.reproduction.criteria import (
-    CHATTER_MIN_CONTACTS, FIRST_CONTACT_WINDOW_S, GAMMA_MAX_START_DEG, GAMMA_MIN_GROWTH_DEG,
-    GAMMA_PAPER_DEG, GAMMA_POINTS_X_M, GAMMA_TOLERANCE_DEG, MIN_TRAVEL_RATIO, SMOOTH_MAX_REENTRIES,
-    STICK2_MAX_SMOOTH, STICK2_MIN_CHATTER, X_BAND_M)
+    CHATTER_MIN_CONTACTS,
+    FIRST_CONTACT_WINDOW_S,
+    GAMMA_MAX_START_DEG,
+    GAMMA_MIN_GROWTH_DEG,
+    GAMMA_PAPER_DEG,
+    GAMMA_POINTS_X_M,
+    GAMMA_TOLERANCE_DEG,
+    MIN_TRAVEL_RATIO,
+    SMOOTH_MAX_REENTRIES,
+    STICK2_MAX_SMOOTH,
+    STICK2_MIN_CHATTER,
+    X_BAND_M,
+)
 
 
 # --------------------------------------------------------------------------------------------
@@ -59,8 +69,9 @@ def gamma_at(result: RunResult, x_m: float, band_m: float = X_BAND_M) -> float:
 GAMMA_BIN_EDGES_DEG = (0.0, 10.0, 20.0, 40.0)
 
 
-def tangential_force_by_gamma(result: RunResult, edges_deg=GAMMA_BIN_EDGES_DEG,
-                              predicted: bool = False) -> list:
+def tangential_force_by_gamma(
+    result: RunResult, edges_deg=GAMMA_BIN_EDGES_DEG, predicted: bool = False
+) -> list:
     """Mean tangential hand force (along the travel, N) in steady contact per γ bin.
 
     γ is the angle between Fd and Fc on the tick, i.e. the geometric approximation angle at the
@@ -110,14 +121,17 @@ def passivity_trend(result: RunResult) -> dict:
     W, t = rec["passivity_J"], rec["t_s"]
     fc = first_contact(result)
     if math.isnan(fc["t_s"]):
-        return {"settled_J": math.nan, "final_J": float(W[-1]), "growth_J": math.nan,
-                "spread_J": math.nan}
+        return {"settled_J": math.nan, "final_J": float(W[-1]), "growth_J": math.nan, "spread_J": math.nan}
     late = masks.settled(t, rec["penetration_m"])
     if not late.any():
         late = t >= fc["t_s"]
     Wl = W[late]
-    return {"settled_J": float(Wl[0]), "final_J": float(W[-1]), "growth_J": float(W[-1] - Wl[0]),
-            "spread_J": float(Wl.max() - Wl.min())}
+    return {
+        "settled_J": float(Wl[0]),
+        "final_J": float(W[-1]),
+        "growth_J": float(W[-1] - Wl[0]),
+        "spread_J": float(Wl.max() - Wl.min()),
+    }
 
 
 def pullout_figures(result: RunResult) -> dict:
@@ -154,11 +168,14 @@ def pullout_figures(result: RunResult) -> dict:
     flipped = (rec["controller_desired_force_N"][win] @ n < 0.0) & held[win]
     engaged = (rec["brake_command_N_m"][win].max(axis=1) > 1e-3) & (v_n[win] > 1e-3)
     energy = rec["brake_energy_J"]
-    return {"peak_pull_N": float(fh_n[win].max()),
-            "pull_impulse_N_s": float(np.clip(fh_n[win], 0.0, None).sum() * dt),
-            "brake_work_J": float(energy[end] - energy[start]),
-            "flipped_ticks": int(flipped.sum()), "engaged_ticks": int(engaged.sum()),
-            "exit_time_s": float(t[end] - t[start])}
+    return {
+        "peak_pull_N": float(fh_n[win].max()),
+        "pull_impulse_N_s": float(np.clip(fh_n[win], 0.0, None).sum() * dt),
+        "brake_work_J": float(energy[end] - energy[start]),
+        "flipped_ticks": int(flipped.sum()),
+        "engaged_ticks": int(engaged.sum()),
+        "exit_time_s": float(t[end] - t[start]),
+    }
 
 
 def unstick_events(result: RunResult, brake: int = 1) -> dict:
@@ -171,9 +188,11 @@ def unstick_events(result: RunResult, brake: int = 1) -> dict:
     stuck = masks.stuck_of(rec, sc.device.stick_threshold_rad_per_s)[:, brake]
     ends = np.nonzero(stuck[:-1] & ~stuck[1:])[0]
     held = np.any(rec["desired_force_N"] != 0.0, axis=1)
-    return {"count": int(len(ends)),
-            "released": int((rec["brake_command_N_m"][ends, brake] == 0.0).sum()),
-            "outside": int((~held[ends]).sum())}
+    return {
+        "count": int(len(ends)),
+        "released": int((rec["brake_command_N_m"][ends, brake] == 0.0).sum()),
+        "outside": int((~held[ends]).sum()),
+    }
 
 
 def normal_velocity_estimate_error(result: RunResult) -> dict:
@@ -185,8 +204,7 @@ def normal_velocity_estimate_error(result: RunResult) -> dict:
     sel = steady_contact_mask(result)
     if not sel.any():
         return {"std_m_per_s": math.nan, "p99_m_per_s": math.nan}
-    return {"std_m_per_s": float(err[sel].std()),
-            "p99_m_per_s": float(np.percentile(np.abs(err[sel]), 99))}
+    return {"std_m_per_s": float(err[sel].std()), "p99_m_per_s": float(np.percentile(np.abs(err[sel]), 99))}
 
 
 EXIT_LOOKBACK_S = 1.0  # exit_drift: α's rate-limited steps are counted over this before the exit
@@ -216,10 +234,17 @@ def exit_drift(result: RunResult) -> dict:
     inside = np.nonzero(pen > 0.0)[0]
     nan = math.nan
     if not len(inside):
-        return {"exit_t_s": nan, "noise_impulse_min_N_s": nan, "noise_max_N": nan,
-                "resultant_noise_corr": nan, "alpha_steps": 0, "step_penetration_max_m": nan,
-                "alpha_median": nan,
-                "start_penetration_m": nan, "exit_speed_m_per_s": nan}
+        return {
+            "exit_t_s": nan,
+            "noise_impulse_min_N_s": nan,
+            "noise_max_N": nan,
+            "resultant_noise_corr": nan,
+            "alpha_steps": 0,
+            "step_penetration_max_m": nan,
+            "alpha_median": nan,
+            "start_penetration_m": nan,
+            "exit_speed_m_per_s": nan,
+        }
     settled = masks.settled(t, pen)
     start = int(np.argmax(settled)) if settled.any() else len(t) - 1
     out = np.nonzero(settled & (pen <= 0.0))[0]
@@ -228,8 +253,7 @@ def exit_drift(result: RunResult) -> dict:
     e = (rec["hand_force_meas_N"] - rec["hand_force_N"]) @ n
     resultant = (rec["hand_force_N"] + rec["command_force_N"]) @ n
     impulse = np.cumsum(e[win]) * sc.control_period_s
-    corr = (float(np.corrcoef(resultant[win], e[win])[0, 1])
-            if end - start > 2 and e[win].std() > 0 else nan)
+    corr = float(np.corrcoef(resultant[win], e[win])[0, 1]) if end - start > 2 and e[win].std() > 0 else nan
     steps, speed, step_pen = 0, nan, nan
     if len(out):
         step = sc.controller.alpha_rate_limit
@@ -241,13 +265,17 @@ def exit_drift(result: RunResult) -> dict:
             step_pen = float(pen[at_step].max())
         last = (t > t[end] - 0.1) & (t <= t[end])
         speed = float((rec["handle_vel_m_per_s"][last] @ n).mean())
-    return {"exit_t_s": float(t[end]) if len(out) else nan,
-            "noise_impulse_min_N_s": float(impulse.min()),
-            "noise_max_N": float(np.abs(e[win]).max()),
-            "resultant_noise_corr": corr, "alpha_steps": steps,
-            "step_penetration_max_m": step_pen,
-            "alpha_median": float(np.median(alpha[win])),
-            "start_penetration_m": float(pen[start]), "exit_speed_m_per_s": speed}
+    return {
+        "exit_t_s": float(t[end]) if len(out) else nan,
+        "noise_impulse_min_N_s": float(impulse.min()),
+        "noise_max_N": float(np.abs(e[win]).max()),
+        "resultant_noise_corr": corr,
+        "alpha_steps": steps,
+        "step_penetration_max_m": step_pen,
+        "alpha_median": float(np.median(alpha[win])),
+        "start_penetration_m": float(pen[start]),
+        "exit_speed_m_per_s": speed,
+    }
 
 
 def summarize(result: RunResult) -> dict:
@@ -279,8 +307,11 @@ def summarize(result: RunResult) -> dict:
 def is_smooth(s: dict) -> bool:
     """Claim 4's criterion: few re-entries after the first contact, brake 2 rarely stuck, and
     the handle keeps up with the hand (a jammed handle also has few contacts)."""
-    return (s["reentries"] <= SMOOTH_MAX_REENTRIES and s["stick2"] <= STICK2_MAX_SMOOTH
-            and s["travel_ratio"] >= MIN_TRAVEL_RATIO)
+    return (
+        s["reentries"] <= SMOOTH_MAX_REENTRIES
+        and s["stick2"] <= STICK2_MAX_SMOOTH
+        and s["travel_ratio"] >= MIN_TRAVEL_RATIO
+    )
 
 
 def is_chatter(s: dict) -> bool:
@@ -292,11 +323,15 @@ def gamma_grows(s: dict) -> bool:
     """Claim 7 over the robustness range: γ grows along +x by at least GAMMA_MIN_GROWTH_DEG from
     under GAMMA_MAX_START_DEG (the exact 3° and 33° belong to the paper's wall only: turning the
     wall turns γ with it)."""
-    return (s["gamma_start_deg"] < GAMMA_MAX_START_DEG
-            and s["gamma_end_deg"] - s["gamma_start_deg"] >= GAMMA_MIN_GROWTH_DEG)
+    return (
+        s["gamma_start_deg"] < GAMMA_MAX_START_DEG
+        and s["gamma_end_deg"] - s["gamma_start_deg"] >= GAMMA_MIN_GROWTH_DEG
+    )
 
 
 def gamma_matches(s: dict) -> bool:
     """Claim 7's criterion: γ within GAMMA_TOLERANCE_DEG of the paper's 3° and 33°."""
-    return (abs(s["gamma_start_deg"] - GAMMA_PAPER_DEG[0]) <= GAMMA_TOLERANCE_DEG
-            and abs(s["gamma_end_deg"] - GAMMA_PAPER_DEG[1]) <= GAMMA_TOLERANCE_DEG)
+    return (
+        abs(s["gamma_start_deg"] - GAMMA_PAPER_DEG[0]) <= GAMMA_TOLERANCE_DEG
+        and abs(s["gamma_end_deg"] - GAMMA_PAPER_DEG[1]) <= GAMMA_TOLERANCE_DEG
+    )

@@ -70,7 +70,6 @@ class SeedCount:
         return f"{self.k} of {self.n} seeds" + (" (identical runs)" if self.identical else "")
 
 
-
 def count_holding(checks) -> int:
     """How many of `checks` (bools or SeedCounts) hold."""
     return sum(bool(c) for c in checks)

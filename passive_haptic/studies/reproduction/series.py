@@ -14,7 +14,8 @@ from passive_haptic.analysis import masks
 from passive_haptic.control import fme
 from passive_haptic.studies.reproduction import studies as st
 from passive_haptic.studies.reproduction.claims.fme_regions_display_nearest_reference import (
-    fig3_classification)
+    fig3_classification,
+)
 from passive_haptic.studies.reproduction.claims.proposed_controllers_are_smooth import DRIFT_RUNS
 from passive_haptic.studies.reproduction.context import Context, robustness_variants, seeded
 from passive_haptic.studies.reproduction.criteria import QUIET_FT
@@ -24,8 +25,12 @@ PULLOUT_SPEED_M_PER_S = 0.05  # the withdraw speed the pull-out figure shows
 PULLOUT_WINDOW_S = (-0.05, 0.3)  # around the end of the press
 # (controller, overrides, label) of the plain-wall runs the path, signal, tangential-force and
 # passivity figures compare.
-PLAIN_WALL_RUNS: tuple[tuple[str, dict, str], ...] = (("none", {}, "none"), ("direct", {}, "direct"), ("indirect", {}, "indirect"),
-                   ("direct", QUIET_FT, "direct, F/T noise 0"))
+PLAIN_WALL_RUNS: tuple[tuple[str, dict, str], ...] = (
+    ("none", {}, "none"),
+    ("direct", {}, "direct"),
+    ("indirect", {}, "indirect"),
+    ("direct", QUIET_FT, "direct, F/T noise 0"),
+)
 FIG3_DIRECTIONS = 360
 
 
@@ -38,8 +43,7 @@ def _fig3(ctx: Context) -> dict:
         Fd = np.array([np.cos(a), np.sin(a)]) * scale
         region, _, _ = fme.approximate(Fd, G, d["shaft_rate"], np.zeros(2), 1e-9)
         rays.append((Fd, region))
-    return {"G": G, "v": d["v"], "scale": scale, "rays": rays,
-            "references": fme.reference_forces(G)}
+    return {"G": G, "v": d["v"], "scale": scale, "rays": rays, "references": fme.reference_forces(G)}
 
 
 def _pullout(ctx: Context) -> dict:
@@ -67,8 +71,7 @@ def _paths(ctx: Context) -> dict:
 
 
 def _signals(ctx: Context) -> dict:
-    return {"results": {label: ctx.result("plain_wall_50hz", c, over)
-                        for c, over, label in PLAIN_WALL_RUNS}}
+    return {"results": {label: ctx.result("plain_wall_50hz", c, over) for c, over, label in PLAIN_WALL_RUNS}}
 
 
 def _gamma(ctx: Context) -> dict:
@@ -81,9 +84,16 @@ def _gamma(ctx: Context) -> dict:
 
 
 def _tangential(ctx: Context) -> dict:
-    return {"runs": [(label, ctx.summary("plain_wall_50hz", c, over)["tangential_force_by_gamma_N"],
-                      ctx.summary("plain_wall_50hz", c, over)["push_tan_gamma_by_gamma_N"])
-                     for c, over, label in PLAIN_WALL_RUNS]}
+    return {
+        "runs": [
+            (
+                label,
+                ctx.summary("plain_wall_50hz", c, over)["tangential_force_by_gamma_N"],
+                ctx.summary("plain_wall_50hz", c, over)["push_tan_gamma_by_gamma_N"],
+            )
+            for c, over, label in PLAIN_WALL_RUNS
+        ]
+    }
 
 
 def _passivity(ctx: Context) -> dict:
@@ -108,26 +118,45 @@ def _seed_drift(ctx: Context) -> dict:
         impulse = np.full(len(t), np.nan)
         impulse[start:] = np.cumsum(noise[start:]) * r.scenario.control_period_s
         smooth = is_smooth(ctx.summary(name, "direct", seeded(over, seed)))
-        seeds.append({"seed": seed, "t_s": t.copy(), "penetration_m": rec["penetration_m"].copy(),
-                      "impulse_N_s": impulse, "smooth": smooth,
-                      "contacts": r.metrics["contact_count"]})
+        seeds.append(
+            {
+                "seed": seed,
+                "t_s": t.copy(),
+                "penetration_m": rec["penetration_m"].copy(),
+                "impulse_N_s": impulse,
+                "smooth": smooth,
+                "contacts": r.metrics["contact_count"],
+            }
+        )
     return {"label": label, "scenario": name, "seeds": seeds}
 
 
-
 COMPUTE = {
-    "fig3_fme.png": _fig3, "pullout.png": _pullout, "plain_wall_paths.png": _paths,
-    "plain_wall_signals.png": _signals, "approximation_angle.png": _gamma,
-    "tangential_force.png": _tangential, "passivity.png": _passivity,
+    "fig3_fme.png": _fig3,
+    "pullout.png": _pullout,
+    "plain_wall_paths.png": _paths,
+    "plain_wall_signals.png": _signals,
+    "approximation_angle.png": _gamma,
+    "tangential_force.png": _tangential,
+    "passivity.png": _passivity,
     "seed_drift.png": _seed_drift,
-    "ft_noise.png": st.ft_noise_study, "brake_time_constant.png": st.brake_time_constant_study,
-    "contact_speed.png": st.contact_speed_study, "indirect_gain.png": st.indirect_gain_study,
+    "ft_noise.png": st.ft_noise_study,
+    "brake_time_constant.png": st.brake_time_constant_study,
+    "contact_speed.png": st.contact_speed_study,
+    "indirect_gain.png": st.indirect_gain_study,
     "velocity_noise.png": st.velocity_noise_study,
-    "update_rate.png": lambda ctx: {"study": st.update_rate_study(ctx),
-                                    "phase_averaged": st.brake_time_constant_study(ctx)["rates"]},
+    "update_rate.png": lambda ctx: {
+        "study": st.update_rate_study(ctx),
+        "phase_averaged": st.brake_time_constant_study(ctx)["rates"],
+    },
 }
-STUDY_FIGURES = ("update_rate.png", "brake_time_constant.png", "indirect_gain.png",
-                 "velocity_noise.png", "ft_noise.png")
+STUDY_FIGURES = (
+    "update_rate.png",
+    "brake_time_constant.png",
+    "indirect_gain.png",
+    "velocity_noise.png",
+    "ft_noise.png",
+)
 
 
 def figure_data(ctx: Context, names) -> dict:

@@ -8,12 +8,15 @@ import numpy as np
 
 from passive_haptic.studies.reproduction.context import Context
 from passive_haptic.studies.reproduction.criteria import (
-    DEFAULT_BRAKE_MAX_N_M, FIRST_CONTACT_WINDOW_S, PHASE_OFFSETS_M, TIME_CONSTANTS_S,
-    WEAK_BRAKE_MAX_N_M)
+    DEFAULT_BRAKE_MAX_N_M,
+    FIRST_CONTACT_WINDOW_S,
+    PHASE_OFFSETS_M,
+    TIME_CONSTANTS_S,
+    WEAK_BRAKE_MAX_N_M,
+)
 from passive_haptic.studies.reproduction.formatting import md_table
 from passive_haptic.studies.reproduction.results import ClaimResult, verdict_from
-from passive_haptic.studies.reproduction.studies import (
-    brake_time_constant_study, contact_speed_study)
+from passive_haptic.studies.reproduction.studies import brake_time_constant_study, contact_speed_study
 
 
 def measure(ctx: Context) -> ClaimResult:
@@ -22,8 +25,7 @@ def measure(ctx: Context) -> ClaimResult:
     sp = contact_speed_study(ctx)
     curves = tc["curves"]
     default_curves = [k for k in curves if k[1] == DEFAULT_BRAKE_MAX_N_M]
-    faster_brake = all(all(b > a for a, b in zip(curves[k], curves[k][1:]))
-                       for k in default_curves)
+    faster_brake = all(all(b > a for a, b in zip(curves[k], curves[k][1:])) for k in default_curves)
     order = np.argsort(sp["speed_m_per_s"])
     pen_sorted = np.asarray(sp["penetration_m"])[order]
     slower_approach = bool(np.all(np.diff(pen_sorted) > 0))
@@ -32,12 +34,23 @@ def measure(ctx: Context) -> ClaimResult:
     rates = tc["rates"]
     rate_span = max(rates.values()) - min(rates.values())
     brake_dominates = brake_span > rate_span
-    verdict = verdict_from(faster_brake and slower_approach and brake_dominates,
-                       faster_brake or slower_approach)
-    return render({"tc": tc, "sp": sp, "order": order, "pen_sorted": pen_sorted,
-                   "brake_span": brake_span, "rate_span": rate_span,
-                   "faster_brake": faster_brake, "slower_approach": slower_approach,
-                   "brake_dominates": brake_dominates, "verdict": verdict})
+    verdict = verdict_from(
+        faster_brake and slower_approach and brake_dominates, faster_brake or slower_approach
+    )
+    return render(
+        {
+            "tc": tc,
+            "sp": sp,
+            "order": order,
+            "pen_sorted": pen_sorted,
+            "brake_span": brake_span,
+            "rate_span": rate_span,
+            "faster_brake": faster_brake,
+            "slower_approach": slower_approach,
+            "brake_dominates": brake_dominates,
+            "verdict": verdict,
+        }
+    )
 
 
 def render(d: dict) -> ClaimResult:
@@ -47,49 +60,66 @@ def render(d: dict) -> ClaimResult:
     curves, rates = tc["curves"], tc["rates"]
     pen50 = curves[(50, DEFAULT_BRAKE_MAX_N_M)]
     weak = curves[(50, WEAK_BRAKE_MAX_N_M)]
-    expl = (f"A faster brake and a slower approach both reduce the first-contact penetration "
-            f"(no control, averaged over the VE sampling phase: {1e3 * pen50[-1]:.2f} mm at "
-            f"τ = {TIME_CONSTANTS_S[-1] * 1e3:.0f} ms → {1e3 * pen50[0]:.2f} mm at "
-            f"{TIME_CONSTANTS_S[0] * 1e3:.0f} ms; {1e3 * pen_sorted[-1]:.2f} mm at "
-            f"{sp['speed_m_per_s'][order[-1]]:.3f} m/s → {1e3 * pen_sorted[0]:.2f} mm at "
-            f"{sp['speed_m_per_s'][order[0]]:.3f} m/s), but the brake's response is not what "
-            f"makes it deep here: τ changes it by {1e3 * brake_span:.2f} mm while the VE rate "
-            f"changes it by {1e3 * rate_span:.2f} mm (20→1000 Hz), because the modelled brake "
-            f"(1 N·m, ×4 reduction) is far stronger than the 3 N hand; with a "
-            f"{WEAK_BRAKE_MAX_N_M:g} N·m brake τ matters ({1e3 * weak[0]:.2f} → "
-            f"{1e3 * weak[-1]:.2f} mm over 5–40 ms).")
+    expl = (
+        f"A faster brake and a slower approach both reduce the first-contact penetration "
+        f"(no control, averaged over the VE sampling phase: {1e3 * pen50[-1]:.2f} mm at "
+        f"τ = {TIME_CONSTANTS_S[-1] * 1e3:.0f} ms → {1e3 * pen50[0]:.2f} mm at "
+        f"{TIME_CONSTANTS_S[0] * 1e3:.0f} ms; {1e3 * pen_sorted[-1]:.2f} mm at "
+        f"{sp['speed_m_per_s'][order[-1]]:.3f} m/s → {1e3 * pen_sorted[0]:.2f} mm at "
+        f"{sp['speed_m_per_s'][order[0]]:.3f} m/s), but the brake's response is not what "
+        f"makes it deep here: τ changes it by {1e3 * brake_span:.2f} mm while the VE rate "
+        f"changes it by {1e3 * rate_span:.2f} mm (20→1000 Hz), because the modelled brake "
+        f"(1 N·m, ×4 reduction) is far stronger than the 3 N hand; with a "
+        f"{WEAK_BRAKE_MAX_N_M:g} N·m brake τ matters ({1e3 * weak[0]:.2f} → "
+        f"{1e3 * weak[-1]:.2f} mm over 5–40 ms)."
+    )
     header = ["τ [ms]"] + [f"{r} Hz VE, {m:g} N·m [mm]" for r, m in curves]
-    rows = [[f"{t * 1e3:g}"] + [curves[k][i] * 1e3 for k in curves]
-            for i, t in enumerate(TIME_CONSTANTS_S)]
-    details = (f"First-contact penetration: max δ within {FIRST_CONTACT_WINDOW_S * 1e3:.0f} ms "
-               f"of the first contact, no control (direct and indirect use α = 1 until then), "
-               f"averaged over {len(PHASE_OFFSETS_M)} start positions "
-               f"{1e3 * PHASE_OFFSETS_M[0]:g}–{1e3 * PHASE_OFFSETS_M[-1]:g} mm apart so the "
-               "phase of the VE sampling at the crossing averages out (at 50 Hz one start "
-               "position alone moves it by ±0.4 mm). The brake lag's time constant τ is set "
-               "directly (`brake_response_reading = time_constant`).\n\n")
+    rows = [[f"{t * 1e3:g}"] + [curves[k][i] * 1e3 for k in curves] for i, t in enumerate(TIME_CONSTANTS_S)]
+    details = (
+        f"First-contact penetration: max δ within {FIRST_CONTACT_WINDOW_S * 1e3:.0f} ms "
+        f"of the first contact, no control (direct and indirect use α = 1 until then), "
+        f"averaged over {len(PHASE_OFFSETS_M)} start positions "
+        f"{1e3 * PHASE_OFFSETS_M[0]:g}–{1e3 * PHASE_OFFSETS_M[-1]:g} mm apart so the "
+        "phase of the VE sampling at the crossing averages out (at 50 Hz one start "
+        "position alone moves it by ±0.4 mm). The brake lag's time constant τ is set "
+        "directly (`brake_response_reading = time_constant`).\n\n"
+    )
     details += md_table(header, rows)
-    details += ("\n\nThe three readings of the paper's \"response time about 20 ms\" "
-                "(50 Hz VE, 1 N·m):\n\n")
-    details += md_table(["reading", "τ [ms]", "first-contact penetration [mm]"],
-                      [[r, t * 1e3, p * 1e3] for r, t, p in tc["readings"]])
+    details += '\n\nThe three readings of the paper\'s "response time about 20 ms" (50 Hz VE, 1 N·m):\n\n'
+    details += md_table(
+        ["reading", "τ [ms]", "first-contact penetration [mm]"],
+        [[r, t * 1e3, p * 1e3] for r, t, p in tc["readings"]],
+    )
     details += "\n\nvs the VE update rate (default brake):\n\n"
-    details += md_table(["VE rate [Hz]", "first-contact penetration [mm]"],
-                      [[r, p * 1e3] for r, p in rates.items()])
-    details += ("\n\nvs the contact speed (50 Hz VE, default brake; a slower approach by a "
-                "more damped hand, `operator.damping_N_s_per_m`):\n\n")
-    details += md_table(["hand damping [N·s/m]", "contact speed [m/s]",
-                       "first-contact penetration [mm]"],
-                      [[b, v, p * 1e3] for b, v, p in zip(sp["damping"], sp["speed_m_per_s"],
-                                                          sp["penetration_m"])])
+    details += md_table(
+        ["VE rate [Hz]", "first-contact penetration [mm]"], [[r, p * 1e3] for r, p in rates.items()]
+    )
+    details += (
+        "\n\nvs the contact speed (50 Hz VE, default brake; a slower approach by a "
+        "more damped hand, `operator.damping_N_s_per_m`):\n\n"
+    )
+    details += md_table(
+        ["hand damping [N·s/m]", "contact speed [m/s]", "first-contact penetration [mm]"],
+        [[b, v, p * 1e3] for b, v, p in zip(sp["damping"], sp["speed_m_per_s"], sp["penetration_m"])],
+    )
     return ClaimResult(
-        5, "§5.2",
+        5,
+        "§5.2",
         "The first contact penetrates deeply because of the brake's response time; a faster "
         "brake or a slower approach reduces it.",
         "`plain_wall_50hz` (no control), brake time constant 5–40 ms at 50 and 1000 Hz VE, "
         "hand damping 10–80 N·s/m (contact speed), VE rate 20–1000 Hz",
-        {"penetration τ = 5 → 40 ms [mm]": f"{1e3 * pen50[0]:.2f} → {1e3 * pen50[-1]:.2f}",
-         "penetration 1000 → 20 Hz VE [mm]": f"{1e3 * rates[1000]:.2f} → {1e3 * rates[20]:.2f}"},
-        d["verdict"], expl, details, ["brake_time_constant.png", "contact_speed.png"],
-        {"faster_brake": d["faster_brake"], "slower_approach": d["slower_approach"],
-         "brake_dominates": d["brake_dominates"]})
+        {
+            "penetration τ = 5 → 40 ms [mm]": f"{1e3 * pen50[0]:.2f} → {1e3 * pen50[-1]:.2f}",
+            "penetration 1000 → 20 Hz VE [mm]": f"{1e3 * rates[1000]:.2f} → {1e3 * rates[20]:.2f}",
+        },
+        d["verdict"],
+        expl,
+        details,
+        ["brake_time_constant.png", "contact_speed.png"],
+        {
+            "faster_brake": d["faster_brake"],
+            "slower_approach": d["slower_approach"],
+            "brake_dominates": d["brake_dominates"],
+        },
+    )

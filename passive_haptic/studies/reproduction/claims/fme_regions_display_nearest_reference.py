@@ -51,8 +51,7 @@ def fig3_classification(n_directions: int = 720) -> dict:
             # smallest angle to Fd among the forces the realizable brakes can make.
             usable = [refs[f"R{i + 1}+"], refs[f"R{i + 1}-"]]
             angles = [fme.approximation_angle_deg(Fd, u) for u in usable]
-            nearest_reference &= bool(
-                abs(fme.approximation_angle_deg(Fd, Fc) - min(angles)) < 1e-6)
+            nearest_reference &= bool(abs(fme.approximation_angle_deg(Fd, Fc) - min(angles)) < 1e-6)
         shown = region in (fme.REGION_I, fme.REGION_II)
         if Fd @ v > 1e-12:
             fv_positive += 1
@@ -60,12 +59,19 @@ def fig3_classification(n_directions: int = 720) -> dict:
         elif Fd @ v < -1e-12:
             fv_negative += 1
             fv_negative_shown += shown
-    return {"counts": counts, "exact_in_I": exact_in_I,
-            "along_single_reference": along_single_reference,
-            "nearest_reference": nearest_reference,
-            "fv_positive": fv_positive, "fv_positive_shown": fv_positive_shown,
-            "fv_negative": fv_negative, "fv_negative_shown": fv_negative_shown,
-            "G": G, "shaft_rate": shaft_rate, "v": v}
+    return {
+        "counts": counts,
+        "exact_in_I": exact_in_I,
+        "along_single_reference": along_single_reference,
+        "nearest_reference": nearest_reference,
+        "fv_positive": fv_positive,
+        "fv_positive_shown": fv_positive_shown,
+        "fv_negative": fv_negative,
+        "fv_negative_shown": fv_negative_shown,
+        "G": G,
+        "shaft_rate": shaft_rate,
+        "v": v,
+    }
 
 
 def measure(ctx: Context) -> ClaimResult:
@@ -83,33 +89,46 @@ def render(d: dict, verdict: str) -> ClaimResult:
     share_pos = d["fv_positive_shown"] / d["fv_positive"]
     literal_ok = share_pos == 0.0
     c = d["counts"]
-    expl = ("Region I forces are displayed exactly and region II forces by the single nearest "
-            "usable reference force (R2− for the paper's Fd2), as the paper says; ")
+    expl = (
+        "Region I forces are displayed exactly and region II forces by the single nearest "
+        "usable reference force (R2− for the paper's Fd2), as the paper says; "
+    )
     if literal_ok:
         expl += "no force with F·v > 0 gets a non-zero Fc."
     else:
-        expl += (f"but under the per-brake passive constraint the testbed uses (SPEC §4, needed "
-                 f"by the paper's own direct law) {100 * share_pos:.0f}% of the directions with "
-                 "F·v > 0 still get a passive approximation (Fc·v < 0) from the one brake that "
-                 "can oppose its shaft; only with the paper's total-power test would none be.")
+        expl += (
+            f"but under the per-brake passive constraint the testbed uses (SPEC §4, needed "
+            f"by the paper's own direct law) {100 * share_pos:.0f}% of the directions with "
+            "F·v > 0 still get a passive approximation (Fc·v < 0) from the one brake that "
+            "can oppose its shaft; only with the paper's total-power test would none be."
+        )
     details = md_table(
         ["region (720 directions of Fd, handle moving −y)", "directions"],
-        [["I (exact)", c["I"]], ["II (approximated)", c["II"]], ["active (Fc = 0)", c["active"]]])
+        [["I (exact)", c["I"]], ["II (approximated)", c["II"]], ["active (Fc = 0)", c["active"]]],
+    )
     details += "\n\n" + md_table(
         ["check", "result"],
-        [["Fc = Fd in region I", d["exact_in_I"]],
-         ["Fc along one reference force in region II", d["along_single_reference"]],
-         ["that reference force is the nearest usable one", d["nearest_reference"]],
-         ["directions with F·v > 0 that get Fc ≠ 0", f"{d['fv_positive_shown']} of "
-                                                     f"{d['fv_positive']}"],
-         ["directions with F·v < 0 that get Fc ≠ 0", f"{d['fv_negative_shown']} of "
-                                                     f"{d['fv_negative']}"]])
+        [
+            ["Fc = Fd in region I", d["exact_in_I"]],
+            ["Fc along one reference force in region II", d["along_single_reference"]],
+            ["that reference force is the nearest usable one", d["nearest_reference"]],
+            ["directions with F·v > 0 that get Fc ≠ 0", f"{d['fv_positive_shown']} of {d['fv_positive']}"],
+            ["directions with F·v < 0 that get Fc ≠ 0", f"{d['fv_negative_shown']} of {d['fv_negative']}"],
+        ],
+    )
     return ClaimResult(
-        1, "§2, Fig. 3",
+        1,
+        "§2, Fig. 3",
         "A desired force in passive region II can only be approximated by the nearest available "
         "reference force; one with F·v > 0 cannot be displayed at all.",
-        "`fme.approximate` at θ = (45°, 90°), l1 = l2, C = I, v along −y (Fig. 3), 720 "
-        "directions of Fd",
-        {"region I/II/active": f"{c['I']}/{c['II']}/{c['active']}",
-         "F·v > 0 shown": f"{100 * share_pos:.0f}%"},
-        verdict, expl, details, ["fig3_fme.png"], d)
+        "`fme.approximate` at θ = (45°, 90°), l1 = l2, C = I, v along −y (Fig. 3), 720 directions of Fd",
+        {
+            "region I/II/active": f"{c['I']}/{c['II']}/{c['active']}",
+            "F·v > 0 shown": f"{100 * share_pos:.0f}%",
+        },
+        verdict,
+        expl,
+        details,
+        ["fig3_fme.png"],
+        d,
+    )

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 
-
 from passive_haptic.studies.reproduction.context import Context
 from passive_haptic.studies.reproduction.criteria import (
-    IMPROVEMENT_CONTACT_RATIO, MIN_TRAVEL_RATIO, PASSIVITY_VARIANTS)
+    IMPROVEMENT_CONTACT_RATIO,
+    MIN_TRAVEL_RATIO,
+    PASSIVITY_VARIANTS,
+)
 from passive_haptic.studies.reproduction.formatting import md_table
 from passive_haptic.studies.reproduction.results import ClaimResult, count_holding, verdict_from
 
@@ -14,9 +16,11 @@ from passive_haptic.studies.reproduction.results import ClaimResult, count_holdi
 def improvement(s_ctrl: dict, s_none: dict) -> bool:
     """Claim 10's criterion: at most half the contacts of no control, the handle not jammed, and a
     higher passivity minimum."""
-    return (s_ctrl["contact_count"] <= IMPROVEMENT_CONTACT_RATIO * s_none["contact_count"]
-            and s_ctrl["travel_ratio"] >= MIN_TRAVEL_RATIO
-            and s_ctrl["passivity_min_J"] > s_none["passivity_min_J"])
+    return (
+        s_ctrl["contact_count"] <= IMPROVEMENT_CONTACT_RATIO * s_none["contact_count"]
+        and s_ctrl["travel_ratio"] >= MIN_TRAVEL_RATIO
+        and s_ctrl["passivity_min_J"] > s_none["passivity_min_J"]
+    )
 
 
 def _rates_text(flags) -> str:
@@ -34,9 +38,17 @@ def measure(ctx: Context) -> ClaimResult:
                 s = ctx.summary(rate_name, c, over)
                 ok = ctx.over_seeds(improvement, [(rate_name, c, over), (rate_name, "none", over)])
                 better[(rate_name, label, c)] = ok
-                rows.append([rate_name, label, c, f"{s['contact_count']} vs {sn['contact_count']}",
-                             f"{s['passivity_min_J']:.3g} vs {sn['passivity_min_J']:.3g}",
-                             improvement(s, sn), str(ok)])
+                rows.append(
+                    [
+                        rate_name,
+                        label,
+                        c,
+                        f"{s['contact_count']} vs {sn['contact_count']}",
+                        f"{s['passivity_min_J']:.3g} vs {sn['passivity_min_J']:.3g}",
+                        improvement(s, sn),
+                        str(ok),
+                    ]
+                )
     defaults = [v for k, v in better.items() if k[1] == "defaults"]
     verdict = verdict_from(all(defaults), any(better.values()))
     return render({"rows": rows, "better": better, "verdict": verdict, "seeds": ctx.seeds})
@@ -50,27 +62,42 @@ def render(d: dict) -> ClaimResult:
     direct_quiet = [better[(r, "F/T noise 0", "direct")] for r in rates]
     indirect_quiet = [better[(r, "F/T noise 0", "indirect")] for r in rates]
     direct_wide = [better[(r, "inward threshold 5 mm/s", "direct")] for r in rates]
-    indirect_any = [any(v for k, v in better.items() if k[0] == r and k[2] == "indirect")
-                    for r in rates]
-    expl = (f"Criterion: at most half the contacts of no control and a higher passivity minimum, "
-            f"for every seed. At the defaults it holds in {count_holding(defaults)} of {len(defaults)} "
-            "controller × rate cases (the smaller passivity deficit of direct and indirect mostly "
-            "comes with as many contacts); direct with a noiseless F/T sensor improves at "
-            f"{_rates_text(direct_quiet)} (seed-independent: "
-            f"{direct_quiet[0].phrase()} at 50 Hz); with the inward threshold at 5 mm/s it "
-            f"improves for {direct_wide[0].phrase()} at 50 Hz and {direct_wide[1].phrase()} at "
-            f"20 Hz, so it counts at {_rates_text(direct_wide)} only; indirect improves at "
-            f"{_rates_text(indirect_any)} in any variant (noiseless F/T: "
-            f"{_rates_text(indirect_quiet)}); see the update-rate study for 20–1000 Hz.")
-    details = ("Figures of seed 0; the last column: for how many noise seeds the criterion "
-               "holds.\n\n")
-    details += md_table(["scenario", "variant", "controller", "contacts (vs none)",
-                       "passivity min [J] (vs none)", "improves (seed 0)", "improves for seeds"],
-                      rows)
+    indirect_any = [any(v for k, v in better.items() if k[0] == r and k[2] == "indirect") for r in rates]
+    expl = (
+        f"Criterion: at most half the contacts of no control and a higher passivity minimum, "
+        f"for every seed. At the defaults it holds in {count_holding(defaults)} of {len(defaults)} "
+        "controller × rate cases (the smaller passivity deficit of direct and indirect mostly "
+        "comes with as many contacts); direct with a noiseless F/T sensor improves at "
+        f"{_rates_text(direct_quiet)} (seed-independent: "
+        f"{direct_quiet[0].phrase()} at 50 Hz); with the inward threshold at 5 mm/s it "
+        f"improves for {direct_wide[0].phrase()} at 50 Hz and {direct_wide[1].phrase()} at "
+        f"20 Hz, so it counts at {_rates_text(direct_wide)} only; indirect improves at "
+        f"{_rates_text(indirect_any)} in any variant (noiseless F/T: "
+        f"{_rates_text(indirect_quiet)}); see the update-rate study for 20–1000 Hz."
+    )
+    details = "Figures of seed 0; the last column: for how many noise seeds the criterion holds.\n\n"
+    details += md_table(
+        [
+            "scenario",
+            "variant",
+            "controller",
+            "contacts (vs none)",
+            "passivity min [J] (vs none)",
+            "improves (seed 0)",
+            "improves for seeds",
+        ],
+        rows,
+    )
     return ClaimResult(
-        10, "§6",
+        10,
+        "§6",
         "The improvement holds for both virtual-environment update rates (50 Hz and 20 Hz).",
         "`plain_wall_50hz`, `plain_wall_20hz`; update-rate study 20, 50, 100, 1000 Hz; seeds "
         f"{seeds[0]}–{seeds[-1]}",
         {"improves at defaults for all seeds": f"{count_holding(defaults)}/{len(defaults)}"},
-        d["verdict"], expl, details, ["update_rate.png"], {k: v.holds for k, v in better.items()})
+        d["verdict"],
+        expl,
+        details,
+        ["update_rate.png"],
+        {k: v.holds for k, v in better.items()},
+    )

@@ -58,17 +58,35 @@ def measure(ctx: Context) -> ClaimResult:
         diff = float(np.max(np.abs(r.recording["alpha"] - alpha_ref)))
         s = ctx.summary("plain_wall_50hz", "indirect", {"device.ft_noise_N": noise})
         rd = ctx.summary("plain_wall_50hz", "direct", {"device.ft_noise_N": noise})
-        seeds = ctx.over_seeds(_same_run, [("plain_wall_50hz", "indirect",
-                                             {"device.ft_noise_N": noise}),
-                                            ("plain_wall_50hz", "indirect", QUIET_FT)])
-        direct_seeds = ctx.over_seeds(_same_run, [("plain_wall_50hz", "direct",
-                                                   {"device.ft_noise_N": noise}),
-                                                  ("plain_wall_50hz", "direct", QUIET_FT)])
+        seeds = ctx.over_seeds(
+            _same_run,
+            [
+                ("plain_wall_50hz", "indirect", {"device.ft_noise_N": noise}),
+                ("plain_wall_50hz", "indirect", QUIET_FT),
+            ],
+        )
+        direct_seeds = ctx.over_seeds(
+            _same_run,
+            [
+                ("plain_wall_50hz", "direct", {"device.ft_noise_N": noise}),
+                ("plain_wall_50hz", "direct", QUIET_FT),
+            ],
+        )
         same.append(seeds)
-        rows.append([noise, s["contact_count"], s["passivity_min_J"], diff, str(seeds),
-                     rd["contact_count"], rd["passivity_min_J"], str(direct_seeds)])
+        rows.append(
+            [
+                noise,
+                s["contact_count"],
+                s["passivity_min_J"],
+                diff,
+                str(seeds),
+                rd["contact_count"],
+                rd["passivity_min_J"],
+                str(direct_seeds),
+            ]
+        )
     low = same[:2]
-    verdict = (REPRODUCED if unit_ok and all(low) else (PARTLY if unit_ok else NOT_REPRODUCED))
+    verdict = REPRODUCED if unit_ok and all(low) else (PARTLY if unit_ok else NOT_REPRODUCED)
     return render({"unit_ok": unit_ok, "rows": rows, "same": same, "verdict": verdict})
 
 
@@ -76,28 +94,44 @@ def render(d: dict) -> ClaimResult:
     """The claim's text from `measure`'s data (no runs)."""
     unit_ok, same = d["unit_ok"], d["same"]
     low, high = same[:2], same[2:]
-    expl = ("The indirect α law reads no F/T magnitude (scaling the reading leaves α "
-            f"unchanged: {'yes' if unit_ok else 'no'}), and the whole indirect run is "
-            f"unchanged by F/T noise up to 0.05 N ({'yes' if all(low) else 'no'}: "
-            f"for {low[-1].k} of {low[-1].n} seeds); at larger noise ("
-            + ", ".join(f"{v:g} N: unchanged for {h.k} of {h.n} seeds"
-                        for v, h in zip(FT_CLAIM11[2:], high))
-            + ") only the "
-            "stick-mode signs of the passive constraint can flip, while direct's run changes "
-            "with any noise.")
-    details = ("Seed 0, except the columns \"unchanged for seeds\": for how many noise seeds "
-               "the run (all recorded signals but the sensor readings) is identical to the "
-               "noiseless one.\n\n")
-    details += md_table(["F/T noise [N]", "indirect contacts", "indirect passivity min [J]",
-                       "max |Δα| vs noiseless", "indirect unchanged for seeds",
-                       "direct contacts", "direct passivity min [J]",
-                       "direct unchanged for seeds"], d["rows"])
+    expl = (
+        "The indirect α law reads no F/T magnitude (scaling the reading leaves α "
+        f"unchanged: {'yes' if unit_ok else 'no'}), and the whole indirect run is "
+        f"unchanged by F/T noise up to 0.05 N ({'yes' if all(low) else 'no'}: "
+        f"for {low[-1].k} of {low[-1].n} seeds); at larger noise ("
+        + ", ".join(f"{v:g} N: unchanged for {h.k} of {h.n} seeds" for v, h in zip(FT_CLAIM11[2:], high))
+        + ") only the "
+        "stick-mode signs of the passive constraint can flip, while direct's run changes "
+        "with any noise."
+    )
+    details = (
+        'Seed 0, except the columns "unchanged for seeds": for how many noise seeds '
+        "the run (all recorded signals but the sensor readings) is identical to the "
+        "noiseless one.\n\n"
+    )
+    details += md_table(
+        [
+            "F/T noise [N]",
+            "indirect contacts",
+            "indirect passivity min [J]",
+            "max |Δα| vs noiseless",
+            "indirect unchanged for seeds",
+            "direct contacts",
+            "direct passivity min [J]",
+            "direct unchanged for seeds",
+        ],
+        d["rows"],
+    )
     return ClaimResult(
-        11, "§4.2",
+        11,
+        "§4.2",
         "The indirect method needs no force magnitude from the F/T sensor, only the signs that "
         "pick the reference force.",
-        "`Indirect.alpha` with scaled F/T readings; `plain_wall_50hz` indirect with F/T noise "
-        "0–1 N",
+        "`Indirect.alpha` with scaled F/T readings; `plain_wall_50hz` indirect with F/T noise 0–1 N",
         {"α unchanged by Fh scaling": "yes" if unit_ok else "no"},
-        d["verdict"], expl, details, ["ft_noise.png"],
-        {"unit_ok": unit_ok, "same": [x.holds for x in same]})
+        d["verdict"],
+        expl,
+        details,
+        ["ft_noise.png"],
+        {"unit_ok": unit_ok, "same": [x.holds for x in same]},
+    )

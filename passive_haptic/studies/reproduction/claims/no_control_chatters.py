@@ -11,8 +11,12 @@ from passive_haptic.studies.reproduction.measures import is_chatter
 from passive_haptic.studies.reproduction.results import ClaimResult, count_holding, verdict_from
 
 
-def _robust_rows(ctx: Context, controller: str, check: Callable[[dict], bool],
-                 columns: list[tuple[str, Callable[[dict], Any]]]):
+def _robust_rows(
+    ctx: Context,
+    controller: str,
+    check: Callable[[dict], bool],
+    columns: list[tuple[str, Callable[[dict], Any]]],
+):
     """Rows over the robustness range: seed-0 figures, then for how many seeds `check` holds
     (`holds` lists those SeedCounts, the beyond-range rows left out)."""
     rows, holds = [], []
@@ -35,29 +39,41 @@ def measure(ctx: Context) -> ClaimResult:
     rows.append(["20 Hz VE (plain_wall_20hz)", s20["contact_count"], s20["stick2"], str(ok20)])
     holds.append(ok20)
     verdict = verdict_from(all(holds), bool(holds[0]))
-    return render({"header": header, "rows": rows, "holds": holds,
-                   "nominal": ctx.summary("plain_wall_50hz", "none"), "n_seeds": len(ctx.seeds),
-                   "verdict": verdict})
+    return render(
+        {
+            "header": header,
+            "rows": rows,
+            "holds": holds,
+            "nominal": ctx.summary("plain_wall_50hz", "none"),
+            "n_seeds": len(ctx.seeds),
+            "verdict": verdict,
+        }
+    )
 
 
 def render(d: dict) -> ClaimResult:
     """The claim's text from `measure`'s data (no runs)."""
     nominal, holds = d["nominal"], d["holds"]
-    expl = (f"Without control the handle re-enters the wall {nominal['contact_count']} times "
-            f"and brake 2 is stuck {100 * nominal['stick2']:.0f}% of the contact time: after "
-            "each contact brake 2 saturates and sticks, with brake 2 stuck the handle can only "
-            "move perpendicular to link 1, i.e. it leaves the wall at the approximation angle γ "
-            f"(criterion: ≥ {CHATTER_MIN_CONTACTS} contacts and brake 2 stuck ≥ "
-            f"{100 * STICK2_MIN_CHATTER:.0f}%; holds for all {d['n_seeds']} seeds in "
-            f"{count_holding(holds)} of {len(holds)} variants; figures of seed 0).")
+    expl = (
+        f"Without control the handle re-enters the wall {nominal['contact_count']} times "
+        f"and brake 2 is stuck {100 * nominal['stick2']:.0f}% of the contact time: after "
+        "each contact brake 2 saturates and sticks, with brake 2 stuck the handle can only "
+        "move perpendicular to link 1, i.e. it leaves the wall at the approximation angle γ "
+        f"(criterion: ≥ {CHATTER_MIN_CONTACTS} contacts and brake 2 stuck ≥ "
+        f"{100 * STICK2_MIN_CHATTER:.0f}%; holds for all {d['n_seeds']} seeds in "
+        f"{count_holding(holds)} of {len(holds)} variants; figures of seed 0)."
+    )
     return ClaimResult(
-        3, "§5.2",
+        3,
+        "§5.2",
         "Plain wall, no control: contact and non-contact alternate (points A–D), and brake 2 "
         "sticks during the pull-back.",
-        "`passive-haptic run scenarios/plain_wall_50hz.toml --controller none`, and the "
-        "robustness range",
-        {"contacts": str(nominal["contact_count"]),
-         "brake 2 stuck": f"{100 * nominal['stick2']:.0f}%"},
-        d["verdict"], expl, "Figures of seed 0; the last column: for how many noise seeds the "
+        "`passive-haptic run scenarios/plain_wall_50hz.toml --controller none`, and the robustness range",
+        {"contacts": str(nominal["contact_count"]), "brake 2 stuck": f"{100 * nominal['stick2']:.0f}%"},
+        d["verdict"],
+        expl,
+        "Figures of seed 0; the last column: for how many noise seeds the "
         "criterion holds.\n\n" + md_table(d["header"], d["rows"]),
-        ["plain_wall_paths.png", "plain_wall_signals.png"], {"holds": holds})
+        ["plain_wall_paths.png", "plain_wall_signals.png"],
+        {"holds": holds},
+    )
