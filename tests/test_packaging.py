@@ -22,7 +22,7 @@ PACKAGE = ROOT / "passive_haptic"
 # validates against, so they sit below it.
 LAYERS = (
     ("passive_haptic.errors", "passive_haptic.resources"),
-    ("passive_haptic.scenario.schema",),
+    ("passive_haptic.scenario.schema", "passive_haptic.scenario.keys"),
     (
         "passive_haptic.environments.walls",
         "passive_haptic.environments.polygon_checks",
