@@ -103,6 +103,53 @@ def passive_constraint(fd, G, shaft_rates, hand_force, threshold):
     return fme.REGION_II, (r[0] * scale, r[1] * scale), (tau[0] * scale, tau[1] * scale)
 
 
+def ft_reading(hand, bias, noise):
+    """The F/T sensor's reading: the hand force, plus the constant bias, plus this tick's noise."""
+    biased = hand if bias[0] == 0.0 and bias[1] == 0.0 else tuple(hand[i] + bias[i] for i in range(2))
+    return biased if noise is None else tuple(biased[i] + float(noise[i]) for i in range(2))
+
+
+def control_state(dt, t, fd, in_wall, n, vel_est, hand_meas, rate_est, G, pos_meas) -> ControlState:
+    """A fresh `ControlState` for one tick (what the controller reads)."""
+    state = ControlState(dt)
+    state.t_s = t
+    state.fd_x, state.fd_y, state.in_wall = fd[0], fd[1], in_wall
+    state.nd_x, state.nd_y = n
+    state.v_x, state.v_y = vel_est
+    state.fh_x, state.fh_y = hand_meas
+    state.shaft_rate_rad_per_s[:] = rate_est
+    state.G[:] = G
+    state.x_meas_m, state.y_meas_m = pos_meas
+    return state
+
+
+def physics_substeps(model, data, substeps, command, brake_torque, lag, brake_energy) -> float:
+    """The tick's physics steps: each moves the brake torques (in place) through their lag
+    toward the commands, sets the brakes' frictionloss, steps MuJoCo and adds the brakes' work
+    (qfrc_constraint · qvel · h). Returns the brake energy after the tick."""
+    h = model.opt.timestep
+    for _ in range(substeps):
+        for i in range(2):
+            brake_torque[i] += (command[i] - brake_torque[i]) * lag
+            model.tendon_frictionloss[i] = brake_torque[i]
+        mujoco.mj_step(model, data)
+        brake_energy += (
+            float(data.qfrc_constraint[0]) * float(data.qvel[0])
+            + float(data.qfrc_constraint[1]) * float(data.qvel[1])
+        ) * h
+    return brake_energy
+
+
+def recording_of(rows, n_ticks) -> Recording:
+    """The recorded rows (dicts of named signals) as a `Recording`."""
+    rec = Recording(n_ticks)
+    for k, row in enumerate(rows):
+        for name, value in row.items():
+            rec.table[k, COLUMNS[name]] = value
+    rec.n = len(rows)
+    return rec
+
+
 def run_reference(scenario, controller: str | None = None) -> Recording:
     """Runs the scenario with the plain loop and returns its recording.
 
@@ -114,7 +161,7 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
     scenario, ctrl, geometry, wall = run.scenario, run.controller, run.geometry, run.wall
     dev = scenario.device
     model, data = run.physics.model.ptr, run.physics.data.ptr
-    n_ticks, dt, h = scenario.n_ticks, scenario.control_period_s, model.opt.timestep
+    n_ticks, dt = scenario.n_ticks, scenario.control_period_s
     C = tuple(tuple(float(v) for v in row) for row in geometry.coupling)
     C_inv = tuple(tuple(float(v) for v in row) for row in np.linalg.inv(geometry.coupling))
     quantum, beta, lag = run.quantum_rad, run.filter_gain, run.lag_gain
@@ -166,32 +213,16 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
         vel_est = mat_vec(G, rate_est)
         # The hand and the F/T sensor.
         hand = operator.force(t, pos[0], pos[1], vel[0], vel[1])
-        bias = dev.ft_bias_N
-        hand_biased = (
-            hand if bias[0] == 0.0 and bias[1] == 0.0 else tuple(hand[i] + bias[i] for i in range(2))
-        )
-        hand_meas = (
-            hand_biased
-            if ft_noise is None
-            else tuple(hand_biased[i] + float(ft_noise[k, i]) for i in range(2))
-        )
+        hand_meas = ft_reading(hand, dev.ft_bias_N, None if ft_noise is None else ft_noise[k])
         # Virtual wall, sampled at its update rate and held.
         if k % scenario.ticks_per_update == 0:
             depth, *n = wall.evaluate(pos_meas[0], pos_meas[1])
             in_wall = depth > 0.0
             fd = wall.desired_force(pos_meas[0], pos_meas[1], *vel_est) if in_wall else (0.0, 0.0)
         # Controller: desired force → passive constraint → α.
-        state = ControlState(dt)
-        state.t_s = t
-        state.fd_x, state.fd_y, state.in_wall = fd[0], fd[1], in_wall
-        state.nd_x, state.nd_y = n
-        state.v_x, state.v_y = vel_est
-        state.fh_x, state.fh_y = hand_meas
-        state.shaft_rate_rad_per_s[:] = rate_est
+        state = control_state(dt, t, fd, in_wall, n, vel_est, hand_meas, rate_est, G, pos_meas)
         state.stick_threshold_rad_per_s = dev.stick_threshold_rad_per_s
-        state.G[:] = G
         state.gap_m = wall.gap(pos_meas[0], pos_meas[1])
-        state.x_meas_m, state.y_meas_m = pos_meas
         ctrl_fd = ctrl.desired_force(state)
         region, fc, tau_c = passive_constraint(ctrl_fd, G, rate_est, hand_meas, dev.stick_threshold_rad_per_s)
         state.fc_x, state.fc_y, state.region = fc[0], fc[1], region
@@ -202,15 +233,9 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
         observer_force_prev = -alpha * dot(fc, n)
         # Physics: hand force as joint torques Jᵀ Fh, brakes lag toward their commands.
         data.qfrc_applied[:2] = mat_t_vec(J, hand)
-        for _ in range(scenario.substeps):
-            for i in range(2):
-                brake_torque[i] += (command[i] - brake_torque[i]) * lag
-                model.tendon_frictionloss[i] = brake_torque[i]
-            mujoco.mj_step(model, data)
-            brake_energy += (
-                float(data.qfrc_constraint[0]) * float(data.qvel[0])
-                + float(data.qfrc_constraint[1]) * float(data.qvel[1])
-            ) * h
+        brake_energy = physics_substeps(
+            model, data, scenario.substeps, command, brake_torque, lag, brake_energy
+        )
         depth_true = -wall.gap(pos[0], pos[1])
         rows.append(
             {
@@ -237,9 +262,4 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
                 "brake_energy_J": brake_energy,
             }
         )
-    rec = Recording(n_ticks)
-    for k, row in enumerate(rows):
-        for name, value in row.items():
-            rec.table[k, COLUMNS[name]] = value
-    rec.n = len(rows)
-    return rec
+    return recording_of(rows, n_ticks)
