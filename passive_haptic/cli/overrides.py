@@ -17,7 +17,7 @@ from typing import Any
 from passive_haptic.errors import ScenarioError
 
 _KEY = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*(\.[A-Za-z_*][A-Za-z0-9_-]*)*")
-_BARE_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_.+-]*")
+_BARE_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_./+-]*")  # names and relative paths: five_bar/scene.xml
 
 
 def add_set_argument(parser) -> None:

@@ -20,6 +20,7 @@ import itertools
 import mujoco
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon
 
 from passive_haptic import resources
@@ -124,7 +125,7 @@ def _hull(p: np.ndarray) -> np.ndarray:
 def figure(pose: DevicePose, velocity_m_per_s=None) -> Figure:
     """(a) the FME with the 2m reference forces and, with a velocity, the available passive
     FME shaded; (b) the pose."""
-    fig = Figure(figsize=(10, 4.8))
+    fig = Figure(figsize=(10, 5.6))
     ax, ax_pose = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.4, 1]})
     R = pose.R
     m = len(R)
@@ -146,17 +147,29 @@ def figure(pose: DevicePose, velocity_m_per_s=None) -> Figure:
             "", xy=v * scale, xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="k", lw=1.2, ls="--")
         )
         pending.append(arrow_labels.ArrowLabel("v", v * scale, np.zeros(2), {"fontsize": 9}))
+    # With a velocity, the reference forces the passive constraint allows (the brake's torque
+    # against its shaft's motion) are drawn bold; the others thin and pale.
+    allowed = -np.sign(shaft_rates(pose, velocity_m_per_s)) if velocity_m_per_s is not None else None
     for i in range(m):
         color = BRAKE_COLORS[i % len(BRAKE_COLORS)]
         for sign, style in ((1.0, "-"), (-1.0, ":")):
             tip = sign * R[i]
+            ok = allowed is None or allowed[i] == 0.0 or allowed[i] == sign
             ax.annotate(
-                "", xy=tip, xytext=(0, 0), arrowprops=dict(arrowstyle="->", color=color, lw=1.4, ls=style)
+                "",
+                xy=tip,
+                xytext=(0, 0),
+                arrowprops=dict(
+                    arrowstyle="->", color=color, lw=2.0 if ok else 0.9, ls=style, alpha=1.0 if ok else 0.45
+                ),
             )
+            style_text = {
+                "color": color,
+                "fontsize": 9,
+                "fontweight": "bold" if ok and allowed is not None else "normal",
+            }
             pending.append(
-                arrow_labels.ArrowLabel(
-                    f"R{i + 1}{'+' if sign > 0 else '−'}", tip, np.zeros(2), {"color": color, "fontsize": 9}
-                )
+                arrow_labels.ArrowLabel(f"R{i + 1}{'+' if sign > 0 else '−'}", tip, np.zeros(2), style_text)
             )
     lim = 1.2 * np.abs(full).max()
     ax.set_xlim(-lim, lim)
@@ -167,7 +180,17 @@ def figure(pose: DevicePose, velocity_m_per_s=None) -> Figure:
     ax.set_xlabel("Fx [N]")
     ax.set_ylabel("Fy [N]")
     ax.set_title(f"{pose.name}: passive FMEs, {m} brakes ({2 * m} reference forces)")
-    ax.legend(loc="lower left", fontsize=8)
+    handles, _ = ax.get_legend_handles_labels()
+    handles += [
+        Line2D([], [], color="0.3", lw=1.4, ls="-", label="R_i+ (brake i torque > 0)"),
+        Line2D([], [], color="0.3", lw=1.4, ls=":", label="R_i− (brake i torque < 0)"),
+    ]
+    if velocity_m_per_s is not None:
+        handles.append(Line2D([], [], color="0.3", lw=2.4, label="bold: allowed at this velocity"))
+    # Below the panel, so it never covers the FME.
+    ax.legend(
+        handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=8, frameon=False
+    )
     for a, b in pose.segments_m:
         ax_pose.plot([a[0], b[0]], [a[1], b[1]], color="0.3", lw=2)
     ax_pose.plot(*pose.handle_m, "o", color="#e67c13")
