@@ -62,7 +62,10 @@ command), so the impedance holds only while the brakes slip or the reaction matc
 bounds the resisting force to Fc; α ≥ 0 means the law cannot pull the handle in.
 """
 
+import math
+
 from passive_haptic.control.controllers.base import Controller, ControlState
+from passive_haptic.control.controllers.energy_tank import EnergyTank
 from passive_haptic.scenario.schema import Key
 
 
@@ -94,6 +97,37 @@ class DirectImpedance(Controller):
             low=0.0,
             high=0.1,
         ),
+        Key(
+            "impedance_energy_tank",
+            "bool",
+            True,
+            doc="direct_impedance: bound α by the energy tank (the common passivity observer run "
+            "on the estimated velocity; controllers/energy_tank.py) so that W stays ≥ the reserve.",
+        ),
+        Key(
+            "tank_reserve_J",
+            "float",
+            1e-4,
+            doc="direct_impedance: the tank's reserve W_r, the level its bound keeps the predicted "
+            "observer above.",
+            low=0.0,
+            high=1.0,
+        ),
+        Key(
+            "tank_booking",
+            "str",
+            "conservative",
+            doc="direct_impedance: the tank books last tick's force over the measured normal "
+            "displacement (`position`) or over the larger of it and v̂_n Δt (`conservative`).",
+            choices=("position", "conservative"),
+        ),
+        Key(
+            "tank_anchor",
+            "bool",
+            True,
+            doc="direct_impedance: move the spring's rest depth to the shallowest depth the tank "
+            "can pay to return the handle to (never shallower than reference_depth_m).",
+        ),
     )
 
     def reset(self) -> None:
@@ -102,18 +136,62 @@ class DirectImpedance(Controller):
         self.k_s = p.normal_stiffness_N_per_m
         self.depth_ref = p.reference_depth_m
         self.value = 1.0
+        self.tank = EnergyTank(self.dt_s, p.tank_reserve_J) if p.impedance_energy_tank else None
+        self.x_prev_m = self.y_prev_m = None
+        self.conservative = p.tank_booking == "conservative"
+        self.anchor = p.tank_anchor
 
     def target_normal_force_N(self, s: ControlState) -> float:
         """The normal resultant the law asks for, −b v_n + k_s (δ − δ_ref), along n."""
         v_n = s.v_x * s.nd_x + s.v_y * s.nd_y
         depth = -s.gap_m
-        return -self.b * v_n + self.k_s * (depth - self.depth_ref)
+        return -self.b * v_n + self.k_s * (depth - self.anchor_depth_m(s, depth))
+
+    def anchor_depth_m(self, s: ControlState, depth: float) -> float:
+        """The spring's rest depth: δ_ref, or the shallowest depth the tank can pay to return to.
+
+        Returning the handle by x against the hand's push F = max(−Fh·n, 0) under the spring
+        costs the port F x + ½ k_s x² (the observer books it as negative work); with E = Ŵ − W_r
+        in the tank, x = (√(F² + 2 k_s E) − F) / k_s, and the anchor is max(δ_ref, δ − x).
+        """
+        tank = self.tank
+        if tank is None or not self.anchor or self.k_s <= 0.0:
+            return self.depth_ref
+        room = tank.level_J - tank.reserve_J
+        if room <= 0.0:
+            reach = 0.0
+        else:
+            push = -(s.fh_x * s.nd_x + s.fh_y * s.nd_y)
+            push = push if push > 0.0 else 0.0
+            reach = (math.sqrt(push * push + 2.0 * self.k_s * room) - push) / self.k_s
+        a = depth - reach
+        return a if a > self.depth_ref else self.depth_ref
 
     def alpha(self, s: ControlState) -> float:
+        tank = self.tank
+        fc_n = s.fc_x * s.nd_x + s.fc_y * s.nd_y
+        if tank is None:
+            return self._impedance_alpha(s, fc_n)
+        v_n = s.v_x * s.nd_x + s.v_y * s.nd_y
+        if self.x_prev_m is not None:
+            step = (s.x_meas_m - self.x_prev_m) * s.nd_x + (s.y_meas_m - self.y_prev_m) * s.nd_y
+            if self.conservative and v_n * s.dt_s > step:
+                step = v_n * s.dt_s
+            tank.observe(step)
+        self.x_prev_m, self.y_prev_m = s.x_meas_m, s.y_meas_m
+        a = self._impedance_alpha(s, fc_n)
+        if fc_n > 0.0:
+            cap = tank.alpha_max(fc_n, v_n)
+            if a > cap:
+                a = cap
+        tank.commit(a, fc_n)
+        return a
+
+    def _impedance_alpha(self, s: ControlState, fc_n: float) -> float:
+        """α of the impedance law alone (clipped to [0, 1]; held when Fc·n ≤ 0; 1 outside)."""
         if not s.in_wall:
             self.value = 1.0
             return 1.0
-        fc_n = s.fc_x * s.nd_x + s.fc_y * s.nd_y
         if fc_n <= 0.0:  # nothing displayable along n: α has no effect, hold it
             return self.value
         fh_n = s.fh_x * s.nd_x + s.fh_y * s.nd_y
