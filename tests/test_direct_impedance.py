@@ -13,8 +13,15 @@ from tests.conftest import SCENARIO_DIR
 B, KS, DREF = 20.0, 300.0, 5e-4
 
 
-def _controller(b=B, ks=KS, dref=DREF):
-    p = SimpleNamespace(normal_damping_N_s_per_m=b, normal_stiffness_N_per_m=ks, reference_depth_m=dref)
+def _controller(b=B, ks=KS, dref=DREF, tank=False, reserve=1e-4, anchor=True):
+    p = SimpleNamespace(
+        normal_damping_N_s_per_m=b,
+        normal_stiffness_N_per_m=ks,
+        reference_depth_m=dref,
+        impedance_energy_tank=tank,
+        tank_reserve_J=reserve,
+        tank_anchor=anchor,
+    )
     return DirectImpedance(p, 1e-3, 0.02)
 
 
@@ -30,6 +37,7 @@ def _state(v_n, depth, fh_n, fc_n, fh_t=0.0, n=(0.0, -1.0)):
     s.v_x, s.v_y = v_n * nx, v_n * ny
     s.fh_x, s.fh_y = fh_n * nx + fh_t * tx, fh_n * ny + fh_t * ty
     s.gap_m = -depth
+    s.x_meas_m, s.y_meas_m = -depth * nx, -depth * ny  # surface through the origin
     return s
 
 
@@ -92,9 +100,8 @@ def test_goal_criteria_on_shipped_plain_wall_seed_0(name):
     assert m["tangential_distance_m"] >= 0.9 * ref["tangential_distance_m"]
     assert m["steady_penetration_m"] <= ref["max_penetration_m"]
     assert m["max_penetration_m"] <= 1.1 * ref["max_penetration_m"] + 1e-4
-    # Passivity: 0.0 J at 50 Hz; −1.8 mJ at 20 Hz, where the spring returns the handle from the
-    # 2.4 mm first contact to δ_ref (outward motion under an outward force along n). The goal
-    # (≥ 0) is not met there; this guard bounds what is measured.
-    assert m["passivity_min_J"] >= (0.0 if name == "plain_wall_50hz" else -5e-3)
+    # Passivity ≥ 0 at both rates since the energy tank (before it: −1.8 mJ at 20 Hz, where the
+    # spring returned the handle from the 2.4 mm first contact to δ_ref with energy never absorbed).
+    assert m["passivity_min_J"] >= 0.0
     alpha = run.recording["alpha"]
     assert np.all((alpha >= 0.0) & (alpha <= 1.0))

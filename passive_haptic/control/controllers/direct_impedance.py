@@ -75,7 +75,7 @@ class DirectImpedance(Controller):
         Key(
             "normal_damping_N_s_per_m",
             "float",
-            20.0,
+            60.0,
             doc="direct_impedance: damping b of the normal resultant, (Fh + αFc)·n = "
             "−b v_n + k_s(δ − δ_ref).",
             low=0.0,
@@ -114,14 +114,6 @@ class DirectImpedance(Controller):
             high=1.0,
         ),
         Key(
-            "tank_booking",
-            "str",
-            "conservative",
-            doc="direct_impedance: the tank books last tick's force over the measured normal "
-            "displacement (`position`) or over the larger of it and v̂_n Δt (`conservative`).",
-            choices=("position", "conservative"),
-        ),
-        Key(
             "tank_anchor",
             "bool",
             True,
@@ -138,7 +130,6 @@ class DirectImpedance(Controller):
         self.value = 1.0
         self.tank = EnergyTank(self.dt_s, p.tank_reserve_J) if p.impedance_energy_tank else None
         self.x_prev_m = self.y_prev_m = None
-        self.conservative = p.tank_booking == "conservative"
         self.anchor = p.tank_anchor
 
     def target_normal_force_N(self, s: ControlState) -> float:
@@ -175,8 +166,6 @@ class DirectImpedance(Controller):
         v_n = s.v_x * s.nd_x + s.v_y * s.nd_y
         if self.x_prev_m is not None:
             step = (s.x_meas_m - self.x_prev_m) * s.nd_x + (s.y_meas_m - self.y_prev_m) * s.nd_y
-            if self.conservative and v_n * s.dt_s > step:
-                step = v_n * s.dt_s
             tank.observe(step)
         self.x_prev_m, self.y_prev_m = s.x_meas_m, s.y_meas_m
         a = self._impedance_alpha(s, fc_n)
