@@ -11,10 +11,11 @@ Parts: *tune* = seeds 0–3 of every variant except the ±12° walls; *held-out*
 variant and the ±12° walls on all seeds (looked at only at the end). Criteria and margins per run
 are `controller_goals.margins` (issue 10 §3, against `none` on the same scenario, variant, seed).
 
-Configurations: `before` = the impedance law alone (`impedance_energy_tank = false`), `after` =
-the shipped defaults; `--config NAME:key=value,key=value` adds one ([controller] keys).
+Configurations: `before` = the law as it was (b = 20 N·s/m, no tank), `b60_no_tank` = today's
+damping without the tank (the damping's share of the change), `after` = the shipped defaults; `--config NAME:key=value,key=value` adds one ([controller] keys).
 
-    PYTHONPATH=$PWD python benchmarks/direct_impedance_robustness.py [--part tune|heldout|all]
+    PYTHONPATH=$PWD python benchmarks/direct_impedance_robustness.py --part all \
+        > benchmarks/direct_impedance_robustness.txt
 """
 
 from __future__ import annotations
@@ -33,7 +34,8 @@ HELD_OUT_ROTATIONS_DEG = (-12.0, 12.0)
 HELD_OUT_SEEDS = (4, 5)
 SEEDS = range(6)
 CONFIGS = {
-    "before": {"controller.impedance_energy_tank": False},
+    "before": {"controller.impedance_energy_tank": False, "controller.normal_damping_N_s_per_m": 20.0},
+    "b60_no_tank": {"controller.impedance_energy_tank": False},
     "after": {},
 }
 KEYS = (
