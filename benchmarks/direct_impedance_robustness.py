@@ -55,7 +55,11 @@ def variants(base) -> list[tuple[str, dict, bool]]:
         (f"rot {r:+g}°", plain_wall_overrides(wall_rotation_deg=r, base=base), r in HELD_OUT_ROTATIONS_DEG)
         for r in ROTATIONS_DEG
     ]
-    for key, ends in (("speed_m_per_s", (0.02, 0.03, 0.05)), ("depth_m", (0.003, 0.008)), ("max_force_N", (2.0, 4.0))):
+    for key, ends in (
+        ("speed_m_per_s", (0.02, 0.03, 0.05)),
+        ("depth_m", (0.003, 0.008)),
+        ("max_force_N", (2.0, 4.0)),
+    ):
         out += [(f"{key} {e:g}", plain_wall_overrides(**{key: e}, base=base), False) for e in ends]
     out.append(("ft noise 0.2 N", {"device.ft_noise_N": 0.2}, False))
     out += [(f"ft bias {b:+g} N", {"device.ft_bias_N": [b, b]}, False) for b in (0.05, -0.05)]
