@@ -165,7 +165,8 @@ class DirectImpedance(Controller):
         self.depth_ref = p.reference_depth_m
         self.value = 1.0
         self.tank = EnergyTank(self.dt_s, p.tank_reserve_J) if p.impedance_energy_tank else None
-        self.x_prev_m = self.y_prev_m = None
+        self.x_prev_m: float | None = None
+        self.y_prev_m: float | None = None
         self.anchor = p.tank_anchor
 
     def target_normal_force_N(self, s: ControlState) -> float:
@@ -200,7 +201,7 @@ class DirectImpedance(Controller):
         if tank is None:
             return self._impedance_alpha(s, fc_n)
         v_n = s.v_x * s.nd_x + s.v_y * s.nd_y
-        if self.x_prev_m is not None:
+        if self.x_prev_m is not None and self.y_prev_m is not None:
             step = (s.x_meas_m - self.x_prev_m) * s.nd_x + (s.y_meas_m - self.y_prev_m) * s.nd_y
             tank.observe(step)
         self.x_prev_m, self.y_prev_m = s.x_meas_m, s.y_meas_m
