@@ -34,6 +34,11 @@ from passive_haptic.control.controllers.indirect_robust import PARAMETERS as SER
 from passive_haptic.control.controllers.indirect_robust import IndirectRobust
 from passive_haptic.scenario.schema import Key
 
+# indirect_robust now carries min_normal_share and reengage_rate_ratio itself (its brake choice
+# is this probe's); the probes keep their own docs for them.
+_OWN = ("min_normal_share", "reengage_rate_ratio")
+SERVO_PARAMETERS = tuple(k for k in SERVO_PARAMETERS if k.name not in _OWN)
+
 PARAMETERS = SERVO_PARAMETERS + (
     Key(
         "min_normal_share",
@@ -63,7 +68,6 @@ class BrakeSelect(IndirectRobust):
     name = "brake_select"
     PARAMETERS = PARAMETERS
     reads_device_arrays = True
-    release_depth_ratio = math.inf
 
     def reset(self) -> None:
         super().reset()
@@ -73,7 +77,7 @@ class BrakeSelect(IndirectRobust):
         self.holding = -1
 
     def desired_force(self, s: ControlState) -> tuple[float, float]:
-        a = IndirectRobust.alpha(self, s)
+        a = IndirectRobust.servo_alpha(self, s)
         fdx, fdy = s.fd_x, s.fd_y
         if self.phase < 2 or not s.in_wall:
             self.released = [False, False]
@@ -178,7 +182,6 @@ class BrakeHold(IndirectRobust):
     name = "brake_hold"
     PARAMETERS = HOLD_PARAMETERS
     reads_device_arrays = True
-    release_depth_ratio = math.inf
 
     def reset(self) -> None:
         super().reset()
@@ -191,7 +194,7 @@ class BrakeHold(IndirectRobust):
 
     def desired_force(self, s: ControlState) -> tuple[float, float]:
         saved = self.log_force
-        a = IndirectRobust.alpha(self, s)
+        a = IndirectRobust.servo_alpha(self, s)
         fdx, fdy = s.fd_x, s.fd_y
         if self.phase < 2 or not s.in_wall:
             self.mode, self.single = "servo", -1

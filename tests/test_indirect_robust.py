@@ -8,6 +8,7 @@ import pytest
 import passive_haptic as ph
 from passive_haptic.device import velocity
 from passive_haptic.control.controllers import ControlState, registry
+from passive_haptic.control.controllers.indirect_robust import IndirectRobust
 from passive_haptic.sim.runner import make_controller
 from tests.conftest import SCENARIO_DIR
 
@@ -48,44 +49,149 @@ def test_brake_energy_is_never_positive(noisy_run):
     assert noisy_run.metrics["brake_energy_J"] <= 0.0
 
 
-def _states(result):
-    """The ControlStates the law saw, rebuilt from a recording (Fc as recorded)."""
-    rec, s = result.recording, result.scenario
-    nx, ny = s.wall.normal
-    px, py = s.wall.point_m
-    states = []
-    for k in range(rec.n):
-        st = ControlState(s.control_period_s)
-        st.t_s = float(rec["t_s"][k])
-        st.fd_x, st.fd_y = (float(v) for v in rec["desired_force_N"][k])
-        st.in_wall = bool(st.fd_x or st.fd_y)
-        st.nd_x, st.nd_y = nx, ny
-        st.v_x, st.v_y = (float(v) for v in rec["handle_vel_est_m_per_s"][k])
-        st.fh_x, st.fh_y = (float(v) for v in rec["hand_force_meas_N"][k])
-        st.shaft_rate_rad_per_s[:] = rec["shaft_rate_est_rad_per_s"][k]
-        st.fc_x, st.fc_y = (float(v) for v in rec["control_force_N"][k])
-        st.region = int(rec["region"][k])
-        xm, ym = (float(v) for v in rec["handle_pos_meas_m"][k])
-        st.x_meas_m, st.y_meas_m = xm, ym
-        st.gap_m = nx * (xm - px) + ny * (ym - py)
-        states.append(st)
-    return states
+_CAPTURED: list = []
 
 
-def test_alpha_ignores_the_hand_force_magnitude(noisy_run):
-    # Same signs, ten times the F/T reading: the passive constraint's stick-mode signs (hence
-    # Fc) are unchanged, and the law must give the same α tick for tick.
-    states = _states(noisy_run)
-    plain = make_controller(noisy_run.scenario, "indirect_robust")
-    scaled = make_controller(noisy_run.scenario, "indirect_robust")
-    a = [plain.alpha(st) for st in states]
-    b = []
+class _Capture(IndirectRobust):
+    """indirect_robust that keeps a copy of every ControlState its runner hands it."""
+
+    name = "indirect_robust_capture"
+
+    def desired_force(self, s):
+        c = ControlState(s.dt_s, s.n_brakes)
+        for slot in ControlState.__slots__:
+            v = getattr(s, slot)
+            setattr(c, slot, v.copy() if isinstance(v, np.ndarray) else v)
+        _CAPTURED.append(c)
+        return super().desired_force(s)
+
+
+def _replay(controller, states, hand_scale=1.0):
+    """(desired force, α) per tick, called in the runner's order (desired_force, then alpha)."""
+    out = []
     for st in states:
-        st.fh_x, st.fh_y = 10.0 * st.fh_x, 10.0 * st.fh_y
-        b.append(scaled.alpha(st))
+        st.fh_x, st.fh_y = hand_scale * st.fh_x, hand_scale * st.fh_y
+        out.append((controller.desired_force(st), controller.alpha(st)))
+        st.fh_x, st.fh_y = st.fh_x / hand_scale, st.fh_y / hand_scale
+    return out
+
+
+def test_alpha_ignores_the_hand_force_magnitude():
+    # Same signs, ten times the F/T reading: the stick-mode signs (hence Fc and the brake
+    # choice) are unchanged, and the law must give the same force and α tick for tick.
+    registry.register(_Capture)
+    try:
+        _CAPTURED.clear()
+        s = ph.load_scenario(SCENARIO_DIR / "plain_wall_50hz.toml").with_overrides(
+            {"duration_s": 1.5, "seed": 2, "device.velocity_noise_rad_per_s": 0.3, "device.ft_noise_N": 0.2}
+        )
+        run = ph.run_scenario(s, controller="indirect_robust_capture")
+        states = list(_CAPTURED)
+    finally:
+        registry.unregister("indirect_robust_capture")
+    a = _replay(make_controller(s, "indirect_robust"), states)
+    b = _replay(make_controller(s, "indirect_robust"), states, hand_scale=10.0)
     assert a == b
     # Replaying the recorded states reproduces the run's α (the replay is the law).
-    assert np.array_equal(np.array(a), noisy_run.recording["alpha"])
+    assert np.array_equal(np.array([x[1] for x in a]), run.recording["alpha"])
+    # And the brake choice did act in that run.
+    assert any(x[0] != (st.fd_x, st.fd_y) for x, st in zip(a, states, strict=True))
+
+
+# --- the law's thresholds, on synthetic states ---------------------------------------------
+
+
+def _servoing(**params):
+    """An indirect_robust in phase 2 at δ_ref = 0.6 mm (δ_peak 1 mm), F̂ = F0."""
+    s = ph.load_scenario(SCENARIO_DIR / "plain_wall_50hz.toml")
+    if params:
+        s = s.with_overrides({f"controller.{k}": v for k, v in params.items()})
+    c = make_controller(s, "indirect_robust")
+    c.phase, c.depth_peak_m, c.depth_ref_m = 2, 1e-3, 0.6e-3
+    return c
+
+
+def _geometry(phi_deg):
+    """G = R⁻ᵀ with R1 at φ from the wall (n = +y), R2 = −x."""
+    phi = math.radians(phi_deg)
+    R = np.array([[math.cos(phi), -1.0], [math.sin(phi), 0.0]])  # columns R1, R2
+    return np.linalg.inv(R).T
+
+
+def _ticks(c, n, depth_m, w=(0.0, 0.0), phi_deg=10.0, fd_N=1e4):
+    """n ticks at depth δ (wall y ≤ 0, n = +y) with the handle moving as v = G θ̇B.
+
+    The encoder position advances with v while gap_m stays at −δ: the law reads depth from
+    gap_m and shaft rates from the encoder velocity, so each can be set on its own.
+    """
+    G = _geometry(phi_deg)
+    vx, vy = G @ np.array(w)
+    x0, y0 = getattr(c, "test_position", (0.0, 0.0))  # continue where the last call stopped
+    for k in range(1, n + 1):
+        st = ControlState(c.dt_s)
+        st.nd_x, st.nd_y = 0.0, 1.0
+        st.fd_x, st.fd_y = 0.0, fd_N
+        st.in_wall = True
+        st.gap_m = -depth_m
+        st.x_meas_m, st.y_meas_m = x0 + k * c.dt_s * vx, y0 + k * c.dt_s * vy
+        st.G[:] = G
+        st.shaft_rate_rad_per_s[:] = 0.0  # the estimate: the law does not read it
+        st.fh_x, st.fh_y = 0.5, -1.0
+        f = c.desired_force(st)
+        a = c.alpha(st)
+        assert 0.0 <= a <= 1.0
+    c.test_position = (st.x_meas_m, st.y_meas_m)
+    return st, f, a
+
+
+@pytest.mark.parametrize("rate, stuck", [(0.0, True), (1.5e-4, True), (2.0e-4, False)])
+def test_stuck_handle_is_released_even_deeper_than_the_first_contact(rate, stuck):
+    # 1.2 mm > δ_peak = 1 mm: the old law never released there (it wound F̂ up instead).
+    # θ̇B = (r, r) moves the handle at |G θ̇B| = 11.5 r m/s here: 1.7 mm/s at r = 1.5e-4 (held,
+    # under the 2 mm/s stuck speed), 2.3 mm/s at 2e-4 (sliding: F̂ grows, the handle is deep).
+    c = _servoing()
+    log0 = c.log_force
+    _ticks(c, 200, 1.2e-3, w=(rate, rate))
+    assert c.stuck == stuck
+    assert (c.log_force < log0) == stuck
+
+
+def _torques(st, f):
+    return st.G.T @ np.array(f)
+
+
+@pytest.mark.parametrize("phi_deg, alone", [(2.0, False), (4.0, True), (30.0, True)])
+def test_stalled_brake_is_released_only_when_the_other_points_out_enough(phi_deg, alone):
+    # Brake 2 stalled (θ̇B2 = 0, from the encoders), brake 1 slipping with θ̇B1 < 0 (allowed a_1 = +R1, at φ from
+    # the wall: a_1·n/|a_1| = sin φ; c_min = 0.05 lies between sin 2° = 0.035 and sin 4° = 0.070).
+    c = _servoing()
+    st, f, a = _ticks(c, 50, 0.6e-3, w=(-1.0, 0.0), phi_deg=phi_deg)
+    if alone:
+        tau = _torques(st, f)
+        assert abs(tau[1]) < 1e-9 * abs(tau[0])  # brake 2 released
+        assert tau[0] * -1.0 < 0.0  # brake 1 resists its own motion (passive)
+        assert f[1] == pytest.approx(st.fd_y)  # normal component |Fd|; α scales it to F_n
+        assert c.holding == 0
+    else:
+        assert f == (st.fd_x, st.fd_y) and c.holding == -1
+    assert 0.0 < a < 1.0
+
+
+@pytest.mark.parametrize("rate_ratio, reengaged", [(1.5, False), (2.5, True)])
+def test_released_brake_reengages_only_past_the_hysteresis(rate_ratio, reengaged):
+    c = _servoing()
+    _ticks(c, 50, 0.6e-3, w=(-1.0, 0.0))
+    assert c.released[1]
+    thr = ControlState(c.dt_s).stick_threshold_rad_per_s
+    st, f, _ = _ticks(c, 50, 0.6e-3, w=(-1.0, rate_ratio * thr))
+    assert c.released[1] != reengaged
+    assert (f == (st.fd_x, st.fd_y)) == reengaged
+
+
+def test_select_brake_false_asks_for_fd():
+    c = _servoing(select_brake=False)
+    st, f, a = _ticks(c, 50, 0.6e-3, w=(-1.0, 0.0), phi_deg=30.0)
+    assert f == (st.fd_x, st.fd_y) and 0.0 < a < 1.0
 
 
 @pytest.mark.parametrize("path", PLAIN_WALLS)

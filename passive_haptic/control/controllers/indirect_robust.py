@@ -24,6 +24,16 @@ The law, along the wall normal n (δ inward positive):
                               F_n(k) = F̂(k) · max(0, 1 + κ_p e + T_d ė)  (P and D, scaled by F̂)
                               α(k)   = min(1, F_n / |Fd|)
 
+    phase 2, brake choice:    allowed sign of brake i (Eq. 1, the stick-mode sign the passive
+                              constraint uses): s_i = −sign(θ̇B_i) slipping, −sign((Gᵀ Fh)_i)
+                              stuck; allowed force direction a_i = s_i R_i, R_i = G⁻ᵀ e_i.
+                              If brake j is stalled (|θ̇B_j| ≤ ω_s, the stick threshold; once
+                              released it stays so until |θ̇B_j| > ρ_r ω_s) and the other
+                              brake's a_i points outward by a_i·n ≥ c_min |a_i|, the law asks
+                              for F = |Fd| a_i / (a_i·n) (brake i alone, Gᵀ F has a zero j-th
+                              entry, normal component |Fd|); otherwise for Fd. Either way
+                              α = min(1, F_n / |Fd|) makes the normal component F_n.
+
 Fc' = α Fc then has the normal component α|Fd| = F_n (region I and II scaling both keep
 Fc·n̂_d = |Fd|), so F_n is the normal force the law asks the brakes for. Every gain is relative
 to F̂, so none is in newtons: the loop behaves the same for a 1 N and a 4 N push. The integral
@@ -31,6 +41,25 @@ runs on ln F̂ so F̂ stays positive and adapts by the same factor per error at 
 With κ_p ≥ 1 the commanded force reaches 0 before the handle reaches the surface (e = −1), so a
 handle drifting out is released, and the hand pushes it back in: the law never throws it out.
 F̂ is bounded to [F0 · 1e−3, F0 · 1e3] (`force_span`), so a long stall cannot wind it up.
+
+Anti-jam release (a handle the brakes hold still, encoder speed < `stuck_speed_m_per_s`): the
+integral is driven as if the handle were at the surface (e = −1), so F̂ falls by e per T_i, *at
+any depth*. An earlier version released only while δ ≤ δ_peak; the first contact creeps a few µm
+past its recorded peak (brake lag), which disabled the release for good, and F̂ then wound up to
+1000 F0 with both brakes stuck 0.2–1.5 s (wall turned −8°, 50 Hz). The release cannot let the
+wall go: it lowers F̂ only, and the proportional term 1 + κ_p e still raises F_n with depth.
+
+Why the brake choice: on a wall turned toward the arm (−5° … −12°) the slide needs brake 2's
+shaft nearly still or reversing (docs/tilted_walls.md); with Fd both brakes are asked for torque,
+the stalled brake 2 then holds, the handle moves on brake 1's free line into the wall, and the
+servo answers with more force (re-entries, and at −12° an active Fc: passivity −3.6 J). Releasing
+the stalled brake when the other one alone can push outward removes that hold; c_min = 0.05
+bounds the force brake i alone is asked for, |F| = F_n |a_i| / (a_i·n) ≤ 20 F_n, when a_i is
+almost tangential (drag along the slide), and below it the law falls back to Fd (the stalled brake may then hold: that is the
+only passive way left to resist sinking). The hysteresis ρ_r = 2 stops a shaft hovering at the
+threshold from switching the brake every tick. Like the stick-mode signs themselves, the choice
+reads only signs of Fh, never its magnitude (scaling Fh leaves α and Fc unchanged). With more
+than two brakes (`runner_m`) or `select_brake = false` the law asks for Fd, as before.
 
 Why δ_ref = ρ δ_peak: the first contact's depth is set by the virtual environment's hold and
 the brake's lag (claim 5), the same for every law that starts at α = 1, including no control;
@@ -43,8 +72,9 @@ the hand's push (≈ 1 N) and δ moves by fractions of a millimetre, so the ener
 in and out (≈ 1e-4 J per excursion) stays far inside that store.
 
 Keys ([controller]): `depth_ratio` (ρ), `initial_force_N` (F0), `integral_time_s` (T_i),
-`depth_gain` (κ_p), `derivative_time_s` (T_d), `depth_rate_filter_hz` (cut-off of the δ̇
-estimate). Defaults and why: see PARAMETERS.
+`depth_gain` (κ_p), `derivative_time_s` (T_d), `stuck_speed_m_per_s`, `depth_rate_filter_hz`
+(cut-off of the δ̇ estimate), `select_brake`, `min_normal_share` (c_min), `reengage_rate_ratio`
+(ρ_r). Defaults and why: see PARAMETERS.
 """
 
 from __future__ import annotations
@@ -123,12 +153,49 @@ PARAMETERS = (
         high=1e5,
         low_open=True,
     ),
+    Key(
+        "stiffness_force_N",
+        "float",
+        3.0,
+        doc="indirect_robust: F_s, the least force scale of the P and D terms while they push "
+        "out (F_n = F̂ + max(F̂, F_s)(κ_p e + T_d ė) for a positive correction), so a handle "
+        "whose F̂ a long stall released is still held against sinking. The paper's bound on "
+        "the hand's push (3 N); 0: the terms scale with F̂ alone (the law before).",
+        low=0.0,
+        high=1e3,
+    ),
+    Key(
+        "select_brake",
+        "bool",
+        True,
+        doc="indirect_robust: release a stalled brake while the other brake's allowed force "
+        "alone points out of the wall (false: always ask for Fd, the law before the choice).",
+    ),
+    Key(
+        "min_normal_share",
+        "float",
+        0.05,
+        doc="indirect_robust: a brake may hold the wall alone only while its allowed force "
+        "points at least this far along the outward normal (cosine); the force it is asked "
+        "for is then at most 1/this × |Fd|·α.",
+        low=0.0,
+        high=1.0,
+        low_open=True,
+    ),
+    Key(
+        "reengage_rate_ratio",
+        "float",
+        2.0,
+        doc="indirect_robust: a released stalled brake re-engages once its shaft turns faster "
+        "than this × the stick threshold (hysteresis against switching every tick).",
+        low=1.0,
+        high=100.0,
+    ),
 )
 
 # A handle sinking at 0.06 mm/s or more reaches a new encoder count (≈ 0.3 µm of δ) within this;
 # slower than that, the first contact is over.
 PEAK_HOLD_S = 0.005
-RELEASE_DEPTH_RATIO = 1.0  # release a stuck handle only while no deeper than the first contact
 FORCE_SPAN = 1e3  # F̂ stays within [F0 / FORCE_SPAN, F0 · FORCE_SPAN]
 
 
@@ -137,7 +204,7 @@ class IndirectRobust(Controller):
 
     name = "indirect_robust"
     PARAMETERS = PARAMETERS
-    release_depth_ratio = RELEASE_DEPTH_RATIO  # a subclass may release deeper (brake_select)
+    reads_device_arrays = True  # the brake choice reads θ̇B and G
 
     def reset(self) -> None:
         p = self.params
@@ -160,11 +227,68 @@ class IndirectRobust(Controller):
         self.log_high = self.log_force + math.log(FORCE_SPAN)
         self.force_N = self.force0_N
         self.value = 1.0
+        self.stiffness_force_N = p.stiffness_force_N
+        self.select = p.select_brake
+        self.min_share = p.min_normal_share
+        self.reengage = p.reengage_rate_ratio
+        self.vel_x = self.vel_y = 0.0
+        self.released = [False, False]
+        self.holding = -1  # the brake holding the wall alone (-1: none)
+
+    def desired_force(self, s: ControlState) -> tuple[float, float]:
+        """Runs the servo (α for this tick) and returns the force to constrain (the brake choice)."""
+        self.value = self.servo_alpha(s)
+        fdx, fdy = s.fd_x, s.fd_y
+        if not self.select or self.phase < 2 or not s.in_wall or s.G.shape != (2, 2):
+            self.released = [False, False]
+            self.holding = -1
+            return fdx, fdy
+        G = s.G
+        g11, g12, g21, g22 = G[0, 0], G[0, 1], G[1, 0], G[1, 1]
+        det = g11 * g22 - g12 * g21
+        if det == 0.0:
+            return fdx, fdy
+        # columns of G^-T: R1 = (g22, -g12)/det, R2 = (-g21, g11)/det
+        R = ((g22 / det, -g12 / det), (-g21 / det, g11 / det))
+        # Shaft rates from the encoder handle velocity, θ̇B = G⁻¹ v (not the noisy estimate).
+        vx, vy = self.vel_x, self.vel_y
+        w = ((g22 * vx - g12 * vy) / det, (-g21 * vx + g11 * vy) / det)
+        thr = s.stick_threshold_rad_per_s
+        hand = (g11 * s.fh_x + g21 * s.fh_y, g12 * s.fh_x + g22 * s.fh_y)  # Gᵀ Fh (signs only)
+        signs = []
+        for i in range(2):
+            wi = w[i]
+            ref = wi if abs(wi) > thr else hand[i]
+            signs.append(-1.0 if ref >= 0.0 else 1.0)
+            if self.released[i] and abs(wi) > self.reengage * thr:
+                self.released[i] = False
+        nx, ny = s.nd_x, s.nd_y
+        fd = math.hypot(fdx, fdy)
+        for j in range(2):
+            i = 1 - j
+            if not (abs(w[j]) <= thr or self.released[j]):
+                continue
+            ax, ay = signs[i] * R[i][0], signs[i] * R[i][1]
+            an = ax * nx + ay * ny
+            if an >= self.min_share * math.hypot(ax, ay):
+                self.released[j] = True
+                self.holding = i
+                return fd * ax / an, fd * ay / an
+            self.released[j] = False
+        self.holding = -1
+        return fdx, fdy
 
     def alpha(self, s: ControlState) -> float:
+        """α of this tick, computed by `desired_force` (the runners call it first)."""
+        return self.value
+
+    def servo_alpha(self, s: ControlState) -> float:
+        """The depth servo: α = min(1, F_n / |Fd|), updating its state (one call per tick)."""
         depth = -s.gap_m
         depth_rate = self.rate.update(depth)
-        speed = math.hypot(self.rate_x.update(s.x_meas_m), self.rate_y.update(s.y_meas_m))
+        self.vel_x = self.rate_x.update(s.x_meas_m)
+        self.vel_y = self.rate_y.update(s.y_meas_m)
+        speed = math.hypot(self.vel_x, self.vel_y)
         if self.phase == 0:
             if depth > 0.0 and s.in_wall:
                 self.phase = 1
@@ -193,7 +317,7 @@ class IndirectRobust(Controller):
         # handle out at its own pace; more torque does not speed that up, it keeps it stuck).
         # Deeper than the first contact, a stuck handle is held (no release): the wall must
         # stay a wall, even at the cost of a jam.
-        if self.stuck and depth <= self.release_depth_ratio * self.depth_peak_m:
+        if self.stuck:
             drive = -1.0
         elif e * depth_rate < 0.0:
             drive = 0.0
@@ -202,8 +326,11 @@ class IndirectRobust(Controller):
         log_force = self.log_force + self.dt_s * drive / self.integral_time_s
         self.log_force = min(self.log_high, max(self.log_low, log_force))
         force_hat = math.exp(self.log_force)
-        shape = 1.0 + self.gain * e + self.derivative_time_s * depth_rate / ref
-        force = force_hat * shape if shape > 0.0 else 0.0
+        corr = self.gain * e + self.derivative_time_s * depth_rate / ref
+        if corr <= 0.0:
+            force = force_hat * (1.0 + corr) if corr > -1.0 else 0.0
+        else:  # sinking resisted at least with the stiffness of F_s (F̂ may have collapsed)
+            force = force_hat + max(force_hat, self.stiffness_force_N) * corr
         self.force_N = force
         fd = math.hypot(s.fd_x, s.fd_y)
         if fd <= 0.0:
