@@ -31,6 +31,7 @@ import argparse
 import concurrent.futures as cf
 import itertools
 import json
+import math
 import os
 
 import controller_goals as goals
@@ -71,14 +72,23 @@ def overrides(case) -> dict:
 
 def _run(job):
     case, controller, extra = job
-    return goals._metrics((case[0], {**overrides(case), **extra}, controller))
+    try:
+        return goals._metrics((case[0], {**overrides(case), **extra}, controller))
+    except ph.SimulationError as exc:  # counted as failing every criterion, and listed
+        return {"error": str(exc)}
+
+
+def _margins(m: dict, ref: dict) -> dict:
+    if "error" in m:
+        return {c: -math.inf for c in goals.CRITERIA}
+    return goals.margins(m, ref)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--label", required=True, help="name of this version of indirect_robust")
     ap.add_argument("--part", choices=("tune", "heldout", "all"), default="tune")
-    ap.add_argument("--cache", default="benchmarks/indirect_robust_robustness.json")
+    ap.add_argument("--cache", default="/tmp/indirect_robust_robustness.json")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--compare", default="", help="earlier label to print beside this one")
     ap.add_argument("--fails", action="store_true", help="list failing cases")
@@ -107,7 +117,7 @@ def main() -> None:
     labels = [lab for lab in (args.compare, args.label) if lab]
     print(f"part {args.part}: {len(sel)} runs per law")
     for lab in labels:
-        rows = [(c, goals.margins(cache[lab][key(c)], cache["none"][key(c)])) for c in sel]
+        rows = [(c, _margins(cache[lab][key(c)], cache["none"][key(c)])) for c in sel]
         print(f"\n== indirect_robust [{lab}]")
         print(f"{'criterion':22s} {'pass':>9s}  worst margin  worst case")
         for crit in goals.CRITERIA:
@@ -116,6 +126,9 @@ def main() -> None:
             unit = {"contacts<=2": "", "passive": " J", "stick2<0.2": ""}.get(crit, " mm")
             val = mg[crit] * (1e3 if unit == " mm" else 1)
             print(f"{crit:22s} {ok:4d}/{len(rows):<4d}  {val:+10.3g}{unit:3s} {key(c)}")
+        for c in sel:
+            if "error" in cache[lab][key(c)]:
+                print(f"  simulation error: {key(c)}: {cache[lab][key(c)]['error'][:120]}")
         every = sum(all(v >= 0 for v in mg.values()) for _, mg in rows)
         print(f"all criteria: {every}/{len(rows)}")
         if args.fails:

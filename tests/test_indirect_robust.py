@@ -276,3 +276,18 @@ def test_levant_converges_on_a_quantized_ramp():
 def test_make_rejects_an_unknown_estimator():
     with pytest.raises(ValueError, match="unknown velocity estimator"):
         velocity.make("kalman", DT)
+
+
+@pytest.mark.parametrize("force_hat_N", [0.1, 2.9, 3.1, 30.0])
+def test_stiffness_floor_acts_only_below_f_s_while_sinking(force_hat_N):
+    # δ = 0.9 mm past δ_ref = 0.6 mm (e = 0.5, c = κ_p e = 0.75 with the handle at rest in δ):
+    # F_n = F̂ + F_s c below F_s = 3 N, F̂ (1 + c) from F_s up; shallower than δ_ref never F_s.
+    for depth_m, sinking in ((0.9e-3, True), (0.3e-3, False)):
+        c = _servoing(select_brake=False)
+        c.log_force = c.log_low = c.log_high = math.log(force_hat_N)  # F̂ held for the check
+        _ticks(c, 50, depth_m, w=(-1.0, -1.0))
+        e = (depth_m - 0.6e-3) / 0.6e-3
+        corr = c.gain * e
+        floor = sinking and force_hat_N < c.stiffness_force_N
+        expect = force_hat_N + 3.0 * corr if floor else max(0.0, force_hat_N * (1.0 + corr))
+        assert c.force_N == pytest.approx(expect, rel=1e-9)

@@ -5,9 +5,11 @@ this law uses no F/T magnitude: the only hand-force information it gets is the s
 of the hand torques, through the passive constraint that makes Fc. Unlike `indirect` (Eq. 24) it
 does not read the noisy velocity estimate G θ̇B either. It reads the penetration the quantized
 encoders give every control tick, δ(k) = −n·(x_meas(k) − p0) (`-ControlState.gap_m`),
-and its rate δ̇ from a `passive_haptic.velocity` estimator run on δ. Encoder quantization at the
-handle is about 0.3 µm, so δ carries almost no noise; `device.velocity_noise_rad_per_s` is added
-to the shaft-rate estimate, which this law never reads.
+and its rate δ̇ from a `passive_haptic.velocity` estimator run on δ; the handle velocity v from
+the same filtered difference on the encoder position (x_meas, y_meas), and from it the shaft
+rates θ̇B = G⁻¹ v its brake choice needs. Encoder quantization at the handle is about 0.3 µm, so
+these carry almost no noise; `device.velocity_noise_rad_per_s` is added to the shaft-rate
+estimate, which this law never reads (the passive constraint, Eq. 1, still does).
 
 What it knows about how hard the hand pushes: the depth. A brake can only resist motion, but a
 slipping brake 2 that makes more normal force than the hand pushes with moves the handle out,
@@ -21,8 +23,12 @@ The law, along the wall normal n (δ inward positive):
                               F̂ = F0.
     phase 2 (servo):          e = (δ − δ_ref) / δ_ref,   ė = δ̇ / δ_ref,
                               ln F̂(k) = ln F̂(k−1) + Δt · e / T_i        (multiplicative integral)
-                              F_n(k) = F̂(k) · max(0, 1 + κ_p e + T_d ė)  (P and D, scaled by F̂)
+                              c = κ_p e + T_d ė                         (P and D, relative)
+                              F_n(k) = F̂ + F_s c          if c > 0 and F̂ < F_s,
+                                       F̂ · max(0, 1 + c)  otherwise
                               α(k)   = min(1, F_n / |Fd|)
+                              (a handle held still, |v| < v_s: ln F̂ driven by e = −1 instead,
+                              at any depth: the anti-jam release below)
 
     phase 2, brake choice:    allowed sign of brake i (Eq. 1, the stick-mode sign the passive
                               constraint uses): s_i = −sign(θ̇B_i) slipping, −sign((Gᵀ Fh)_i)
@@ -38,6 +44,11 @@ Fc' = α Fc then has the normal component α|Fd| = F_n (region I and II scaling 
 Fc·n̂_d = |Fd|), so F_n is the normal force the law asks the brakes for. Every gain is relative
 to F̂, so none is in newtons: the loop behaves the same for a 1 N and a 4 N push. The integral
 runs on ln F̂ so F̂ stays positive and adapts by the same factor per error at any force level.
+The one force in newtons is the floor F_s (`stiffness_force_N`, 3 N, the paper's bound on the
+hand's push): while the handle sinks past δ_ref (c > 0) the P and D terms act at least with
+F_s, so after a long release has taken F̂ far below the hand's push (measured: 0.15 N against
+a 2 N push, −5°) the wall still resists with stiffness κ_p F_s / δ_ref (≈ 6 N/mm at
+δ_ref = 0.7 mm) instead of κ_p F̂ / δ_ref. F_s = 0 is the law without the floor, bit for bit.
 With κ_p ≥ 1 the commanded force reaches 0 before the handle reaches the surface (e = −1), so a
 handle drifting out is released, and the hand pushes it back in: the law never throws it out.
 F̂ is bounded to [F0 · 1e−3, F0 · 1e3] (`force_span`), so a long stall cannot wind it up.
@@ -55,11 +66,21 @@ the stalled brake 2 then holds, the handle moves on brake 1's free line into the
 servo answers with more force (re-entries, and at −12° an active Fc: passivity −3.6 J). Releasing
 the stalled brake when the other one alone can push outward removes that hold; c_min = 0.05
 bounds the force brake i alone is asked for, |F| = F_n |a_i| / (a_i·n) ≤ 20 F_n, when a_i is
-almost tangential (drag along the slide), and below it the law falls back to Fd (the stalled brake may then hold: that is the
-only passive way left to resist sinking). The hysteresis ρ_r = 2 stops a shaft hovering at the
+almost tangential (drag along the slide), and below it the law falls back to Fd (the stalled
+brake may then hold: that is the only passive way left to resist sinking). The hysteresis ρ_r = 2 stops a shaft hovering at the
 threshold from switching the brake every tick. Like the stick-mode signs themselves, the choice
-reads only signs of Fh, never its magnitude (scaling Fh leaves α and Fc unchanged). With more
-than two brakes (`runner_m`) or `select_brake = false` the law asks for Fd, as before.
+reads only signs of Fh, never its magnitude (scaling Fh leaves α and Fc unchanged). The stall
+test uses the encoder shaft rates G⁻¹ v, not the estimate: with 0.1–0.3 rad/s of velocity noise
+against ω_s = 0.05 rad/s the estimate made the choice random (brake 2 stuck 0.21–0.29 of
+contact on plain_wall_50hz, seeds 0–5, against 0.13–0.19 with encoder rates). With more than
+two brakes (`runner_m`) or `select_brake = false` the law asks for Fd, as before.
+
+A cost, measured: in a corner (suite `square_corners`) a handle the hand pushes into both walls
+is held still by the brakes, which without force magnitudes looks the same as a jam on a plane;
+the release lets the hand push it in (max depth ≈ 6.1–6.6 mm on seeds 0–5 against 1.1–1.2 mm
+before, and the slide stalls). Freezing F̂ deeper than δ_peak instead keeps the corner (1.2 mm)
+but brings back the plane jam it was meant to fix (−5°, 50 Hz: 4.5 s locked, then thrown out:
+4 contacts). See docs/indirect_robust_robustness.md.
 
 Why δ_ref = ρ δ_peak: the first contact's depth is set by the virtual environment's hold and
 the brake's lag (claim 5), the same for every law that starts at α = 1, including no control;
@@ -72,9 +93,10 @@ the hand's push (≈ 1 N) and δ moves by fractions of a millimetre, so the ener
 in and out (≈ 1e-4 J per excursion) stays far inside that store.
 
 Keys ([controller]): `depth_ratio` (ρ), `initial_force_N` (F0), `integral_time_s` (T_i),
-`depth_gain` (κ_p), `derivative_time_s` (T_d), `stuck_speed_m_per_s`, `depth_rate_filter_hz`
-(cut-off of the δ̇ estimate), `select_brake`, `min_normal_share` (c_min), `reengage_rate_ratio`
-(ρ_r). Defaults and why: see PARAMETERS.
+`depth_gain` (κ_p), `derivative_time_s` (T_d), `stuck_speed_m_per_s` (v_s),
+`depth_rate_filter_hz` (cut-off of the δ̇ estimate), `stiffness_force_N` (F_s),
+`encoder_rate_filter_hz` (cut-off of the v estimate), `select_brake`, `min_normal_share`
+(c_min), `reengage_rate_ratio` (ρ_r). Defaults and why: see PARAMETERS.
 """
 
 from __future__ import annotations
@@ -165,6 +187,17 @@ PARAMETERS = (
         high=1e3,
     ),
     Key(
+        "encoder_rate_filter_hz",
+        "float",
+        30.0,
+        doc="indirect_robust: cut-off of the first-order low-pass on the backward difference "
+        "of the encoder handle position (the handle speed of the stuck test, and the shaft "
+        "rates G⁻¹ v of the brake choice).",
+        low=0.0,
+        high=1e5,
+        low_open=True,
+    ),
+    Key(
         "select_brake",
         "bool",
         True,
@@ -214,8 +247,8 @@ class IndirectRobust(Controller):
         self.gain = p.depth_gain
         self.derivative_time_s = p.derivative_time_s
         self.rate = FilteredDifference(self.dt_s, p.depth_rate_filter_hz)
-        self.rate_x = FilteredDifference(self.dt_s, p.depth_rate_filter_hz)
-        self.rate_y = FilteredDifference(self.dt_s, p.depth_rate_filter_hz)
+        self.rate_x = FilteredDifference(self.dt_s, p.encoder_rate_filter_hz)
+        self.rate_y = FilteredDifference(self.dt_s, p.encoder_rate_filter_hz)
         self.stuck_speed = p.stuck_speed_m_per_s
         self.stuck = False
         self.phase = 0  # 0: before contact, 1: first contact at α = 1, 2: servo
@@ -315,8 +348,7 @@ class IndirectRobust(Controller):
         # Conditional integration: while δ already moves toward δ_ref (e · δ̇ < 0) the error is
         # being corrected, and more force would only wind up (a stuck brake 2 moves the
         # handle out at its own pace; more torque does not speed that up, it keeps it stuck).
-        # Deeper than the first contact, a stuck handle is held (no release): the wall must
-        # stay a wall, even at the cost of a jam.
+        # At any depth (module docstring: the first contact creeps past its recorded peak).
         if self.stuck:
             drive = -1.0
         elif e * depth_rate < 0.0:
@@ -327,10 +359,12 @@ class IndirectRobust(Controller):
         self.log_force = min(self.log_high, max(self.log_low, log_force))
         force_hat = math.exp(self.log_force)
         corr = self.gain * e + self.derivative_time_s * depth_rate / ref
-        if corr <= 0.0:
-            force = force_hat * (1.0 + corr) if corr > -1.0 else 0.0
-        else:  # sinking resisted at least with the stiffness of F_s (F̂ may have collapsed)
-            force = force_hat + max(force_hat, self.stiffness_force_N) * corr
+        if corr > 0.0 and force_hat < self.stiffness_force_N:
+            # sinking resisted at least with the stiffness of F_s (F̂ may have collapsed)
+            force = force_hat + self.stiffness_force_N * corr
+        else:
+            shape = 1.0 + corr
+            force = force_hat * shape if shape > 0.0 else 0.0
         self.force_N = force
         fd = math.hypot(s.fd_x, s.fd_y)
         if fd <= 0.0:
