@@ -56,7 +56,10 @@ class ControllerPolicy:
     def __init__(self, controller: str | Controller, scenario: Scenario):
         if isinstance(controller, str):
             controller = setup.make_controller(scenario, controller)
-        if type(controller).desired_force is not Controller.desired_force:
+        # A controller may declare that this instance never reshapes Fd (indirect_robust with
+        # select_brake = false); its desired_force is then called for its state only.
+        own = type(controller).desired_force is not Controller.desired_force
+        if getattr(controller, "reshapes_desired_force", own):
             raise ScenarioError(
                 f"controller '{controller.name}' reshapes the desired force "
                 "before the passive constraint; an α policy cannot reproduce it"
@@ -71,5 +74,6 @@ class ControllerPolicy:
 
     def __call__(self, obs: dict) -> np.ndarray:
         s = control_state(obs, self.dt_s, self.threshold, self._state)
+        self.controller.desired_force(s)  # the runner's order (Fd itself here: checked above)
         a = float(self.controller.alpha(s))
         return np.array([a, a])

@@ -268,6 +268,11 @@ class IndirectRobust(Controller):
         self.released = [False, False]
         self.holding = -1  # the brake holding the wall alone (-1: none)
 
+    @property
+    def reshapes_desired_force(self) -> bool:
+        """Whether the law may ask for other than Fd (an α-only policy cannot reproduce it)."""
+        return self.select
+
     def desired_force(self, s: ControlState) -> tuple[float, float]:
         """Runs the servo (α for this tick) and returns the force to constrain (the brake choice)."""
         self.value = self.servo_alpha(s)
