@@ -94,3 +94,18 @@ def test_fme_is_the_unit_torque_ellipse():
         tau = np.array([math.cos(angle), math.sin(angle)])
         F = np.linalg.solve(G.T, tau)
         assert math.isclose(np.linalg.norm(G.T @ F), 1.0, rel_tol=1e-12)
+
+
+def test_region_ii_at_a_singular_pose_releases_instead_of_dividing_by_zero():
+    # q2 = 0: the arm stretched, G singular (both columns parallel). Brake 1 realizable, brake 2
+    # not: region II would need R = G^-T tau, which does not exist.
+    from passive_haptic.control import fme as fme_mod
+
+    J = fme_mod.jacobian((0.5, 0.0), 0.23, 0.16)
+    g11, g12, g21, g22 = (float(v) for v in J.ravel())
+    assert g11 * g22 - g12 * g21 == 0.0
+    fd = (0.0, -1.0)
+    t1, t2 = g11 * fd[0] + g21 * fd[1], g12 * fd[0] + g22 * fd[1]
+    w1, w2 = -t1, t2  # brake 1 resists its shaft, brake 2 would push along its motion
+    region, fcx, fcy, tau1, tau2 = fme_mod.constrain(*fd, g11, g12, g21, g22, w1, w2, 0.0, 0.0, 0.01)
+    assert region == fme_mod.REGION_ACTIVE and (fcx, fcy, tau1, tau2) == (0.0, 0.0, 0.0, 0.0)

@@ -160,6 +160,8 @@ def constrain(fdx, fdy, g11, g12, g21, g22, w1, w2, fhx, fhy, threshold):
         t2 = 0.0
     # R = G^-T tau: solve [[g11, g21], [g12, g22]] R = tau.
     det = g11 * g22 - g12 * g21
+    if det == 0.0:  # a singular pose (e.g. an encoder reading q2 = 0 exactly): no R to scale
+        return REGION_ACTIVE, 0.0, 0.0, 0.0, 0.0
     rx = (g22 * t1 - g21 * t2) / det
     ry = (g11 * t2 - g12 * t1) / det
     along = rx * fdx + ry * fdy

@@ -95,6 +95,8 @@ def passive_constraint(fd, G, shaft_rates, hand_force, threshold):
     # R = G⁻ᵀ τ by Cramer's rule on Gᵀ R = τ.
     (g11, g12), (g21, g22) = G
     det = g11 * g22 - g12 * g21
+    if det == 0.0:  # singular pose: nothing to scale, as `fme.constrain`
+        return fme.REGION_ACTIVE, zero, zero
     r = ((g22 * tau[0] - g21 * tau[1]) / det, (g11 * tau[1] - g12 * tau[0]) / det)
     along = dot(r, fd)
     if along <= 0.0:
