@@ -211,6 +211,10 @@ def main(argv=None) -> int:
                 loop_s, whole_s = full_run_s(scenario, c)
                 loop[c].append(loop_s)
                 whole[c].append(whole_s)
+            # Traced runs after the untraced ones: the Rerun SDK encodes and writes on background
+            # threads after `save()` returns, which slowed whichever run came next (tdpc, after
+            # none's trace, measured 4.1× bare instead of 2.6×).
+            for c in controllers:
                 if trace is not None and r < args.trace_repeats:
                     traced[c].append(traced_run_s(trace, scenario, c, folder))
     split = {c: breakdown(scenario, c) for c in controllers}
