@@ -28,14 +28,20 @@ The law, along the wall normal n (δ inward positive):
                                        F̂ · max(0, 1 + c)  otherwise
                               α(k)   = min(1, F_n / |Fd|)
                               (a handle held still, |v| < v_s: ln F̂ driven by e = −1 instead,
-                              at any depth: the anti-jam release below)
+                              at any depth: the anti-jam release below, unless pushed in)
+    pushed in:                armed (once δ ≤ δ_ref with |v| ≥ v_s: the servo has held its
+                              reference while sliding) and δ > δ_peak. Then a held handle keeps
+                              e in the integral (no release), and the brake choice never
+                              releases a brake into the wall (below).
 
     phase 2, brake choice:    allowed sign of brake i (Eq. 1, the stick-mode sign the passive
                               constraint uses): s_i = −sign(θ̇B_i) slipping, −sign((Gᵀ Fh)_i)
                               stuck; allowed force direction a_i = s_i R_i, R_i = G⁻ᵀ e_i.
                               If brake j is stalled (|θ̇B_j| ≤ ω_s, the stick threshold; once
                               released it stays so until |θ̇B_j| > ρ_r ω_s) and the other
-                              brake's a_i points outward by a_i·n ≥ c_min |a_i|, the law asks
+                              brake's a_i points outward by a_i·n ≥ c_min |a_i| (and, pushed
+                              in, the released shaft's motion m_j = sign((GᵀFh)_j) G e_j
+                              does not point into the wall, m_j·n ≥ 0), the law asks
                               for F = |Fd| a_i / (a_i·n) (brake i alone, Gᵀ F has a zero j-th
                               entry, normal component |Fd|); otherwise for Fd. Either way
                               α = min(1, F_n / |Fd|) makes the normal component F_n.
@@ -75,12 +81,19 @@ against ω_s = 0.05 rad/s the estimate made the choice random (brake 2 stuck 0.2
 contact on plain_wall_50hz, seeds 0–5, against 0.13–0.19 with encoder rates). With more than
 two brakes (`runner_m`) or `select_brake = false` the law asks for Fd, as before.
 
-A cost, measured: in a corner (suite `square_corners`) a handle the hand pushes into both walls
-is held still by the brakes, which without force magnitudes looks the same as a jam on a plane;
-the release lets the hand push it in (max depth ≈ 6.1–6.6 mm on seeds 0–5 against 1.1–1.2 mm
-before, and the slide stalls). Freezing F̂ deeper than δ_peak instead keeps the corner (1.2 mm)
-but brings back the plane jam it was meant to fix (−5°, 50 Hz: 4.5 s locked, then thrown out:
-4 contacts). See docs/indirect_robust_robustness.md.
+Why "pushed in" (suite `square_corners`): at the corner the hand, heading round it, pulls the
+handle normal into the face it slid on (≈ 3 N along −n, VE normal unchanged). Held still between
+creeps, without force magnitudes this looked like a jam: the release kept F̂ near the hand's push
+and the choice released brake 1, whose shaft the hand then turned along G e_1, a line with an
+inward component on which brake 2 does no work (−x, +y: max depth 6.1–6.6 mm, slide reversed).
+The two cases differ in what came before: a plane jam (−5°, 50 Hz) is the first contact itself,
+creeping 0.1–0.15 mm past its recorded peak while held, before the servo ever slid at δ_ref; in
+the corner the handle had slid 27 mm at δ_ref and then went deeper than δ_peak, the depth the
+wall at α = 1 stopped the hand at. So both rules act only once armed and past δ_peak: no number
+beyond the law's own δ_ref and δ_peak. Either rule alone does not keep the corner (measured: no
+release only, 6.1–6.5 mm; no inward release at any depth only, 2.8 mm; both, 1.18–1.19 mm;
+none 1.44 mm).
+See docs/indirect_robust_robustness.md.
 
 Why δ_ref = ρ δ_peak: the first contact's depth is set by the virtual environment's hold and
 the brake's lag (claim 5), the same for every law that starts at α = 1, including no control;
@@ -267,6 +280,8 @@ class IndirectRobust(Controller):
         self.vel_x = self.vel_y = 0.0
         self.released = [False, False]
         self.holding = -1  # the brake holding the wall alone (-1: none)
+        self.armed = False  # the servo has held δ ≤ δ_ref while the handle slid
+        self.pushed_in = False  # armed and deeper than δ_peak: the hand pushes it in
 
     @property
     def reshapes_desired_force(self) -> bool:
@@ -308,6 +323,12 @@ class IndirectRobust(Controller):
                 continue
             ax, ay = signs[i] * R[i][0], signs[i] * R[i][1]
             an = ax * nx + ay * ny
+            # Released, shaft j turns the way the hand's torque on it points, moving the handle
+            # along sign((Gᵀ Fh)_j) G e_j, a line on which brake i does no work. While the hand
+            # pushes the handle in (past δ_peak), do not release into the wall.
+            inward = hand[j] * (G[0, j] * nx + G[1, j] * ny) < 0.0
+            if self.pushed_in and inward and not self.released[j]:
+                continue
             if an >= self.min_share * math.hypot(ax, ay):
                 self.released[j] = True
                 self.holding = i
@@ -350,12 +371,18 @@ class IndirectRobust(Controller):
         # only resists): with it stuck, the integral runs as if the handle were at the surface
         # (e = −1), so F̂ falls until a brake slips and the hand slides the handle on.
         self.stuck = speed < self.stuck_speed
+        if not self.stuck and depth <= ref:
+            self.armed = True
+        # Once the servo has held δ_ref with the handle sliding, deeper than the first contact's
+        # peak is the hand pushing harder than the wall at α = 1 let it (module docstring).
+        self.pushed_in = self.armed and depth > self.depth_peak_m
         # Conditional integration: while δ already moves toward δ_ref (e · δ̇ < 0) the error is
         # being corrected, and more force would only wind up (a stuck brake 2 moves the
         # handle out at its own pace; more torque does not speed that up, it keeps it stuck).
         # At any depth (module docstring: the first contact creeps past its recorded peak).
         if self.stuck:
-            drive = -1.0
+            # pushed in, held still is the hand pressing, not a jam: no release (e > 0 there)
+            drive = e if self.pushed_in else -1.0
         elif e * depth_rate < 0.0:
             drive = 0.0
         else:
