@@ -4,6 +4,8 @@ Both sides of each boundary: armed or not, δ above or below δ_peak, a released
 the wall or out of it; and the two runs the rule separates (suite corner, −5° plane jam).
 """
 
+import math
+
 import numpy as np
 import pytest
 
@@ -45,6 +47,18 @@ def test_held_handle_is_released_unless_armed_and_deeper_than_the_peak(armed, de
     assert c.stuck
     assert c.pushed_in == (armed and depth_m > c.depth_peak_m)
     assert (c.log_force < log0) == released
+
+
+@pytest.mark.parametrize("force_hat_N, grows", [(1.0, True), (2.9, True), (3.0, False), (10.0, False)])
+def test_pushed_in_held_handle_winds_force_up_only_to_the_floor(force_hat_N, grows):
+    # F_s = 3 N: below it F̂ grows (e > 0), at or above it F̂ stays put (no wind-up, no release).
+    c = _servoing()
+    c.armed = True
+    c.log_force = log0 = math.log(force_hat_N)
+    _held(c, 5, 1.2e-3)
+    assert c.pushed_in and c.stuck
+    assert (c.log_force > log0) == grows
+    assert c.log_force >= log0
 
 
 def test_sliding_at_the_reference_arms_the_rule():

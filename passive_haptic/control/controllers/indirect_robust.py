@@ -31,8 +31,8 @@ The law, along the wall normal n (δ inward positive):
                               at any depth: the anti-jam release below, unless pushed in)
     pushed in:                armed (once δ ≤ δ_ref with |v| ≥ v_s: the servo has held its
                               reference while sliding) and δ > δ_peak. Then a held handle keeps
-                              e in the integral (no release), and the brake choice never
-                              releases a brake into the wall (below).
+                              e in the integral (no release) while F̂ < F_s, and F̂ stays put
+                              above it; the brake choice never releases a brake into the wall.
 
     phase 2, brake choice:    allowed sign of brake i (Eq. 1, the stick-mode sign the passive
                               constraint uses): s_i = −sign(θ̇B_i) slipping, −sign((Gᵀ Fh)_i)
@@ -90,7 +90,9 @@ The two cases differ in what came before: a plane jam (−5°, 50 Hz) is the fir
 creeping 0.1–0.15 mm past its recorded peak while held, before the servo ever slid at δ_ref; in
 the corner the handle had slid 27 mm at δ_ref and then went deeper than δ_peak, the depth the
 wall at α = 1 stopped the hand at. So both rules act only once armed and past δ_peak: no number
-beyond the law's own δ_ref and δ_peak. Either rule alone does not keep the corner (measured: no
+beyond the law's own δ_ref, δ_peak and F_s (F̂ grows, held, only up to the bound on the hand's
+push: uncapped, it wound up and threw the five-bar's corner out, 9–11 entries, W down to −46 J;
+capped, 1 entry, W ≥ 0, arm corner unchanged). Either rule alone does not keep the corner (measured: no
 release only, 6.1–6.5 mm; no inward release at any depth only, 2.8 mm; both, 1.18–1.19 mm;
 none 1.44 mm).
 See docs/indirect_robust_robustness.md.
@@ -380,9 +382,17 @@ class IndirectRobust(Controller):
         # being corrected, and more force would only wind up (a stuck brake 2 moves the
         # handle out at its own pace; more torque does not speed that up, it keeps it stuck).
         # At any depth (module docstring: the first contact creeps past its recorded peak).
+        force_hat_N = math.exp(self.log_force)
         if self.stuck:
-            # pushed in, held still is the hand pressing, not a jam: no release (e > 0 there)
-            drive = e if self.pushed_in else -1.0
+            # Pushed in, held still is the hand pressing, not a jam: no release; F̂ still
+            # grows (e > 0) up to F_s, the bound on the hand's push, and no further (winding
+            # it past that threw the five-bar's corner out: 9-11 entries, W down to -46 J).
+            if not self.pushed_in:
+                drive = -1.0
+            elif force_hat_N < self.stiffness_force_N:
+                drive = e
+            else:
+                drive = 0.0
         elif e * depth_rate < 0.0:
             drive = 0.0
         else:
