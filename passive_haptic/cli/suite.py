@@ -18,6 +18,7 @@ import sys
 from passive_haptic import resources
 from passive_haptic.cli import overrides
 from passive_haptic.cli.check import scenario_files
+from passive_haptic.cli.sweep import add_parallel_arguments
 from passive_haptic.errors import ScenarioError
 from passive_haptic.output.files import atomic_path, check_target
 from passive_haptic.scenario import loader as scenario_mod
@@ -52,18 +53,7 @@ def add_parser(sub) -> None:
         metavar="SPEC",
         help=f"seeds: ranges and lists, e.g. 0-5 or 0,3,7-9 (default {DEFAULT_SEEDS})",
     )
-    p.add_argument(
-        "--workers",
-        type=int,
-        default=None,
-        metavar="N",
-        help="local worker processes (default: the CPUs available)",
-    )
-    p.add_argument(
-        "--scheduler",
-        metavar="ADDRESS",
-        help="run on a Dask distributed cluster instead, e.g. tcp://10.0.0.5:8786",
-    )
+    add_parallel_arguments(p)
     p.add_argument("--out", required=True, metavar="FILE.csv", help="the results table")
     p.add_argument("--plot", metavar="FILE.png", help="also write the leaderboard bar figure")
     overrides.add_set_argument(p)

@@ -19,6 +19,22 @@ from passive_haptic.errors import ScenarioError
 from passive_haptic.output.files import check_target
 
 
+def add_parallel_arguments(p) -> None:
+    """`--workers N` and `--scheduler ADDRESS` (sweep and suite run the same machinery)."""
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="local worker processes (default: the CPUs available)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on a Dask distributed cluster instead, e.g. tcp://10.0.0.5:8786",
+    )
+
+
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "sweep",
@@ -40,18 +56,7 @@ def add_parser(sub) -> None:
         metavar="A,B",
         help="comma-separated controllers (default: the scenario's [controller] kind)",
     )
-    p.add_argument(
-        "--workers",
-        type=int,
-        default=None,
-        metavar="N",
-        help="local worker processes (default: the CPUs available)",
-    )
-    p.add_argument(
-        "--scheduler",
-        metavar="ADDRESS",
-        help="run on a Dask distributed cluster instead, e.g. tcp://10.0.0.5:8786",
-    )
+    add_parallel_arguments(p)
     p.add_argument(
         "--out",
         required=True,

@@ -329,13 +329,7 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
                 energy,
             )
             if k + 1 - last_chunk >= chunk_ticks:
-                rec.n = k + 1
-                _check_finite(rec, last_chunk, k + 1)
-                if on_chunk is not None:
-                    on_chunk(rec, last_chunk, k + 1)
-                if progress is not None:
-                    progress((k + 1) / n_ticks)
-                last_chunk = k + 1
+                last_chunk = end_chunk(rec, last_chunk, k + 1, n_ticks, on_chunk, progress)
         k = n_ticks
     except KeyboardInterrupt:
         completed = False
@@ -353,6 +347,18 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
     if on_chunk is not None and rec.n > last_chunk:
         on_chunk(rec, last_chunk, rec.n)
     return rec, completed
+
+
+def end_chunk(rec: Recording, start: int, end: int, n_ticks: int, on_chunk, progress) -> int:
+    """Closes the chunk of ticks [start, end) (every `chunk_ticks`, shared by both loops): checks
+    its rows are finite, hands it to `on_chunk`, reports progress. Returns `end`."""
+    rec.n = end
+    _check_finite(rec, start, end)
+    if on_chunk is not None:
+        on_chunk(rec, start, end)
+    if progress is not None:
+        progress(end / n_ticks)
+    return end
 
 
 def _check_finite(rec: Recording, start: int, end: int) -> None:

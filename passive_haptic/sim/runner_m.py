@@ -346,13 +346,7 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
                 energy,
             )
             if k + 1 - last_chunk >= chunk_ticks:
-                rec.n = k + 1
-                _check_finite(rec, last_chunk, k + 1)
-                if on_chunk is not None:
-                    on_chunk(rec, last_chunk, k + 1)
-                if progress is not None:
-                    progress((k + 1) / n_ticks)
-                last_chunk = k + 1
+                last_chunk = end_chunk(rec, last_chunk, k + 1, n_ticks, on_chunk, progress)
         k = n_ticks
     except KeyboardInterrupt:
         completed = False
@@ -370,6 +364,12 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
     if on_chunk is not None and rec.n > last_chunk:
         on_chunk(rec, last_chunk, rec.n)
     return rec, completed
+
+
+def end_chunk(rec, start, end, n_ticks, on_chunk, progress):
+    from passive_haptic.sim.runner import end_chunk as close  # the one definition, in runner
+
+    return close(rec, start, end, n_ticks, on_chunk, progress)
 
 
 def _check_finite(rec, start, end):
