@@ -195,12 +195,17 @@ class TraceWriter:
         if self._streaming:
             self.stream.flush(timeout_sec=0.0)  # start pushing to the viewer now
 
+    def scalar_series(self, rec: Recording, first: int, end: int) -> dict:
+        """The scalar entities' values for rows [first, end) (a device with other brakes
+        overrides this, not `send_scalars`)."""
+        return scalar_series(rec, self.scenario, first, end)
+
     def send_scalars(self, rec: Recording, first: int, end: int) -> None:
         """Sends rows [first, end) of every scalar entity, one `send_columns` call each."""
         stream, n = self.stream, end - first
         time_col = [_sim_time(rec["t_s"][first:end])]
         scalars = rr.Scalars.descriptor_scalars()
-        for entity, values in scalar_series(rec, self.scenario, first, end).items():
+        for entity, values in self.scalar_series(rec, first, end).items():
             per_row = 1 if values.ndim == 1 else values.shape[1]
             flat = pa.array(np.ascontiguousarray(values, dtype=np.float64).reshape(-1))
             rr.send_columns(

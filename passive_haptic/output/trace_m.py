@@ -105,21 +105,8 @@ class TraceWriterM(trace.TraceWriter):
             rrb.Blueprint(rrb.Horizontal(world, series, column_shares=[2, 3]), collapse_panels=True)
         )
 
-    def send_scalars(self, rec, first: int, end: int) -> None:
-        import pyarrow as pa
-
-        stream, n = self.stream, end - first
-        time_col = [_sim_time(rec["t_s"][first:end])]
-        scalars = rr.Scalars.descriptor_scalars()
-        for entity, values in scalar_series(rec, self.scenario, first, end).items():
-            per_row = 1 if values.ndim == 1 else values.shape[1]
-            flat = pa.array(np.ascontiguousarray(values, dtype=np.float64).reshape(-1))
-            rr.send_columns(
-                entity,
-                indexes=time_col,
-                columns=[_column(scalars, trace._Arrow(flat), per_row, n)],
-                recording=stream,
-            )
+    def scalar_series(self, rec, first: int, end: int) -> dict:
+        return scalar_series(rec, self.scenario, first, end)
 
     def _linkage(self, q: np.ndarray, handle: np.ndarray) -> np.ndarray:
         """(n, k, 2) polyline points of the linkage for each frame."""
