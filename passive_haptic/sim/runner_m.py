@@ -49,6 +49,15 @@ from passive_haptic.scenario import Scenario
 from passive_haptic.sim import setup
 from passive_haptic.sim.recording import Recording
 
+# The arm's runner imports this module only inside a function, so these are not circular.
+from passive_haptic.sim.runner import (
+    RunResult,
+    _check_all_warnings,
+    _check_finite,
+    _warning_names,
+    end_chunk,
+)
+
 _BAD_STATE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
     mujoco.mjtWarning.mjWARN_BADQPOS,
@@ -94,7 +103,6 @@ def run_scenario(
     scenario: Scenario, controller: str | None = None, progress=None, on_chunk=None, chunk_ticks: int = 250
 ):
     """As `passive_haptic.sim.runner.run_scenario`, for any device (returns its RunResult)."""
-    from passive_haptic.sim.runner import RunResult
 
     prepared = prepare(scenario, controller)
     scenario, physics = prepared[0], prepared[2]
@@ -364,27 +372,3 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
     if on_chunk is not None and rec.n > last_chunk:
         on_chunk(rec, last_chunk, rec.n)
     return rec, completed
-
-
-def end_chunk(rec, start, end, n_ticks, on_chunk, progress):
-    from passive_haptic.sim.runner import end_chunk as close  # the one definition, in runner
-
-    return close(rec, start, end, n_ticks, on_chunk, progress)
-
-
-def _check_finite(rec, start, end):
-    from passive_haptic.sim.runner import _check_finite as check
-
-    check(rec, start, end)
-
-
-def _warning_names(d) -> str:
-    return ", ".join(mujoco.mjtWarning(i).name for i, w in enumerate(d.warning) if w.number)
-
-
-def _check_all_warnings(d, t):
-    for i, w in enumerate(d.warning):
-        if w.number:
-            raise SimulationError(
-                f"MuJoCo warning {mujoco.mjtWarning(i).name} (x{w.number}, last info {w.lastinfo})", t
-            )
