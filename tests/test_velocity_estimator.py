@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
-from passive_haptic.device import velocity
+from passive_haptic.device import kinematics, sensors, velocity
 from passive_haptic.errors import ScenarioError
 from passive_haptic.scenario import schema
 from passive_haptic.sim import setup as sim_setup
@@ -80,3 +80,23 @@ def test_estimators_differ_from_the_default():
 def test_unknown_estimator_names_the_key():
     with pytest.raises(ScenarioError, match="velocity_estimator"):
         _scenario("kalman")
+
+
+@pytest.mark.parametrize("estimator", ["foaw", "levant"])
+def test_the_m_brake_loop_uses_the_chosen_estimator_on_every_brake(estimator):
+    """The five-bar with four brakes (sim/runner_m.py): the recorded estimate of every brake is
+    the estimator applied to that brake's quantized shaft angle (C q from the recorded base-joint
+    angles), primed with the start, as in the arm's loops."""
+    scenario = ph.load_scenario("five_bar_pter_plain_wall").with_overrides(
+        {"device.velocity_estimator": estimator, "device.velocity_noise_rad_per_s": 0.0, "duration_s": 0.5}
+    )
+    r = ph.run_scenario(scenario, controller="none")
+    rec = r.recording
+    C = kinematics.for_model(r.physics.model.ptr).coupling
+    assert C.shape == (4, 2)
+    quantum = sensors.quantum_rad(scenario.device.encoder_counts_per_rev)
+    enc = np.round((rec["q_rad"][: rec.n] @ C.T) / quantum) * quantum
+    for i, est in enumerate(sim_setup.rate_estimators(scenario, 4)):
+        est.update(float(enc[0, i]))
+        expected = np.array([est.update(float(v)) for v in enc[:, i]])
+        np.testing.assert_allclose(rec["shaft_rate_est_rad_per_s"][: rec.n, i], expected, rtol=0, atol=1e-9)

@@ -41,7 +41,7 @@ import numpy as np
 from passive_haptic.analysis import metrics
 from passive_haptic.control import fme_m
 from passive_haptic.control.controllers import ControlState, Controller
-from passive_haptic.device import brakes, kinematics, sensors
+from passive_haptic.device import kinematics, sensors
 from passive_haptic.device.model import build_physics
 from passive_haptic.environments import hand, walls
 from passive_haptic.errors import ScenarioError, SimulationError
@@ -51,6 +51,8 @@ from passive_haptic.sim.recording import Recording
 
 # The arm's runner imports this module only inside a function, so these are not circular.
 from passive_haptic.sim.runner import (
+    _BAD_STATE_WARNINGS,
+    DIVERGENCE_SPEED_M_PER_S,
     RunResult,
     _check_all_warnings,
     _check_finite,
@@ -58,13 +60,7 @@ from passive_haptic.sim.runner import (
     end_chunk,
 )
 
-_BAD_STATE_WARNINGS = (
-    mujoco.mjtWarning.mjWARN_BADQACC,
-    mujoco.mjtWarning.mjWARN_BADQPOS,
-    mujoco.mjtWarning.mjWARN_BADQVEL,
-)
 _FRICTION_TENDON = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON)
-DIVERGENCE_SPEED_M_PER_S = 100.0
 
 
 def prepare(scenario: Scenario, controller: str | None = None):
@@ -79,15 +75,7 @@ def prepare(scenario: Scenario, controller: str | None = None):
     except ValueError as err:
         raise ScenarioError(f"{scenario.source}: 'device.model': {err}") from None
     setup.check_brake_count(ctrl, kin.n_brakes, scenario.source)
-    dev = scenario.device
-    n_ticks = scenario.n_ticks
-    rng = np.random.default_rng(scenario.seed)
-    ft = rng.normal(0.0, dev.ft_noise_N, size=(n_ticks, 2)) if dev.ft_noise_N > 0 else None
-    vel = (
-        rng.normal(0.0, dev.velocity_noise_rad_per_s, size=(n_ticks, kin.n_brakes))
-        if dev.velocity_noise_rad_per_s > 0
-        else None
-    )
+    ft, vel = setup.sensor_noise(scenario, kin.n_brakes)
     wall = walls.make_wall(scenario.wall)
     try:
         d.qpos[:] = kin.qpos_at(scenario.operator.start_m)
@@ -142,7 +130,9 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
     jac = np.zeros((3, m.nv))
     quantum = sensors.quantum_rad(dev.encoder_counts_per_rev)
     beta = sensors.filter_gain(dev.velocity_filter_hz, dt)
-    gain = brakes.lag_gain(h, brakes.time_constant_s(dev.brake_response_time_s, dev.brake_response_reading))
+    gain = setup.lag_gain(scenario, h)
+    # A non-default shaft-rate estimator (`device.velocity_estimator`), one per brake.
+    estimators = setup.rate_estimators(scenario, nb)
     threshold = dev.stick_threshold_rad_per_s
     tau_max = dev.brake_max_torque_N_m
     bias_x, bias_y = dev.ft_bias_N
@@ -184,6 +174,11 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
 
     q1, q2 = float(qpos[ia]), float(qpos[ib])
     prev = [round((c1 * q1 + c2 * q2) / quantum) * quantum for c1, c2 in c]
+    updates = None
+    if estimators is not None:
+        for est, start in zip(estimators, prev):
+            est.update(start)
+        updates = [est.update for est in estimators]
     w = [0.0] * nb
     we = [0.0] * nb
     tau = [0.0] * nb
@@ -225,7 +220,10 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
             vex = vey = 0.0
             det = a11 * a22 - a12 * a21
             for i, c1, c2, p1, p2 in col:
-                wi = w[i] = w[i] + beta * ((meas[i] - prev[i]) / dt - w[i])
+                if updates is None:
+                    wi = w[i] = w[i] + beta * ((meas[i] - prev[i]) / dt - w[i])
+                else:
+                    wi = w[i] = updates[i](meas[i])
                 wi = we[i] = wi + noise[i] if noise is not None else wi
                 shaft_rate[i] = wi
                 g1 = a11 * p1 + a12 * p2

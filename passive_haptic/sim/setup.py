@@ -124,14 +124,7 @@ def prepare(scenario: Scenario, controller: str | None = None) -> RunSetup:
     m, d = physics.model.ptr, physics.data.ptr
     geometry = DeviceGeometry.from_model(m)
     dev = scenario.device
-    n_ticks = scenario.n_ticks
-    rng = np.random.default_rng(scenario.seed)
-    ft = rng.normal(0.0, dev.ft_noise_N, size=(n_ticks, 2)) if dev.ft_noise_N > 0 else None
-    vel = (
-        rng.normal(0.0, dev.velocity_noise_rad_per_s, size=(n_ticks, 2))
-        if dev.velocity_noise_rad_per_s > 0
-        else None
-    )
+    ft, vel = sensor_noise(scenario, 2)
     wall = walls.make_wall(scenario.wall)
     q0 = initial_joint_angles(scenario, geometry)
     d.qpos[:] = q0
@@ -147,9 +140,7 @@ def prepare(scenario: Scenario, controller: str | None = None) -> RunSetup:
         operator=hand.make(scenario, wall),
         quantum_rad=sensors.quantum_rad(dev.encoder_counts_per_rev),
         filter_gain=sensors.filter_gain(dev.velocity_filter_hz, scenario.control_period_s),
-        lag_gain=brakes.lag_gain(
-            m.opt.timestep, brakes.time_constant_s(dev.brake_response_time_s, dev.brake_response_reading)
-        ),
+        lag_gain=lag_gain(scenario, m.opt.timestep),
         ft_noise_N=ft,
         velocity_noise_rad_per_s=vel,
         q0_rad=q0,
@@ -157,9 +148,31 @@ def prepare(scenario: Scenario, controller: str | None = None) -> RunSetup:
     )
 
 
-def rate_estimators(scenario: Scenario) -> tuple | None:
-    """Two fresh shaft-rate estimators for `device.velocity_estimator`, or None for the default
-    (inline) filtered difference."""
+def sensor_noise(scenario: Scenario, n_brakes: int) -> tuple:
+    """(F/T noise (n_ticks, 2) N, shaft-rate noise (n_ticks, m) rad/s), each None when its level
+    is 0: drawn before the loop from the scenario's seed, F/T first (every loop draws them so)."""
+    dev, n_ticks = scenario.device, scenario.n_ticks
+    rng = np.random.default_rng(scenario.seed)
+    ft = rng.normal(0.0, dev.ft_noise_N, size=(n_ticks, 2)) if dev.ft_noise_N > 0 else None
+    vel = (
+        rng.normal(0.0, dev.velocity_noise_rad_per_s, size=(n_ticks, n_brakes))
+        if dev.velocity_noise_rad_per_s > 0
+        else None
+    )
+    return ft, vel
+
+
+def lag_gain(scenario: Scenario, timestep_s: float) -> float:
+    """The brake lag's per-physics-step gain for the scenario's brake response reading."""
+    dev = scenario.device
+    return brakes.lag_gain(
+        timestep_s, brakes.time_constant_s(dev.brake_response_time_s, dev.brake_response_reading)
+    )
+
+
+def rate_estimators(scenario: Scenario, n_brakes: int = 2) -> tuple | None:
+    """`n_brakes` fresh shaft-rate estimators for `device.velocity_estimator`, or None for the
+    default (inline) filtered difference."""
     dev = scenario.device
     if dev.velocity_estimator == "filtered_difference":
         return None
@@ -172,5 +185,5 @@ def rate_estimators(scenario: Scenario) -> tuple | None:
             max_window=dev.velocity_foaw_max_window,
             accel_bound=dev.velocity_levant_accel_bound_rad_per_s2,
         )
-        for _ in range(2)
+        for _ in range(n_brakes)
     )
