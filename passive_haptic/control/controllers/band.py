@@ -25,11 +25,13 @@ Choices:
 Expected weakness (the seed paper's remark): while one brake is active, motion that this brake
 resists is blocked in every direction that turns its shaft, including toward free space.
 
-Measured: on the plain wall (`plain_wall_50hz`, `plain_wall_20hz`, `tilted_plane_50hz`) the
-passive constraint already releases brake 1 on every tick inside the band under `none` (brake 1
-is commanded on 0 of 2299 in-band ticks at 50 Hz), so `band` gives the same run as `none` to
-2e-14 N·m of brake torque: the same contacts and metrics. It differs where both brakes would act
-in the band: `hole_concave` 17 → 12 contacts, the −8° wall 10 → 13.
+Measured (seeds 0–5, the same on every seed): on the plain wall (`plain_wall_50hz`,
+`plain_wall_20hz`) the passive constraint already releases brake 1 on every tick inside the band
+under `none` (brake 1 is commanded on 0 of 2299 in-band ticks at 50 Hz, 0 of 1995 at 20 Hz), so
+`band` gives the same run as `none` to 2e-14 N·m of brake torque: the same contacts (21, 18)
+and metrics. On the suite's wall turned +8° brake 1 is commanded on 4 of 2085 in-band ticks:
+the runs differ there (by up to 0.31 N·m) but not in contacts (22). It differs where both brakes
+would act in the band: `hole_concave` 17 → 11–12 contacts, the −8° wall 9–11 → 11–13.
 """
 
 from __future__ import annotations
