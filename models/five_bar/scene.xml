@@ -1,7 +1,7 @@
 <mujoco model="five_bar_scene">
   <!-- Five-bar with two brakes, one on each base joint: theta_B = C q, C = k I with the
        reduction ratio k = 4 (the arm's). noslip_iterations: see README (creep). -->
-  <option timestep="0.0005" integrator="implicitfast" noslip_iterations="10" gravity="0 0 -9.81"/>
+  <option timestep="0.00025" integrator="implicitfast" noslip_iterations="10" gravity="0 0 -9.81"/>
   <include file="five_bar.xml"/>
 
   <default>
@@ -16,9 +16,11 @@
            solreffriction: the friction row tracks a reference deceleration -b v with
            b = 2 / timeconst; when the hand decelerates the shaft faster than that, MuJoCo's
            friction pushes along the motion (an active brake: 0.05 W measured with the default
-           0.02 s). 1 ms (2 x timestep) brings it to < 1e-6 W (tests/test_five_bar_physics.py). -->
+           0.02 s). 2 x timestep / 0.99 brings it to < 1e-10 J a tick (tests/test_suite_physics.py).
+           A run sets this row for its timestep (`[device] brake_friction_row = "hard"`,
+           device/model.py); these values are what `brake_friction_row = "model"` keeps. -->
       <tendon frictionloss="0" armature="1e-5" solimpfriction="0.9999 0.9999 0.001 0.5 2"
-              solreffriction="0.001 1"/>
+              solreffriction="0.000505 1"/>
     </default>
   </default>
 

@@ -225,7 +225,53 @@ def build_physics(scenario) -> Physics:
     torques into the model's tendon_frictionloss, so runs never share a model.
     """
     template = _compiled(scenario.model_path, _user_device_keys(scenario), scenario.source)
-    return template.copy(share_model=False)
+    physics = template.copy(share_model=False)
+    set_brake_friction_row(physics.model.ptr, scenario.device.brake_friction_row)
+    return physics
+
+
+# The hard row's time constant, in timesteps. MuJoCo's friction row tracks the reference
+# acceleration −b·v with b = 2/(d·timeconst) (d the impedance); at timeconst = 2·dt one step
+# removes all of the shaft's velocity, and the solver's regularisation (1 − d = 1e-4, spread over
+# the two coupled rows) then overshoots by ~1e-4 of it: a velocity reversal under a brake force,
+# +1.8e-9 J of brake work in one step (measured, benchmarks/brake_row.py). With b 1 % below
+# dead-beat each step keeps 1 % of the velocity, which dominates the overshoot, so no row
+# reverses: the stop is 1 % of a step longer (< 1 µm at 90 mm/s) and the work stays ≤ 0.
+HARD_ROW_TIMESTEPS = 2.0 / 0.99
+HARD_ROW_IMPEDANCE = 0.9999
+_SOFT_ROW = ((0.02, 1.0), (0.9, 0.95, 0.001, 0.5, 2.0))  # MuJoCo's defaults
+
+
+def brake_tendon_ids(model: mujoco.MjModel) -> list[int]:
+    """Tendon ids of the brakes `brake1` … `brakeM`, in brake order."""
+    ids = []
+    while True:
+        tid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TENDON, f"brake{len(ids) + 1}")
+        if tid < 0:
+            return ids
+        ids.append(tid)
+
+
+def set_brake_friction_row(model: mujoco.MjModel, row: str) -> None:
+    """Sets the brake tendons' friction row (`[device] brake_friction_row`).
+
+    Args:
+      model: a compiled device (written in place).
+      row: `hard` (for the model's timestep h: solref = (2h/0.99, 1), solimp dmin = dmax =
+        0.9999), `soft` (MuJoCo's default row) or `model` (left as the MJCF file says).
+    """
+    if row == "model":
+        return
+    if row == "hard":
+        solref = (HARD_ROW_TIMESTEPS * float(model.opt.timestep), 1.0)
+        solimp = (HARD_ROW_IMPEDANCE, HARD_ROW_IMPEDANCE, 0.001, 0.5, 2.0)
+    elif row == "soft":
+        solref, solimp = _SOFT_ROW
+    else:
+        raise ValueError(f"unknown brake friction row '{row}' (hard, soft, model)")
+    for tid in brake_tendon_ids(model):
+        model.tendon_solref_fri[tid] = solref
+        model.tendon_solimp_fri[tid] = solimp
 
 
 def _compiled(path: pathlib.Path, edits: dict, source: str) -> Physics:

@@ -98,6 +98,17 @@ DEVICE = (
     ),
     _k("control_rate_hz", "float", 1000.0, doc="Brake control loop rate.", low=1.0, high=1e5),
     _k(
+        "brake_friction_row",
+        "str",
+        "hard",
+        doc="MuJoCo's friction row of the brake tendons (`device/model.py`): `hard` sets it "
+        "for the timestep (time constant 2·dt/0.99, impedance 0.9999: a clamped brake stops "
+        "its shaft within one step, like a brake); `soft` is MuJoCo's default row (0.02 s, "
+        "impedance 0.9-0.95: a stuck brake slows its shaft like a 10 ms damper, what every "
+        "result before the third round used); `model` keeps what the MJCF file says.",
+        choices=("hard", "soft", "model"),
+    ),
+    _k(
         "noslip_iterations",
         "int",
         FROM_MODEL,
