@@ -142,7 +142,9 @@ def main(argv: list[str] | None = None) -> int:
     cost = ""
     if i > 0:
         cost = f"; a run costs {medians[chosen] / medians[timesteps[i - 1]]:.2f}x the run at {timesteps[i - 1] * 1e3:g} ms"
-    print(f"\nchosen timestep: {chosen * 1e3:g} ms (halving it moves every single-contact peak < {args.tolerance:.0%}){cost}")
+    print(
+        f"\nchosen timestep: {chosen * 1e3:g} ms (halving it moves every single-contact peak < {args.tolerance:.0%}){cost}"
+    )
     return 0
 
 

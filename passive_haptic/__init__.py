@@ -14,6 +14,7 @@ from passive_haptic.errors import ScenarioError, SimulationError  # noqa: E402
 from passive_haptic.scenario import Scenario, from_dict as scenario_from_dict, load as load_scenario  # noqa: E402
 from passive_haptic.sim.runner import RunResult, run_scenario  # noqa: E402
 from passive_haptic.control.controllers import Controller, ControlState, register  # noqa: E402
+from passive_haptic.analysis.criteria import judge  # noqa: E402
 
 __all__ = [
     "Controller",
@@ -23,6 +24,7 @@ __all__ = [
     "ScenarioError",
     "SimulationError",
     "load_scenario",
+    "judge",
     "register",
     "run_scenario",
     "scenario_from_dict",

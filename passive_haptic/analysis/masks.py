@@ -22,8 +22,9 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from passive_haptic.analysis.metric_registry import SETTLE_S  # noqa: F401 (the first contact's transient)
+
 STUCK_TORQUE_N_M = 1e-3  # a brake with less torque than this is not holding anything
-SETTLE_S = 0.3  # the first contact's transient: "steady" starts this long after it began
 
 
 class Signals(Protocol):

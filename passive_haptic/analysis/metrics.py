@@ -1,29 +1,7 @@
-"""Metrics of a run (SPEC §7), computed from the recorded signals only.
+"""Metrics of a run (SPEC §7, §9), computed from the recorded signals only.
 
-Definitions (SI units):
-  max_penetration_m      max true penetration δ over the run.
-  steady_penetration_m   max δ later than SETTLE_S after the first contact began (0 if the
-                         run ends before then or never touches).
-  contact_count          entries into the wall with hysteresis: an entry when δ exceeds
-                         +CONTACT_HYSTERESIS_M, counted again only after the handle was more
-                         than CONTACT_HYSTERESIS_M outside the surface.
-  passivity_min_J, passivity_final_J
-                         the common observer W(k) = W(k−1) + f(k−1) v(k) Δt along n_d with
-                         f = −Fc'·n_d and the true handle velocity (SPEC §5): ≥ 0 passive.
-  brake_energy_J         Σ τ_brake·θ̇B dt of MuJoCo's friction constraint forces (≤ 0).
-  stick_fraction         per brake: share of in-contact time (δ > 0) with the brake holding
-                         (`masks.stuck`: |θ̇B| ≤ stick threshold, torque > STUCK_TORQUE_N_M).
-  mean_tangential_hand_force_N
-                         mean hand force along the direction of travel while in contact: the
-                         retarding force the operator overcomes (positive: pushing forward).
-  tangential_distance_m  handle displacement along the wall tangent of travel.
-  approx_angle_deg_min/max
-                         the approximation angle between the force the controller asks for
-                         (Fd; tdpc's damped force for tdpc) and Fc, over in-contact ticks with
-                         both non-zero: region II scaling keeps it below 90°.
-  alpha_mean             mean α over ticks where the held VE sample is inside the wall.
-  brake_saturation_fraction
-                         per brake: share of ticks whose command was clipped to the limit.
+Each metric's definition, unit and ticks are in the registry (`analysis/metric_registry.py`),
+which generates docs/metrics.md; this module computes them.
 """
 
 from __future__ import annotations
@@ -45,7 +23,13 @@ from passive_haptic.scenario.schema import (  # noqa: F401
     PER_BRAKE,
 )
 
-CONTACT_HYSTERESIS_M = 5e-5
+from passive_haptic.analysis.metric_registry import (  # noqa: E402
+    CONTACT_HYSTERESIS_M,
+    PRESS_SHARE,
+    STALL_SHARE,
+)
+
+MIN_REFERENCE_TRAVEL_M = 1e-3  # a reference that moves less along the surface has no travel
 
 
 def contact_entries(
@@ -123,7 +107,99 @@ def compute(rec, scenario) -> dict:
     out["brake_saturation_fraction"] = [
         float((rec["brake_command_N_m"][:, i] >= limit).mean()) for i in range(m)
     ]
+    out.update(display_metrics(rec, scenario, gap, contact, fh_t, distance))
     return out
+
+
+def display_metrics(rec, scenario, gap, contact, fh_t, distance) -> dict:
+    """The display metrics of SPEC §9 (definitions: `metric_registry`)."""
+    out: dict = {}
+    t, pos, vel = rec["t_s"], rec["handle_pos_m"], rec["handle_vel_m_per_s"]
+    wall = walls.make_wall(scenario.wall)
+    normal = wall.normal(pos)
+    W = rec["passivity_displayed_J"]
+    out["passivity_displayed_min_J"] = float(min(0.0, W.min()))
+    out["passivity_displayed_final_J"] = float(W[-1])
+    error = np.linalg.norm(rec["desired_force_N"] - rec["displayed_force_N"], axis=1)
+    out["force_error_rms_N"] = _rms(error[contact])
+    fh = rec["hand_force_N"]
+    inward = -np.sum(fh * normal, axis=1)
+    mu = scenario.wall.friction_coefficient
+    out["wall_friction_drag_N"] = float(mu * inward[contact].mean()) if contact.any() else 0.0
+    pressing = inward >= PRESS_SHARE * scenario.operator.max_force_N
+    e = -gap  # signed surface error, > 0 inside
+    v_n = np.sum(vel * normal, axis=1)
+    touched = contact.any()
+    first = int(np.argmax(contact)) if touched else len(t)
+    after = np.arange(len(t)) >= first
+    window = pressing & after
+    steady = window & (t > (t[first] if touched else np.inf) + SETTLE_S)
+    if touched:
+        episode_end = first + (
+            int(np.argmax(~contact[first:])) if (~contact[first:]).any() else len(t) - first
+        )
+        out["first_contact_penetration_m"] = float(e[first:episode_end].max())
+        out["first_contact_speed_m_per_s"] = float(-v_n[first])
+        out["surface_error_rms_m"] = _rms(e[steady])
+        out["surface_error_in_max_m"] = float(max(0.0, e[steady].max())) if steady.any() else 0.0
+        out["surface_error_out_max_m"] = float(max(0.0, (-e[window]).max())) if window.any() else 0.0
+    else:
+        out["first_contact_penetration_m"] = 0.0
+        out["first_contact_speed_m_per_s"] = math.nan
+        out["surface_error_rms_m"] = math.nan
+        out["surface_error_in_max_m"] = 0.0
+        out["surface_error_out_max_m"] = float(gap[pressing].min()) if pressing.any() else math.nan
+    out["chatter_rms_m_per_s"] = _rms(v_n[steady])
+    ref_distance = reference_distance_m(rec, scenario, wall)
+    if ref_distance is None or abs(ref_distance) < MIN_REFERENCE_TRAVEL_M:
+        out["travel_fraction"] = out["stall_fraction"] = math.nan
+    else:
+        out["travel_fraction"] = float(distance / ref_distance)
+        ref_speed = abs(ref_distance) / max(float(t[-1] - t[0]), scenario.control_period_s)
+        speed_t = _tangential_speed(rec, scenario, wall) * math.copysign(1.0, ref_distance)
+        slow = speed_t < STALL_SHARE * ref_speed
+        out["stall_fraction"] = float(slow[steady].mean()) if steady.any() else math.nan
+    return out
+
+
+def _rms(values: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(values * values))) if len(values) else math.nan
+
+
+def reference_distance_m(rec, scenario, wall) -> float | None:
+    """The distance the operator's reference path covers along the surface over the recorded
+    ticks, in the coordinate of `tangential_distance_m`; None for an operator with no path."""
+    from passive_haptic.environments import hand
+
+    try:
+        reference = hand.reference_of(hand.make(scenario, wall))
+    except ValueError:
+        return None
+    if reference is None:
+        return None
+    t = rec["t_s"]
+    path = np.array([reference(float(tk)) for tk in t])
+    _, distance = _along_surface_path(scenario, wall, path)
+    return distance
+
+
+def _tangential_speed(rec, scenario, wall) -> np.ndarray:
+    """The true handle speed along the surface coordinate of `tangential_distance_m`."""
+    vel = rec["handle_vel_m_per_s"]
+    if scenario.wall.kind == "plane":
+        return vel @ _travel_tangent(scenario)
+    op = scenario.operator
+    sign = -1.0 if op.kind == "contour" and op.sense == "cw" else 1.0
+    return sign * np.sum(vel * wall.tangent(rec["handle_pos_m"]), axis=1)
+
+
+def _along_surface_path(scenario, wall, path: np.ndarray) -> tuple[None, float]:
+    if scenario.wall.kind == "plane":
+        return None, float((path[-1] - path[0]) @ _travel_tangent(scenario))
+    op = scenario.operator
+    sign = -1.0 if op.kind == "contour" and op.sense == "cw" else 1.0
+    arc = wall.arc_length(path)
+    return None, float(sign * (arc[-1] - arc[0]))
 
 
 def _along_surface(rec, scenario, pos: np.ndarray) -> tuple[np.ndarray, float]:
@@ -133,15 +209,13 @@ def _along_surface(rec, scenario, pos: np.ndarray) -> tuple[np.ndarray, float]:
     tangent at the nearest surface point (counter-clockwise about the shape, or clockwise for a
     `contour` operator with `sense = "cw"`), and the arc length covered, unwrapped.
     """
-    if scenario.wall.kind == "plane":
-        tangent = _travel_tangent(scenario)
-        return rec["hand_force_N"] @ tangent, float((pos[-1] - pos[0]) @ tangent)
     wall = walls.make_wall(scenario.wall)
+    _, distance = _along_surface_path(scenario, wall, pos)
+    if scenario.wall.kind == "plane":
+        return rec["hand_force_N"] @ _travel_tangent(scenario), distance
     op = scenario.operator
     sign = -1.0 if op.kind == "contour" and op.sense == "cw" else 1.0
-    fh_t = sign * np.sum(rec["hand_force_N"] * wall.tangent(pos), axis=1)
-    arc = wall.arc_length(pos)
-    return fh_t, float(sign * (arc[-1] - arc[0]))
+    return sign * np.sum(rec["hand_force_N"] * wall.tangent(pos), axis=1), distance
 
 
 def _travel_tangent(scenario) -> np.ndarray:

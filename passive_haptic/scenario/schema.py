@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from passive_haptic.analysis import metric_registry
 from passive_haptic.scenario.keys import (  # noqa: F401 (re-exported: schema.Key etc.)
     FROM_MODEL,
     REQUIRED,
@@ -455,24 +456,10 @@ SECTIONS: dict[str, tuple[Key, ...]] = {
 }
 
 # Metric names (SPEC §7), fixed: the [expect] tables bound them, the analysis layer computes them.
-METRIC_NAMES = (
-    "max_penetration_m",
-    "steady_penetration_m",
-    "contact_count",
-    "passivity_min_J",
-    "passivity_final_J",
-    "brake_energy_J",
-    "stick_fraction",
-    "mean_tangential_hand_force_N",
-    "tangential_distance_m",
-    "approx_angle_deg_min",
-    "approx_angle_deg_max",
-    "alpha_mean",
-    "sim_time_s",
-    "wall_time_s",
-)
+# The metric names come from the registry (`analysis/metric_registry.py`, one source).
+METRIC_NAMES = tuple(n for n in metric_registry.NAMES if n != "brake_saturation_fraction")
 EXTRA_METRICS = ("brake_saturation_fraction",)
-PER_BRAKE = ("stick_fraction", "brake_saturation_fraction")  # lists in brake order
+PER_BRAKE = metric_registry.PER_BRAKE  # lists in brake order
 MAX_BRAKES = 8  # per-brake bounds are named `<metric>_brake1` … `<metric>_brake8`
 BOUNDABLE_METRICS = tuple(
     [m for m in METRIC_NAMES + EXTRA_METRICS if m not in PER_BRAKE]

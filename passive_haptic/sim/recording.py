@@ -35,6 +35,8 @@ SIGNALS = (
     ("penetration_m", 1),  # true penetration δ
     ("passivity_J", 1),  # the common observer of SPEC §5
     ("brake_energy_J", 1),  # Σ τ_brake · θ̇B dt, physical
+    ("displayed_force_N", 2),  # the brakes' force at the handle, J⁻ᵀ Cᵀ τ_friction, tick mean
+    ("passivity_displayed_J", 1),  # the SPEC §5 observer with displayed_force_N as its force
 )
 
 

@@ -125,11 +125,13 @@ def control_state(dt, t, fd, in_wall, n, vel_est, hand_meas, rate_est, G, pos_me
     return state
 
 
-def physics_substeps(model, data, substeps, command, brake_torque, lag, brake_energy) -> float:
+def physics_substeps(model, data, substeps, command, brake_torque, lag, brake_energy) -> tuple:
     """The tick's physics steps: each moves the brake torques (in place) through their lag
     toward the commands, sets the brakes' frictionloss, steps MuJoCo and adds the brakes' work
-    (qfrc_constraint · qvel · h). Returns the brake energy after the tick."""
+    (qfrc_constraint · qvel · h). Returns the brake energy after the tick and the brakes' joint
+    torques (qfrc_constraint: the arm has no other constraint) averaged over the tick."""
     h = model.opt.timestep
+    total = [0.0, 0.0]
     for _ in range(substeps):
         for i in range(2):
             brake_torque[i] += (command[i] - brake_torque[i]) * lag
@@ -139,7 +141,17 @@ def physics_substeps(model, data, substeps, command, brake_torque, lag, brake_en
             float(data.qfrc_constraint[0]) * float(data.qvel[0])
             + float(data.qfrc_constraint[1]) * float(data.qvel[1])
         ) * h
-    return brake_energy
+        total = [total[i] + float(data.qfrc_constraint[i]) for i in range(2)]
+    return brake_energy, tuple(v * (1.0 / substeps) for v in total)
+
+
+def displayed_force(J, joint_torque):
+    """The handle force F with Jᵀ F = the brakes' joint torques (Cramer's rule on Jᵀ)."""
+    det = J[0][0] * J[1][1] - J[0][1] * J[1][0]
+    return (
+        (J[1][1] * joint_torque[0] - J[1][0] * joint_torque[1]) / det,
+        (J[0][0] * joint_torque[1] - J[0][1] * joint_torque[0]) / det,
+    )
 
 
 def recording_of(rows, n_ticks) -> Recording:
@@ -183,6 +195,7 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
     brake_torque = [0.0, 0.0]
     passivity = 0.0
     observer_force_prev = 0.0
+    passivity_displayed = displayed_force_prev = 0.0
     brake_energy = 0.0
     rows = []
     for k in range(n_ticks):
@@ -233,11 +246,14 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
         # Common passivity observer: previous tick's force, this tick's true velocity.
         passivity += observer_force_prev * dot(vel, n) * dt
         observer_force_prev = -alpha * dot(fc, n)
+        passivity_displayed += displayed_force_prev * dot(vel, n) * dt
         # Physics: hand force as joint torques Jᵀ Fh, brakes lag toward their commands.
         data.qfrc_applied[:2] = mat_t_vec(J, hand)
-        brake_energy = physics_substeps(
+        brake_energy, joint_torque = physics_substeps(
             model, data, scenario.substeps, command, brake_torque, lag, brake_energy
         )
+        displayed = displayed_force(J, joint_torque)
+        displayed_force_prev = -dot(displayed, n)
         depth_true = -wall.gap(pos[0], pos[1])
         rows.append(
             {
@@ -262,6 +278,8 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
                 "penetration_m": depth_true if depth_true > 0.0 else 0.0,
                 "passivity_J": passivity,
                 "brake_energy_J": brake_energy,
+                "displayed_force_N": displayed,
+                "passivity_displayed_J": passivity_displayed,
             }
         )
     return recording_of(rows, n_ticks)

@@ -181,6 +181,8 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
     tau1 = tau2 = 0.0
     passivity = 0.0
     force_prev = 0.0  # −Fc'(k−1)·n_d
+    passivity_disp = disp_prev = 0.0  # the observer on the displayed force, −F(k−1)·n_d
+    inv_substeps = 1.0 / substeps
     energy = 0.0
     completed = True
     k = 0
@@ -265,11 +267,14 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
             if cmd2 > tau_max:
                 cmd2 = tau_max
             # Common passivity observer along n_d, true velocity.
-            passivity += force_prev * (vx * nx + vy * ny) * dt
+            vn = vx * nx + vy * ny
+            passivity += force_prev * vn * dt
             force_prev = -alpha * (fcx * nx + fcy * ny)
+            passivity_disp += disp_prev * vn * dt
             # Physics: hand force held, brake lag per physics step.
             qfa[0] = j11 * fhx + j21 * fhy
             qfa[1] = j12 * fhx + j22 * fhy
+            g1 = g2 = 0.0  # the brakes' joint torques summed over the substeps
             for _ in range(substeps):
                 tau1 += (cmd1 - tau1) * gain
                 tau2 += (cmd2 - tau2) * gain
@@ -279,6 +284,13 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
                 f1, f2 = qfc.tolist()
                 u1, u2 = qvel.tolist()
                 energy += (f1 * u1 + f2 * u2) * h
+                g1 += f1
+                g2 += f2
+            # The displayed force: the tick's mean brake joint torque through J⁻ᵀ (tick start).
+            g1, g2 = g1 * inv_substeps, g2 * inv_substeps
+            det = j11 * j22 - j12 * j21
+            dispx, dispy = (j22 * g1 - j21 * g2) / det, (j11 * g2 - j12 * g1) / det
+            disp_prev = -(dispx * nx + dispy * ny)
             for w in warnings:
                 if w.number:
                     raise SimulationError(
@@ -327,6 +339,9 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
                 delta_true if delta_true > 0.0 else 0.0,
                 passivity,
                 energy,
+                dispx,
+                dispy,
+                passivity_disp,
             )
             if k + 1 - last_chunk >= chunk_ticks:
                 last_chunk = end_chunk(rec, last_chunk, k + 1, n_ticks, on_chunk, progress)

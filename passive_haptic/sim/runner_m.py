@@ -187,6 +187,9 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
     fdx = fdy = 0.0
     in_wall = False
     passivity = force_prev = energy = 0.0
+    passivity_disp = disp_prev = 0.0  # the observer on the displayed force, −F(k−1)·n_d
+    brake_force = [0.0] * nb  # each brake's friction-row force, summed over the substeps
+    inv_substeps = 1.0 / substeps
     completed = True
     k = last_chunk = 0
     try:
@@ -274,8 +277,12 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
             for i, ti in enumerate(tau_out):
                 v = abs(alpha * ti)
                 cmd[i] = tau_max if v > tau_max else v
-            passivity += force_prev * (vx * nx + vy * ny) * dt
+            vn = vx * nx + vy * ny
+            passivity += force_prev * vn * dt
             force_prev = -alpha * (fcx * nx + fcy * ny)
+            passivity_disp += disp_prev * vn * dt
+            for i in rng_b:
+                brake_force[i] = 0.0
             # Physics: the hand force as generalized forces over all dofs, held over the tick.
             for r, a in enumerate(jx):
                 qfa_mv[r] = a * fhx + jy[r] * fhy
@@ -299,13 +306,27 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
                             if bi is not None:
                                 c1, c2 = c[bi]
                                 energy += forces[r] * (c1 * u1 + c2 * u2) * h
+                                brake_force[bi] += forces[r]
                 else:
                     for r_type, r_id, r_force in zip(
                         d.efc_type.tolist(), d.efc_id.tolist(), d.efc_force.tolist()
                     ):
                         if r_type == _FRICTION_TENDON and r_id in tid_to_brake:
-                            ci = c[tid_to_brake[r_id]]
+                            bi = tid_to_brake[r_id]
+                            ci = c[bi]
                             energy += r_force * (ci[0] * u1 + ci[1] * u2) * h
+                            brake_force[bi] += r_force
+            # The displayed force: the tick's mean brake torques τ as base-joint torques Cᵀ τ,
+            # through J⁻ᵀ of the true base-joint Jacobian at the tick's start.
+            jt1 = jt2 = 0.0
+            for i, c1, c2, _, _ in col:
+                jt1 += c1 * brake_force[i]
+                jt2 += c2 * brake_force[i]
+            jt1, jt2 = jt1 * inv_substeps, jt2 * inv_substeps
+            _, _, b11, b12, b21, b22 = fj(q1, q2)
+            detb = b11 * b22 - b12 * b21
+            dispx, dispy = (b22 * jt1 - b21 * jt2) / detb, (b11 * jt2 - b12 * jt1) / detb
+            disp_prev = -(dispx * nx + dispy * ny)
             for wn in warnings:
                 if wn.number:
                     raise SimulationError(
@@ -350,6 +371,9 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
                 delta_true if delta_true > 0.0 else 0.0,
                 passivity,
                 energy,
+                dispx,
+                dispy,
+                passivity_disp,
             )
             if k + 1 - last_chunk >= chunk_ticks:
                 last_chunk = end_chunk(rec, last_chunk, k + 1, n_ticks, on_chunk, progress)

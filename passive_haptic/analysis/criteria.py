@@ -1,0 +1,176 @@
+r"""The criteria a run is judged by: absolute, device-agnostic, from the task and the operator.
+
+`judge(result)` (exported as `passive_haptic.judge`) returns `{criterion: bool}` for the five
+criteria below; the suite, its leaderboard and the report use this one function. No criterion
+refers to another run (no `none` reference). Each threshold comes from the task's operator, its
+virtual environment or the physics, as derived here; a task's `[expect]` table (common and
+per-controller, merged as `passive-haptic check` merges them) may tighten any of them, never
+loosen it. A metric that is NaN fails the bound it enters, except where "not applicable" is
+stated (an operator with no path along the surface has no travel or stall to judge).
+
+Thresholds (d = the operator's press depth `depth_m`, F = its force bound `max_force_N`,
+v = the mean speed of its reference path along the surface):
+
+- **on_surface**: the true handle stays within ±s of the surface while the hand presses, with
+  s = d / 5 (1 mm for the shipped 5 mm press). The hand is a spring pressing toward a
+  reference d beyond the surface; a wall displayed at least 4× stiffer than the hand lets the
+  handle sink at most d / (1 + 4). The same s bounds both sides, so a wall shown early counts
+  like a wall shown late: ``surface_error_in_max_m ≤ s`` (steady window),
+  ``surface_error_out_max_m ≤ s`` (pressing window, or the closest approach if the wall is never
+  reached), ``first_contact_penetration_m ≤ s``, and a run must have reached the surface at
+  all (``surface_error_rms_m`` finite). A law that releases the wall lets the hand reach its
+  reference (δ → d): it fails.
+- **smooth**: ``contact_count ≤ 2`` (one entry, one re-entry allowed); ``chatter_rms_m_per_s ≤
+  v / 10`` (normal speed under a tenth of the travel speed: the path stays within 6° of the
+  surface; 4 mm/s, the paper's 0.04 m/s / 10, for an operator with no path along the surface);
+  ``stall_fraction ≤ 0.2`` (the handle crawls below a fifth of the reference speed for at most a
+  fifth of the steady contact; not applicable without a path).
+- **passive**: ``passivity_displayed_min_J ≥ −F·s``: the observer on the force the brakes actually
+  display (SPEC §9) along n_d may dip by at most the work the pressing hand does across the
+  surface band (3 N × 1 mm = 3 mJ for the shipped hand). Physically a brake only dissipates
+  (`brake_energy_J ≤ 0` is a tested invariant); the 1-DOF observer goes negative when force
+  approximation turns tangential motion into outward normal motion, which is what this bounds.
+- **free**: ``travel_fraction ≥ 0.8``: the handle covers at least 80 % of the distance its
+  operator's reference covers along the surface (a jam fails; not applicable without a path).
+- **all**: the four together.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+CRITERIA = ("smooth", "passive", "on_surface", "free")
+ALL = "all"
+KEYS = (*CRITERIA, ALL)
+
+SURFACE_SHARE_OF_DEPTH = 0.2  # s = d / 5: the wall at least 4x stiffer than the hand
+DEFAULT_SURFACE_TOLERANCE_M = 1e-3  # operators with no press depth: the shipped hand's s
+MAX_ENTRIES = 2
+CHATTER_SHARE_OF_SPEED = 0.1
+DEFAULT_CHATTER_M_PER_S = 0.004  # the paper's slide speed 0.04 m/s / 10
+MAX_STALL_FRACTION = 0.2
+MIN_TRAVEL_FRACTION = 0.8
+
+
+def thresholds(scenario, reference_speed_m_per_s: float | None = None) -> dict[str, float]:
+    """The default thresholds of a task (before its `[expect]` tightens them).
+
+    Args:
+      scenario: the task.
+      reference_speed_m_per_s: v, the operator reference's mean speed along the surface (None
+        when it has no path along the surface).
+
+    Returns:
+      {name: value}: `surface_m` (s), `passive_J` (F·s), `max_entries`, `chatter_m_per_s`,
+      `max_stall_fraction`, `min_travel_fraction`.
+    """
+    op = scenario.operator
+    depth = getattr(op, "depth_m", None)
+    surface = SURFACE_SHARE_OF_DEPTH * depth if depth else DEFAULT_SURFACE_TOLERANCE_M
+    v = reference_speed_m_per_s
+    return {
+        "surface_m": surface,
+        "passive_J": op.max_force_N * surface,
+        "max_entries": float(MAX_ENTRIES),
+        "chatter_m_per_s": CHATTER_SHARE_OF_SPEED * v if v else DEFAULT_CHATTER_M_PER_S,
+        "max_stall_fraction": MAX_STALL_FRACTION,
+        "min_travel_fraction": MIN_TRAVEL_FRACTION,
+    }
+
+
+def reference_speed(metrics: Mapping[str, Any], scenario) -> float | None:
+    """v from a run's metrics: travelled reference distance over the simulated time."""
+    travel = _num(metrics, "tangential_distance_m")
+    fraction = _num(metrics, "travel_fraction")
+    duration = _num(metrics, "sim_time_s")
+    if not (math.isfinite(travel) and math.isfinite(fraction) and fraction != 0.0 and duration > 0):
+        return None
+    return abs(travel / fraction) / duration
+
+
+def _num(metrics: Mapping[str, Any], key: str) -> float:
+    value = metrics.get(key)
+    if value is None or value == "":
+        return math.nan
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def _tightened(expect: Mapping | None, controller: str, metric: str, side: str, default: float) -> float:
+    """The default bound, tightened by the task's `[expect]` bound on `metric` if stricter."""
+    if not expect:
+        return default
+    merged = dict(expect.get("*", {})) | dict(expect.get(controller, {}))
+    value = merged.get(metric, {}).get(side)
+    if value is None:
+        return default
+    return min(default, float(value)) if side == "max" else max(default, float(value))
+
+
+def judge_metrics(
+    metrics: Mapping[str, Any], scenario, controller: str = "", failed: bool = False
+) -> dict[str, bool]:
+    """The criteria from a run's metrics (a `RunResult.metrics` or a suite row).
+
+    Args:
+      metrics: the run's metrics (flattened or not).
+      scenario: the task that ran (its operator and `[expect]`).
+      controller: the controller's name (selects `[expect.<controller>]`).
+      failed: the run did not complete (it meets no criterion).
+
+    Returns:
+      {criterion: met} for `smooth`, `passive`, `on_surface`, `free` and `all`.
+    """
+    if failed:
+        return {key: False for key in KEYS}
+    v = reference_speed(metrics, scenario)
+    th = thresholds(scenario, v)
+    ex = scenario.expect
+
+    def bound(metric: str, default: float, side: str = "max") -> float:
+        return _tightened(ex, controller, metric, side, default)
+
+    def within(metric: str, default: float) -> bool:
+        return _num(metrics, metric) <= bound(metric, default)
+
+    surface = th["surface_m"]
+    on_surface = (
+        math.isfinite(_num(metrics, "surface_error_rms_m"))
+        and within("surface_error_in_max_m", surface)
+        and within("surface_error_out_max_m", surface)
+        and within("first_contact_penetration_m", surface)
+    )
+    stall = _num(metrics, "stall_fraction")
+    smooth = (
+        within("contact_count", th["max_entries"])
+        and within("chatter_rms_m_per_s", th["chatter_m_per_s"])
+        and (v is None or stall <= bound("stall_fraction", th["max_stall_fraction"]))
+    )
+    passive = _num(metrics, "passivity_displayed_min_J") >= bound(
+        "passivity_displayed_min_J", -th["passive_J"], "min"
+    )
+    travel = _num(metrics, "travel_fraction")
+    free = v is None or travel >= bound("travel_fraction", th["min_travel_fraction"], "min")
+    verdict = {"smooth": smooth, "passive": passive, "on_surface": on_surface, "free": free}
+    verdict[ALL] = all(verdict.values())
+    return verdict
+
+
+def judge(result) -> dict[str, bool]:
+    """The five criteria of a run.
+
+    Args:
+      result: a `passive_haptic.RunResult`.
+
+    Returns:
+      {"smooth", "passive", "on_surface", "free", "all"} → bool.
+
+    Example:
+      >>> import passive_haptic as ph
+      >>> ph.judge(ph.run_scenario(ph.load_scenario("plain_wall_50hz"), controller="none"))["smooth"]
+      False
+    """
+    return judge_metrics(result.metrics, result.scenario, result.controller, failed=not result.completed)
