@@ -26,12 +26,12 @@
         <geom type="sphere" size="0.012" rgba="0.9 0.45 0.1 1"/>
       </default>
       <default class="closure">
-        <!-- Loop closure. solref (timeconst, dampratio): timeconst 0.5 ms = 2 x timestep, the
+        <!-- Loop closure. solref (timeconst, dampratio): timeconst 0.25 ms = 2 x timestep, the
              stiffest MuJoCo accepts without refsafe clamping; solimp (dmin, dmax, width): an
              impedance of 0.9999 makes the regularizer ~1e-4 of the constraint's effective mass,
              so a 3 N handle push opens the loop by ~1e-9 m (tests/test_five_bar_physics.py).
              The defaults (0.02 s, 0.9/0.95) open it by ~0.5 mm under the same push. -->
-        <equality solref="0.0005 1" solimp="0.9999 0.9999 0.001 0.5 2"/>
+        <equality solref="0.00025 1" solimp="0.9999 0.9999 0.001 0.5 2"/>
       </default>
     </default>
   </default>

@@ -3,7 +3,7 @@
        the base, brake2 proximal2 to the base, brake3 couples them directly (resists j1 - j2),
        brake4 inversely (resists j1 + j2). theta_B = C q with
        C = k [[1, 0], [0, 1], [1, -1], [1, 1]], k = 4 on every brake. -->
-  <option timestep="0.00025" integrator="implicitfast" noslip_iterations="10" gravity="0 0 -9.81"/>
+  <option timestep="0.000125" integrator="implicitfast" noslip_iterations="10" gravity="0 0 -9.81"/>
   <include file="five_bar.xml"/>
 
   <default>
@@ -20,7 +20,7 @@
            A run sets this row for its timestep (`[device] brake_friction_row = "hard"`,
            device/model.py); these values are what `brake_friction_row = "model"` keeps. -->
       <tendon frictionloss="0" armature="1e-5" solimpfriction="0.9999 0.9999 0.001 0.5 2"
-              solreffriction="0.000505 1"/>
+              solreffriction="0.0002525 1"/>
     </default>
   </default>
 

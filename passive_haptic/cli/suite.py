@@ -3,7 +3,7 @@
 
 Runs every task (scenario file in DIR, default the shipped `scenarios/suite`) × controller × seed
 through the sweep machinery (`passive_haptic.studies.sweep`: processes or Dask, a progress bar on
-stderr), always including the `none` runs the leaderboard's references need. Writes one CSV row
+stderr). Every run is judged on its own by the criteria (`passive_haptic.judge`). Writes one CSV row
 per run (`run, task, seed, controller`, metrics, `error`; atomically) and prints the leaderboard
 (`passive_haptic.studies.leaderboard`). Exit 0 when every run succeeded, 1 when any failed,
 2 for bad input (unknown controller, bad --seeds, a folder without tasks), 130 when interrupted.
@@ -44,8 +44,7 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--controllers",
         metavar="A,B",
-        help="comma-separated controllers (default: every registered one); "
-        "`none` always runs as the reference",
+        help="comma-separated controllers (default: every registered one)",
     )
     p.add_argument(
         "--seeds",
@@ -82,7 +81,7 @@ def parse_seeds(spec: str) -> list[int]:
 
 
 def parse_controllers(text: str | None) -> list[str]:
-    """The controllers to run, `none` first (the reference) whatever was asked."""
+    """The controllers to run (every registered one by default), in the order asked."""
     from passive_haptic.control.controllers import registry
 
     if text is None:
@@ -91,8 +90,7 @@ def parse_controllers(text: str | None) -> list[str]:
         names = [c.strip() for c in text.split(",")]
         if not all(names):
             raise ScenarioError(f"--controllers '{text}': empty controller name")
-    ordered = [leaderboard.REFERENCE] + [n for n in names if n != leaderboard.REFERENCE]
-    return list(dict.fromkeys(ordered))
+    return list(dict.fromkeys(names))
 
 
 def build_tasks(scenarios, controllers, seeds) -> list[sweep.Task]:
@@ -136,7 +134,7 @@ def main(args) -> int:
     )
     rows, interrupted, elapsed = sweep.run_with_progress(tasks, workers, args.scheduler)
     sweep.write_csv(out, rows, ["task", "seed"])
-    board = leaderboard.leaderboard(rows, {s.name: s.expect for s in scenarios})
+    board = leaderboard.leaderboard(rows, {s.name: s for s in scenarios})
     print(leaderboard.format_board(board))
     if args.plot:
         from passive_haptic.studies.leaderboard_figure import board_figure
