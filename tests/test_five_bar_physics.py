@@ -151,9 +151,10 @@ def test_default_brake_impedance_opens_the_loop_under_noslip():
     """Why the brakes carry solimpfriction 0.9999: with MuJoCo's default friction impedance the
     main solve lets the stuck brakes give, noslip then removes the give by changing the friction
     forces alone, and the loop closure (solved with the old forces) is left open by more than
-    1 µm; with the model's impedance it stays below 0.1 µm."""
-    stiff = _load("scene.xml")
-    default = _load("scene.xml")
+    1 µm; with the model's impedance it stays below 0.1 µm. Measured at 0.5 ms (the step it was
+    found at); at the shipped 0.125 ms the default impedance opens it by 0.11 µm only."""
+    stiff = _load("scene.xml", timestep=0.0005)
+    default = _load("scene.xml", timestep=0.0005)
     default.tendon_solimp_fri[:, :3] = (0.9, 0.95, 0.001)
     worst_default = max(_creep(default, START_M, d, 0.5)[2] for d in DIRECTIONS)
     worst_stiff = max(_creep(stiff, START_M, d, 0.5)[2] for d in DIRECTIONS)

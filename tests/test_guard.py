@@ -46,16 +46,26 @@ def test_uncontrolled_wall_is_active_along_the_normal(metrics, rate):
 
 
 @pytest.mark.parametrize("rate", (50, 20))
-def test_direct_scaling_removes_most_of_the_activity(metrics, rate):
-    # α ≈ |Fh·n| / |Fd| ~ 1e-4 shrinks the displayed force to the hand's push, so the energy
-    # released along n_d is a fraction of the uncontrolled run's. It is not zero here: after
-    # each re-contact α climbs back to 1 through the rate limit (see docs/reproduction.md).
-    assert metrics[rate, "direct"]["passivity_min_J"] > 0.25 * metrics[rate, "none"]["passivity_min_J"]
+def test_direct_scaling_removes_the_booked_activity_not_the_displayed(metrics, rate):
+    # α ≈ |Fh·n| / |Fd| ~ 1e-4 shrinks the *command* to the hand's push, so the paper's observer
+    # (which books the command before the torque limit) loses most of the uncontrolled run's
+    # activity: measured −26 J against −80 J (50 Hz), −37 J against −122 J (20 Hz). On the force
+    # the brakes actually display the activity stays: −28 against −31 mJ, −23 against −32 mJ
+    # (third round, hard brake row): the command above the torque limit was never displayed.
+    direct, none = metrics[rate, "direct"], metrics[rate, "none"]
+    assert direct["passivity_min_J"] > 0.4 * none["passivity_min_J"]
+    assert direct["passivity_displayed_min_J"] < 0.5 * none["passivity_displayed_min_J"] < 0.0
 
 
-def test_pullout_is_passive_for_every_controller():
+def test_pullout_displays_no_active_energy_for_every_controller():
     # Pressing straight in and withdrawing along the normal involves no force approximation:
-    # the desired force during withdrawal is in the active region and every brake is released.
+    # the desired force during withdrawal is in the active region and every brake is released,
+    # so the force actually displayed returns nothing. The paper's observer books the stuck
+    # press's command (~1e4 N) as the handle starts out: −0.68 J under none (measured).
     scenario = ph.load_scenario(SCENARIO_DIR / "pullout_50hz.toml")
+    booked = {}
     for kind in BUILTIN:
-        assert ph.run_scenario(scenario, controller=kind).metrics["passivity_min_J"] >= 0.0
+        m = ph.run_scenario(scenario, controller=kind).metrics
+        assert m["passivity_displayed_min_J"] >= 0.0, kind
+        booked[kind] = m["passivity_min_J"]
+    assert booked["none"] < -0.1

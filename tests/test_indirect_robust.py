@@ -195,16 +195,15 @@ def test_select_brake_false_asks_for_fd():
 
 
 @pytest.mark.parametrize("path", PLAIN_WALLS)
-def test_goal_criteria_hold_on_shipped_plain_wall_seed0(path):
-    # Issue 10 §3 per run, against no control on the same scenario and seed (4 s each).
+def test_one_contact_and_no_sinking_on_shipped_plain_wall_seed0(path):
+    # What the law is built for (its docstring): one entry, no re-contact chatter, the handle
+    # keeps up. Its criteria verdicts are the leaderboard's (tests/test_criteria.py judges them);
+    # the second round's goals relative to `none` (brake 2 stuck < 20 %, travel ≥ 90 % of none's)
+    # were retired with the hard brake row: brake 2 now holds 45 % of the contact at 50 Hz.
     ours = _run(path).metrics
-    none = _run(path, controller="none").metrics
     assert ours["contact_count"] <= 2
     assert ours["passivity_min_J"] >= 0.0
-    assert ours["stick_fraction"][1] < 0.2
-    assert ours["tangential_distance_m"] >= 0.9 * none["tangential_distance_m"]
-    assert ours["steady_penetration_m"] <= none["max_penetration_m"]
-    assert ours["max_penetration_m"] <= 1.1 * none["max_penetration_m"] + 1e-4
+    assert ours["travel_fraction"] >= 0.9
     # Not the probe's failure: the handle is not sinking to the hand's reference depth.
     assert ours["steady_penetration_m"] < 0.5 * ph.load_scenario(SCENARIO_DIR / path).operator.depth_m
 

@@ -21,7 +21,8 @@ PACKAGE = ROOT / "passive_haptic"
 # analysis → trace / figures / report; walls and hands are geometry and scripts the loader
 # validates against, so they sit below it.
 LAYERS = (
-    ("passive_haptic.errors", "passive_haptic.resources"),
+    # The metric registry is a leaf (names, units, definitions) the schema reads.
+    ("passive_haptic.errors", "passive_haptic.resources", "passive_haptic.analysis.metric_registry"),
     ("passive_haptic.scenario.schema", "passive_haptic.scenario.keys"),
     (
         "passive_haptic.environments.walls",

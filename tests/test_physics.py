@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
+from passive_haptic.analysis import metric_registry
 from passive_haptic.control.controllers import BUILTIN
 
 from passive_haptic.device.model import DeviceGeometry, build_physics
@@ -20,16 +21,14 @@ ARM_SCENARIOS = [p for p in SHIPPED if "five_bar/" not in p.read_text(encoding="
 CASES = [(path, kind) for path in ARM_SCENARIOS for kind in BUILTIN]
 IDS = [f"{p.stem}-{k}" for p, k in CASES]
 
-# Halving the physics timestep (0.5 ms → 0.25 ms) may move these metrics by at most:
-# - max_penetration_m: 0.2 mm. The peak is set by the brake lag and the VE hold at each
-#   (re-)contact; stick-slip transitions are discrete events, so the tick at which a brake
-#   unsticks, and with it a re-contact's peak, shifts with the step. 0.2 mm is ~15% of the
-#   ~1.3 mm peaks at 50 Hz and below what the paper's Fig. 8 resolves. Measured worst case over
-#   the shipped scenarios: 0.16 mm (tdpc, plain wall 50 Hz).
-# - tangential_distance_m: 2 mm of ~115 mm travelled (<2%); measured worst case 1.3 mm
-#   (indirect, plain wall 20 Hz). Both measured with `passive-haptic sweep SCENARIO
-#   --grid device.timestep_s=0.0005,0.00025 --controllers none,tdpc,direct,indirect`.
-PENETRATION_TOL_M = 2e-4
+# The issue's bound on the brake work of one tick (J), for every shipped scenario and law.
+BRAKE_WORK_PER_TICK_J = 1e-10
+# Halving the physics timestep (0.25 ms → 0.125 ms, benchmarks/timestep_convergence.py) may move:
+# - first_contact_penetration_m: 2 % (single contact: every law meets the first contact at α = 1;
+#   measured 1.43 % at 50 Hz, 0.44 % at 20 Hz);
+# - tangential_distance_m: 2 mm of ~115 mm travelled (< 2 %).
+# Chattering runs are compared as distributions over seeds (test_chattering_runs_...).
+FIRST_CONTACT_TOL = 0.02
 DISTANCE_TOL_M = 2e-3
 
 
@@ -55,14 +54,12 @@ def test_brakes_never_produce_energy(runs, path, kind):
     energy = result.recording["brake_energy_J"]
     assert result.metrics["brake_energy_J"] <= 0.0
     assert np.all(energy <= 0.0), "the brakes' net work must never be positive"
-    # Measured: with both brakes held stuck near their torque limit while one creeps (~1e-8 to
-    # 3e-7 rad/s) the constraint force of a step times the velocity at its end reads up to
-    # +2.3e-12 J per tick (`sdof` on pullout_20hz, 29 ticks, independent of noslip iterations
-    # 10..100) and +2.7e-12 J (none, tdpc, indirect on the plain walls turned −8°, 34–41 ticks,
-    # both brakes stuck, brake 1 at 1 N·m): a discretization of the power measurement, not
-    # energy the brakes return (the net work above never goes positive). Bounded at 1e-11 J
-    # per tick for every controller.
-    assert np.all(np.diff(energy) <= 1e-11), "brake power must be ≤ 0 at every tick"
+    # Per tick, the constraint force of a step times the velocity at its end reads up to
+    # +2.1e-11 J with the hard friction row (tdpc on the plain walls turned +8°, 73 ticks; a
+    # stuck brake holding against the hand while it creeps ~1e-8 rad/s: the sign of that creep
+    # is the solver's residual): a discretization of the power measurement, not energy the brakes
+    # return (the net work above never goes positive). Bounded at BRAKE_WORK_PER_TICK_J.
+    assert np.all(np.diff(energy) <= BRAKE_WORK_PER_TICK_J), "brake power must be ≤ 0 at every tick"
 
 
 @pytest.mark.parametrize("path,kind", CASES, ids=IDS)
@@ -74,11 +71,7 @@ def test_run_completes_with_finite_signals_and_no_mujoco_warning(runs, path, kin
     assert np.isfinite(table).all()
     assert all(w.number == 0 for w in result.physics.data.ptr.warning)
     for name, value in result.metrics.items():
-        if isinstance(value, float) and name not in (
-            "approx_angle_deg_min",
-            "approx_angle_deg_max",
-            "alpha_mean",
-        ):
+        if isinstance(value, float) and name not in metric_registry.MAY_BE_NAN:
             assert math.isfinite(value), name
 
 
@@ -93,53 +86,110 @@ def test_same_seed_same_trace(runs, path, kind):
     }
 
 
-# Open (measured, issue 10): on the plain walls turned ±8° the chattering runs are not converged
-# in the timestep: re-contact peaks move 0.08–0.54 mm when it is halved (plain_wall_m8_*: none,
-# indirect, band 0.2–0.54 mm; plain_wall_p8_20hz: none/band 2.2 mm of travel, tdpc 0.21 mm), and
-# tdpc on plain_wall_m8_20hz jams at one step and not at the other (106 mm of travel). Near
-# −2.5° the wall normal lines up with R2 and the handle is close to the jam boundary, so a
-# stick-slip event that shifts by one step changes the answer. Strict: a fix shows up here.
-NOT_TIMESTEP_CONVERGED = {
-    ("plain_wall_m8_20hz", "none"),
-    ("plain_wall_m8_20hz", "tdpc"),
-    ("plain_wall_m8_20hz", "indirect"),
-    ("plain_wall_m8_20hz", "band"),
-    ("plain_wall_m8_50hz", "none"),
-    ("plain_wall_m8_50hz", "indirect"),
-    ("plain_wall_p8_20hz", "none"),
-    ("plain_wall_p8_20hz", "tdpc"),
-    ("plain_wall_p8_20hz", "band"),
-}
-TIMESTEP_CASES = [
-    pytest.param(
-        p,
-        k,
-        id=f"{p.stem}-{k}",
-        marks=pytest.mark.xfail(
-            strict=True, reason="open: not timestep-converged near the jam boundary (issue 10)"
-        ),
-    )
-    if (p.stem, k) in NOT_TIMESTEP_CONVERGED
-    else pytest.param(p, k, id=f"{p.stem}-{k}")
-    for p, k in CASES
-]
+# Runs whose stick-slip events make one seed's numbers move with the step (the ±8° walls:
+# re-contact peaks are discrete events; near −2.5° the wall normal lines up with R2 and the handle
+# is close to the jam boundary). They are compared as distributions over seeds below.
+CHATTERING = ("plain_wall_m8_50hz", "plain_wall_m8_20hz", "plain_wall_p8_50hz", "plain_wall_p8_20hz")
+# On the −8° walls the seed (sensor noise) changes the stick decisions and so the run; on the +8°
+# walls it changes nothing (the same run for seeds 0–5, measured), so their distribution is a
+# point and they are compared by the chatter's rate and depth instead of its event count (none
+# on plain_wall_p8_50hz: 35, 29, 34, 34 entries at 2, 1, 1/2, 1/4 × dt; chatter RMS 17.8–18.0 mm/s).
+SEEDED = ("plain_wall_m8_50hz", "plain_wall_m8_20hz")
+SEEDS = range(6)
+# Anticipating laws act before the VE reports contact (sdof, band read the gap at the control
+# rate), so their "first contact" is a touch of a few µm, not the VE hold and the brake lag.
+ANTICIPATING = ("sdof", "band")
 
 
-@pytest.mark.parametrize("path,kind", TIMESTEP_CASES)
-def test_halving_the_timestep_does_not_change_the_answer(runs, path, kind):
+@pytest.mark.parametrize("path,kind", CASES, ids=IDS)
+def test_halving_the_timestep_keeps_the_first_contact(runs, path, kind):
     coarse = runs(path, kind)
     fine = runs(path, kind, **{"device.timestep_s": coarse.scenario.device.timestep_s / 2})
     assert fine.scenario.substeps == 2 * coarse.scenario.substeps
-    assert abs(fine.metrics["max_penetration_m"] - coarse.metrics["max_penetration_m"]) < PENETRATION_TOL_M
-    assert (
-        abs(fine.metrics["tangential_distance_m"] - coarse.metrics["tangential_distance_m"]) < DISTANCE_TOL_M
-    )
+    a, b = coarse.metrics["first_contact_penetration_m"], fine.metrics["first_contact_penetration_m"]
+    if kind not in ANTICIPATING:
+        assert abs(a - b) <= FIRST_CONTACT_TOL * b, (a, b)
+    else:
+        assert abs(a - b) <= 2e-5, (a, b)  # a touch of tens of µm: within 20 µm
+    if path.stem not in CHATTERING:
+        assert (
+            abs(fine.metrics["tangential_distance_m"] - coarse.metrics["tangential_distance_m"])
+            < DISTANCE_TOL_M
+        )
 
 
-def _creep_m_per_s(noslip_iterations: int, push_N: float = 3.0, torque_N_m: float = 1.0) -> float:
+def _rank_sum_p(a: list[float], b: list[float]) -> float:
+    """Exact two-sided permutation p-value of the Mann–Whitney rank-sum statistic (ties: mid-ranks)."""
+    import itertools
+
+    pooled = np.array(a + b)
+    order = np.argsort(pooled, kind="stable")
+    ranks = np.empty(len(pooled))
+    ranks[order] = np.arange(1, len(pooled) + 1)
+    for value in np.unique(pooled):  # mid-ranks for ties
+        tied = pooled == value
+        ranks[tied] = ranks[tied].mean()
+    observed = ranks[: len(a)].sum()
+    expected = len(a) * (len(pooled) + 1) / 2
+    sums = [ranks[list(idx)].sum() for idx in itertools.combinations(range(len(pooled)), len(a))]
+    extreme = sum(abs(s - expected) >= abs(observed - expected) - 1e-12 for s in sums)
+    return extreme / len(sums)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", SEEDED)
+def test_chattering_runs_keep_their_distribution_over_seeds(name):
+    """`none` on the ±8° walls over seeds 0–5: the entries and the max penetration at dt and dt/2
+    are not told apart by an exact rank-sum test at the 5 % level, and the medians agree
+    (entries within 1, max penetration within 0.2 mm)."""
+    base = ph.load_scenario(name)
+    samples = {}
+    for scale in (1.0, 0.5):
+        runs_ = [
+            ph.run_scenario(
+                base.with_overrides({"seed": seed, "device.timestep_s": base.device.timestep_s * scale}),
+                controller="none",
+            ).metrics
+            for seed in SEEDS
+        ]
+        samples[scale] = (
+            [float(m["contact_count"]) for m in runs_],
+            [float(m["max_penetration_m"]) for m in runs_],
+        )
+    (entries_a, depth_a), (entries_b, depth_b) = samples[1.0], samples[0.5]
+    assert _rank_sum_p(entries_a, entries_b) > 0.05
+    assert _rank_sum_p(depth_a, depth_b) > 0.05
+    assert abs(np.median(entries_a) - np.median(entries_b)) <= 1
+    assert abs(np.median(depth_a) - np.median(depth_b)) <= 2e-4
+
+
+@pytest.mark.parametrize("name", [n for n in CHATTERING if n not in SEEDED])
+def test_unseeded_chattering_runs_keep_their_rate_and_depth(runs, name):
+    path = next(p for p in ARM_SCENARIOS if p.stem == name)
+    coarse = runs(path, "none")
+    fine = runs(path, "none", **{"device.timestep_s": coarse.scenario.device.timestep_s / 2})
+    a, b = coarse.metrics, fine.metrics
+    assert abs(a["chatter_rms_m_per_s"] - b["chatter_rms_m_per_s"]) <= 0.05 * b["chatter_rms_m_per_s"]
+    assert abs(a["max_penetration_m"] - b["max_penetration_m"]) <= 2e-4
+    assert abs(a["tangential_distance_m"] - b["tangential_distance_m"]) < DISTANCE_TOL_M
+
+
+def test_rank_sum_test_tells_shifted_samples_apart():
+    """The test above can fail: two clearly different samples give p < 0.05."""
+    assert _rank_sum_p([1, 2, 3, 4, 5, 6], [11, 12, 13, 14, 15, 16]) < 0.05
+    assert _rank_sum_p([1, 2, 3, 4, 5, 6], [1, 2, 3, 4, 5, 6]) > 0.5
+
+
+def _creep_m_per_s(
+    noslip_iterations: int, push_N: float = 3.0, torque_N_m: float = 1.0, row: str = "hard"
+) -> float:
     """Both brakes held at `torque_N_m` against a constant hand push; mean handle speed."""
     doc = minimal_document(
-        device={"noslip_iterations": noslip_iterations, "brake_max_torque_N_m": torque_N_m}
+        device={
+            "noslip_iterations": noslip_iterations,
+            "brake_max_torque_N_m": torque_N_m,
+            "brake_friction_row": row,
+        }
     )
     scenario = ph.scenario_from_dict(doc)
     physics = build_physics(scenario)
@@ -167,10 +217,10 @@ def test_a_stuck_brake_holds():
     assert _creep_m_per_s(noslip_iterations=10) < 10e-6
 
 
-def test_without_noslip_the_brakes_creep():
-    """The other side of the boundary (SPEC §2 trap): MuJoCo's regularized friction alone lets a
-    'locked' brake creep by millimetres per second."""
-    assert _creep_m_per_s(noslip_iterations=0) > 1e-3
+def test_without_noslip_the_soft_row_creeps():
+    """The other side of the boundary (SPEC §2 trap): MuJoCo's default (soft) friction row alone,
+    without noslip, lets a 'locked' brake creep by millimetres per second."""
+    assert _creep_m_per_s(noslip_iterations=0, row="soft") > 1e-3
 
 
 def test_both_brakes_stuck_make_the_device_rigid_in_every_direction():

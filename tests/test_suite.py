@@ -1,6 +1,6 @@
-"""The task suite: leaderboard criteria (hand-made rows on both sides of every boundary), the
-`suite` command end to end on a shortened two-task copy, and the physics battery over every
-suite task under `none`."""
+"""The task suite: the leaderboard (hand-made rows judged by the criteria, shares, failing
+tasks), the `suite` command end to end on a shortened two-task copy, and the physics battery over
+every suite task under `none`. The criteria themselves are tested in tests/test_criteria.py."""
 
 import csv
 import math
@@ -11,14 +11,17 @@ import pytest
 
 import passive_haptic as ph
 from passive_haptic import resources
+from passive_haptic.analysis import criteria
 from passive_haptic.cli.app import main as cli_main
 from passive_haptic.cli.suite import parse_seeds
 from passive_haptic.errors import ScenarioError
-from passive_haptic.studies.leaderboard import CRITERIA, judge, leaderboard
+from passive_haptic.studies.leaderboard import CRITERIA, judge_row, leaderboard
 
 SUITE_DIR = resources.scenarios_dir() / "suite"
 SUITE = sorted(SUITE_DIR.glob("*.toml"))
 MM = 1e-3
+TASK = ph.load_scenario("plain_wall_m8_50hz")  # operator: 0.03 m/s, 5 mm press, 3 N
+BRAKE_WORK_PER_TICK_J = 1e-10  # the issue's bound on one tick's brake work
 
 
 def _row(controller="direct", task="t", seed=0, **metrics):
@@ -28,107 +31,57 @@ def _row(controller="direct", task="t", seed=0, **metrics):
         "controller": controller,
         "error": "",
         "contact_count": 1,
-        "passivity_min_J": 0.5,
-        "max_penetration_m": 1.0 * MM,
-        "steady_penetration_m": 0.5 * MM,
-        "tangential_distance_m": 0.1,
+        "passivity_displayed_min_J": 0.0,
+        "surface_error_rms_m": 0.2 * MM,
+        "surface_error_in_max_m": 0.5 * MM,
+        "surface_error_out_max_m": 0.1 * MM,
+        "first_contact_penetration_m": 0.6 * MM,
+        "chatter_rms_m_per_s": 1e-3,
+        "stall_fraction": 0.0,
+        "travel_fraction": 0.95,
+        "tangential_distance_m": 0.95 * 0.03 * 4.0,
+        "sim_time_s": 4.0,
         "mean_tangential_hand_force_N": 1.0,
     }
     base.update(metrics)
     return base
 
 
-REF = _row("none", max_penetration_m=2.0 * MM, tangential_distance_m=0.1)
+def test_a_row_is_judged_by_the_criteria_on_its_own():
+    assert judge_row(_row(), TASK) == dict.fromkeys(criteria.KEYS, True)
+    assert judge_row(_row(contact_count=3), TASK)["smooth"] is False
+    assert not any(judge_row(_row(error="SimulationError: x"), TASK).values())
+    assert judge_row(_row(contact_count=math.nan), TASK)["smooth"] is False
 
 
-@pytest.mark.parametrize("contacts,smooth", [(2, True), (3, False), (0, True)])
-def test_smooth_means_at_most_two_wall_entries(contacts, smooth):
-    assert judge(_row(contact_count=contacts), REF)["smooth"] is smooth
+def test_csv_strings_are_judged_like_numbers():
+    row = _row(travel_fraction=0.7, tangential_distance_m=0.7 * 0.03 * 4.0)
+    assert judge_row({k: str(v) for k, v in row.items()}, TASK) == judge_row(row, TASK)
+    assert judge_row(row, TASK)["free"] is False
 
 
-@pytest.mark.parametrize("energy,passive", [(0.0, True), (-1e-9, False), (3.0, True)])
-def test_passive_means_passivity_min_not_negative(energy, passive):
-    assert judge(_row(passivity_min_J=energy), REF)["passive"] is passive
-
-
-@pytest.mark.parametrize("p_max_mm,bounded", [(2.3, True), (2.31, False)])
-def test_bounded_max_against_the_reference_is_1_1_times_plus_0_1_mm(p_max_mm, bounded):
-    # reference max 2 mm → bound 1.1 × 2 + 0.1 = 2.3 mm
-    row = _row(max_penetration_m=p_max_mm * MM, steady_penetration_m=0.1 * MM)
-    assert judge(row, REF)["bounded"] is bounded
-
-
-@pytest.mark.parametrize("steady_mm,bounded", [(2.0, True), (2.01, False)])
-def test_bounded_steady_against_the_reference_is_its_max(steady_mm, bounded):
-    row = _row(max_penetration_m=2.0 * MM, steady_penetration_m=steady_mm * MM)
-    assert judge(row, REF)["bounded"] is bounded
-
-
-def test_bounded_needs_both_the_task_bounds_and_the_reference_rule():
-    ref_max = REF["max_penetration_m"]
-    tight = {
-        "*": {"max_penetration_m": {"max": 0.5 * ref_max}},
-        "direct": {"steady_penetration_m": {"max": 0.4 * ref_max}},
-    }
-    assert judge(_row(max_penetration_m=0.5 * ref_max, steady_penetration_m=0.4 * ref_max), REF, tight)[
-        "bounded"
-    ]
-    assert not judge(_row(max_penetration_m=0.51 * ref_max, steady_penetration_m=0.1 * ref_max), REF, tight)[
-        "bounded"
-    ]
-    assert not judge(_row(max_penetration_m=0.1 * ref_max, steady_penetration_m=0.41 * ref_max), REF, tight)[
-        "bounded"
-    ]
-    # A loose CI guard never loosens the wall: deeper than no control fails all the same.
-    loose = {"*": {"max_penetration_m": {"max": 10 * ref_max}, "steady_penetration_m": {"max": 10 * ref_max}}}
-    assert not judge(_row(max_penetration_m=ref_max, steady_penetration_m=1.01 * ref_max), REF, loose)[
-        "bounded"
-    ]
-    # the controller's own table applies to that controller only
-    other = _row("indirect", max_penetration_m=0.1 * ref_max, steady_penetration_m=0.45 * ref_max)
-    assert judge(other, REF, tight)["bounded"]
-
-
-@pytest.mark.parametrize("distance,free", [(0.0901, True), (0.0899, False)])
-def test_free_means_ninety_percent_of_the_uncontrolled_distance(distance, free):
-    assert judge(_row(tangential_distance_m=distance), REF)["free"] is free
-
-
-def test_a_failed_run_or_a_missing_reference_meets_nothing_that_needs_it():
-    assert not any(judge(_row(error="SimulationError: x"), REF).values())
-    alone = judge(_row(), None)
-    assert alone["smooth"] and alone["passive"]
-    assert not alone["bounded"] and not alone["free"]
-    assert not judge(_row(), {**REF, "error": "boom"})["free"]
-    assert not judge(_row(contact_count=math.nan), REF)["smooth"]
-
-
-def test_leaderboard_shares_force_and_failing_tasks_per_controller():
+def test_leaderboard_shares_force_failing_tasks_and_per_task_grid():
     rows = [
-        _row("none", task="a", seed=0),
-        _row("none", task="b", seed=0),
+        _row("none", task="a", seed=0, contact_count=9),
+        _row("none", task="b", seed=0, travel_fraction=0.1, tangential_distance_m=0.1 * 0.12),
         _row("direct", task="a", seed=0, contact_count=5, mean_tangential_hand_force_N=2.0),
-        _row("direct", task="b", seed=0, tangential_distance_m=0.01, mean_tangential_hand_force_N=4.0),
+        _row("direct", task="b", seed=0, passivity_displayed_min_J=-1.0, mean_tangential_hand_force_N=4.0),
         _row("direct", task="b", seed=1, error="boom"),
-    ]  # no reference for seed 1 either
-    board = {b.controller: b for b in leaderboard(rows)}
+        _row("direct", task="b", seed=2),
+    ]
+    board = {b.controller: b for b in leaderboard(rows, {"a": TASK, "b": TASK})}
     assert list(board) == ["none", "direct"]
     d = board["direct"]
-    assert d.runs == 3
-    assert d.shares == pytest.approx({"smooth": 1 / 3, "passive": 2 / 3, "bounded": 2 / 3, "free": 1 / 3})
-    assert d.mean_tangential_hand_force_N == pytest.approx(3.0)  # the failed run is left out
-    assert d.failing_tasks == {"smooth": ["a", "b"], "passive": ["b"], "bounded": ["b"], "free": ["b"]}
-    assert board["none"].shares == {c: 1.0 for c in CRITERIA}
-
-
-def test_leaderboard_matches_references_by_task_and_seed_even_from_csv_strings():
-    rows = [
-        {k: str(v) for k, v in _row("none", seed=s, tangential_distance_m=d).items()}
-        for s, d in ((0, 0.1), (1, 0.2))
-    ]
-    rows.append({k: str(v) for k, v in _row(seed=1, tangential_distance_m=0.15).items()})
-    board = {b.controller: b for b in leaderboard(rows)}
-    assert board["direct"].shares["free"] == 0.0  # 0.15 < 0.9 × 0.2 (seed 1), not × 0.1
+    assert d.runs == 4
+    assert d.shares == pytest.approx(
+        {"smooth": 2 / 4, "passive": 2 / 4, "on_surface": 3 / 4, "free": 3 / 4, "all": 1 / 4}
+    )
+    assert d.mean_tangential_hand_force_N == pytest.approx(7.0 / 3)  # the failed run is left out
+    assert d.failing_tasks == {"smooth": ["a", "b"], "passive": ["b"], "on_surface": ["b"], "free": ["b"]}
+    assert d.per_task == pytest.approx({"a": 0.0, "b": 1 / 3})
+    assert board["none"].shares["all"] == 0.0
+    assert board["none"].failing_tasks["smooth"] == ["a"] and board["none"].failing_tasks["free"] == ["b"]
+    assert set(CRITERIA) == set(criteria.KEYS)
 
 
 @pytest.mark.parametrize(
@@ -158,7 +111,7 @@ def short_suite(tmp_path):
     return folder
 
 
-def test_suite_command_runs_tasks_x_controllers_x_seed_with_none_added(short_suite, tmp_path, capsys):
+def test_suite_command_runs_tasks_x_controllers_x_seed(short_suite, tmp_path, capsys):
     out, plot = tmp_path / "results.csv", tmp_path / "board.png"
     code = cli_main(
         [
@@ -179,13 +132,14 @@ def test_suite_command_runs_tasks_x_controllers_x_seed_with_none_added(short_sui
     assert code == 0
     rows = list(csv.DictReader(out.open()))
     assert sorted((r["task"], r["controller"]) for r in rows) == sorted(
-        (t, c) for t in ("plane_50hz", "disc_convex") for c in ("none", "direct", "indirect_robust")
+        (t, c) for t in ("plane_50hz", "disc_convex") for c in ("direct", "indirect_robust")
     )
     assert {r["seed"] for r in rows} == {"2"} and not any(r["error"] for r in rows)
     printed = capsys.readouterr()
-    board_lines = [ln.split()[0] for ln in printed.out.splitlines()[1:4]]
-    assert board_lines == ["none", "direct", "indirect_robust"]
-    assert "3/6 runs" in printed.err or "6/6 runs" in printed.err  # progress on stderr
+    board_lines = [ln.split()[0] for ln in printed.out.splitlines()[1:3]]
+    assert board_lines == ["direct", "indirect_robust"]
+    assert "all" in printed.out.splitlines()[0].split()
+    assert "4/4" in printed.err  # progress on stderr
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -226,28 +180,6 @@ def test_the_shipped_suite_bounds_penetration_in_common_tables_only():
             assert "none" in named, path.name
 
 
-def test_guard_tables_leave_the_leaderboard_verdicts_unchanged():
-    # A per-controller table without penetration keys must judge every row like the common
-    # table alone, on both sides of each penetration bound the common table sets.
-    guarded = [p for p in SUITE if set(ph.load_scenario(p).expect) - {"*"}]
-    assert guarded
-    for path in guarded:
-        expect = ph.load_scenario(path).expect
-        common = {"*": expect["*"]}
-        bound = expect["*"]["max_penetration_m"]["max"]
-        for kind in set(expect) - {"*"}:
-            for p_max in (0.5 * bound, bound, bound * 1.001):
-                row = _row(kind, max_penetration_m=p_max, steady_penetration_m=0.1 * MM)
-                ref = _row("none", max_penetration_m=p_max)
-                assert judge(row, ref, expect) == judge(row, ref, common), (path.name, kind)
-            with_depth = {**expect, kind: {"max_penetration_m": {"max": 0.5 * bound}}}
-            row = _row(kind, max_penetration_m=0.75 * bound, steady_penetration_m=0.1 * MM)
-            ref = _row("none", max_penetration_m=bound)
-            # the same row fails once a guard table bounds depth: the test could fail
-            assert judge(row, ref, with_depth)["bounded"] is False
-            assert judge(row, ref, expect)["bounded"] is True
-
-
 @pytest.fixture(scope="module")
 def none_runs():
     return {p.stem: ph.run_scenario(ph.load_scenario(p), controller="none") for p in SUITE}
@@ -267,30 +199,9 @@ def test_suite_task_under_none_keeps_the_physics_invariants(none_runs, path):
         assert math.isfinite(result.metrics[name]), name
 
 
-# Measured (`none`, seed 0): the per-tick brake work rises by up to 3.4e-10 J (disc_convex),
-# 6.9e-11 J (hole_concave), 4.0e-8 J (replay_hand) and 1.6e-7 J (square_corners) on some ticks,
-# while the net work stays ≤ 0 (test above). Cause, measured per physics step
-# (docs/brake-work.md): MuJoCo's regularized friction row, not the brake lag's arithmetic:
-# square_corners/replay_hand: brake 1 slipping at −0.03 rad/s while its torque ramps up through
-# the lag, the shaft decelerating (~9 rad/s²) faster than the row's reference deceleration
-# (2/solreffriction timeconst × |θ̇| ≈ 3 rad/s²), so the row pushes along the motion;
-# disc_convex/hole_concave: a stuck brake at its 1 N·m limit holding ~0.16 N·m while creeping
-# 0.4–2 µm/s in the direction of its own force (the noslip residual). The five-bar's remedy
-# (solreffriction 1 ms, solimpfriction 0.9999) changes the arm's plain-wall runs (contacts 21 →
-# 31 under none) and is not applied; marked strict so a fix shows up here.
-PER_TICK_OPEN = {"disc_convex", "hole_concave", "replay_hand", "square_corners"}
-
-
-@pytest.mark.parametrize(
-    "path",
-    [
-        pytest.param(p, marks=pytest.mark.xfail(strict=True, reason="open: per-tick brake work > 0"))
-        if p.stem in PER_TICK_OPEN
-        else p
-        for p in SUITE
-    ],
-    ids=[p.stem for p in SUITE],
-)
+@pytest.mark.parametrize("path", SUITE, ids=[p.stem for p in SUITE])
 def test_suite_task_under_none_brake_power_is_never_positive(none_runs, path):
     energy = none_runs[path.stem].recording["brake_energy_J"]
-    assert np.all(np.diff(energy) <= 1e-12), "brake power must be ≤ 0 at every tick"
+    # With MuJoCo's default friction row this reached +1.6e-7 J (square_corners, docs/brake-work.md);
+    # the hard row (brake_friction_row = "hard") keeps it under the bound on every task.
+    assert np.all(np.diff(energy) <= BRAKE_WORK_PER_TICK_J), "brake power must be ≤ 0 at every tick"

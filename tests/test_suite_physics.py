@@ -1,30 +1,30 @@
-"""The physics battery over the suite: every suite task × every built-in controller keeps the
-brakes' net work ≤ 0 at every tick and raises no MuJoCo warning; the per-tick brake work is
-≤ 1e-12 J except on the four tasks where it is an open finding (docs/brake-work.md), where it
-is bounded by what was measured, so a regression still fails."""
+"""The physics battery over the suites of both devices: every suite task (the arm's, the
+five-bar's with two brakes and P-TER's with four) × every built-in controller keeps the brakes'
+net work ≤ 0 at every tick, the work of any one tick ≤ 1e-10 J, and raises no MuJoCo warning.
+
+With MuJoCo's default friction row the per-tick work reached +1.6e-7 J (square_corners,
+docs/brake-work.md); with the hard row (`[device] brake_friction_row = "hard"`, set for the
+timestep) the largest measured is 7.3e-11 J (P-TER square_corners, tdpc): a stuck brake's
+creep of ~1e-8 rad/s whose sign is the solver's residual, not energy the brakes return."""
 
 import numpy as np
 import pytest
 
 import passive_haptic as ph
-from passive_haptic import environments
+from passive_haptic import resources
 from passive_haptic.control.controllers import BUILTIN
 
-# Measured per-tick maximum of positive brake work (J) over all built-in controllers, seed 0:
-# square_corners 1.6e-7, replay_hand 4.0e-8, disc_convex 3.4e-10, hole_concave 7.0e-11
-# (docs/brake-work.md: MuJoCo's regularized friction on a decelerating shaft and a stuck brake's
-# creep). The bound is about 6x the largest.
-OPEN = {"disc_convex", "hole_concave", "replay_hand", "square_corners"}
-OPEN_BOUND_J = 1e-6
-DISCRETIZATION_J = 1e-12
-# channel × indirect_robust: the pushed-in rule (docs/indirect_robust_corner.md) holds the handle
-# still for the last 1.2 s, a stuck brake's creep: 1.09e-11 J in the last tick, rising linearly
-# (measured, seed 0). Bound ~10x that, for that pair only; every other pair keeps 1e-12 J.
-CREEP_BOUND_J = {("channel", "indirect_robust"): 1e-10}
+BRAKE_WORK_PER_TICK_J = 1e-10
+TASKS = sorted(
+    p
+    for folder in ("suite", "suite_five_bar", "suite_five_bar_pter")
+    for p in (resources.scenarios_dir() / folder).glob("*.toml")
+)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("controller", BUILTIN)
-@pytest.mark.parametrize("task", environments.TASKS)
+@pytest.mark.parametrize("task", TASKS, ids=[f"{p.parent.name}/{p.stem}" for p in TASKS])
 def test_brake_work_and_warnings_over_every_task_and_controller(task, controller):
     result = ph.run_scenario(ph.load_scenario(task), controller=controller)
     assert result.completed
@@ -32,5 +32,4 @@ def test_brake_work_and_warnings_over_every_task_and_controller(task, controller
     assert np.all(energy <= 0.0), "the brakes' net work must never be positive"
     assert all(w.number == 0 for w in result.physics.data.ptr.warning), "MuJoCo warning"
     per_tick = np.diff(np.concatenate([[0.0], energy]))
-    bound = OPEN_BOUND_J if task in OPEN else CREEP_BOUND_J.get((task, controller), DISCRETIZATION_J)
-    assert per_tick.max() <= bound, f"positive brake work {per_tick.max():.3g} J in one tick"
+    assert per_tick.max() <= BRAKE_WORK_PER_TICK_J, f"positive brake work {per_tick.max():.3g} J in one tick"

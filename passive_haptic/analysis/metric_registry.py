@@ -257,6 +257,19 @@ METRICS: tuple[Metric, ...] = (
 BY_NAME = {m.name: m for m in METRICS}
 NAMES = tuple(m.name for m in METRICS)
 PER_BRAKE = tuple(m.name for m in METRICS if m.per_brake)
+# NaN where the definition says so (no such tick, no path along the surface, no contact).
+MAY_BE_NAN = (
+    "approx_angle_deg_min",
+    "approx_angle_deg_max",
+    "alpha_mean",
+    "surface_error_rms_m",
+    "surface_error_out_max_m",
+    "first_contact_speed_m_per_s",
+    "chatter_rms_m_per_s",
+    "stall_fraction",
+    "travel_fraction",
+    "force_error_rms_N",
+)
 
 
 def markdown() -> str:

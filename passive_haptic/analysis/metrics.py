@@ -133,7 +133,7 @@ def display_metrics(rec, scenario, gap, contact, fh_t, distance) -> dict:
     first = int(np.argmax(contact)) if touched else len(t)
     after = np.arange(len(t)) >= first
     window = pressing & after
-    steady = window & (t > (t[first] if touched else np.inf) + SETTLE_S)
+    steady = window & masks.settled(t, rec["penetration_m"])
     if touched:
         episode_end = first + (
             int(np.argmax(~contact[first:])) if (~contact[first:]).any() else len(t) - first

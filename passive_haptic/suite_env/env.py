@@ -73,7 +73,7 @@ from passive_haptic.errors import ScenarioError, SimulationError
 from passive_haptic.scenario import Scenario
 from passive_haptic.sim import setup
 from passive_haptic.sim.recording import COLUMNS, Recording
-from passive_haptic.sim.reference import handle_jacobian, handle_position, quantize
+from passive_haptic.sim.reference import displayed_force, handle_jacobian, handle_position, quantize
 from passive_haptic.sim.runner import DIVERGENCE_SPEED_M_PER_S
 
 _BAD_STATE = (
@@ -207,6 +207,8 @@ class BrakeEnv(dm_env.Environment):
         self._brake_torque = [0.0] * self.n_brakes
         self._passivity = 0.0
         self._observer_force_prev = 0.0
+        self._passivity_displayed = 0.0
+        self._displayed_force_prev = 0.0
         self._brake_energy = 0.0
         self._armed = True
         self._k = 0
@@ -366,9 +368,11 @@ class BrakeEnv(dm_env.Environment):
         passivity_before = self._passivity
         self._passivity += self._observer_force_prev * (vel[0] * n[0] + vel[1] * n[1]) * dt
         self._observer_force_prev = observer_force
+        self._passivity_displayed += self._displayed_force_prev * (vel[0] * n[0] + vel[1] * n[1]) * dt
         hand, J = s["hand"], s["J"]
         data.qfrc_applied[:2] = _mat_t_vec(J, hand)
         lag = run.lag_gain
+        total = [0.0, 0.0]
         for _ in range(scenario.substeps):
             for i in range(m):
                 self._brake_torque[i] += (command[i] - self._brake_torque[i]) * lag
@@ -378,6 +382,9 @@ class BrakeEnv(dm_env.Environment):
                 float(data.qfrc_constraint[0]) * float(data.qvel[0])
                 + float(data.qfrc_constraint[1]) * float(data.qvel[1])
             ) * h
+            total = [total[i] + float(data.qfrc_constraint[i]) for i in range(2)]
+        displayed = displayed_force(J, tuple(v * (1.0 / scenario.substeps) for v in total))
+        self._displayed_force_prev = -(displayed[0] * n[0] + displayed[1] * n[1])
         for w in _BAD_STATE:
             if data.warning[int(w)].number:
                 raise SimulationError(
@@ -410,6 +417,8 @@ class BrakeEnv(dm_env.Environment):
                 "penetration_m": depth_true if depth_true > 0.0 else 0.0,
                 "passivity_J": self._passivity,
                 "brake_energy_J": self._brake_energy,
+                "displayed_force_N": displayed,
+                "passivity_displayed_J": self._passivity_displayed,
             }
             table = self.recording.table
             for name, value in row.items():
