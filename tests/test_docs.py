@@ -112,3 +112,25 @@ def test_units_come_from_the_key_names():
     assert units["control_rate_hz"] == "Hz"
     assert units["K"] == "W·J"
     assert units["normal"] == "—"
+
+
+@pytest.mark.parametrize(
+    "page,module",
+    [
+        ("metrics.md", "passive_haptic.analysis.metric_registry"),
+        ("criteria.md", "passive_haptic.analysis.criteria"),
+    ],
+)
+def test_generated_reference_pages_match_their_modules(page, module):
+    """docs/metrics.md and docs/criteria.md are generated (`python -m MODULE > docs/PAGE`)."""
+    import importlib
+
+    assert (ROOT / "docs" / page).read_text(encoding="utf-8") == importlib.import_module(module).markdown()
+
+
+def test_every_metric_a_run_reports_is_in_the_registry():
+    from passive_haptic.analysis import metric_registry
+
+    result = ph.run_scenario(ph.load_scenario("plain_wall_50hz").with_overrides({"duration_s": 0.2}))
+    reported = set(result.metrics) - {"completed"}
+    assert reported == set(metric_registry.NAMES)

@@ -48,7 +48,7 @@ def test_compare_runs_every_controller_and_writes_one_png(tmp_path, capsys):
     captured = capsys.readouterr()
     header = captured.out.splitlines()[0].split()
     assert header == list(BUILTIN)  # the metrics table, one column per controller
-    assert "max penetration [mm]" in captured.out
+    assert "max_penetration_m [mm]" in captured.out
     for name in BUILTIN:
         assert f"{name}" in captured.err and "done" in captured.err  # progress
     assert _is_png(out)

@@ -19,7 +19,11 @@ v = the mean speed of its reference path along the surface):
   ``surface_error_out_max_m ≤ s`` (pressing window, or the closest approach if the wall is never
   reached), ``first_contact_penetration_m ≤ s``, and a run must have reached the surface at
   all (``surface_error_rms_m`` finite). A law that releases the wall lets the hand reach its
-  reference (δ → d): it fails.
+  reference (δ → d): it fails. Measured consequence: at a 20 Hz virtual environment the hold
+  alone lets the first contact on the paper's wall sink 1.9 mm, so no law that waits for the
+  virtual environment to report contact is on_surface there (at 50 Hz: 0.69 mm); a law that
+  brakes ahead of the surface can be. By design a wall shown up to s early passes like one
+  shown s late; `surface_error_out_max_m` reports how early.
 - **smooth**: ``contact_count ≤ 2`` (one entry, one re-entry allowed); ``chatter_rms_m_per_s ≤
   v / 10`` (normal speed under a tenth of the travel speed: the path stays within 6° of the
   surface; 4 mm/s, the paper's 0.04 m/s / 10, for an operator with no path along the surface);
@@ -174,3 +178,37 @@ def judge(result) -> dict[str, bool]:
       False
     """
     return judge_metrics(result.metrics, result.scenario, result.controller, failed=not result.completed)
+
+
+def markdown() -> str:
+    """The reference page docs/criteria.md: this module's docstring and the default thresholds."""
+    body = (__doc__ or "").strip().splitlines()
+    lines = [
+        "# Criteria: how a run is judged",
+        "",
+        "Generated from `passive_haptic/analysis/criteria.py` by",
+        "`python -m passive_haptic.analysis.criteria > docs/criteria.md`; do not edit by hand (a",
+        "test compares this page with the module). The metrics they read are defined in",
+        "[metrics.md](metrics.md).",
+        "",
+        *body[1:],
+        "",
+        "## Default thresholds (the shipped operator: 5 mm press, 3 N, 0.03 m/s)",
+        "",
+        "| constant | value |",
+        "|---|---|",
+        f"| `SURFACE_SHARE_OF_DEPTH` | {SURFACE_SHARE_OF_DEPTH:g} (s = {SURFACE_SHARE_OF_DEPTH * 5:g} mm) |",
+        f"| `DEFAULT_SURFACE_TOLERANCE_M` | {DEFAULT_SURFACE_TOLERANCE_M:g} m |",
+        f"| `MAX_ENTRIES` | {MAX_ENTRIES} |",
+        f"| `CHATTER_SHARE_OF_SPEED` | {CHATTER_SHARE_OF_SPEED:g} (3 mm/s at 0.03 m/s) |",
+        f"| `DEFAULT_CHATTER_M_PER_S` | {DEFAULT_CHATTER_M_PER_S:g} m/s |",
+        f"| `MAX_STALL_FRACTION` | {MAX_STALL_FRACTION:g} |",
+        f"| `MIN_TRAVEL_FRACTION` | {MIN_TRAVEL_FRACTION:g} |",
+        f"| passive tolerance | F·s = {3.0 * SURFACE_SHARE_OF_DEPTH * 5e-3 * 1e3:g} mJ |",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    print(markdown(), end="")

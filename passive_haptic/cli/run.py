@@ -10,7 +10,8 @@ from passive_haptic.analysis.run_warnings import jam_warning  # noqa: F401
 from passive_haptic.output.files import atomic_path, check_target, write_json
 from passive_haptic.output.signals import check_signals_target, write_signals
 from passive_haptic.sim.runner import run_scenario
-from passive_haptic.output.summary import table
+from passive_haptic.analysis.criteria import judge
+from passive_haptic.output.summary import criteria_line, table
 
 
 def add_parser(sub) -> None:
@@ -76,6 +77,9 @@ def main(args) -> int:
         f"{metrics['sim_time_s']:.3f} s simulated in {metrics['wall_time_s']:.3f} s"
     )
     print(table({result.controller: result.metrics}))
+    verdict = judge(result)
+    print(criteria_line(verdict) + " (docs/criteria.md)")
+    metrics["criteria"] = verdict
     warning = None if reach else run_warnings.jam_warning(scenario, result.metrics)
     if warning:
         print(f"passive-haptic: warning: {warning}", file=sys.stderr)

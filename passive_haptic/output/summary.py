@@ -4,27 +4,31 @@ from __future__ import annotations
 
 import math
 
+from passive_haptic.analysis import metric_registry
 from passive_haptic.analysis.metrics import flatten
 
-UNITS_SCALE = {  # metric: (label, scale) for display
-    "max_penetration_m": ("max penetration [mm]", 1e3),
-    "steady_penetration_m": ("steady penetration [mm]", 1e3),
-    "contact_count": ("contacts", 1),
-    "passivity_min_J": ("passivity min [J]", 1),
-    "passivity_final_J": ("passivity final [J]", 1),
-    "brake_energy_J": ("brake energy [J]", 1),
-    "stick_fraction_brake1": ("stick fraction brake 1", 1),
-    "stick_fraction_brake2": ("stick fraction brake 2", 1),
-    "mean_tangential_hand_force_N": ("mean tangential hand force [N]", 1),
-    "tangential_distance_m": ("tangential distance [m]", 1),
-    "approx_angle_deg_min": ("approx. angle min [deg]", 1),
-    "approx_angle_deg_max": ("approx. angle max [deg]", 1),
-    "alpha_mean": ("alpha mean", 1),
-    "brake_saturation_fraction_brake1": ("saturation fraction brake 1", 1),
-    "brake_saturation_fraction_brake2": ("saturation fraction brake 2", 1),
-    "sim_time_s": ("sim time [s]", 1),
-    "wall_time_s": ("wall time [s]", 1),
-}
+# Display units: lengths in mm, speeds in mm/s, the rest in the registry's unit.
+_DISPLAY = {"m": ("mm", 1e3), "m/s": ("mm/s", 1e3)}
+
+
+def _units_scale() -> dict[str, tuple[str, float]]:
+    """metric (per-brake: `<name>_brake1`, `_brake2`) → (label, scale), from the registry's
+    summary metrics in its order."""
+    out: dict[str, tuple[str, float]] = {}
+    for m in metric_registry.METRICS:
+        if not m.summary:
+            continue
+        unit, scale = _DISPLAY.get(m.unit, (m.unit, 1.0))
+        suffix = "" if unit == "–" else f" [{unit}]"
+        if m.per_brake:
+            for i in (1, 2):
+                out[f"{m.name}_brake{i}"] = (f"{m.name} brake {i}{suffix}", scale)
+        else:
+            out[m.name] = (f"{m.name}{suffix}", scale)
+    return out
+
+
+UNITS_SCALE = _units_scale()
 
 
 def _fmt(value) -> str:
@@ -44,10 +48,10 @@ def _rows(flat: dict[str, dict]) -> dict:
     for key, entry in UNITS_SCALE.items():
         rows[key] = entry
         if key.endswith("_brake2"):
-            stem, label = key[: -len("_brake2")], entry[0][: -len("brake 2")]
+            stem = key[: -len("_brake2")]
             i = 3
             while any(f"{stem}_brake{i}" in values for values in flat.values()):
-                rows[f"{stem}_brake{i}"] = (f"{label}brake {i}", entry[1])
+                rows[f"{stem}_brake{i}"] = (entry[0].replace("brake 2", f"brake {i}"), entry[1])
                 i += 1
     return rows
 
@@ -68,3 +72,8 @@ def table(columns: dict[str, dict]) -> str:
             cells.append(_fmt(v).rjust(col))
         lines.append(label.ljust(width) + "  " + "  ".join(cells))
     return "\n".join(lines)
+
+
+def criteria_line(verdict: dict[str, bool]) -> str:
+    """`criteria: smooth yes, passive no, …, all no` (`passive_haptic.judge`'s verdict)."""
+    return "criteria: " + ", ".join(f"{name} {'yes' if ok else 'no'}" for name, ok in verdict.items())
