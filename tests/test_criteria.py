@@ -141,6 +141,8 @@ def _passing(scenario) -> dict:
         "travel_fraction": 0.95,
         "tangential_distance_m": 0.95 * 0.03 * 4.0,
         "sim_time_s": 4.0,
+        "mean_tangential_hand_force_N": 0.5,
+        "wall_friction_drag_N": 0.0,
     }
 
 
@@ -156,6 +158,7 @@ BOUNDARIES = [
     ("stall_fraction", "smooth", 0.19, 0.21),
     ("passivity_displayed_min_J", "passive", -2.97e-3, -3.03e-3),
     ("travel_fraction", "free", 0.81, 0.79),
+    ("mean_tangential_hand_force_N", "free", 1.49, 1.51),  # F/2 = 1.5 N
 ]
 
 
@@ -194,3 +197,10 @@ def test_no_path_along_the_surface_leaves_travel_and_stall_unjudged():
     metrics = dict(_passing(scenario), travel_fraction=math.nan, stall_fraction=math.nan)
     verdict = criteria.judge_metrics(metrics, scenario)
     assert verdict["free"] and verdict["smooth"]
+
+
+def test_the_walls_own_friction_raises_the_drag_allowance():
+    scenario = ph.load_scenario("plain_wall_m8_50hz")
+    metrics = dict(_passing(scenario), mean_tangential_hand_force_N=2.0)
+    assert not criteria.judge_metrics(metrics, scenario)["free"]
+    assert criteria.judge_metrics(dict(metrics, wall_friction_drag_N=0.6), scenario)["free"]

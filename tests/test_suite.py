@@ -64,8 +64,8 @@ def test_leaderboard_shares_force_failing_tasks_and_per_task_grid():
     rows = [
         _row("none", task="a", seed=0, contact_count=9),
         _row("none", task="b", seed=0, travel_fraction=0.1, tangential_distance_m=0.1 * 0.12),
-        _row("direct", task="a", seed=0, contact_count=5, mean_tangential_hand_force_N=2.0),
-        _row("direct", task="b", seed=0, passivity_displayed_min_J=-1.0, mean_tangential_hand_force_N=4.0),
+        _row("direct", task="a", seed=0, contact_count=5, mean_tangential_hand_force_N=1.2),
+        _row("direct", task="b", seed=0, passivity_displayed_min_J=-1.0, mean_tangential_hand_force_N=1.4),
         _row("direct", task="b", seed=1, error="boom"),
         _row("direct", task="b", seed=2),
     ]
@@ -76,7 +76,7 @@ def test_leaderboard_shares_force_failing_tasks_and_per_task_grid():
     assert d.shares == pytest.approx(
         {"smooth": 2 / 4, "passive": 2 / 4, "on_surface": 3 / 4, "free": 3 / 4, "all": 1 / 4}
     )
-    assert d.mean_tangential_hand_force_N == pytest.approx(7.0 / 3)  # the failed run is left out
+    assert d.mean_tangential_hand_force_N == pytest.approx(1.2)  # the failed run is left out
     assert d.failing_tasks == {"smooth": ["a", "b"], "passive": ["b"], "on_surface": ["b"], "free": ["b"]}
     assert d.per_task == pytest.approx({"a": 0.0, "b": 1 / 3})
     assert board["none"].shares["all"] == 0.0

@@ -35,7 +35,10 @@ v = the mean speed of its reference path along the surface):
   (`brake_energy_J ≤ 0` is a tested invariant); the 1-DOF observer goes negative when force
   approximation turns tangential motion into outward normal motion, which is what this bounds.
 - **free**: ``travel_fraction ≥ 0.8``: the handle covers at least 80 % of the distance its
-  operator's reference covers along the surface (a jam fails; not applicable without a path).
+  operator's reference covers along the surface (a jam fails; not applicable without a path);
+  and ``mean_tangential_hand_force_N ≤ wall_friction_drag_N + F/2``: the hand, whose force is
+  bounded by F, spends at most half of it dragging the handle along beyond what the wall's own
+  friction asks (a law that brakes the slide but lets it creep on fails).
 - **all**: the four together.
 """
 
@@ -55,6 +58,7 @@ CHATTER_SHARE_OF_SPEED = 0.1
 DEFAULT_CHATTER_M_PER_S = 0.004  # the paper's slide speed 0.04 m/s / 10
 MAX_STALL_FRACTION = 0.2
 MIN_TRAVEL_FRACTION = 0.8
+DRAG_SHARE_OF_FORCE = 0.5
 
 
 def thresholds(scenario, reference_speed_m_per_s: float | None = None) -> dict[str, float]:
@@ -67,7 +71,7 @@ def thresholds(scenario, reference_speed_m_per_s: float | None = None) -> dict[s
 
     Returns:
       {name: value}: `surface_m` (s), `passive_J` (F·s), `max_entries`, `chatter_m_per_s`,
-      `max_stall_fraction`, `min_travel_fraction`.
+      `max_stall_fraction`, `min_travel_fraction`, `drag_N` (F/2, above the wall's own).
     """
     op = scenario.operator
     depth = getattr(op, "depth_m", None)
@@ -80,6 +84,7 @@ def thresholds(scenario, reference_speed_m_per_s: float | None = None) -> dict[s
         "chatter_m_per_s": CHATTER_SHARE_OF_SPEED * v if v else DEFAULT_CHATTER_M_PER_S,
         "max_stall_fraction": MAX_STALL_FRACTION,
         "min_travel_fraction": MIN_TRAVEL_FRACTION,
+        "drag_N": DRAG_SHARE_OF_FORCE * op.max_force_N,
     }
 
 
@@ -157,7 +162,12 @@ def judge_metrics(
         "passivity_displayed_min_J", -th["passive_J"], "min"
     )
     travel = _num(metrics, "travel_fraction")
-    free = v is None or travel >= bound("travel_fraction", th["min_travel_fraction"], "min")
+    drag = _num(metrics, "mean_tangential_hand_force_N")
+    wall_drag = _num(metrics, "wall_friction_drag_N")
+    wall_drag = 0.0 if not math.isfinite(wall_drag) else wall_drag
+    free = (v is None or travel >= bound("travel_fraction", th["min_travel_fraction"], "min")) and (
+        drag <= bound("mean_tangential_hand_force_N", wall_drag + th["drag_N"])
+    )
     verdict = {"smooth": smooth, "passive": passive, "on_surface": on_surface, "free": free}
     verdict[ALL] = all(verdict.values())
     return verdict
@@ -204,6 +214,7 @@ def markdown() -> str:
         f"| `DEFAULT_CHATTER_M_PER_S` | {DEFAULT_CHATTER_M_PER_S:g} m/s |",
         f"| `MAX_STALL_FRACTION` | {MAX_STALL_FRACTION:g} |",
         f"| `MIN_TRAVEL_FRACTION` | {MIN_TRAVEL_FRACTION:g} |",
+        f"| `DRAG_SHARE_OF_FORCE` | {DRAG_SHARE_OF_FORCE:g} (1.5 N above the wall's friction for 3 N) |",
         f"| passive tolerance | F·s = {3.0 * SURFACE_SHARE_OF_DEPTH * 5e-3 * 1e3:g} mJ |",
         "",
     ]
