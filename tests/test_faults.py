@@ -114,7 +114,7 @@ class Dividing(Controller):
     name = "test_dividing"
 
     def alpha(self, s):
-        return 1.0 / (FAULT_S - s.t_s) if s.t_s < FAULT_S else 1.0 / 0.0
+        return min(1.0, 1.0 / (FAULT_S - s.t_s)) if s.t_s < FAULT_S else 1.0 / 0.0
 
 
 @pytest.fixture
@@ -405,3 +405,25 @@ def test_runs_in_separate_processes_write_identical_json(tmp_path):
         assert proc.returncode == 0, proc.stderr
         results.append(_without_wall_time(json.loads(target.read_text())))
     assert results[0] == results[1]
+
+
+class _AlphaOutOfRange(ph.Controller):
+    name = "test_alpha_out_of_range"
+
+    def alpha(self, state):
+        return -3.0 if state.t_s > 0.2 else 1.0
+
+
+@pytest.mark.parametrize("name", ["plain_wall_50hz", "five_bar_plain_wall"])
+def test_alpha_outside_0_1_stops_the_run_naming_the_controller_and_time(name):
+    ph.register(_AlphaOutOfRange)
+    try:
+        with pytest.raises(
+            ph.SimulationError,
+            match=r"'test_alpha_out_of_range' returned alpha = -3.0, outside \[0, 1\].*t = 0\.20",
+        ):
+            ph.run_scenario(ph.load_scenario(name), controller="test_alpha_out_of_range")
+    finally:
+        from passive_haptic.control.controllers import registry
+
+        registry.unregister("test_alpha_out_of_range")

@@ -213,6 +213,11 @@ def test_wheel_runs_a_shipped_scenario_by_name_from_an_empty_folder(tmp_path):
         capture_output=True,
     )
     wheel = next(wheels.glob("passive_haptic-*.whl"))
+    import zipfile
+
+    names = zipfile.ZipFile(wheel).namelist()
+    assert "passive_haptic/py.typed" in names  # typed package (PEP 561)
+    assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names), names[-5:]
     env_dir = tmp_path / "env"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(env_dir)], check=True)
     python = env_dir / "bin" / "python"

@@ -261,6 +261,12 @@ def _loop(run: setup.RunSetup, progress, on_chunk, chunk_ticks):
             region, fcx, fcy, t1, t2 = constrain(dfx, dfy, g11, g12, g21, g22, we1, we2, fmx, fmy, threshold)
             st.fc_x, st.fc_y, st.region = fcx, fcy, region
             alpha = alpha_of(st) if own_alpha else 1.0
+            if alpha < 0.0 or alpha > 1.0:  # NaN passes here: the row check names it
+                raise SimulationError(
+                    f"controller '{scenario.controller.kind}' returned alpha = {alpha!r}, outside [0, 1]",
+                    t,
+                    f"tick {k}, region {region}",
+                )
             cmd1, cmd2 = abs(alpha * t1), abs(alpha * t2)
             if cmd1 > tau_max:
                 cmd1 = tau_max

@@ -274,6 +274,12 @@ def _loop(prepared, progress, on_chunk, chunk_ticks):
                 )
             st.fc_x, st.fc_y, st.region = fcx, fcy, region
             alpha = ctrl.alpha(st) if own_alpha else 1.0
+            if alpha < 0.0 or alpha > 1.0:  # NaN passes here: the row check names it
+                raise SimulationError(
+                    f"controller '{scenario.controller.kind}' returned alpha = {alpha!r}, outside [0, 1]",
+                    t,
+                    f"tick {k}, region {region}",
+                )
             for i, ti in enumerate(tau_out):
                 v = abs(alpha * ti)
                 cmd[i] = tau_max if v > tau_max else v
