@@ -1,5 +1,6 @@
 """Wall kinds of passive_haptic.walls: signs, features, forces, validation (issue 11)."""
 
+import copy
 import math
 import pathlib
 
@@ -331,3 +332,24 @@ def test_make_wall_reads_a_scenario_section():
     w = W.make_wall(s.wall)
     assert isinstance(w, W.Plane) and w.update_rate_hz == 50
     assert w.damping_N_s_per_m == 0.0 and w.friction_coefficient == 0.0
+
+
+def test_a_plane_by_its_angle():
+    """`[wall] angle_deg` turns the paper's wall (normal (0, −1)) counter-clockwise: the −8°
+    scenario's hand-computed normal is what the angle gives; normal and angle are exclusive,
+    and an override of one replaces the other."""
+    import math
+
+    import passive_haptic as ph
+
+    tilted = ph.load_scenario("plain_wall_m8_50hz")
+    assert tilted.wall.angle_deg == pytest.approx(-8.0)
+    by_angle = ph.load_scenario("plain_wall_50hz").with_overrides({"wall.angle_deg": -8.0})
+    assert by_angle.wall.normal == pytest.approx(tilted.wall.normal, abs=1e-15)
+    assert by_angle.wall.normal == pytest.approx((math.sin(math.radians(-8)), -math.cos(math.radians(-8))))
+    back = by_angle.with_overrides({"wall.normal": [0.0, -1.0]})
+    assert back.wall.angle_deg == 0.0
+    doc = copy.deepcopy(by_angle.document)
+    doc["wall"]["normal"] = [0.0, -1.0]
+    with pytest.raises(ph.ScenarioError, match="'wall.angle_deg' and 'wall.normal' both set"):
+        ph.scenario_from_dict(doc)

@@ -86,6 +86,10 @@ class Scenario:
                 if not isinstance(node, dict):
                     raise ScenarioError(f"{self.source}: override '{dotted}': '{part}' is not a table")
             node[parts[-1]] = value
+            # A plane's orientation is one thing: overriding one spelling replaces the other.
+            exclusive = {"wall.angle_deg": "normal", "wall.normal": "angle_deg"}
+            if dotted in exclusive and f"wall.{exclusive[dotted]}" not in overrides:
+                doc.get("wall", {}).pop(exclusive[dotted], None)
         return from_dict(doc, self.source)
 
 
@@ -144,11 +148,22 @@ def from_dict(document: Mapping[str, Any], source: str = "<dict>") -> Scenario:
     )
     _check_kind_keys(document.get("wall", {}), "wall", schema.WALL, sections["wall"][1]["kind"], source)
     wall = sections["wall"][1]
+    given = document.get("wall", {})
+    if "angle_deg" in given and "normal" in given:
+        raise ScenarioError(
+            f"{source}: 'wall.angle_deg' and 'wall.normal' both set: give one (the normal is "
+            "computed from the angle as (sin θ, −cos θ))"
+        )
+    if "angle_deg" in given:
+        theta = math.radians(wall["angle_deg"])
+        wall["normal"] = (math.sin(theta), -math.cos(theta))
     nx, ny = wall["normal"]
     norm = math.hypot(nx, ny)
     if norm < 1e-9:
         raise ScenarioError(f"{source}: 'wall.normal' must not be the zero vector")
     wall["normal"] = (nx / norm, ny / norm)
+    if "angle_deg" not in given:
+        wall["angle_deg"] = math.degrees(math.atan2(wall["normal"][0], -wall["normal"][1]))
     expect = _expect(document.get("expect", {}), source)
     device_set = frozenset(document.get("device", {}))
     device_keys, device_values = sections["device"]

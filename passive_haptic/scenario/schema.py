@@ -205,6 +205,17 @@ WALL = (
         applies_to=("plane",),
     ),
     _k(
+        "angle_deg",
+        "float",
+        0.0,
+        doc="The plane turned from the paper's wall (normal (0, −1)) by this angle, counter-clockwise: "
+        "n = (sin θ, −cos θ), computed for you. Set `normal` or `angle_deg`, not both; with `normal` "
+        "set, this holds the angle of that normal.",
+        low=-180.0,
+        high=180.0,
+        applies_to=("plane",),
+    ),
+    _k(
         "stiffness_N_per_m",
         "float",
         1.0e7,
