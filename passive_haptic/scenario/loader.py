@@ -10,6 +10,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import difflib
+import hashlib
 import math
 import pathlib
 import tomllib
@@ -36,6 +37,10 @@ class Scenario:
       document: the raw TOML document, for overrides (sweeps) and re-validation.
       device_keys_set: the [device] keys the document itself sets (the model supplies the rest);
         the device layer edits the model tree for these only.
+      source_sha256: the SHA-256 (hex) of the scenario file's bytes as `load` read them; None
+        for a scenario built from a dict. Overrides keep it: it names the file they started from.
+      overrides: the `with_overrides` values applied since the file, as (dotted key, value)
+        pairs in the order first given (a later value of a key replaces the earlier one).
     """
 
     name: str
@@ -50,6 +55,8 @@ class Scenario:
     source: str
     document: dict
     device_keys_set: frozenset = frozenset()
+    source_sha256: str | None = None
+    overrides: tuple[tuple[str, Any], ...] = ()
 
     @property
     def control_period_s(self) -> float:
@@ -74,6 +81,9 @@ class Scenario:
     def with_overrides(self, overrides: Mapping[str, Any]) -> "Scenario":
         """Returns a new, re-validated scenario with dotted keys replaced.
 
+        The new scenario keeps `source_sha256` and adds `overrides` to its own `overrides`
+        (what `output.provenance` reports).
+
         Args:
           overrides: e.g. {"wall.update_rate_hz": 20, "controller.kind": "direct"}.
         """
@@ -86,7 +96,10 @@ class Scenario:
                 if not isinstance(node, dict):
                     raise ScenarioError(f"{self.source}: override '{dotted}': '{part}' is not a table")
             node[parts[-1]] = value
-        return from_dict(doc, self.source)
+        applied = dict(self.overrides) | {k: copy.deepcopy(v) for k, v in overrides.items()}
+        return dataclasses.replace(
+            from_dict(doc, self.source), source_sha256=self.source_sha256, overrides=tuple(applied.items())
+        )
 
 
 def load(path: str | pathlib.Path) -> Scenario:
@@ -97,7 +110,9 @@ def load(path: str | pathlib.Path) -> Scenario:
     """
     path = resources.resolve_scenario(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        data = path.read_bytes()
+        # Decoded as `read_text` would (universal newlines), from the bytes that are hashed.
+        text = data.decode("utf-8").replace("\r\n", "\n").replace("\r", "\n")
     except FileNotFoundError:
         raise ScenarioError(f"{path}: no such scenario file") from None
     except (IsADirectoryError, PermissionError, UnicodeDecodeError) as err:
@@ -110,7 +125,8 @@ def load(path: str | pathlib.Path) -> Scenario:
             last = len(text.rstrip().splitlines()) or 1
             detail = detail.replace("(at end of document)", f"(at end of document, line {last})")
         raise ScenarioError(f"{path}: malformed TOML: {detail}") from None
-    return from_dict(document, str(path))
+    scenario = from_dict(document, str(path))
+    return dataclasses.replace(scenario, source_sha256=hashlib.sha256(data).hexdigest())
 
 
 def from_dict(document: Mapping[str, Any], source: str = "<dict>") -> Scenario:
