@@ -8,6 +8,7 @@ from passive_haptic.cli import overrides
 from passive_haptic.analysis import run_warnings
 from passive_haptic.analysis.run_warnings import jam_warning  # noqa: F401
 from passive_haptic.output.files import atomic_path, check_target, write_json
+from passive_haptic.output.provenance import provenance
 from passive_haptic.output.signals import check_signals_target, write_signals
 from passive_haptic.sim.runner import run_scenario
 from passive_haptic.analysis.criteria import judge
@@ -22,7 +23,12 @@ def add_parser(sub) -> None:
     )
     p.add_argument("scenario", help="scenario TOML file, or a shipped scenario's name (passive-haptic list)")
     p.add_argument("--controller", metavar="KIND", help="override [controller] kind")
-    p.add_argument("--json", metavar="FILE", help="write the metrics as one JSON object")
+    p.add_argument(
+        "--json",
+        metavar="FILE",
+        help="write the metrics as one JSON object, with the run's provenance (version, git "
+        "commit, MuJoCo, scenario SHA-256, seed, overrides) under `provenance`",
+    )
     p.add_argument("--rrd", metavar="FILE", help="write a Rerun trace of the run (open it with `rerun FILE`)")
     p.add_argument(
         "--connect",
@@ -38,7 +44,8 @@ def add_parser(sub) -> None:
         "--signals",
         metavar="FILE.csv|FILE.parquet",
         help="write every recorded signal, one row per control tick, units in the "
-        "column names (Parquet needs pyarrow)",
+        "column names, the provenance as leading `# key: value` lines (Parquet: file "
+        "metadata; it needs pyarrow)",
     )
     overrides.add_set_argument(p)
     p.add_argument(
@@ -83,10 +90,11 @@ def main(args) -> int:
     warning = None if reach else run_warnings.jam_warning(scenario, result.metrics)
     if warning:
         print(f"passive-haptic: warning: {warning}", file=sys.stderr)
+    origin = provenance(scenario, controller=args.controller)
     if args.json:
-        write_json(args.json, metrics)
+        write_json(args.json, metrics | {"provenance": origin})
     if args.signals:
-        write_signals(args.signals, result.recording)
+        write_signals(args.signals, result.recording, origin)
     if not result.completed:
         print("interrupted: metrics cover the part that ran", file=sys.stderr)
         return 130

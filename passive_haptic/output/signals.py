@@ -7,16 +7,24 @@ signal `handle_pos_m` becomes `handle_pos_x_m`, `handle_pos_y_m`; per-joint sign
 with 17 significant digits (they read back to the same float64); Parquet needs `pyarrow`
 (not a dependency: without it, a Parquet name is bad input before the run). Files appear
 complete under their name or not at all (`output.files.atomic_path`).
+
+The run's provenance (`output.provenance`), when given, heads a CSV file as `# key: value`
+lines (values as JSON) before the column names, and is the key-value metadata of a Parquet
+file (the same keys, values as JSON text). `read_csv` skips those lines; pandas needs
+`comment="#"`.
 """
 
 from __future__ import annotations
 
 import csv
+import itertools
+import json
 import pathlib
 
 import numpy as np
 
 from passive_haptic.errors import ScenarioError
+from passive_haptic.output import provenance as prov_mod
 from passive_haptic.output.files import atomic_path, check_target
 from passive_haptic.sim.recording import COLUMNS, SIGNALS, Recording
 
@@ -74,8 +82,15 @@ def check_signals_target(path: str | pathlib.Path) -> pathlib.Path:
     return path
 
 
-def write_signals(path: str | pathlib.Path, rec: Recording) -> None:
-    """Writes every recorded signal of `rec` to `path` (.csv or .parquet), atomically."""
+def write_signals(path: str | pathlib.Path, rec: Recording, provenance: dict | None = None) -> None:
+    """Writes every recorded signal of `rec` to `path` (.csv or .parquet), atomically.
+
+    Args:
+      path: the file; its suffix chooses the format.
+      rec: the run's recording.
+      provenance: the run's `output.provenance.provenance(...)`, written ahead of the CSV
+        header as `# key: value` lines, or as Parquet key-value metadata.
+    """
     path = check_signals_target(path)
     names = column_names()
     table = rec.table[: rec.n]
@@ -89,9 +104,16 @@ def write_signals(path: str | pathlib.Path, rec: Recording) -> None:
             import pyarrow as pa
             import pyarrow.parquet as pq
 
-            pq.write_table(pa.table({n: table[:, i] for i, n in enumerate(names)}), tmp)
+            columns = pa.table({n: table[:, i] for i, n in enumerate(names)})
+            if provenance:
+                columns = columns.replace_schema_metadata(
+                    {key: json.dumps(value, default=str) for key, value in provenance.items()}
+                )
+            pq.write_table(columns, tmp)
         else:
             with tmp.open("w", newline="", encoding="utf-8") as f:
+                for line in prov_mod.header_lines(provenance or {}):
+                    f.write(line + "\n")
                 writer = csv.writer(f)
                 writer.writerow(names)
                 for row in table:
@@ -99,8 +121,11 @@ def write_signals(path: str | pathlib.Path, rec: Recording) -> None:
 
 
 def read_csv(path: str | pathlib.Path) -> dict[str, np.ndarray]:
-    """A --signals CSV back as {column: values} (for tests and quick looks)."""
+    """A --signals CSV back as {column: values} (for tests and quick looks); the provenance
+    lines at its head are skipped (`output.provenance.read_header` reads them)."""
     with open(path, encoding="utf-8") as f:
-        names = next(csv.reader(f))
-    values = np.atleast_2d(np.loadtxt(path, delimiter=",", skiprows=1, dtype=np.float64))
+        head = sum(1 for _ in itertools.takewhile(lambda line: line.startswith("#"), f))
+    with open(path, encoding="utf-8") as f:
+        names = next(csv.reader(prov_mod.skip_comments(f)))
+    values = np.atleast_2d(np.loadtxt(path, delimiter=",", skiprows=head + 1, dtype=np.float64))
     return {name: values[:, i] for i, name in enumerate(names)}
