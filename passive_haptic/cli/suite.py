@@ -4,7 +4,9 @@
 Runs every task (scenario file in DIR, default the shipped `scenarios/suite`) × controller × seed
 through the sweep machinery (`passive_haptic.studies.sweep`: processes or Dask, a progress bar on
 stderr). Every run is judged on its own by the criteria (`passive_haptic.judge`). Writes one CSV row
-per run (`run, task, seed, controller`, metrics, `error`; atomically) and prints the leaderboard
+per run (`run, task, seed, controller`, metrics, the provenance columns `package_version,
+git_commit, mujoco_version, scenario_sha256, overrides` (`output.provenance`), `error`;
+atomically) and prints the leaderboard
 (`passive_haptic.studies.leaderboard`). Exit 0 when every run succeeded, 1 when any failed,
 2 for bad input (unknown controller, bad --seeds, a folder without tasks), 130 when interrupted.
 """

@@ -3,7 +3,8 @@
 
 Runs the cartesian product of the grid values (any scenario key, dotted) times the controllers,
 in parallel processes (or on a Dask cluster with --scheduler), with a progress bar on stderr.
-Writes one CSV row per run (parameters, metrics, `error`) and a summary plot FILE.png next to it.
+Writes one CSV row per run (parameters, metrics, the provenance columns of
+`output.provenance`, `error`) and a summary plot FILE.png next to it.
 Exit 0 when every run succeeded, 1 when any failed (its row says why), 2 for bad input,
 130 when interrupted (the CSV then holds the runs that finished).
 """

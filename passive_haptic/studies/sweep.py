@@ -7,7 +7,7 @@
 
 Each run is independent and deterministic (a scenario's noise comes from its `seed`), so the
 rows do not depend on the number of workers or on where the runs execute; only `wall_time_s`
-does. Every combination is validated (`Scenario.with_overrides`) before anything runs: a bad
+does (and the provenance columns, `output.provenance`, when workers run other installs). Every combination is validated (`Scenario.with_overrides`) before anything runs: a bad
 key or value is bad input (`ScenarioError`). A run that fails while it runs (e.g. a
 `SimulationError`) records its error in the row's `error` column and the others go on.
 
@@ -41,6 +41,7 @@ from typing import Any, Callable, Iterable, Sequence
 from passive_haptic.errors import ScenarioError
 from passive_haptic.analysis.metrics import EXTRA_METRICS, METRIC_NAMES, PER_BRAKE, flatten
 from passive_haptic.output.files import atomic_path
+from passive_haptic.output.provenance import FIELDS as PROVENANCE_FIELDS, provenance
 from passive_haptic.scenario import Scenario
 
 Progress = Callable[[int, int, int], None]  # (done, total, failed)
@@ -167,21 +168,28 @@ def run_task(task: Task) -> dict:
         result = run_scenario(task.scenario)
     except Exception as err:  # a failed run is data: record it, let the sweep go on
         row["error"] = f"{type(err).__name__}: {err}"
-        return row
+        return _with_provenance(row, task)
     if not result.completed:  # the runner caught Ctrl-C: stop the sweep, not just this run
         raise KeyboardInterrupt
     row.update(flatten(result.metrics))
     row["error"] = ""
-    return row
+    return _with_provenance(row, task)
+
+
+def _with_provenance(row: dict, task: Task) -> dict:
+    """`row` with the run's provenance fields (`output.provenance`) where the row has no such
+    key yet (a `seed` grid value is the seed already); computed where the run ran."""
+    return row | {k: v for k, v in provenance(task.scenario).items() if k not in row}
 
 
 def _error_row(task: Task, err: BaseException) -> dict:
-    return {
+    row = {
         "run": task.index,
         **task.params,
         "controller": task.controller,
         "error": f"{type(err).__name__}: {err}",
     }
+    return _with_provenance(row, task)
 
 
 def run_sweep(
@@ -201,7 +209,8 @@ def run_sweep(
       connect_timeout_s: how long to wait for the Dask scheduler.
 
     Returns:
-      one row per task: `run`, the parameters, `controller`, the flattened metrics, `error`.
+      one row per task: `run`, the parameters, `controller`, the flattened metrics, `error`,
+      and the run's provenance fields (`output.provenance.FIELDS`).
       Interrupted (KeyboardInterrupt): re-raised with `.rows` set to the rows finished so far.
     """
     rows: dict[int, dict] = {}
@@ -290,13 +299,15 @@ def metric_columns(rows: Sequence[dict]) -> list[str]:
     for name in METRIC_NAMES + EXTRA_METRICS:
         ordered += [f"{name}_brake{i}" for i in (1, 2)] if name in PER_BRAKE else [name]
     present = set().union(*(r.keys() for r in rows)) if rows else set()
-    extra = sorted(present - set(ordered) - {"run", "controller", "error"})
+    extra = sorted(present - set(ordered) - {"run", "controller", "error", *PROVENANCE_FIELDS})
     return [c for c in ordered if c in present or not rows] + extra
 
 
 def _text(value) -> str:
     if isinstance(value, (list, tuple)):
         return json.dumps(list(value))
+    if isinstance(value, dict):  # the overrides column
+        return json.dumps(value, default=str)
     if isinstance(value, bool):
         return "true" if value else "false"
     if value is None or (isinstance(value, float) and math.isnan(value)):
@@ -305,10 +316,13 @@ def _text(value) -> str:
 
 
 def write_csv(path, rows: Sequence[dict], param_keys: Sequence[str]) -> None:
-    """Writes the rows atomically: `run`, the parameters, `controller`, metrics, `error`."""
+    """Writes the rows atomically: `run`, the parameters, `controller`, metrics, the provenance
+    fields (`output.provenance.FIELDS`, `seed` only when it is no parameter; `overrides` as a
+    JSON object, `git_commit` empty outside a checkout), `error`."""
     params = list(param_keys)
     metric_cols = [c for c in metric_columns(rows) if c not in params]
-    header = ["run", *params, "controller", *metric_cols, "error"]
+    origin = [c for c in PROVENANCE_FIELDS if c not in params]
+    header = ["run", *params, "controller", *metric_cols, *origin, "error"]
     with atomic_path(path) as tmp:
         with open(tmp, "w", newline="", encoding="utf-8") as f:
             writer = csv.writer(f)
