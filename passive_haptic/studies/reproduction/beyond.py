@@ -97,6 +97,7 @@ def compute(ctx: Context, progress=None, workers: int | None = None) -> dict:
     scenarios = {name: _load(name) for name in scenario_names()}
     tasks: list[sweep.Task] = []
     for name, sc in scenarios.items():
+        ctx.note_scenario(name, sc)
         for t in sweep.expand(sc, {"seed": list(ctx.seeds)}, CONTROLLERS):
             tasks.append(sweep.Task(len(tasks), {"task": name, **t.params}, t.controller, t.scenario))
     for name in SENSOR_SCENARIOS:

@@ -20,6 +20,7 @@ import tempfile
 from typing import Callable
 
 from passive_haptic.errors import ScenarioError
+from passive_haptic.output import provenance
 from passive_haptic.output.files import atomic_path
 from passive_haptic.studies.reproduction import claims as claims_pkg
 from passive_haptic.studies.reproduction import beyond, figures, mechanisms_report, render, series, studies
@@ -38,6 +39,8 @@ class Reproduction:
       figure_data: {figure file name: the data it is drawn from}.
       partial: only some claims were run (`--claims`).
       run_count, sim_time_s: simulation runs made and the simulated time they covered.
+      provenance: `output.provenance.software()` plus `seed` (the noise seeds) and
+        `scenario_sha256` ({scenario name: SHA-256 of its file}, every scenario run).
     """
 
     results: list[ClaimResult]
@@ -46,6 +49,7 @@ class Reproduction:
     partial: bool
     run_count: int
     sim_time_s: float
+    provenance: dict = dataclasses.field(default_factory=dict)
 
     def verdict_counts(self) -> dict[str, int]:
         return {v: sum(r.verdict == v for r in self.results) for v in (REPRODUCED, PARTLY, NOT_REPRODUCED)}
@@ -88,7 +92,11 @@ def compute(numbers: list[int], progress: Callable[[str], None], ctx: Context | 
     data = series.figure_data(ctx, wanted)
     if computed is not None:
         data.update({f"beyond_{k}.png": v for k, v in computed["beyond"]["figures"].items()})
-    return Reproduction(results, computed, data, partial, ctx.run_count, ctx.sim_time_s)
+    origin = provenance.software() | {
+        "seed": list(ctx.seeds),
+        "scenario_sha256": dict(sorted(ctx.scenario_sha256.items())),
+    }
+    return Reproduction(results, computed, data, partial, ctx.run_count, ctx.sim_time_s, origin)
 
 
 def write(rep: Reproduction, out: pathlib.Path, progress: Callable[[str], None]) -> pathlib.Path:
@@ -106,6 +114,7 @@ def write(rep: Reproduction, out: pathlib.Path, progress: Callable[[str], None])
             partial=rep.partial,
             run_count=rep.run_count,
             sim_time_s=rep.sim_time_s,
+            provenance=rep.provenance,
         )
         _replace_dir(tmp_dir, fig_dir)
         with atomic_path(report_path) as tmp:

@@ -124,6 +124,11 @@ class Context:
         self.run_count = 0
         self.sim_time_s = 0.0
         self.wall_time_s = 0.0
+        self.scenario_sha256: dict[str, str | None] = {}  # every scenario file run, for the report
+
+    def note_scenario(self, name: str, scenario: Scenario) -> None:
+        """Records that a run of the report uses scenario `name` (its file's SHA-256)."""
+        self.scenario_sha256.setdefault(name, scenario.source_sha256)
 
     def _key(self, name, controller, overrides):
         overrides = self._normal(name, overrides)
@@ -145,6 +150,7 @@ class Context:
             overrides.setdefault("duration_s", self.duration_s)
             overrides["duration_s"] = min(overrides["duration_s"], self.duration_s)
         scenario = load_shipped(name)
+        self.note_scenario(name, scenario)
         return scenario.with_overrides(overrides) if overrides else scenario
 
     def result(self, name: str, controller: str, overrides: dict | None = None) -> RunResult:

@@ -25,6 +25,7 @@ from passive_haptic.studies.reproduction.criteria import (
     VELOCITY_NOISES,
     FT_NOISES,
 )
+from passive_haptic.studies.reproduction import provenance_report
 from passive_haptic.studies.reproduction.formatting import md_escape, md_table
 from passive_haptic.studies.reproduction.measures import is_smooth
 
@@ -77,8 +78,10 @@ def defaults_sentence() -> str:
     )
 
 
-def _intro_lines(partial: bool, run_count: int, sim_time_s: float) -> list[str]:
-    """The title, the generation note and "How to read it"."""
+def _intro_lines(
+    partial: bool, run_count: int, sim_time_s: float, provenance: dict | None = None
+) -> list[str]:
+    """The title, the generation note, the provenance and "How to read it"."""
     lines = [
         "# Reproduction of the paper, claim by claim",
         "",
@@ -90,6 +93,7 @@ def _intro_lines(partial: bool, run_count: int, sim_time_s: float) -> list[str]:
         "criterion in code; "
         "the tests in `tests/test_claims.py` assert the reproduced ones from fresh short runs.",
         "",
+        *provenance_report.header_lines(provenance),
     ]
     if partial:
         lines += [
@@ -214,10 +218,19 @@ def _claim_lines(results, fig_folder: str) -> list[str]:
 
 
 def render(
-    results, studies, fig_folder: str, partial: bool = False, run_count: int = 0, sim_time_s: float = 0.0
+    results,
+    studies,
+    fig_folder: str,
+    partial: bool = False,
+    run_count: int = 0,
+    sim_time_s: float = 0.0,
+    provenance: dict | None = None,
 ) -> str:
-    """The markdown report, from the claims' results and the studies' data only."""
-    lines = _intro_lines(partial, run_count, sim_time_s)
+    """The markdown report, from the claims' results and the studies' data only.
+
+    `provenance` (`Reproduction.provenance`) goes in the header and a closing section.
+    """
+    lines = _intro_lines(partial, run_count, sim_time_s, provenance)
     if studies is not None:
         lines += _seed_dependence_lines(studies)
     lines += _robustness_lines()
@@ -227,6 +240,7 @@ def render(
         lines += _studies_section(studies, fig_folder)
         lines += extra_sections(studies, fig_folder)
         lines += redundancy.render_section(studies.get("redundancy"))
+    lines += provenance_report.section_lines(provenance)
     return "\n".join(lines).rstrip() + "\n"
 
 
