@@ -4,6 +4,7 @@ import passive_haptic as ph
 scenario = ph.load_scenario("scenarios/plain_wall_50hz.toml")
 result = ph.run_scenario(scenario, controller="direct")
 result.metrics["max_penetration_m"], result.recording["alpha"]
+physics = ph.build_physics(scenario)   # the dm_control Physics as the run compiles it
 """
 
 import os
@@ -15,6 +16,7 @@ from passive_haptic.scenario import Scenario, from_dict as scenario_from_dict, l
 from passive_haptic.sim.runner import RunResult, run_scenario  # noqa: E402
 from passive_haptic.control.controllers import Controller, ControlState, register  # noqa: E402
 from passive_haptic.analysis.criteria import judge  # noqa: E402
+from passive_haptic.device.physics import build_physics  # noqa: E402
 
 __all__ = [
     "Controller",
@@ -23,6 +25,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "SimulationError",
+    "build_physics",
     "load_scenario",
     "judge",
     "register",
