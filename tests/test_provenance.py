@@ -32,6 +32,13 @@ def _sha256(path) -> str:
     return hashlib.sha256(pathlib.Path(path).read_bytes()).hexdigest()
 
 
+def _version() -> str:
+    try:
+        return importlib.metadata.version("passive_haptic")
+    except importlib.metadata.PackageNotFoundError:  # imported from a source tree, not installed
+        return ph.__version__
+
+
 def _head_commit() -> str | None:
     if not HAS_GIT:
         return None
@@ -52,7 +59,7 @@ def test_run_json_has_the_provenance_object(tmp_path):
     assert data["scenario"] == TASK and data["controller"] == "direct" and "max_penetration_m" in data
     p = data["provenance"]
     assert list(p) == list(prov.FIELDS)
-    assert p["package_version"] == importlib.metadata.version("passive_haptic")
+    assert p["package_version"] == _version()
     assert p["mujoco_version"] == mujoco.__version__
     assert p["scenario_sha256"] == _sha256(ph.load_scenario(TASK).source)
     assert p["seed"] == 3
@@ -95,7 +102,7 @@ def test_suite_csv_carries_the_provenance_per_row(tmp_path):
     assert cli_main([*args, "--out", str(out)]) == 0
     (row,) = _rows(out)
     assert list(row)[-1] == "error" and row["error"] == ""
-    assert row["package_version"] == importlib.metadata.version("passive_haptic")
+    assert row["package_version"] == _version()
     assert row["mujoco_version"] == mujoco.__version__
     assert row["git_commit"] == (_head_commit() or "")
     assert row["scenario_sha256"] == _sha256(task_file)
