@@ -8,7 +8,8 @@ import pytest
 
 import passive_haptic as ph
 from passive_haptic.device import kinematics
-from passive_haptic.device.model import HARD_ROW_TIMESTEPS, brake_tendon_ids, build_physics
+from passive_haptic import build_physics
+from passive_haptic.device.model import HARD_ROW_TIMESTEPS, brake_tendon_ids
 
 DEVICES = ("plain_wall_50hz", "five_bar_plain_wall", "five_bar_pter_plain_wall")
 APPROACH_M_PER_S = 0.09  # the first contact's approach speed on the plain wall

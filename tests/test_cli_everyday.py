@@ -132,3 +132,16 @@ def test_signals_bad_name_is_bad_input_and_writes_nothing(tmp_path, capsys, name
     assert code == 2
     assert name.split("/")[0] in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_list_long_prints_whole_descriptions(capsys):
+    from passive_haptic import resources
+    from passive_haptic.cli.app import main as cli_main
+
+    assert cli_main(["list", "--long"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    import tomllib
+
+    for name, path in resources.shipped_scenarios().items():
+        description = " ".join(tomllib.loads(path.read_text(encoding="utf-8")).get("description", "").split())
+        assert description in out, name  # whole, never cut with an ellipsis

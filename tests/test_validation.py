@@ -466,3 +466,14 @@ def test_overrides_are_validated_like_files():
         scenario.with_overrides({"wall.stifness_N_per_m": 1.0})
     with pytest.raises(ph.ScenarioError, match="'seed' must be a 64-bit integer"):
         scenario.with_overrides({"seed": 2**70})
+
+
+def test_a_replay_without_a_file_is_named_as_such():
+    doc = {
+        "name": "t",
+        "duration_s": 0.2,
+        "wall": {},
+        "operator": {"kind": "replay", "start_m": [0.055, 0.215]},
+    }
+    with pytest.raises(ph.ScenarioError, match=r"'operator.file' is missing: a replay operator plays a CSV"):
+        ph.scenario_from_dict(doc)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+import textwrap
 import tomllib
 
 from passive_haptic import resources
@@ -16,6 +18,11 @@ def add_parser(sub) -> None:
         "controllers (for `--controller`) and device models "
         "(for `[device] model`).",
     )
+    p.add_argument(
+        "--long",
+        action="store_true",
+        help="full descriptions, wrapped, and each controller's docstring summary",
+    )
     p.set_defaults(func=main)
 
 
@@ -29,7 +36,15 @@ def main(args) -> int:
             description = tomllib.load(f).get("description", "")
         folder = path.parent.relative_to(root).as_posix()
         shown = "" if folder == "." or "/" in name else folder
-        print(f"  {name:{width}s}{shown:7s} {_short(description, 100 - width)}")
+        if getattr(args, "long", False):
+            print(f"  {name}{'  (' + shown + ')' if shown else ''}")
+            print(
+                textwrap.fill(
+                    " ".join(description.split()), 96, initial_indent="      ", subsequent_indent="      "
+                )
+            )
+        else:
+            print(f"  {name:{width}s}{shown:7s} {_short(description, 100 - width)}")
     print("controllers (--controller KIND):")
     kinds = {
         **{k: "the paper's" for k in registry.PAPER},
@@ -38,6 +53,15 @@ def main(args) -> int:
     }
     for name in registry.names():
         print(f"  {name:30s} {kinds.get(name, 'registered plugin')}")
+        if getattr(args, "long", False):
+            cls = registry.get(name)
+            doc = (cls.__doc__ or sys.modules[cls.__module__].__doc__ or "").strip().split("\n\n")[0]
+            if doc:
+                print(
+                    textwrap.fill(
+                        " ".join(doc.split()), 96, initial_indent="      ", subsequent_indent="      "
+                    )
+                )
     print('models (fme --model NAME; [device] model = "FOLDER/SCENE.xml"):')
     models = resources.models_dir()
     for name, path in resources.shipped_models().items():

@@ -506,6 +506,11 @@ def _check_operator(s: Scenario, wall) -> None:
     """The operator can be built (a replay file parses); its reach is checked before a run."""
     from passive_haptic.environments import hand
 
+    if s.operator.kind == "replay" and not s.operator.file.strip():
+        raise ScenarioError(
+            f"{s.source}: 'operator.file' is missing: a replay operator plays a CSV "
+            "(`t_s, x_m, y_m` or `t_s, fx_N, fy_N`), given relative to the scenario file"
+        )
     try:
         hand.make(s, wall)
     except ValueError as err:
