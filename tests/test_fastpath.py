@@ -1,6 +1,7 @@
-"""The fast control loop (`runner._loop`) against the plain reference (`passive_haptic.sim.reference`):
-the recorded tables must be equal bit for bit, for every built-in controller and a few
-scenarios, as MuJoCo's rollout tests compare `rollout` with a Python loop of `mj_step`."""
+"""The fast tick (`sim/core.py`, what `run_scenario` and `Simulation` run) against the plain
+reference (`passive_haptic.sim.reference`): the recorded tables must be equal bit for bit, for
+every built-in controller and a few scenarios on the arm and both five-bars, as MuJoCo's rollout
+tests compare `rollout` with a Python loop of `mj_step`."""
 
 import numpy as np
 import pytest
@@ -31,6 +32,12 @@ SCENARIOS = {
     "plain_wall_50hz_long_noisy": (
         "plain_wall_50hz.toml",
         {"duration_s": 4.5, "device.velocity_noise_rad_per_s": 0.01, "seed": 5},
+    ),
+    # The closed chain (friction rows read one by one) with two and four brakes.
+    "five_bar": ("five_bar_plain_wall.toml", {"duration_s": 0.6}),
+    "five_bar_pter_noisy": (
+        "five_bar_pter_plain_wall.toml",
+        {"duration_s": 0.6, "device.velocity_noise_rad_per_s": 0.02, "seed": 2},
     ),
 }
 

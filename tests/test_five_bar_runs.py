@@ -11,7 +11,7 @@ import passive_haptic as ph
 from passive_haptic.control.controllers import registry
 from passive_haptic.device import kinematics
 from passive_haptic.errors import ScenarioError
-from passive_haptic.sim import runner_m
+from passive_haptic.sim import runner as runner_m
 
 SCENES = ("five_bar_plain_wall", "five_bar_pter_plain_wall")
 CONTROLLERS = tuple(registry.names())

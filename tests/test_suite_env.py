@@ -23,8 +23,9 @@ class _Mixin(test_utils.EnvironmentTestMixin):
 
     def make_action_sequence(self):
         rng = np.random.default_rng(0)
+        m = self.make_object_under_test().action_spec().shape[0]
         for _ in range(70):  # more than two episodes
-            yield rng.uniform(0.0, 1.0, size=2)
+            yield rng.uniform(0.0, 1.0, size=m)
 
 
 class PlaneEnvContractTest(_Mixin, absltest.TestCase):
@@ -37,6 +38,14 @@ class DiscEnvContractTest(_Mixin, absltest.TestCase):
 
 class ReplayEnvContractTest(_Mixin, absltest.TestCase):
     task = "replay_hand"
+
+
+class FiveBarEnvContractTest(_Mixin, absltest.TestCase):
+    task = "suite_five_bar/plane_50hz"
+
+
+class FiveBarPterEnvContractTest(_Mixin, absltest.TestCase):
+    task = "suite_five_bar_pter/square_corners"
 
 
 def test_tasks_are_the_suite_and_all_tasks_every_shipped_scenario():
@@ -54,7 +63,8 @@ def test_action_spec_is_alpha_per_brake_from_the_physics():
     env = environments.load("plane_50hz", overrides=SHORT)
     spec = env.action_spec()
     env.reset()
-    assert spec.shape == (int(env._model.ntendon),) == (2,)
+    assert spec.shape == (int(env._core.physics.model.ptr.ntendon),) == (2,)
+    assert environments.load("suite_five_bar_pter/plane_50hz", overrides=SHORT).action_spec().shape == (4,)
     assert np.all(spec.minimum == 0.0) and np.all(spec.maximum == 1.0)
 
 
@@ -177,7 +187,16 @@ def test_reward_prefers_a_shallow_passive_follower_to_no_control():
     assert robust.sum() > none.sum()
 
 
-def test_a_device_other_than_the_arm_is_refused_by_name():
-    with pytest.raises(ScenarioError, match="coupled tendon arm only"):
-        environments.load("five_bar_plain_wall")
-    assert "five_bar_plain_wall" not in environments.ALL_TASKS
+@pytest.mark.parametrize("task", ["suite_five_bar/plane_50hz", "suite_five_bar_pter/plane_50hz"])
+@pytest.mark.parametrize("controller", ["none", "direct", "indirect"])
+def test_a_policy_reproduces_the_runner_on_the_five_bars_bit_for_bit(task, controller):
+    """The five-bars run the same tick: a controller as a policy gives the runner's table."""
+    env = environments.load(task, overrides={"duration_s": 0.5})
+    policy = ControllerPolicy(controller, env.scenario)
+    policy.reset()
+    step = env.reset()
+    while not step.last():
+        step = env.step(policy(step.observation))
+    run = ph.run_scenario(env.scenario, controller=controller).recording
+    np.testing.assert_array_equal(env.recording.table[: run.n], run.table[: run.n])
+    assert task in environments.ALL_TASKS and task in environments.FIVE_BAR_TASKS

@@ -1,24 +1,22 @@
 """Virtual environments: what the handle touches (walls) and who holds it (scripted operators).
 
 `load(task, seed=...)` gives a suite task as a `dm_env.Environment` (like
-`dm_control.suite.load`); `TASKS` are the suite's task names, `ALL_TASKS` every shipped scenario
-`load` accepts by name (those on the coupled tendon arm: the environment drives that device).
+`dm_control.suite.load`); `TASKS` are the arm suite's task names, `FIVE_BAR_TASKS` the five-bars'
+copies (`suite_five_bar/…`, `suite_five_bar_pter/…`), `ALL_TASKS` every shipped scenario `load`
+accepts by name, on every device.
 """
-
-import tomllib as _tomllib
 
 from passive_haptic import resources as _resources
 
 TASKS = tuple(sorted(p.stem for p in (_resources.scenarios_dir() / "suite").glob("*.toml")))
-
-
-def _on_the_arm(path) -> bool:
-    with path.open("rb") as f:
-        model = _tomllib.load(f).get("device", {}).get("model", "coupled_tendon_arm/")
-    return str(model).startswith("coupled_tendon_arm/")
-
-
-ALL_TASKS = tuple(sorted(name for name, path in _resources.shipped_scenarios().items() if _on_the_arm(path)))
+FIVE_BAR_TASKS = tuple(
+    sorted(
+        f"{folder}/{p.stem}"
+        for folder in ("suite_five_bar", "suite_five_bar_pter")
+        for p in (_resources.scenarios_dir() / folder).glob("*.toml")
+    )
+)
+ALL_TASKS = tuple(sorted(_resources.shipped_scenarios()))
 
 
 def load(task, seed=None, overrides=None, ticks_per_step=1, **reward):

@@ -67,13 +67,16 @@ class ControllerPolicy:
         self.controller = controller
         self.dt_s = scenario.control_period_s
         self.threshold = scenario.device.stick_threshold_rad_per_s
-        self._state = ControlState(self.dt_s)
+        self._state: ControlState | None = None
 
     def reset(self) -> None:
         self.controller.reset()
 
     def __call__(self, obs: dict) -> np.ndarray:
+        n_brakes = len(obs["shaft_rates_rad_per_s"])
+        if self._state is None or self._state.n_brakes != n_brakes:
+            self._state = ControlState(self.dt_s, n_brakes)
         s = control_state(obs, self.dt_s, self.threshold, self._state)
         self.controller.desired_force(s)  # the runner's order (Fd itself here: checked above)
         a = float(self.controller.alpha(s))
-        return np.array([a, a])
+        return np.full(n_brakes, a)
