@@ -14,6 +14,7 @@ os.environ.setdefault("MUJOCO_GL", "disabled")  # headless: no renderer is used
 from passive_haptic.errors import ScenarioError, SimulationError  # noqa: E402
 from passive_haptic.scenario import Scenario, from_dict as scenario_from_dict, load as load_scenario  # noqa: E402
 from passive_haptic.sim.runner import RunResult, run_scenario  # noqa: E402
+from passive_haptic.sim.simulation import Simulation  # noqa: E402
 from passive_haptic.control.controllers import Controller, ControlState, register  # noqa: E402
 from passive_haptic.analysis.criteria import judge  # noqa: E402
 from passive_haptic.device.physics import build_physics  # noqa: E402
@@ -24,6 +25,7 @@ __all__ = [
     "RunResult",
     "Scenario",
     "ScenarioError",
+    "Simulation",
     "SimulationError",
     "build_physics",
     "load_scenario",

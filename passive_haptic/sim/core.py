@@ -141,7 +141,9 @@ class Core:
         except ValueError as err:
             raise ScenarioError(f"{scenario.source}: 'device.model': {err}") from None
         setup.check_brake_count(self.controller, self.kin.n_brakes, scenario.source)
-        self._ft, self._vel = (None if a is None else a.tolist() for a in setup.sensor_noise(scenario, self.kin.n_brakes))
+        self._ft, self._vel = (
+            None if a is None else a.tolist() for a in setup.sensor_noise(scenario, self.kin.n_brakes)
+        )
         self.wall = walls.make_wall(scenario.wall)
         try:
             d.qpos[:] = self.kin.qpos_at(scenario.operator.start_m)

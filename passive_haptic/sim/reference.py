@@ -217,14 +217,19 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
                 torque[i] = torque[i] + (command[i] - torque[i]) * lag
                 model.tendon_frictionloss[tendons[i]] = torque[i]
             mujoco.mj_step(model, data)
-            energy, base, forces = add_substep_brake_work(model, data, C, brake_of, only_brakes, da, db, energy)
+            energy, base, forces = add_substep_brake_work(
+                model, data, C, brake_of, only_brakes, da, db, energy
+            )
             if base is not None:
                 joint_torque = [joint_torque[0] + base[0], joint_torque[1] + base[1]]
             else:
                 brake_force = [brake_force[i] + forces[i] for i in range(m)]
         if not only_brakes:
             for i in range(m):
-                joint_torque = [joint_torque[0] + C[i][0] * brake_force[i], joint_torque[1] + C[i][1] * brake_force[i]]
+                joint_torque = [
+                    joint_torque[0] + C[i][0] * brake_force[i],
+                    joint_torque[1] + C[i][1] * brake_force[i],
+                ]
         joint_torque = [joint_torque[0] / scenario.substeps, joint_torque[1] / scenario.substeps]
         _, _, *J_true = kin.forward_jacobian(q1, q2)
         displayed = cramer_transpose_solve(J_true, joint_torque)

@@ -119,4 +119,6 @@ class Simulation:
         values["sim_time_s"] = core.recording.n * core.scenario.control_period_s
         values["wall_time_s"] = self._wall_time_s
         values["completed"] = done
-        return RunResult(core.scenario, core.scenario.controller.kind, values, core.recording, done, core.physics)
+        return RunResult(
+            core.scenario, core.scenario.controller.kind, values, core.recording, done, core.physics
+        )
