@@ -18,7 +18,6 @@ no callbacks: it is for comparing, not for running experiments.
 
 from __future__ import annotations
 
-import math
 
 import mujoco
 import numpy as np
