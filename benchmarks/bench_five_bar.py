@@ -1,4 +1,4 @@
-"""Benchmark: the m-brake runner (sim/runner_m.py) on the five-bar against its own bare stepping.
+"""Benchmark: the one tick (sim/core.py) on the five-bar against its own bare stepping.
 
     python benchmarks/bench_five_bar.py [--repeats 3] [--controllers none,direct]
 

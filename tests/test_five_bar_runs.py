@@ -1,4 +1,4 @@
-"""The five-bar runs (m-brake runner, sim/runner_m.py): the physics battery of tests/test_physics.py
+"""The five-bar runs (the one tick, sim/core.py): the physics battery of tests/test_physics.py
 for both shipped scenes and every built-in controller, determinism, timestep convergence, the
 Jacobian the runner uses, and the generic runner against the arm's fast loop."""
 
@@ -11,7 +11,6 @@ import passive_haptic as ph
 from passive_haptic.control.controllers import registry
 from passive_haptic.device import kinematics
 from passive_haptic.errors import ScenarioError
-from passive_haptic.sim import runner as runner_m
 
 SCENES = ("five_bar_plain_wall", "five_bar_pter_plain_wall")
 CONTROLLERS = tuple(registry.names())
@@ -121,27 +120,6 @@ def test_loop_closed_jacobian_matches_mujoco_site_velocity(runs, name):
     assert worst < 2e-3
     x, y, *_ = kin.forward_jacobian(*rec["q_rad"][-1])
     assert np.allclose((x, y), rec["handle_pos_m"][-1], atol=1e-6)
-
-
-@pytest.mark.parametrize("kind", ["none", "direct", "indirect", "sdof"])
-def test_generic_runner_on_the_arm_agrees_with_the_fast_loop(kind):
-    """The m-brake runner, given the arm, reproduces the arm's own loop to rounding."""
-    s = ph.load_scenario("plain_wall_50hz")
-    a = ph.run_scenario(s, controller=kind).recording
-    b = runner_m.run_scenario(s, controller=kind).recording
-    assert np.abs(a["handle_pos_m"] - b["handle_pos_m"]).max() < 1e-12
-    assert np.abs(a["brake_command_N_m"] - b["brake_command_N_m"]).max() < 1e-9
-    assert np.abs(a["brake_energy_J"] - b["brake_energy_J"]).max() < 1e-12
-    cols = [j for j in range(a.table.shape[1]) if j != a.columns["region"]]
-    assert np.allclose(a.table[: a.n, cols], b.table[: b.n, cols], rtol=1e-8, atol=1e-9)
-    # The region code differs only where Fd lies on one brake's reference ray (sdof builds
-    # such forces): the display is exact (Fc = Fd) and one brake unused, which the arm's
-    # fme.constrain calls region II and fme_m region I depending on rounding.
-    other = np.flatnonzero(a["region"] != b["region"])
-    fd, fc = a["controller_desired_force_N"][other], a["control_force_N"][other]
-    assert np.all(np.linalg.norm(fc - fd, axis=1) <= 1e-9 * np.linalg.norm(fd, axis=1))
-    cmd = a["brake_command_N_m"][other]
-    assert np.all(cmd.min(axis=1) <= 1e-12 * cmd.max(axis=1))
 
 
 @pytest.mark.parametrize(

@@ -131,12 +131,9 @@ def test_no_module_is_over_600_lines():
 MAX_FUNCTION_LINES = 120
 # Functions allowed to be longer, each with its reason.
 LONG_FUNCTIONS = {
-    # The 1 kHz hot loop keeps its arithmetic inlined (no calls per tick): splitting it would
-    # cost speed, and the bit-for-bit test against sim/reference.py guards it instead.
-    ("passive_haptic/sim/runner.py", "_loop"),
-    # The m-brake devices' hot loop, inlined the same way (tests/test_five_bar_runs.py checks it
-    # against the arm's loop on the arm).
-    ("passive_haptic/sim/runner_m.py", "_loop"),
+    # The plain reference the fast tick is checked against bit for bit: one loop written out on
+    # purpose, so that it shares no structure with sim/core.py's named steps.
+    ("passive_haptic/sim/reference.py", "run_reference"),
 }
 
 
@@ -161,7 +158,7 @@ def _long_functions(source: str, limit: int = MAX_FUNCTION_LINES) -> dict[str, i
     return out
 
 
-def test_no_function_is_over_120_lines_but_the_hot_loop():
+def test_no_function_is_over_120_lines_but_the_plain_reference():
     long = {
         (str(p.relative_to(ROOT)), name): n
         for p in PACKAGE.rglob("*.py")

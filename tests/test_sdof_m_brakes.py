@@ -46,7 +46,7 @@ def _params():
 
 
 def _fast(Fd, J, C, w, Fh, enabled):
-    """constrain_m over an enabled subset, as runner_m calls it."""
+    """constrain_m over an enabled subset, as sim/core.py calls it."""
     R = fme_m.reference_forces(J, C)
     share = fme_m.subset_share_matrix(C, enabled).tolist()
     tq = np.asarray(J, float).T @ np.asarray(Fh, float)
@@ -215,7 +215,7 @@ def pter_sdof():
 
 
 def test_sdof_on_four_brakes_keeps_brake_energy_nonpositive_per_tick(pter_sdof):
-    """Completed runs raise on any MuJoCo warning (runner_m), so completing is the no-warning
+    """Completed runs raise on any MuJoCo warning (sim/core.py), so completing is the no-warning
     check; the per-tick bound is the five-bar's measured engagement bound."""
     r = pter_sdof
     assert r.completed

@@ -84,7 +84,7 @@ def test_unknown_estimator_names_the_key():
 
 @pytest.mark.parametrize("estimator", ["foaw", "levant"])
 def test_the_m_brake_loop_uses_the_chosen_estimator_on_every_brake(estimator):
-    """The five-bar with four brakes (sim/runner_m.py): the recorded estimate of every brake is
+    """The five-bar with four brakes (sim/core.py): the recorded estimate of every brake is
     the estimator applied to that brake's quantized shaft angle (C q from the recorded base-joint
     angles), primed with the start, as in the arm's loops."""
     scenario = ph.load_scenario("five_bar_pter_plain_wall").with_overrides(

@@ -5,7 +5,10 @@ A device is recognised from the names its compiled model contains (docs/devices.
 
 * ``coupled_tendon_arm``: bodies ``link1``, ``link2`` (a serial 2R arm, q = (j1, j2) = qpos);
 * ``five_bar``: the equality ``closure`` and joints ``elbow1``, ``elbow2`` (a closed five-bar,
-  q = (j1, j2) the base joints, the elbows passive; `passive_haptic.device.five_bar`).
+  q = (j1, j2) the base joints, the elbows passive; `passive_haptic.device.five_bar`);
+* ``serial``: any other model whose only joints are j1 and j2 (no equality): its kinematics come
+  from MuJoCo itself (the `handle` site's position and Jacobian on a scratch `MjData`), so a
+  user's device runs with no code added (docs/devices.md).
 
 Both give, for the base joint angles q, the handle position P(q) and the loop-closed handle
 Jacobian J = ∂P/∂q (2×2) in plain floats (`forward_jacobian`), the coupling C (m × 2) from the
@@ -26,7 +29,7 @@ import numpy as np
 
 from passive_haptic.device import five_bar as five_bar_mod
 
-ARM, FIVE_BAR = "coupled_tendon_arm", "five_bar"
+ARM, FIVE_BAR, SERIAL = "coupled_tendon_arm", "five_bar", "serial"
 BASE_JOINTS = ("j1", "j2")
 
 
@@ -59,9 +62,12 @@ def device_kind(model: mujoco.MjModel) -> str:
         and has(obj.mjOBJ_JOINT, "elbow2")
     ):
         return FIVE_BAR
+    if model.nv == 2 and model.neq == 0:
+        return SERIAL
     raise ValueError(
-        "the device model is neither the coupled tendon arm (bodies 'link1', "
-        "'link2') nor a five-bar (equality 'closure', joints 'elbow1', 'elbow2')"
+        "the device model is neither the coupled tendon arm (bodies 'link1', 'link2'), nor a "
+        "five-bar (equality 'closure', joints 'elbow1', 'elbow2'), nor a serial device whose only "
+        f"joints are j1 and j2 (this model has {model.nv} dofs and {model.neq} equalities)"
     )
 
 
@@ -111,7 +117,57 @@ def for_model(model: mujoco.MjModel) -> Kinematics:
     dadr = tuple(int(model.joint(n).dofadr[0]) for n in BASE_JOINTS)
     if kind == ARM:
         return _arm(model, C, qadr, dadr)
+    if kind == SERIAL:
+        return _serial(model, C, qadr, dadr)
     return _five_bar(model, C, qadr, dadr)
+
+
+def _serial(model, C, qadr, dadr) -> Kinematics:
+    """Any serial device whose only joints are the base joints j1, j2: the handle site's
+    position and Jacobian from MuJoCo (`mj_kinematics`, `mj_jacSite` on a scratch `MjData`),
+    the pose for a handle position by damped Newton steps from the model's reference pose."""
+    scratch = mujoco.MjData(model)
+    site = model.site("handle").id
+    jac = np.zeros((3, model.nv))
+    ia, ib = qadr
+    da, db = dadr
+
+    def fj(q1, q2):
+        scratch.qpos[ia], scratch.qpos[ib] = q1, q2
+        mujoco.mj_kinematics(model, scratch)
+        mujoco.mj_comPos(model, scratch)
+        mujoco.mj_jacSite(model, scratch, jac, None, site)
+        x, y, _ = scratch.site_xpos[site].tolist()
+        return x, y, float(jac[0, da]), float(jac[0, db]), float(jac[1, da]), float(jac[1, db])
+
+    def solve(p):
+        q = np.array([float(model.qpos0[ia]), float(model.qpos0[ib])])
+        for _ in range(100):
+            x, y, j11, j12, j21, j22 = fj(*q)
+            err = np.array([p[0] - x, p[1] - y])
+            if float(np.hypot(*err)) < 1e-12:
+                return q
+            J = np.array([[j11, j12], [j21, j22]])
+            q = q + np.linalg.solve(J.T @ J + 1e-9 * np.eye(2), J.T @ err)
+        x, y, *_ = fj(*q)
+        return q if float(np.hypot(p[0] - x, p[1] - y)) < 1e-9 else None
+
+    def reach_error(p):
+        if solve(p) is None:
+            return (
+                f"position ({p[0]:g}, {p[1]:g}) is out of the device's reach (no pose puts its handle there)"
+            )
+        return None
+
+    def qpos_at(p):
+        q = solve(p)
+        if q is None:
+            raise ValueError(reach_error(p))
+        out = model.qpos0.copy()
+        out[ia], out[ib] = q
+        return out
+
+    return Kinematics(SERIAL, C, qadr, dadr, fj, qpos_at, f"serial device, {C.shape[0]} brakes", reach_error)
 
 
 def _arm(model, C, qadr, dadr) -> Kinematics:

@@ -154,6 +154,8 @@ def model_values(model: mujoco.MjModel) -> dict:
         raise ScenarioError(str(err)) from None
     if kind == kinematics.FIVE_BAR:
         return _five_bar_values(model)
+    if kind == kinematics.SERIAL:
+        return _serial_values(model)
     try:
         geo = DeviceGeometry.from_model(model)
         mass = {name: float(model.body_mass[model.body(name).id]) for name in ("link1", "link2", "handle")}
@@ -170,6 +172,32 @@ def model_values(model: mujoco.MjModel) -> dict:
         "reduction_ratio_1": float(geo.coupling[0, 0]),
         "reduction_ratio_2": float(geo.coupling[1, 0]),
         "brake_armature_kg_m2": armature,
+        "timestep_s": float(model.opt.timestep),
+        "noslip_iterations": int(model.opt.noslip_iterations),
+    }
+
+
+def _serial_values(model: mujoco.MjModel) -> dict:
+    """A serial device's nearest analogues of the arm's keys (for reports): base = joint j1's
+    anchor, link 1 = j1 to j2, link 2 = j2 to the handle site at the reference pose."""
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    a1, a2 = data.xanchor[model.joint("j1").id][:2], data.xanchor[model.joint("j2").id][:2]
+    handle = data.site_xpos[model.site("handle").id][:2]
+    from passive_haptic.device import kinematics
+
+    C = kinematics.brake_coupling(model)
+    bodies = [int(model.jnt_bodyid[model.joint(j).id]) for j in ("j1", "j2")]
+    return {
+        "base_m": (float(a1[0]), float(a1[1])),
+        "link1_length_m": float(np.hypot(*(a2 - a1))),
+        "link2_length_m": float(np.hypot(*(handle - a2))),
+        "link1_mass_kg": float(model.body_mass[bodies[0]]),
+        "link2_mass_kg": float(model.body_mass[bodies[1]]),
+        "handle_mass_kg": float(model.body_mass[int(model.site_bodyid[model.site("handle").id])]),
+        "reduction_ratio_1": float(C[0, 0]),
+        "reduction_ratio_2": float(C[min(1, C.shape[0] - 1), 1]),
+        "brake_armature_kg_m2": float(model.tendon_armature[model.tendon("brake1").id]),
         "timestep_s": float(model.opt.timestep),
         "noslip_iterations": int(model.opt.noslip_iterations),
     }

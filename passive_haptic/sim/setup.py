@@ -1,6 +1,6 @@
-"""Everything a run needs before its first tick, built once and shared by the fast loop
-(`runner`) and the plain reference loop (`reference`), so the two differ only in the arithmetic
-of a tick (which `tests/test_fastpath.py` compares bit for bit).
+"""What a run needs before its first tick, shared by the tick (`sim/core.py`) and the plain
+reference loop (`sim/reference.py`), so the two differ only in the arithmetic of a tick (which
+`tests/test_fastpath.py` compares bit for bit).
 
 Order matters and is fixed here: the controller is made, the device compiled, the noise drawn
 (F/T first, then velocity, from one generator seeded with the scenario's seed), and the device put
@@ -9,55 +9,15 @@ at the operator's start at rest with the brakes released.
 
 from __future__ import annotations
 
-import dataclasses
-from typing import Any
 
-import mujoco
 import numpy as np
 
 from passive_haptic.control.controllers import Controller, registry
 from passive_haptic.control import fme
 from passive_haptic.device import brakes, sensors, velocity
-from passive_haptic.device.model import DeviceGeometry, Physics, build_physics
-from passive_haptic.environments import hand, walls
+from passive_haptic.device.model import DeviceGeometry
 from passive_haptic.errors import ScenarioError
 from passive_haptic.scenario import Scenario
-
-
-@dataclasses.dataclass(frozen=True)
-class RunSetup:
-    """The prepared run.
-
-    Attributes:
-      scenario: the scenario (controller kind as run).
-      controller: the controller instance, reset.
-      physics: a fresh compiled device at the start pose, at rest, brakes released.
-      geometry: base, link lengths and coupling C read from the compiled model.
-      wall: the virtual wall (`environments.walls`).
-      operator: the scripted hand (`environments.hand.make`).
-      quantum_rad: encoder resolution on a brake shaft.
-      filter_gain: the velocity low-pass's per-tick gain β.
-      lag_gain: the brake lag's per-physics-step gain.
-      ft_noise_N: (n_ticks, 2) F/T noise, or None without noise.
-      velocity_noise_rad_per_s: (n_ticks, 2) shaft-rate noise, or None.
-      q0_rad: the start joint angles.
-      rate_estimators: one shaft-rate estimator per brake (`device.velocity`), or None for the
-        default `filtered_difference`, which the loops compute inline with `filter_gain`.
-    """
-
-    scenario: Scenario
-    controller: Controller
-    physics: Physics
-    geometry: DeviceGeometry
-    wall: walls.Wall
-    operator: Any
-    quantum_rad: float
-    filter_gain: float
-    lag_gain: float
-    ft_noise_N: np.ndarray | None
-    velocity_noise_rad_per_s: np.ndarray | None
-    q0_rad: np.ndarray
-    rate_estimators: tuple | None = None
 
 
 def make_controller(scenario: Scenario, kind: str | None = None) -> Controller:
@@ -88,63 +48,10 @@ def check_brake_count(ctrl: Controller, n_brakes: int, source: str) -> None:
         )
 
 
-def is_arm(scenario: Scenario) -> bool:
-    """The scenario's device is the coupled tendon arm (the fast 2-brake loop runs it)."""
-    from passive_haptic.device import kinematics
-    from passive_haptic.device.model import compiled_model
-
-    try:
-        return kinematics.device_kind(compiled_model(scenario)) == kinematics.ARM
-    except ValueError as err:
-        raise ScenarioError(f"{scenario.source}: 'device.model': {err}") from None
-
-
 def initial_joint_angles(scenario: Scenario, geometry: DeviceGeometry) -> np.ndarray:
     """Joint angles putting the handle at operator.start_m, elbow θ2 < 0."""
     return fme.inverse(
         scenario.operator.start_m, geometry.base_m, geometry.link1_m, geometry.link2_m, elbow_sign=-1.0
-    )
-
-
-def prepare(scenario: Scenario, controller: str | None = None) -> RunSetup:
-    """Builds a run's setup.
-
-    Args:
-      scenario: a validated scenario.
-      controller: a controller name overriding `[controller] kind`.
-
-    Raises:
-      ScenarioError: unknown controller, or a device that does not compile.
-    """
-    if controller is not None and controller != scenario.controller.kind:
-        scenario = scenario.with_overrides({"controller.kind": controller})
-    ctrl = make_controller(scenario)
-    check_brake_count(ctrl, 2, scenario.source)
-    physics = build_physics(scenario)
-    m, d = physics.model.ptr, physics.data.ptr
-    geometry = DeviceGeometry.from_model(m)
-    dev = scenario.device
-    ft, vel = sensor_noise(scenario, 2)
-    wall = walls.make_wall(scenario.wall)
-    q0 = initial_joint_angles(scenario, geometry)
-    d.qpos[:] = q0
-    d.qvel[:] = 0.0
-    m.tendon_frictionloss[:] = 0.0
-    mujoco.mj_forward(m, d)
-    return RunSetup(
-        scenario=scenario,
-        controller=ctrl,
-        physics=physics,
-        geometry=geometry,
-        wall=wall,
-        operator=hand.make(scenario, wall),
-        quantum_rad=sensors.quantum_rad(dev.encoder_counts_per_rev),
-        filter_gain=sensors.filter_gain(dev.velocity_filter_hz, scenario.control_period_s),
-        lag_gain=lag_gain(scenario, m.opt.timestep),
-        ft_noise_N=ft,
-        velocity_noise_rad_per_s=vel,
-        q0_rad=q0,
-        rate_estimators=rate_estimators(scenario),
     )
 
 

@@ -46,17 +46,15 @@ class ControlState:
         (`desired_force` may write it). All True when a run starts; the runner never writes it
         again: the setting is *kept* from tick to tick until the controller changes it (a
         controller that disables brakes re-enables them itself). The m-brake runner
-        (`sim/runner_m.py`) honours it: the FME runs over the enabled subset only (a disabled
+        (`sim/core.py`, every device) honours it: the FME runs over the enabled subset only (a disabled
         brake has no allowed sign, its torque and command are exactly 0, and the stuck
         brakes' share of the hand torque is taken over the enabled ones), so with exactly two
-        enabled brakes i, j it is the 2-brake FME of G_ij = J [c_i; c_j]⁻¹. The arm's fast
-        loop (`sim/runner.py`, m = 2) does not read it: on two brakes, disabling one is the
-        same as asking for a force on the other's reference ray, which `desired_force` can
-        return directly.
+        enabled brakes i, j it is the 2-brake FME of G_ij = J [c_i; c_j]⁻¹. Every device runs
+        the same tick, so the arm honours it too (before the third round's one tick, the arm's
+        own loop ignored it).
 
-    The arrays are filled every tick only for a controller whose `reads_device_arrays` is
-    True (the arm's fast loop skips the writes otherwise: nothing else reads them); the m-brake
-    runner always fills them.
+    The arrays are filled every tick, for every controller (`reads_device_arrays` is kept for
+    plugins that declared it; the tick no longer reads it).
     """
 
     __slots__ = (

@@ -79,7 +79,7 @@ reads only signs of Fh, never its magnitude (scaling Fh leaves α and Fc unchang
 test uses the encoder shaft rates G⁻¹ v, not the estimate: with 0.1–0.3 rad/s of velocity noise
 against ω_s = 0.05 rad/s the estimate made the choice random (brake 2 stuck 0.21–0.29 of
 contact on plain_wall_50hz, seeds 0–5, against 0.13–0.19 with encoder rates). With more than
-two brakes (`runner_m`) or `select_brake = false` the law asks for Fd, as before.
+two brakes (`sim/core.py`) or `select_brake = false` the law asks for Fd, as before.
 
 Why "pushed in" (suite `square_corners`): at the corner the hand, heading round it, pulls the
 handle normal into the face it slid on (≈ 3 N along −n, VE normal unchanged). Held still between
