@@ -541,6 +541,10 @@ def _model_values(device_values: dict, device_set: frozenset, source: str) -> di
 
 
 def model_path(model: str) -> pathlib.Path:
-    """The MJCF scene a [device] model key names (relative to the shipped models folder)."""
+    """The MJCF scene a [device] model key names: an absolute path, a path under the shipped
+    models folder, or else a path relative to the working directory (your own device)."""
     path = pathlib.Path(model)
-    return path if path.is_absolute() else resources.models_dir() / path
+    if path.is_absolute():
+        return path
+    shipped = resources.models_dir() / path
+    return shipped if shipped.exists() or not path.exists() else path.resolve()

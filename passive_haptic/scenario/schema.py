@@ -30,7 +30,7 @@ DEVICE = (
         "model",
         "str",
         "coupled_tendon_arm/scene.xml",
-        doc="MJCF scene, relative to `models/` (or an absolute path).",
+        doc="MJCF scene: relative to `models/`, else to the working directory, or absolute.",
     ),
     _k("link1_length_m", "float", FROM_MODEL, doc="Link 1 length (base to elbow).", low=0.01, high=2.0),
     _k("link2_length_m", "float", FROM_MODEL, doc="Link 2 length (elbow to handle).", low=0.01, high=2.0),
