@@ -182,7 +182,9 @@ def test_divergence_check_fires_at_the_first_tick_beyond_the_threshold(monkeypat
     speed = np.hypot(*free.recording["handle_vel_m_per_s"].T)
     first = int(np.argmax(speed > 0.01))
     assert 0 < first < free.recording.n - 1
-    monkeypatch.setattr(runner, "DIVERGENCE_SPEED_M_PER_S", 0.01)
+    from passive_haptic.sim import core
+
+    monkeypatch.setattr(core, "DIVERGENCE_SPEED_M_PER_S", 0.01)
     with pytest.raises(ph.SimulationError, match=r"divergence: handle speed above 0.01 m/s") as info:
         ph.run_scenario(scenario)
     assert info.value.sim_time_s == pytest.approx(free.recording["t_s"][first])

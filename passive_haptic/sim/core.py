@@ -268,10 +268,12 @@ class Core:
         except (ArithmeticError, ValueError) as err:
             if isinstance(err, ScenarioError):
                 raise
+            qpos = self.physics.data.ptr.qpos
+            q1, q2 = (float(qpos[a]) for a in self.kin.qpos_adr)
             raise SimulationError(
                 f"numerical fault in the control loop ({type(err).__name__}: {err})",
                 self.k * self.scenario.control_period_s,
-                f"tick {self.k}",
+                f"tick {self.k}, q = ({q1:.4f}, {q2:.4f}) rad",
             ) from err
         finally:
             self.recording.n = self.k
@@ -366,9 +368,10 @@ class Core:
         jx, jy, _ = self._jac.tolist()
         vx = sum(map(mul, jx, vs))
         vy = sum(map(mul, jy, vs))
-        if vx * vx + vy * vy > DIVERGENCE_SPEED_M_PER_S**2:
+        limit = DIVERGENCE_SPEED_M_PER_S
+        if vx * vx + vy * vy > limit * limit:
             raise SimulationError(
-                f"divergence: handle speed above {DIVERGENCE_SPEED_M_PER_S:g} m/s",
+                f"divergence: handle speed above {limit:g} m/s",
                 t,
                 f"v = ({vx:.3g}, {vy:.3g}) m/s, q = ({q1:.4f}, {q2:.4f})",
             )
