@@ -25,7 +25,6 @@ import passive_haptic as ph
 from passive_haptic import cli
 from passive_haptic.environments import hand
 from passive_haptic.output import files as output
-from passive_haptic.sim import runner
 from passive_haptic.control.controllers import Controller, registry
 from tests.test_validation import document, toml_text
 
