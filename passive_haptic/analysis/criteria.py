@@ -90,15 +90,16 @@ def thresholds(scenario, reference_speed_m_per_s: float | None = None) -> dict[s
 
 def reference_speed(metrics: Mapping[str, Any], scenario) -> float | None:
     """v from a run's metrics: travelled reference distance over the simulated time."""
-    travel = _num(metrics, "tangential_distance_m")
-    fraction = _num(metrics, "travel_fraction")
-    duration = _num(metrics, "sim_time_s")
+    travel = number(metrics, "tangential_distance_m")
+    fraction = number(metrics, "travel_fraction")
+    duration = number(metrics, "sim_time_s")
     if not (math.isfinite(travel) and math.isfinite(fraction) and fraction != 0.0 and duration > 0):
         return None
     return abs(travel / fraction) / duration
 
 
-def _num(metrics: Mapping[str, Any], key: str) -> float:
+def number(metrics: Mapping[str, Any], key: str) -> float:
+    """A metric as a float (a CSV string too); NaN when missing, empty or not a number."""
     value = metrics.get(key)
     if value is None or value == "":
         return math.nan
@@ -143,27 +144,27 @@ def judge_metrics(
         return _tightened(ex, controller, metric, side, default)
 
     def within(metric: str, default: float) -> bool:
-        return _num(metrics, metric) <= bound(metric, default)
+        return number(metrics, metric) <= bound(metric, default)
 
     surface = th["surface_m"]
     on_surface = (
-        math.isfinite(_num(metrics, "surface_error_rms_m"))
+        math.isfinite(number(metrics, "surface_error_rms_m"))
         and within("surface_error_in_max_m", surface)
         and within("surface_error_out_max_m", surface)
         and within("first_contact_penetration_m", surface)
     )
-    stall = _num(metrics, "stall_fraction")
+    stall = number(metrics, "stall_fraction")
     smooth = (
         within("contact_count", th["max_entries"])
         and within("chatter_rms_m_per_s", th["chatter_m_per_s"])
         and (v is None or stall <= bound("stall_fraction", th["max_stall_fraction"]))
     )
-    passive = _num(metrics, "passivity_displayed_min_J") >= bound(
+    passive = number(metrics, "passivity_displayed_min_J") >= bound(
         "passivity_displayed_min_J", -th["passive_J"], "min"
     )
-    travel = _num(metrics, "travel_fraction")
-    drag = _num(metrics, "mean_tangential_hand_force_N")
-    wall_drag = _num(metrics, "wall_friction_drag_N")
+    travel = number(metrics, "travel_fraction")
+    drag = number(metrics, "mean_tangential_hand_force_N")
+    wall_drag = number(metrics, "wall_friction_drag_N")
     wall_drag = 0.0 if not math.isfinite(wall_drag) else wall_drag
     free = (v is None or travel >= bound("travel_fraction", th["min_travel_fraction"], "min")) and (
         drag <= bound("mean_tangential_hand_force_N", wall_drag + th["drag_N"])

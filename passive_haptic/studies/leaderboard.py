@@ -45,15 +45,7 @@ class BoardRow:
 
 
 def _num(row: Mapping | None, key: str) -> float:
-    if row is None:
-        return math.nan
-    value = row.get(key)
-    if value is None or value == "":
-        return math.nan
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        return math.nan
+    return math.nan if row is None else criteria.number(row, key)
 
 
 def _ok(row: Mapping | None) -> bool:
