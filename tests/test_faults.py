@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
+from passive_haptic.control import fme
 from passive_haptic import cli
 from passive_haptic.environments import hand
 from passive_haptic.output import files as output
@@ -428,3 +429,15 @@ def test_alpha_outside_0_1_stops_the_run_naming_the_controller_and_time(name):
         from passive_haptic.control.controllers import registry
 
         registry.unregister("test_alpha_out_of_range")
+
+
+def test_an_encoder_reading_at_a_singular_pose_releases_the_brakes():
+    """Found by the speed benchmark's 16 s run: under `direct` the arm stretches until the
+    encoders read q2 = 0 exactly (t = 7.206 s); G is singular there, and the tick releases every
+    brake for that tick (nothing is displayable) instead of dividing by zero."""
+    scenario = ph.load_scenario("plain_wall_50hz").with_overrides({"duration_s": 7.3})
+    result = ph.run_scenario(scenario, controller="direct")
+    assert result.completed
+    k = int(round(7.206 / scenario.control_period_s))
+    assert result.recording["region"][k] in (fme.REGION_NONE, fme.REGION_ACTIVE)
+    assert np.all(result.recording["control_force_N"][k] == 0.0)

@@ -394,6 +394,9 @@ class Core:
         rx, ry = [0.0] * nb, [0.0] * nb
         vex = vey = 0.0
         det = a11 * a22 - a12 * a21
+        singular = det == 0.0  # an encoder reading exactly at a singular pose
+        if singular:
+            det = 1.0  # no reference forces there: the FME releases every brake (`_fme`)
         for i, c1, c2, p1, p2 in self._col:
             if estimators is None:
                 wi = w[i] = w[i] + beta * ((meas[i] - prev[i]) / dt - w[i])
@@ -406,8 +409,8 @@ class Core:
             G[i], G[nb + i] = g1, g2
             vex += g1 * wi
             vey += g2 * wi
-            rx[i] = (a22 * c1 - a21 * c2) / det
-            ry[i] = (a11 * c2 - a12 * c1) / det
+            rx[i] = 0.0 if singular else (a22 * c1 - a21 * c2) / det
+            ry[i] = 0.0 if singular else (a11 * c2 - a12 * c1) / det
         self.prev = meas
         return qm1, qm2, xm, ym, a11, a12, a21, a22, we, vex, vey, rx, ry
 
@@ -443,7 +446,13 @@ class Core:
         tau_out, ax, ay = [0.0] * nb, [0.0] * nb, [0.0] * nb
         threshold = self.scenario.device.stick_threshold_rad_per_s
         en = st.brake_enabled.tolist()  # ControlState.brake_enabled: the FME over that subset
-        if all(en):
+        if a11 * a22 - a12 * a21 == 0.0:  # singular measured pose: nothing is displayable
+            region, fcx, fcy = (
+                (fme_m.REGION_NONE if dfx == 0.0 and dfy == 0.0 else fme_m.REGION_ACTIVE),
+                0.0,
+                0.0,
+            )
+        elif all(en):
             region, fcx, fcy = fme_m.constrain_m(
                 dfx, dfy, rx, ry, we, self._share, tqx, tqy, threshold, tau_out, ax, ay
             )

@@ -54,9 +54,11 @@ def cramer_transpose_solve(J, b):
 
 
 def reference_forces(J, C):
-    """R_i+ = J⁻ᵀ c_iᵀ for every brake row c_i of C."""
+    """R_i+ = J⁻ᵀ c_iᵀ for every brake row c_i of C (none, all zero, at a singular pose)."""
     j11, j12, j21, j22 = J
     det = j11 * j22 - j12 * j21
+    if det == 0.0:
+        return [0.0] * len(C), [0.0] * len(C)
     return [(j22 * c[0] - j21 * c[1]) / det for c in C], [(j11 * c[1] - j12 * c[0]) / det for c in C]
 
 
@@ -195,10 +197,17 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
         tau = [0.0] * m
         enabled = state.brake_enabled.tolist()
         sub_share = share if all(enabled) else fme_m.subset_share_matrix(kin.coupling, enabled).tolist()
-        region, fcx, fcy = fme_m.constrain_m(
-            dfx, dfy, rx, ry, rates, sub_share, *hand_torque, dev.stick_threshold_rad_per_s, tau,
-            [0.0] * m, [0.0] * m, None if all(enabled) else enabled,
-        )  # fmt: skip
+        if a11 * a22 - a12 * a21 == 0.0:  # singular measured pose: the FME releases every brake
+            region, fcx, fcy = (
+                (fme_m.REGION_NONE if (dfx, dfy) == (0.0, 0.0) else fme_m.REGION_ACTIVE),
+                0.0,
+                0.0,
+            )
+        else:
+            region, fcx, fcy = fme_m.constrain_m(
+                dfx, dfy, rx, ry, rates, sub_share, *hand_torque, dev.stick_threshold_rad_per_s, tau,
+                [0.0] * m, [0.0] * m, None if all(enabled) else enabled,
+            )  # fmt: skip
         state.fc_x, state.fc_y, state.region = fcx, fcy, region
         alpha = ctrl.alpha(state) if own_alpha else 1.0
         command = [min(abs(alpha * tau[i]), dev.brake_max_torque_N_m) for i in range(m)]
