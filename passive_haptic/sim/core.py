@@ -186,6 +186,21 @@ class Core:
         )
         self._friction_rows_are_tendons = not m.dof_frictionloss.any()
         self._subset_shares: dict = {}
+        # Per-tick constants as plain attributes (the scenario's derived values are properties).
+        self._m, self._d = m, self.physics.data.ptr
+        self._dt = scenario.control_period_s
+        self._substeps = scenario.substeps
+        self._inv_substeps = 1.0 / self._substeps
+        self._ticks_per_update = scenario.ticks_per_update
+        self._tau_max = dev.brake_max_torque_N_m
+        self._threshold = dev.stick_threshold_rad_per_s
+        self._bias = tuple(dev.ft_bias_N)
+        self._h = m.opt.timestep
+        self._friction_mv: Any = m.tendon_frictionloss.data
+        self._qfa_mv: Any = self.physics.data.ptr.qfrc_applied.data
+        self._lag_pairs = list(enumerate(self._tendon))
+        self._two_dofs = m.nv == 2
+        self._warnings = [self.physics.data.ptr.warning[int(w)] for w in BAD_STATE_WARNINGS]
         width = self.recording.table.shape[1]
         self._pack, self._row_bytes = struct.Struct(f"{width}d").pack_into, 8 * width
 
@@ -286,14 +301,13 @@ class Core:
     def begin_tick(self) -> None:
         """The tick's first half, up to the passive constraint and FME: sense, estimate, hand,
         F/T, virtual environment, desired force, FME (kept in `self.tick_context`)."""
-        m, d = self.physics.model.ptr, self.physics.data.ptr
-        scenario, k = self.scenario, self.k
-        t = k * scenario.control_period_s
+        m, d, k = self._m, self._d, self.k
+        t = k * self._dt
         q1, q2, x, y, vx, vy, jx, jy, true_rates = self._sense(m, d, t)
         qm1, qm2, xm, ym, a11, a12, a21, a22, we, vex, vey, rx, ry = self._estimate(k, q1, q2)
         fhx, fhy = self.operator.force(t, x, y, vx, vy)
         fmx, fmy = self._ft_reading(k, fhx, fhy)
-        if k % scenario.ticks_per_update == 0:
+        if k % self._ticks_per_update == 0:
             self._environment(xm, ym, vex, vey)
         region, fcx, fcy, dfx, dfy, tau_out = self._fme(
             t, xm, ym, vex, vey, fmx, fmy, we, a11, a12, a21, a22, rx, ry
@@ -307,7 +321,7 @@ class Core:
         """The tick's second half: α (the controller's, or one per brake from `alphas`), the
         commands, the observers, the physics substeps and the recorded row."""
         c = self.tick_context
-        tau_max = self.scenario.device.brake_max_torque_N_m
+        tau_max = self._tau_max
         nx, ny = self.nx, self.ny
         if alphas is None or all(a == alphas[0] for a in alphas):
             alpha = self._alpha(c) if alphas is None else alphas[0]
@@ -320,9 +334,9 @@ class Core:
             cfy = sum(a * ti * r for a, ti, r in zip(alphas, c.tau_out, c.ry))
             observer_force = -(cfx * nx + cfy * ny)
             alpha = sum(alphas) / len(alphas)
-        m, d = self.physics.model.ptr, self.physics.data.ptr
+        m, d = self._m, self._d
         vn = c.vx * nx + c.vy * ny
-        dt = self.scenario.control_period_s
+        dt = self._dt
         self.passivity += self.force_prev * vn * dt
         self.force_prev = observer_force
         self.passivity_disp += self.disp_prev * vn * dt
@@ -353,21 +367,29 @@ class Core:
         return alpha
 
     def _sense(self, m, d, t):
-        """The true state: base joints, handle position and velocity, shaft rates."""
+        """The true state: base joints, handle position and velocity, shaft rates. A device
+        whose only dofs are its two base joints (the arm, a serial device) reads them through
+        its kinematics; a closed chain through MuJoCo's site Jacobian over all dofs."""
         kin = self.kin
         qs, vs = d.qpos.tolist(), d.qvel.tolist()
-        if not all(math.isfinite(v) for v in qs + vs):
+        if not math.isfinite(sum(qs) + sum(vs)) and not all(math.isfinite(v) for v in qs + vs):
             raise SimulationError("non-finite state", t, f"qpos = {qs}, qvel = {vs}")
         ia, ib = kin.qpos_adr
         da, db = kin.dof_adr
         q1, q2, dq1, dq2 = qs[ia], qs[ib], vs[da], vs[db]
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)
-        mujoco.mj_jacSite(m, d, self._jac, None, self._site)
-        x, y, _ = d.site_xpos[self._site].tolist()
-        jx, jy, _ = self._jac.tolist()
-        vx = sum(map(mul, jx, vs))
-        vy = sum(map(mul, jy, vs))
+        if self._two_dofs:
+            x, y, j11, j12, j21, j22 = kin.forward_jacobian(q1, q2)
+            jx, jy = [0.0, 0.0], [0.0, 0.0]
+            jx[da], jx[db], jy[da], jy[db] = j11, j12, j21, j22
+            vx, vy = j11 * dq1 + j12 * dq2, j21 * dq1 + j22 * dq2
+        else:
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            mujoco.mj_jacSite(m, d, self._jac, None, self._site)
+            x, y, _ = d.site_xpos[self._site].tolist()
+            jx, jy, _ = self._jac.tolist()
+            vx = sum(map(mul, jx, vs))
+            vy = sum(map(mul, jy, vs))
         limit = DIVERGENCE_SPEED_M_PER_S
         if vx * vx + vy * vy > limit * limit:
             raise SimulationError(
@@ -380,7 +402,7 @@ class Core:
 
     def _estimate(self, k: int, q1: float, q2: float):
         """Encoders, measured kinematics, shaft-rate estimates, G and the reference forces."""
-        quantum, beta, dt = self._quantum, self._beta, self.scenario.control_period_s
+        quantum, beta, dt = self._quantum, self._beta, self._dt
         meas = [round((c1 * q1 + c2 * q2) / quantum) * quantum for c1, c2 in self._c]
         cp0, cp1 = self._cp
         qm1 = sum(map(mul, cp0, meas))
@@ -415,7 +437,7 @@ class Core:
         return qm1, qm2, xm, ym, a11, a12, a21, a22, we, vex, vey, rx, ry
 
     def _ft_reading(self, k: int, fhx: float, fhy: float) -> tuple[float, float]:
-        bias_x, bias_y = self.scenario.device.ft_bias_N
+        bias_x, bias_y = self._bias
         fmx, fmy = fhx + bias_x, fhy + bias_y
         if self._ft is not None:
             e1, e2 = self._ft[k]
@@ -444,7 +466,7 @@ class Core:
         tqx, tqy = a11 * fmx + a21 * fmy, a12 * fmx + a22 * fmy
         nb = self.nb
         tau_out, ax, ay = [0.0] * nb, [0.0] * nb, [0.0] * nb
-        threshold = self.scenario.device.stick_threshold_rad_per_s
+        threshold = self._threshold
         en = st.brake_enabled.tolist()  # ControlState.brake_enabled: the FME over that subset
         if a11 * a22 - a12 * a21 == 0.0:  # singular measured pose: nothing is displayable
             region, fcx, fcy = (
@@ -470,39 +492,41 @@ class Core:
     def _physics(self, m, d, t, q1, q2, jx, jy, fhx, fhy, cmd):
         """The tick's physics substeps (hand force held, brake lag per step); returns the
         displayed force, J⁻ᵀ Cᵀ τ of the tick's mean brake friction-row forces τ."""
-        qfa = d.qfrc_applied
+        qfa = self._qfa_mv
         for r, a in enumerate(jx):
             qfa[r] = a * fhx + jy[r] * fhy
-        h, gain, tau, friction = m.opt.timestep, self._gain, self.tau, m.tendon_frictionloss
-        kin = self.kin
-        da, db = kin.dof_adr
-        substeps = self.scenario.substeps
+        h, gain, tau, friction = self._h, self._gain, self.tau, self._friction_mv
+        da, db = self.kin.dof_adr
+        substeps = self._substeps
         brake_force = [0.0] * self.nb
         jt1 = jt2 = 0.0
         energy = self.energy
+        step, qvel, qfc = mujoco.mj_step, d.qvel, d.qfrc_constraint
+        rows_only = self._brake_rows_only
+        pairs = self._lag_pairs
         for _ in range(substeps):
-            for i, ti in enumerate(self._tendon):
+            for i, ti in pairs:
                 v = tau[i] = tau[i] + (cmd[i] - tau[i]) * gain
                 friction[ti] = v
-            mujoco.mj_step(m, d)
-            u = d.qvel.tolist()
-            if self._brake_rows_only:  # the generalized force is the brakes' alone
-                f = d.qfrc_constraint.tolist()
+            step(m, d)
+            u = qvel.tolist()
+            if rows_only:  # the generalized force is the brakes' alone
+                f = qfc.tolist()
                 energy += sum(map(mul, f, u)) * h
                 jt1 += f[da]
                 jt2 += f[db]
             else:
                 energy = self._scan_brake_rows(d, u, h, energy, brake_force)
         self.energy = energy
-        if not self._brake_rows_only:
+        if not rows_only:
             for i, c1, c2, _, _ in self._col:
                 jt1 += c1 * brake_force[i]
                 jt2 += c2 * brake_force[i]
         jt1, jt2 = jt1 / substeps, jt2 / substeps
-        _, _, b11, b12, b21, b22 = kin.forward_jacobian(q1, q2)
+        _, _, b11, b12, b21, b22 = self.kin.forward_jacobian(q1, q2)
         det = b11 * b22 - b12 * b21
-        for w in BAD_STATE_WARNINGS:
-            if d.warning[int(w)].number:
+        for w in self._warnings:
+            if w.number:
                 raise SimulationError(
                     f"MuJoCo warning {warning_names(d)} (bad state, simulation reset)",
                     t,

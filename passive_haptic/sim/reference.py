@@ -63,8 +63,15 @@ def reference_forces(J, C):
 
 
 def true_state(model, data, kin, site, jac):
-    """(q1, q2, x, y, vx, vy, Jsite rows) from MuJoCo at this tick's state."""
+    """(q1, q2, x, y, vx, vy, Jsite rows) at this tick's state: through the device's kinematics
+    when the base joints are its only dofs, else from MuJoCo's site Jacobian over all dofs."""
     q, v = data.qpos.tolist(), data.qvel.tolist()
+    if model.nv == 2:
+        (ia, ib), (da, db) = kin.qpos_adr, kin.dof_adr
+        x, y, j11, j12, j21, j22 = kin.forward_jacobian(q[ia], q[ib])
+        jx, jy = [0.0, 0.0], [0.0, 0.0]
+        jx[da], jx[db], jy[da], jy[db] = j11, j12, j21, j22
+        return q[ia], q[ib], x, y, j11 * v[da] + j12 * v[db], j21 * v[da] + j22 * v[db], jx, jy
     mujoco.mj_kinematics(model, data)
     mujoco.mj_comPos(model, data)
     mujoco.mj_jacSite(model, data, jac, None, site)
