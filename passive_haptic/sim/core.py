@@ -36,7 +36,7 @@ from typing import Any, NamedTuple
 import mujoco
 import numpy as np
 
-from passive_haptic.control import fme_m
+from passive_haptic.control import fme, fme_m
 from passive_haptic.control.controllers import ControlState, Controller
 from passive_haptic.device import kinematics, sensors
 from passive_haptic.device.model import Physics, build_physics
@@ -474,6 +474,12 @@ class Core:
                 0.0,
                 0.0,
             )
+        elif nb == 2 and en[0] and en[1]:  # two brakes: the paper's form (control/fme.py)
+            G = self._G_mv  # row-major (2, 2): g11, g12, g21, g22
+            region, fcx, fcy, t1, t2 = fme.constrain(
+                dfx, dfy, G[0], G[1], G[2], G[3], we[0], we[1], fmx, fmy, threshold
+            )
+            tau_out[0], tau_out[1] = t1, t2
         elif all(en):
             region, fcx, fcy = fme_m.constrain_m(
                 dfx, dfy, rx, ry, we, self._share, tqx, tqy, threshold, tau_out, ax, ay

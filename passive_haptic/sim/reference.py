@@ -9,10 +9,10 @@ own rollout tests do for `rollout`.
 
 "Same math" is meant literally: floating-point addition is not associative, so every sum here
 adds its terms in the order the core does (left to right, starting from 0 where the core uses
-`sum`). Both call the same passive constraint and FME (`control.fme_m.constrain_m`, itself tested
-against the plain numpy form `fme_m.approximate` and, for two brakes, the paper's form in
-`control.fme`), the same device kinematics and the same MuJoCo functions; everything around them
-is written twice. The reference does not detect faults (NaN, divergence, MuJoCo warnings) and has
+`sum`). Both call the same passive constraint and FME (the paper's two-brake form
+`control.fme.constrain` when two brakes are enabled, `control.fme_m.constrain_m` otherwise, each
+tested against its plain numpy form), the same device kinematics and the same MuJoCo functions;
+everything around them is written twice. The reference does not detect faults (NaN, divergence, MuJoCo warnings) and has
 no callbacks: it is for comparing, not for running experiments.
 """
 
@@ -22,7 +22,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from passive_haptic.control import fme_m
+from passive_haptic.control import fme, fme_m
 from passive_haptic.control.controllers import ControlState, Controller
 from passive_haptic.device import kinematics, sensors
 from passive_haptic.device.model import brake_tendon_ids, build_physics
@@ -209,6 +209,10 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
                 (fme_m.REGION_NONE if (dfx, dfy) == (0.0, 0.0) else fme_m.REGION_ACTIVE),
                 0.0,
                 0.0,
+            )
+        elif m == 2 and all(enabled):  # two brakes: the paper's form
+            region, fcx, fcy, *tau = fme.constrain(
+                dfx, dfy, G[0][0], G[0][1], G[1][0], G[1][1], *rates, *fm, dev.stick_threshold_rad_per_s
             )
         else:
             region, fcx, fcy = fme_m.constrain_m(
