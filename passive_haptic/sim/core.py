@@ -164,7 +164,7 @@ class Core:
         C = kin.coupling
         self.nb = nb
         self._c = C.tolist()
-        cp = np.linalg.pinv(C).tolist()  # C⁺ (C⁻¹ for m = 2)
+        cp = (np.linalg.inv(C) if C.shape[0] == 2 else np.linalg.pinv(C)).tolist()  # C⁻¹ for m = 2, else C⁺
         self._cp = cp
         self._col = [(i, ci[0], ci[1], cp[0][i], cp[1][i]) for i, ci in enumerate(self._c)]
         self._share = fme_m.share_matrix(C).tolist()

@@ -127,7 +127,7 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
     operator = hand.make(scenario, wall)
     dev, dt, n_ticks = scenario.device, scenario.control_period_s, scenario.n_ticks
     C = kin.coupling.tolist()
-    C_plus = np.linalg.pinv(kin.coupling).tolist()
+    C_plus = (np.linalg.inv(kin.coupling) if m == 2 else np.linalg.pinv(kin.coupling)).tolist()
     quantum = sensors.quantum_rad(dev.encoder_counts_per_rev)
     beta = sensors.filter_gain(dev.velocity_filter_hz, dt)
     lag = setup.lag_gain(scenario, model.opt.timestep)
