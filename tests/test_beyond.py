@@ -3,7 +3,8 @@
 - the shipped ±8° plain walls are the robustness variants the claims use (same geometry);
 - the slide-geometry analysis: brake 2's shaft nearly stops (and reverses) on a slide along a
   wall turned −8°, never on one turned +8° (both sides of the goal's 0.2);
-- the goal margins of `beyond.gap_rows` are negative exactly for the goals a run misses;
+- the criteria's margins (`beyond.criterion_margins`) are negative exactly where the judge
+  fails a run, and `beyond.gap_rows` reports those bounds only;
 - the mechanisms section computes and renders from short runs (no run in `render`).
 """
 
@@ -60,43 +61,69 @@ def test_ideal_slide_rates_scale_with_the_slide_speed():
     np.testing.assert_allclose(b, 2 * a, rtol=1e-12)
 
 
-def _row(task, seed, controller, **m):
-    base = {
-        "task": task,
-        "seed": seed,
-        "controller": controller,
-        "error": "",
-        "contact_count": 1,
-        "passivity_min_J": 0.0,
-        "max_penetration_m": 1e-3,
-        "steady_penetration_m": 5e-4,
-        "tangential_distance_m": 0.1,
-        "mean_tangential_hand_force_N": 0.5,
-        "stick_fraction_brake2": 0.1,
-    }
-    return {**base, **m}
+# A run that meets every criterion on plain_wall_50hz (direct_impedance's seed-0 figures).
+GOOD = {
+    "controller": "direct_impedance",
+    "error": "",
+    "contact_count": 1,
+    "chatter_rms_m_per_s": 4e-4,
+    "stall_fraction": 0.0,
+    "passivity_displayed_min_J": -1.6e-4,
+    "surface_error_rms_m": 5e-4,
+    "surface_error_in_max_m": 6.4e-4,
+    "surface_error_out_max_m": 0.0,
+    "first_contact_penetration_m": 9.3e-4,
+    "travel_fraction": 0.96,
+    "tangential_distance_m": 0.115,
+    "sim_time_s": 4.0,
+}
+# One bound missed per case: (criterion, metric changes).
+MISSES = (
+    ("smooth", {"contact_count": 3}),
+    ("smooth", {"chatter_rms_m_per_s": 0.01}),
+    ("smooth", {"stall_fraction": 0.5}),
+    ("passive", {"passivity_displayed_min_J": -0.01}),
+    ("on_surface", {"surface_error_in_max_m": 1.5e-3}),
+    ("on_surface", {"surface_error_out_max_m": 1.5e-3}),
+    ("on_surface", {"first_contact_penetration_m": 1.9e-3}),
+    ("on_surface", {"surface_error_rms_m": float("nan")}),
+    ("free", {"travel_fraction": 0.5, "tangential_distance_m": 0.06}),
+)
 
 
-def test_gap_rows_report_only_missed_goals_with_their_margin():
-    rows = [
-        _row("plain_wall_50hz", 0, "none", max_penetration_m=1.4e-3),
-        _row("plain_wall_50hz", 0, "direct_impedance"),
-        _row(
-            "plain_wall_50hz",
-            0,
-            "indirect_robust",
-            contact_count=3,
-            steady_penetration_m=1.5e-3,
-            stick_fraction_brake2=0.2,
-        ),
-    ]
+def _plain():
+    return ph.load_scenario(SCENARIO_DIR / "plain_wall_50hz.toml")
+
+
+@pytest.mark.parametrize("criterion,change", [("", {})] + list(MISSES))
+def test_criterion_margins_miss_exactly_where_the_judge_fails(criterion, change):
+    from passive_haptic.studies import leaderboard
+
+    sc = _plain()
+    row = {**GOOD, **change}
+    verdict = leaderboard.judge_row(row, sc)
+    margins = beyond.criterion_margins(row, sc)
+    missed = {label.split(":")[0] for label, m in margins.items() if beyond.missed(m)}
+    failed = {c for c in ("smooth", "passive", "on_surface", "free") if not verdict[c]}
+    assert missed == failed == ({criterion} if criterion else set()), (margins, verdict)
+
+
+def test_failed_run_has_no_margins():
+    assert beyond.criterion_margins({**GOOD, "error": "boom"}, _plain()) == {}
+
+
+def test_gap_rows_report_only_missed_bounds_with_their_margin():
+    sc = _plain()
+    rows = []
+    for seed, change in enumerate(({}, {"contact_count": 4}, {"surface_error_in_max_m": 1.3e-3})):
+        r = {**GOOD, **change, "task": "plain_wall_50hz", "seed": seed}
+        rows.append({**r, "margins": beyond.criterion_margins(r, sc)})
     gaps = beyond.gap_rows({"rows": rows}, scenarios=("plain_wall_50hz",))
-    missed = {(g[1], g[2]): float(g[4]) for g in gaps}
-    assert all(c == "indirect_robust" for c, _ in missed)
-    assert missed[("indirect_robust", "contacts ≤ 2")] == -1.0
-    assert math.isclose(missed[("indirect_robust", "steady pen. ≤ none's max [mm]")], -0.1, abs_tol=1e-3)
-    assert ("indirect_robust", "brake 2 stuck < 0.2") in missed  # 0.2 is not < 0.2
-    assert ("indirect_robust", "passivity ≥ 0 [J]") not in missed
+    missed = {g[2]: (g[3], float(g[4])) for g in gaps}
+    assert set(missed) == {"smooth: contacts ≤ 2", "on_surface: in ≤ s [mm]"}
+    assert missed["smooth: contacts ≤ 2"] == ("1/3 (seeds 1)", -2.0)
+    assert missed["on_surface: in ≤ s [mm]"][0] == "1/3 (seeds 2)"
+    assert math.isclose(missed["on_surface: in ≤ s [mm]"][1], -0.3, abs_tol=1e-3)
 
 
 def test_mechanisms_section_from_short_runs():

@@ -4,8 +4,10 @@ Data phase, `compute(ctx)`: every controller of `CONTROLLERS` on every scenario 
 `scenario_names()` (the shipped plain walls, 50 and 20 Hz, straight and turned ±8°, and the
 suite tasks) for the noise seeds `ctx.seeds`, run in worker processes through the sweep runner
 (`studies.sweep.run_sweep`: the rows are metrics only, no recording), and judged with the
-leaderboard's own criteria (`studies.leaderboard.judge` / `leaderboard`: smooth, passive,
-bounded, free, against `none` on the same task and seed, with the task's `[expect]` bounds).
+leaderboard's own criteria (`studies.leaderboard.judge_row` / `leaderboard`, i.e.
+`analysis.criteria.judge_metrics`: smooth, passive, on_surface, free and all, absolute, from the
+task's operator and `[expect]`; no run refers to another). `criterion_margins` gives each
+criterion's bounds as margins, with the same thresholds.
 The figures' data (handle paths in the wall frame and α, seed 0, plain walls) come from a few
 in-process runs through the `Context` cache. `render(data, folder)` writes the Markdown from
 that data only; `beyond_figures` draws the figures from it.
@@ -25,7 +27,7 @@ from passive_haptic import resources
 from passive_haptic.scenario import load
 from passive_haptic.studies import leaderboard as lb
 from passive_haptic.studies import sweep
-from passive_haptic.analysis import slide_geometry
+from passive_haptic.analysis import criteria, slide_geometry
 from passive_haptic.studies.reproduction.context import Context, load_shipped, plain_wall_overrides
 from passive_haptic.studies.reproduction.formatting import md_table
 
@@ -44,10 +46,12 @@ PLAIN_WALLS = (
 FIGURE_SCENARIOS = ("plain_wall_50hz", "plain_wall_m8_50hz")
 FIGURE_CONTROLLERS = ("direct", "indirect", "direct_impedance", "indirect_robust", "sdof", "band")
 SLIDE_ROTATIONS_DEG = (-8.0, -3.0, 0.0, 3.0, 8.0)
-STICK2_GOAL = 0.2  # issue 10 §3: brake 2 stuck less than this share of contact (strict)
-STICK2_NAME = f"brake 2 stuck < {STICK2_GOAL:g}"
-# Issue 10 §3's sensor goals: direct_impedance under F/T noise and bias, indirect_robust under
-# velocity noise (with the F/T noise too: it must hold "with any F/T noise").
+# Issue 10 §3's brake-2 goal (stuck less than this share of contact), retired as a criterion in
+# the third round; kept as the diagnostic the slide-geometry sentence compares with.
+STICK2_GOAL = 0.2
+# Issue 10 §3's sensor variants: direct_impedance under F/T noise and bias, indirect_robust under
+# velocity noise (with the F/T noise too: it must hold "with any F/T noise"), judged by the
+# criteria.
 SENSOR_VARIANTS = (
     ("direct_impedance", "F/T noise 0.2 N", {"device.ft_noise_N": 0.2}),
     ("direct_impedance", "F/T bias +0.05 N", {"device.ft_bias_N": [0.05, 0.05]}),
@@ -91,18 +95,94 @@ def _workers() -> int:
     return max(1, min(2, os.cpu_count() or 1))
 
 
+KEEP = (
+    "task",
+    "seed",
+    "controller",
+    "error",
+    "contact_count",
+    "passivity_min_J",
+    "passivity_displayed_min_J",
+    "max_penetration_m",
+    "steady_penetration_m",
+    "tangential_distance_m",
+    "travel_fraction",
+    "mean_tangential_hand_force_N",
+    "stick_fraction_brake2",
+    "first_contact_penetration_m",
+    "chatter_rms_m_per_s",
+    "stall_fraction",
+    "surface_error_in_max_m",
+)
+
+
+def criterion_margins(row, scenario) -> dict[str, float]:
+    """Each bound of the criteria (`analysis.criteria.judge_metrics`) as a margin: ≥ 0 met,
+    negative missed by that much, NaN (a metric missing) missed.
+
+    Keys are "criterion: bound [unit]"; the bounds are the task's thresholds
+    (`criteria.thresholds`) tightened by its `[expect]`, as the judge tightens them. A run that
+    never reached the surface has its "reached the surface" margin at −inf. A failed run has
+    no margins (it meets no criterion).
+
+    Args:
+      row: a suite row (flattened metrics, `controller`, `error`).
+      scenario: the task that ran.
+    """
+    if row.get("error"):
+        return {}
+    num = lambda key: criteria._num(row, key)  # noqa: E731
+    controller = str(row.get("controller", ""))
+    v = criteria.reference_speed(row, scenario)
+    th = criteria.thresholds(scenario, v)
+
+    def bound(metric: str, default: float, side: str = "max") -> float:
+        return criteria._tightened(scenario.expect, controller, metric, side, default)
+
+    s_m = th["surface_m"]
+    out = {
+        "smooth: contacts ≤ 2": bound("contact_count", th["max_entries"]) - num("contact_count"),
+        "smooth: chatter ≤ v/10 [mm/s]": 1e3
+        * (bound("chatter_rms_m_per_s", th["chatter_m_per_s"]) - num("chatter_rms_m_per_s")),
+    }
+    if v is not None:
+        out["smooth: stall ≤ 0.2"] = bound("stall_fraction", th["max_stall_fraction"]) - num("stall_fraction")
+    out["passive: W_disp min ≥ −F·s [mJ]"] = 1e3 * (
+        num("passivity_displayed_min_J") - bound("passivity_displayed_min_J", -th["passive_J"], "min")
+    )
+    out["on_surface: reached the surface"] = 0.0 if math.isfinite(num("surface_error_rms_m")) else -math.inf
+    for metric, label in (
+        ("surface_error_in_max_m", "on_surface: in ≤ s [mm]"),
+        ("surface_error_out_max_m", "on_surface: out ≤ s [mm]"),
+        ("first_contact_penetration_m", "on_surface: first contact ≤ s [mm]"),
+    ):
+        out[label] = 1e3 * (bound(metric, s_m) - num(metric))
+    if v is not None:
+        out["free: travel ≥ 0.8"] = num("travel_fraction") - bound(
+            "travel_fraction", th["min_travel_fraction"], "min"
+        )
+    return out
+
+
+def missed(margin: float) -> bool:
+    """A margin that does not meet its bound (negative or NaN)."""
+    return not margin >= 0.0
+
+
 def compute(ctx: Context, progress=None, workers: int | None = None) -> dict:
-    """The table's rows (metrics per scenario × controller × seed), the board and the figures'
-    data."""
+    """The table's rows (metrics, criteria and margins per scenario × controller × seed), the
+    board and the figures' data."""
     scenarios = {name: _load(name) for name in scenario_names()}
     tasks: list[sweep.Task] = []
     for name, sc in scenarios.items():
         for t in sweep.expand(sc, {"seed": list(ctx.seeds)}, CONTROLLERS):
             tasks.append(sweep.Task(len(tasks), {"task": name, **t.params}, t.controller, t.scenario))
+    judged_by: dict[str, object] = dict(scenarios)
     for name in SENSOR_SCENARIOS:
         for controller, label, over in SENSOR_VARIANTS:
             point = scenarios[name].with_overrides(over)
-            for t in sweep.expand(point, {"seed": list(ctx.seeds)}, [controller, lb.REFERENCE]):
+            judged_by[f"{name} | {label}"] = point
+            for t in sweep.expand(point, {"seed": list(ctx.seeds)}, [controller]):
                 tasks.append(
                     sweep.Task(
                         len(tasks), {"task": f"{name} | {label}", **t.params}, t.controller, t.scenario
@@ -113,39 +193,27 @@ def compute(ctx: Context, progress=None, workers: int | None = None) -> dict:
     rows = sweep.run_sweep(tasks, workers=workers or _workers())
     ctx.run_count += len(rows)
     ctx.sim_time_s += sum(float(r.get("sim_time_s") or 0.0) for r in rows)
-    expects = {name: sc.expect for name, sc in scenarios.items()}
-    refs = {(r["task"], r["seed"]): r for r in rows if r["controller"] == lb.REFERENCE}
-    keep = (
-        "task",
-        "seed",
-        "controller",
-        "error",
-        "contact_count",
-        "passivity_min_J",
-        "max_penetration_m",
-        "steady_penetration_m",
-        "tangential_distance_m",
-        "mean_tangential_hand_force_N",
-        "stick_fraction_brake2",
-    )
     judged = []
     for r in rows:
-        verdict = lb.judge(r, refs.get((r["task"], r["seed"])), expects.get(r["task"]))
-        judged.append({**{k: r.get(k) for k in keep}, **verdict})
+        sc = judged_by[str(r["task"])]
+        verdict = lb.judge_row(r, sc)
+        judged.append({**{k: r.get(k) for k in KEEP}, **verdict, "margins": criterion_margins(r, sc)})
     sensor_rows = [r for r in judged if " | " in str(r["task"])]
     judged = [r for r in judged if " | " not in str(r["task"])]
-    board = lb.leaderboard([r for r in rows if " | " not in str(r["task"])], expects)
+    board = lb.leaderboard([r for r in rows if " | " not in str(r["task"])], scenarios)
     geometry = {}
     for rot in SLIDE_ROTATIONS_DEG:
         sc = load_shipped("plain_wall_50hz")
         sc = sc.with_overrides(plain_wall_overrides(wall_rotation_deg=rot, base=sc))
         geometry[rot] = slide_geometry.stick_share(sc, brake=1)
+    nominal = scenarios["plain_wall_50hz"]
     return {
         "seeds": list(ctx.seeds),
         "scenarios": list(scenarios),
         "rows": judged,
         "slide_stick_share": geometry,
         "sensor_rows": sensor_rows,
+        "thresholds": criteria.thresholds(nominal, nominal.operator.speed_m_per_s),
         "board": [
             {
                 "controller": b.controller,
@@ -195,7 +263,7 @@ def table_rows(d: dict) -> list[list]:
         by.setdefault((r["task"], r["controller"]), []).append(r)
     out = []
     for name in d["scenarios"]:
-        ref = by.get((name, lb.REFERENCE), [])
+        ref = by.get((name, "none"), [])
         ref_force = (
             _mean([float(r["mean_tangential_hand_force_N"] or math.nan) for r in ref]) if ref else math.nan
         )
@@ -205,7 +273,6 @@ def table_rows(d: dict) -> list[list]:
                 continue
             n = len(rs)
             ok = lambda key: sum(bool(r[key]) for r in rs)  # noqa: E731
-            every = sum(all(r[k] for k in lb.CRITERIA) for r in rs)
             force = _mean([float(r["mean_tangential_hand_force_N"] or math.nan) for r in rs])
             out.append(
                 [
@@ -216,15 +283,37 @@ def table_rows(d: dict) -> list[list]:
                     f"{ok('smooth')}/{n}",
                     _cell_range([r["max_penetration_m"] for r in rs], 1e3),
                     _cell_range([r["steady_penetration_m"] for r in rs], 1e3),
-                    f"{ok('bounded')}/{n}",
+                    f"{ok('on_surface')}/{n}",
+                    _cell_range([r["passivity_displayed_min_J"] for r in rs], 1e3, "{:.1f}"),
                     f"{ok('passive')}/{n}",
                     f"{ok('free')}/{n}",
                     _cell_range([r["stick_fraction_brake2"] for r in rs]),
                     f"{force:.2f} ({ref_force:.2f})",
-                    f"**{every}/{n}**",
+                    f"**{ok(criteria.ALL)}/{n}**",
                 ]
             )
     return out
+
+
+def _criteria_sentence(d: dict) -> str:
+    """The criteria and their thresholds on the nominal plain wall (from the data)."""
+    th = d.get("thresholds") or {}
+    s_mm = 1e3 * th.get("surface_m", math.nan)
+    return (
+        "They are judged with the suite leaderboard's criteria (`studies/leaderboard.py`, i.e. "
+        "`passive_haptic.judge` / `analysis/criteria.py`), absolute and per run, no run "
+        "compared with another: *smooth* ≤ "
+        f"{th.get('max_entries', math.nan):.0f} wall entries, normal speed in contact (RMS) ≤ a "
+        "tenth of the reference's speed along the surface "
+        f"({1e3 * th.get('chatter_m_per_s', math.nan):.1f} mm/s on the plain walls) and stalled "
+        f"≤ {th.get('max_stall_fraction', math.nan):g} of the steady contact; *passive*: the "
+        "observer on the force the brakes actually display (`passivity_displayed_min_J`) dips "
+        f"by at most F·s ({1e3 * th.get('passive_J', math.nan):.0f} mJ for the 3 N hand); "
+        f"*on_surface*: the handle within ±s = d/5 ({s_mm:.0f} mm for the 5 mm press) of the "
+        "surface while the hand presses, first contact included; *free*: travel ≥ "
+        f"{th.get('min_travel_fraction', math.nan):g} of the operator's reference along the "
+        "surface (no jam); *all*: the four; a task's `[expect]` may tighten a bound."
+    )
 
 
 def render(d: dict, fig_folder: str) -> list[str]:
@@ -237,30 +326,24 @@ def render(d: dict, fig_folder: str) -> list[str]:
         "Not the paper's method: `direct_impedance` and `indirect_robust` are this testbed's "
         "**extensions** (laws in their modules' docstrings, `control/controllers/`), `sdof` "
         "(Swanson and Book) and `band` (Sakaguchi et al.) the **peers** the paper cites, "
-        "written from its description (choices stated in their docstrings). They are judged "
-        "with the suite leaderboard's criteria (`studies/leaderboard.py`), per run against no "
-        "control on the same scenario and seed: *smooth* ≤ "
-        f"{lb.SMOOTH_MAX_CONTACTS} wall entries; *passive* W_min ≥ 0; *bounded* (the wall "
-        "stays a wall) steady penetration ≤ no control's max penetration and max penetration "
-        f"≤ {lb.REFERENCE_MAX_FACTOR:g} × no control's + {lb.REFERENCE_MAX_MARGIN_M * 1e3:g} mm "
-        "(and the task's own `[expect]` bounds); *free* tangential distance ≥ "
-        f"{lb.FREE_FRACTION:g} × no control's (no jam). Scenarios: the shipped plain walls "
-        "(50 and 20 Hz, straight and turned ±8°) and every suite task; seeds "
-        f'{seeds[0]}–{seeds[-1]}; {n_runs} runs. A cell "k/N" counts the seeds meeting a '
-        "criterion; ranges are over the seeds. Penetration stands beside smoothness on "
-        "purpose: a law that lets the handle sink to the hand's reference depth is smooth and "
-        "passive and no wall at all.",
+        "written from its description (choices stated in their docstrings). "
+        + _criteria_sentence(d)
+        + " Scenarios: the shipped plain walls (50 and 20 Hz, straight and turned ±8°) and "
+        f'every suite task; seeds {seeds[0]}–{seeds[-1]}; {n_runs} runs. A cell "k/N" '
+        "counts the seeds meeting a criterion; ranges are over the seeds. Penetration stands "
+        "beside smoothness on purpose: a law that lets the handle sink to the hand's reference "
+        "depth is smooth and passive and no wall at all (it fails *on_surface*).",
         "",
         "### Board (all scenarios and seeds)",
         "",
         md_table(
             ["controller", "kind", "runs"]
             + [f"{c} [%]" for c in lb.CRITERIA]
-            + ["all four [%]", "mean tangential hand force [N]"],
+            + ["mean tangential hand force [N]"],
             [
                 [b["controller"], LABEL.get(b["controller"], ""), b["runs"]]
                 + [f"{100 * b['shares'][c]:.0f}" for c in lb.CRITERIA]
-                + [f"{100 * _all_share(d, b['controller']):.0f}", f"{b['force']:.3f}"]
+                + [f"{b['force']:.3f}"]
                 for b in d["board"]
             ],
         ),
@@ -276,12 +359,13 @@ def render(d: dict, fig_folder: str) -> list[str]:
                 "smooth",
                 "max pen. [mm]",
                 "steady pen. [mm]",
-                "bounded",
+                "on_surface",
+                "W_disp min [mJ]",
                 "passive",
                 "free",
                 "brake 2 stuck",
                 "tangential hand force [N] (none's)",
-                "all four",
+                "all",
             ],
             table_rows(d),
         ),
@@ -298,7 +382,7 @@ def render(d: dict, fig_folder: str) -> list[str]:
 
 def _all_share(d: dict, controller: str) -> float:
     rs = [r for r in d["rows"] if r["controller"] == controller]
-    return sum(all(r[k] for k in lb.CRITERIA) for r in rs) / max(1, len(rs))
+    return sum(bool(r[criteria.ALL]) for r in rs) / max(1, len(rs))
 
 
 def _force_sentence(d: dict) -> str:
@@ -308,7 +392,7 @@ def _force_sentence(d: dict) -> str:
         if r["task"] in PLAIN_WALLS and not r["error"]:
             by.setdefault(r["controller"], []).append(r)
     mean = {c: float(_mean([float(r["mean_tangential_hand_force_N"]) for r in rs])) for c, rs in by.items()}
-    ref = mean.get(lb.REFERENCE, math.nan)
+    ref = mean.get("none", math.nan)
     parts = ", ".join(f"{c} {mean[c]:.2f} N" for c in CONTROLLERS if c in mean)
     return (
         f"Tangential hand force over the plain walls (mean over runs): {parts} (no control "
@@ -321,57 +405,36 @@ def _force_sentence(d: dict) -> str:
     )
 
 
-def _margins(r: dict, ref: dict | None) -> dict:
-    """Per goal: the margin (≥ 0 met) in the goal's own unit, against no control's run."""
-    out = {
-        "contacts ≤ 2": lb.SMOOTH_MAX_CONTACTS - float(r["contact_count"]),
-        "passivity ≥ 0 [J]": float(r["passivity_min_J"]),
-        STICK2_NAME: STICK2_GOAL - float(r["stick_fraction_brake2"]),
-    }
-    if ref is not None and not ref["error"]:
-        rmax = float(ref["max_penetration_m"])
-        out["steady pen. ≤ none's max [mm]"] = 1e3 * (rmax - float(r["steady_penetration_m"]))
-        out["max pen. ≤ 1.1 none's + 0.1 mm [mm]"] = 1e3 * (
-            lb.REFERENCE_MAX_FACTOR * rmax + lb.REFERENCE_MAX_MARGIN_M - float(r["max_penetration_m"])
-        )
-        out["travel ≥ 0.9 none's [mm]"] = 1e3 * (
-            float(r["tangential_distance_m"]) - lb.FREE_FRACTION * float(ref["tangential_distance_m"])
-        )
-    return out
-
-
 def gap_rows(d: dict, controllers=EXTENSIONS, scenarios=PLAIN_WALLS) -> list[list]:
-    """(scenario, controller, goal, failing seeds, worst margin) where a goal of issue 10 §3 is
-    missed on some seed."""
-    refs = {(r["task"], r["seed"]): r for r in d["rows"] if r["controller"] == lb.REFERENCE}
+    """(scenario, controller, bound, failing seeds, worst margin) for every bound of the
+    criteria (`criterion_margins`, stored in each row's `margins`) missed on some seed."""
     out = []
     for name in scenarios:
         for c in controllers:
-            rs = [r for r in d["rows"] if r["task"] == name and r["controller"] == c]
-            per = [_margins(r, refs.get((name, r["seed"]))) for r in rs if not r["error"]]
-            for goal in per[0] if per else {}:
-                vals = [m[goal] for m in per if goal in m]
-                bad = [
-                    r["seed"]
-                    for r, m in zip(rs, per)
-                    if goal in m and (m[goal] <= 0.0 if goal == STICK2_NAME else m[goal] < 0.0)
-                ]
+            rs = [r for r in d["rows"] if r["task"] == name and r["controller"] == c and not r["error"]]
+            labels: list[str] = []
+            for r in rs:
+                labels += [k for k in r["margins"] if k not in labels]
+            for label in labels:
+                per = [(r["seed"], r["margins"][label]) for r in rs if label in r["margins"]]
+                bad = [(seed, m) for seed, m in per if missed(m)]
                 if bad:
+                    finite = [m for _, m in bad if not math.isnan(m)]
                     out.append(
                         [
                             name,
                             c,
-                            goal,
-                            f"{len(bad)}/{len(rs)} (seeds " + ",".join(str(b) for b in bad) + ")",
-                            f"{min(vals):+.3g}",
+                            label,
+                            f"{len(bad)}/{len(rs)} (seeds " + ",".join(str(s) for s, _ in bad) + ")",
+                            f"{min(finite):+.3g}" if finite else "nan",
                         ]
                     )
     return out
 
 
 def _sensor(d: dict) -> list[str]:
-    """Issue 10 §3's sensor goals, per scenario and variant: every goal met on k of N seeds,
-    and the goals missed with their worst margin."""
+    """Issue 10 §3's sensor variants judged by the criteria, per scenario and variant: all
+    criteria met on k of N seeds, and the bounds missed with their worst margin."""
     rows_in = d.get("sensor_rows", [])
     if not rows_in:
         return []
@@ -382,67 +445,109 @@ def _sensor(d: dict) -> list[str]:
         controller = next(c for c, lab, _ in SENSOR_VARIANTS if lab == label)
         sub = {"rows": [{**r, "task": name} for r in rows_in if r["task"] == task]}
         gaps = gap_rows(sub, controllers=(controller,), scenarios=(name,))
-        n = sum(1 for r in sub["rows"] if r["controller"] == controller)
-        missed = set()
-        for g in gaps:
-            missed |= {int(x) for x in g[3].split("seeds ")[1].rstrip(")").split(",")}
+        runs = [r for r in sub["rows"] if r["controller"] == controller]
         rows.append(
             [
                 name,
                 controller,
                 label,
-                f"{n - len(missed)}/{n}",
+                f"{sum(bool(r[criteria.ALL]) for r in runs)}/{len(runs)}",
                 "; ".join(f"{g[2]}: {g[3]}, worst {g[4]}" for g in gaps) or "–",
             ]
         )
     return [
-        "### Sensor goals of issue 10 §3",
+        "### Sensor variants of issue 10 §3, judged by the criteria",
         "",
-        "Every goal (contacts ≤ 2, passivity ≥ 0, brake 2 stuck < 0.2, penetrations and "
-        "travel against no control under the same sensor) per seed:",
+        "Each extension under the sensor errors issue 10 §3 asked it to withstand, every criterion per seed:",
         "",
         md_table(
-            ["scenario", "controller", "sensor", "all goals met on", "missed (seeds, worst margin)"], rows
+            ["scenario", "controller", "sensor", "all criteria met on", "missed (seeds, worst margin)"], rows
         ),
         "",
     ]
+
+
+def _worst(d: dict, scenario_prefix: str, controller: str, label: str) -> float | None:
+    """The worst (smallest) margin of `label` over the plain walls starting with the prefix."""
+    vals = [
+        r["margins"][label]
+        for r in d["rows"]
+        if str(r["task"]).startswith(scenario_prefix)
+        and r["task"] in PLAIN_WALLS
+        and r["controller"] == controller
+        and label in r.get("margins", {})
+    ]
+    vals = [v for v in vals if math.isfinite(v)]
+    return min(vals) if vals else None
+
+
+def _first_contact_sentence(d: dict) -> str:
+    """Plain walls where every first contact (every controller that touches the wall, every
+    seed) is deeper than s."""
+    s_m = (d.get("thresholds") or {}).get("surface_m", math.nan)
+    deep = []
+    for name in PLAIN_WALLS:
+        rows = [r for r in d["rows"] if r["task"] == name and not r["error"]]
+        vals = [float(r.get("first_contact_penetration_m") or 0.0) for r in rows]
+        touching = [v for v in vals if v > 0.0]
+        if touching and min(touching) > s_m:
+            never = sorted({r["controller"] for r, v in zip(rows, vals) if v <= 0.0})
+            deep.append(
+                f"{name} (≥ {1e3 * min(touching):.2f} mm"
+                + (
+                    f"; {', '.join(never)} never touch{'es' if len(never) == 1 else ''} the wall"
+                    if never
+                    else ""
+                )
+                + ")"
+            )
+    if not deep:
+        return ""
+    return (
+        "On " + ", ".join(deep) + " every first contact, on every seed, is deeper than "
+        f"s = {1e3 * s_m:.0f} mm: until the first virtual-environment sample inside the wall "
+        "Fd = 0 and no law brakes (the VE hold, claim 5), so no law in this table that touches "
+        "the wall meets *on_surface* there, whatever it does after the first contact. "
+    )
 
 
 def _gaps(d: dict) -> list[str]:
     rows = gap_rows(d)
     share = d.get("slide_stick_share", {})
     geo = ", ".join(f"{rot:+g}°: {100 * v:.0f} %" for rot, v in share.items())
+    sink = _worst(d, "plain_wall_m8", "direct_impedance", "on_surface: in ≤ s [mm]")
+    stall = _worst(d, "plain_wall_m8", "indirect_robust", "smooth: stall ≤ 0.2")
+    chatter = _worst(d, "plain_wall_", "indirect_robust", "smooth: chatter ≤ v/10 [mm/s]")
+    tilt = []
+    if sink is not None and sink < 0:
+        tilt.append(f"`direct_impedance` lets the handle sink (in ≤ s missed by up to {-sink:.2f} mm)")
+    if stall is not None and stall < 0:
+        tilt.append(f"`indirect_robust` stalls it (stall ≤ 0.2 missed by up to {-stall:.2f})")
     return [
-        "### Where the extensions miss the goals of issue 10 §3 (plain walls)",
+        "### Where the extensions miss the criteria (plain walls)",
         "",
-        "Margins in each goal's unit (negative: missed by that much), worst over the seeds that miss it:",
+        "Each bound of the criteria as a margin in its unit (negative: missed by that much), "
+        "worst over the seeds that miss it:",
         "",
-        md_table(["scenario", "controller", "goal", "missed on", "worst margin"], rows)
+        md_table(["scenario", "controller", "bound", "missed on", "worst margin"], rows)
         if rows
-        else "Every goal is met on every plain wall and seed.",
+        else "Every bound is met on every plain wall and seed.",
         "",
-        "Why, from the signals (`passive_haptic/analysis/slide_geometry.py`, and the laws' "
-        "docstrings): on walls turned toward −8° the slide itself needs almost no turn of "
-        "brake 2's shaft, and it reverses along the path; on an *ideal* slide at 0.5 mm depth "
-        f"|θ̇B2| is below the stick threshold on this share of the path: {geo}. A law that "
-        "keeps any torque on brake 2 there counts as stuck, so the brake-2 goal cannot be met "
-        "at −8° by holding the wall with brake 2. While brake 2 holds, the handle moves on "
-        "brake 1's free line, a few degrees into the wall, and the region-II force "
-        "approximation gives brake 1 almost no share of Fc, so a scalar α cannot resist the "
-        "sinking: `direct_impedance` then sinks (its max penetration above no control's), and "
-        "`indirect_robust`, which holds a stuck handle rather than release it deeper than the "
-        "first contact, stays at the first contact's depth (its steady penetration a few "
-        "hundredths of a mm above no control's max at 20 Hz). `direct_impedance`'s passivity "
-        "misses are of −1e-5 to −2e-3 J: after the first contact its spring term "
-        "k_s(δ − δ_ref) pushes the handle back out toward δ_ref with an outward command while "
-        "it moves out, which the common observer (along n_d, from t = 0, with little stored "
-        "since α is small from the first in-wall tick) books as returned energy. An energy "
-        "bound on the law's own observer (α capped so that Ŵ stays ≥ 0 when pushing out on an "
-        "outward-moving handle) was tried and dropped: it left W_min at −2e-3 J at 20 Hz (the "
-        "law's estimated velocity is not the observer's true one) and raised brake 2's stuck "
-        "share there from 0.19 to 0.32. Neither law was changed here: the tilted-wall misses "
-        "need a command beyond α Fc (loading brake 1 along its free line), not a retuned "
-        "constant.",
+        _first_contact_sentence(d)
+        + (
+            f"`indirect_robust`'s normal speed in contact exceeds the chatter bound on plain walls by "
+            f"up to {-chatter:.1f} mm/s (no law was changed for the new instrument). "
+            if chatter is not None and chatter < 0
+            else ""
+        )
+        + "On walls turned toward −8° the slide itself needs almost no turn of brake 2's shaft, "
+        "and it reverses along the path (`passive_haptic/analysis/slide_geometry.py`): on an "
+        f"*ideal* slide at 0.5 mm depth |θ̇B2| is below the stick threshold on this share of the "
+        f"path: {geo}. While brake 2 holds there, the handle moves on brake 1's free line, a few "
+        "degrees into the wall, and the region-II force approximation gives brake 1 almost no "
+        "share of Fc, so a scalar α cannot resist the sinking"
+        + (": " + " and ".join(tilt) + "." if tilt else ".")
+        + " Neither law was changed here.",
         "",
     ]
 
