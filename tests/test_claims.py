@@ -210,26 +210,38 @@ def test_claim2_tdpc_retards_pullout_more_than_none_and_direct(ctx):
     assert s["none"]["pullout_flipped_ticks"] == 0
 
 
-def test_claim4_direct_smooth_with_noiseless_ft_sensor(ctx):
-    s = ctx.summary("plain_wall_50hz", "direct", {"device.ft_noise_N": 0.0})
-    assert rp.is_smooth(s), (s["contact_count"], s["stick2"], s["travel_ratio"])
-    # and the default F/T noise breaks it (the finding the report states).
+def test_claim4_direct_with_noiseless_ft_sensor_is_smooth_on_the_soft_row_only(ctx):
+    # Measured on the third round's instrument: with the hard brake row (shipped) direct with a
+    # noiseless F/T sensor chatters (7 contacts at seed 0, the same run for every seed); on
+    # MuJoCo's default soft row, whose "stuck" brake slides like a damper, it was smooth (1
+    # contact), which is what earlier reports found. The report's "What changed" section says so.
+    quiet = {"device.ft_noise_N": 0.0}
+    hard = ctx.summary("plain_wall_50hz", "direct", quiet)
+    assert not rp.is_smooth(hard), (hard["contact_count"], hard["stick2"], hard["travel_ratio"])
+    assert hard["contact_count"] > 2
+    soft = ctx.summary("plain_wall_50hz", "direct", {**quiet, "device.brake_friction_row": "soft"})
+    assert rp.is_smooth(soft), (soft["contact_count"], soft["stick2"], soft["travel_ratio"])
+    # The soft row damped the handle along n: its normal speed in contact is far lower there.
+    assert soft["chatter_rms_m_per_s"] < 0.2 * hard["chatter_rms_m_per_s"]
+    # and the default F/T noise breaks it on either row.
     assert not rp.is_smooth(ctx.summary("plain_wall_50hz", "direct"))
 
 
 def test_claim4_direct_with_wider_inward_threshold_is_smooth_for_some_seeds_only(ctx):
-    # The report's finding: smooth at seed 0, but not for every seed, so it does not count.
+    # The report's finding: smooth for some seeds (seeds 1 and 3 on the hard row), not for
+    # every seed, so it does not count.
     summaries = [
         ctx.summary("plain_wall_50hz", "direct", rp.seeded(rp.WIDE_INWARD, seed)) for seed in rp.SEEDS
     ]
     smooth = [rp.is_smooth(s) for s in summaries]
-    assert smooth[0] and not all(smooth), smooth
-    # In every seed Eq. 14 leaves the handle only the F/T error along n (claim 4's sentence),
-    # and where it chatters the first exit is an outward drift after settling.
+    assert any(smooth) and not all(smooth), smooth
+    # Where it stays smooth Eq. 14 leaves the handle only the F/T error along n (claim 4's
+    # sentence); where it chatters the first exit is an outward drift after settling.
     for s, ok in zip(summaries, smooth):
         d = s["exit_drift"]
-        assert d["resultant_noise_corr"] < -0.8, d
-        if not ok:
+        if ok:
+            assert d["resultant_noise_corr"] < -0.8, d
+        else:
             assert d["exit_t_s"] > 0.5 and d["exit_speed_m_per_s"] > 0.0, d
 
 

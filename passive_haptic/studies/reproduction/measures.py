@@ -12,6 +12,7 @@ from passive_haptic.analysis import masks, metrics
 from passive_haptic.control import fme
 from passive_haptic.sim.runner import RunResult
 from passive_haptic.studies.reproduction.criteria import (
+    ALPHA_NEAR_ZERO,
     CHATTER_MIN_CONTACTS,
     FIRST_CONTACT_WINDOW_S,
     GAMMA_MAX_START_DEG,
@@ -101,6 +102,12 @@ def alpha_in_contact(result: RunResult) -> float:
     return float(np.median(result.recording["alpha"][sel])) if sel.any() else math.nan
 
 
+def alpha_share_above(result: RunResult, level: float = ALPHA_NEAR_ZERO) -> float:
+    """Share of steady in-contact ticks with α ≥ `level` (nan if none)."""
+    sel = steady_contact_mask(result)
+    return float((result.recording["alpha"][sel] >= level).mean()) if sel.any() else math.nan
+
+
 def desired_force_in_contact(result: RunResult) -> float:
     """Median |Fd| over steady in-contact ticks with Fd ≠ 0."""
     fd = np.linalg.norm(result.recording["desired_force_N"], axis=1)
@@ -146,7 +153,8 @@ def pullout_figures(result: RunResult) -> dict:
                          (TDPC's damper flipping the sign, paper §3) while Fd ≠ 0;
       engaged_ticks      ticks with a brake commanded while the handle moves outward
                          faster than 1 mm/s (a brake engaged against the operator);
-      exit_time_s        the window's length.
+      exit_time_s        the window's length;
+      alpha_min          the smallest α the controller applied in the window.
     """
     rec = result.recording
     sc = result.scenario
@@ -175,6 +183,7 @@ def pullout_figures(result: RunResult) -> dict:
         "flipped_ticks": int(flipped.sum()),
         "engaged_ticks": int(engaged.sum()),
         "exit_time_s": float(t[end] - t[start]),
+        "alpha_min": float(rec["alpha"][win].min()),
     }
 
 
@@ -294,6 +303,7 @@ def summarize(result: RunResult) -> dict:
     out["first_contact_penetration_m"] = fc["penetration_m"]
     out["contact_speed_m_per_s"] = fc["speed_m_per_s"]
     out["alpha_median_contact"] = alpha_in_contact(result)
+    out["alpha_share_above_near_zero"] = alpha_share_above(result)
     out["fd_median_contact_N"] = desired_force_in_contact(result)
     out["gamma_start_deg"] = gamma_at(result, GAMMA_POINTS_X_M[0])
     out["gamma_end_deg"] = gamma_at(result, GAMMA_POINTS_X_M[1])

@@ -21,28 +21,60 @@ def measure(ctx: Context) -> ClaimResult:
             )
             ok[(c, label)] = near
             rows.append(
-                [c, label, s["alpha_median_contact"], s["alpha_mean"], s["fd_median_contact_N"], str(near)]
+                [
+                    c,
+                    label,
+                    s["alpha_median_contact"],
+                    s["alpha_share_above_near_zero"],
+                    s["alpha_mean"],
+                    s["fd_median_contact_N"],
+                    str(near),
+                ]
             )
     fd_default = ctx.summary("plain_wall_50hz", "direct")["fd_median_contact_N"]
     direct_ok = ok[("direct", "defaults")].holds and ok[("direct", "F/T noise 0")].holds
     indirect_ok = ok[("indirect", "defaults")].holds
     verdict = verdict_from(direct_ok and indirect_ok, direct_ok or indirect_ok)
     sd = ctx.summary("plain_wall_50hz", "direct")
+    sq = ctx.summary("plain_wall_50hz", "direct", {"device.ft_noise_N": 0.0})
     si = ctx.summary("plain_wall_50hz", "indirect")
     return render(
-        {"rows": rows, "ok": ok, "fd_default_N": fd_default, "direct": sd, "indirect": si, "verdict": verdict}
+        {
+            "rows": rows,
+            "ok": ok,
+            "fd_default_N": fd_default,
+            "direct": sd,
+            "direct_quiet": sq,
+            "indirect": si,
+            "verdict": verdict,
+        }
     )
 
 
 def render(d: dict) -> ClaimResult:
     """The claim's text from `measure`'s data (no runs)."""
     rows, ok, fd_default, sd, si = d["rows"], d["ok"], d["fd_default_N"], d["direct"], d["indirect"]
+    sq = d["direct_quiet"]
+    near_d, near_q = ok[("direct", "defaults")], ok[("direct", "F/T noise 0")]
     expl = (
         f"Direct's α in steady contact has median {sd['alpha_median_contact']:.2g} against "
-        f"|Fd| ≈ {fd_default:.2g} N and hand forces ≤ 3 N, as the paper says (below "
-        f"{ALPHA_NEAR_ZERO:g} for {ok[('direct', 'defaults')].phrase()}); indirect's "
-        f"median is {si['alpha_median_contact']:.2g} with K = 1 W·J: Eq. 24 gives α = 1 "
-        "whenever v·fc1 ≥ 0 or Wc ≥ 0 (the handle is almost never still in the wall; see "
+        f"|Fd| ≈ {fd_default:.2g} N and hand forces ≤ 3 N"
+        + (
+            f", near zero as the paper says (below {ALPHA_NEAR_ZERO:g} for {near_d.phrase()})"
+            if near_d.holds
+            else f": not near zero (below {ALPHA_NEAR_ZERO:g} for {near_d.phrase()}; α ≥ "
+            f"{ALPHA_NEAR_ZERO:g} on {100 * sd['alpha_share_above_near_zero']:.0f}% of the steady "
+            "in-contact ticks, the α = 1 branch's rate-limited excursions after each re-entry)"
+        )
+        + f"; with a noiseless F/T sensor its median is {sq['alpha_median_contact']:.2g} (below "
+        f"{ALPHA_NEAR_ZERO:g} for {near_q.phrase()}), the law's own value ≈ |Fh|/|Fd|"
+        + (
+            ""
+            if near_d.holds == near_q.holds
+            else ", so the sensor noise, through the re-entries it causes, decides"
+        )
+        + f"; indirect's median is {si['alpha_median_contact']:.2g} with K = 1 W·J: Eq. 24 gives "
+        "α = 1 whenever v·fc1 ≥ 0 or Wc ≥ 0 (the handle is almost never still in the wall; see "
         '"Mechanisms, measured"), and its formula value K/(v fc1 Wc) scales with K, '
         "which the paper does not give (see the K study)."
     )
@@ -51,6 +83,7 @@ def render(d: dict) -> ClaimResult:
             "controller",
             "variant",
             "median α in steady contact",
+            f"share of steady contact with α ≥ {ALPHA_NEAR_ZERO:g}",
             "α mean (Fd ≠ 0)",
             "median |Fd| [N]",
             f"median α < {ALPHA_NEAR_ZERO:g} for seeds",

@@ -60,18 +60,43 @@ def render(d: dict) -> ClaimResult:
     curves, rates = tc["curves"], tc["rates"]
     pen50 = curves[(50, DEFAULT_BRAKE_MAX_N_M)]
     weak = curves[(50, WEAK_BRAKE_MAX_N_M)]
+    both = d["faster_brake"] and d["slower_approach"]
+    which = (
+        "A faster brake and a slower approach both reduce"
+        if both
+        else (
+            "A faster brake reduces, but a slower approach does not always reduce,"
+            if d["faster_brake"]
+            else (
+                "A slower approach reduces, but a faster brake does not always reduce,"
+                if d["slower_approach"]
+                else "Neither a faster brake nor a slower approach reduces"
+            )
+        )
+    )
+    weak_span = weak[-1] - weak[0]
     expl = (
-        f"A faster brake and a slower approach both reduce the first-contact penetration "
+        f"{which} the first-contact penetration "
         f"(no control, averaged over the VE sampling phase: {1e3 * pen50[-1]:.2f} mm at "
         f"τ = {TIME_CONSTANTS_S[-1] * 1e3:.0f} ms → {1e3 * pen50[0]:.2f} mm at "
         f"{TIME_CONSTANTS_S[0] * 1e3:.0f} ms; {1e3 * pen_sorted[-1]:.2f} mm at "
         f"{sp['speed_m_per_s'][order[-1]]:.3f} m/s → {1e3 * pen_sorted[0]:.2f} mm at "
-        f"{sp['speed_m_per_s'][order[0]]:.3f} m/s), but the brake's response is not what "
-        f"makes it deep here: τ changes it by {1e3 * brake_span:.2f} mm while the VE rate "
-        f"changes it by {1e3 * rate_span:.2f} mm (20→1000 Hz), because the modelled brake "
-        f"(1 N·m, ×4 reduction) is far stronger than the 3 N hand; with a "
-        f"{WEAK_BRAKE_MAX_N_M:g} N·m brake τ matters ({1e3 * weak[0]:.2f} → "
-        f"{1e3 * weak[-1]:.2f} mm over 5–40 ms)."
+        f"{sp['speed_m_per_s'][order[0]]:.3f} m/s), "
+        + (
+            "and the brake's response is what makes it deep: "
+            if d["brake_dominates"]
+            else "but the brake's response is not what makes it deep here: "
+        )
+        + f"τ changes it by {1e3 * brake_span:.2f} mm while the VE rate "
+        f"changes it by {1e3 * rate_span:.2f} mm (20→1000 Hz)"
+        + (
+            ""
+            if d["brake_dominates"]
+            else ", because the modelled brake (1 N·m, ×4 reduction) is far stronger than the 3 N hand"
+        )
+        + f"; with a {WEAK_BRAKE_MAX_N_M:g} N·m brake τ changes it by {1e3 * weak_span:.2f} mm "
+        f"({1e3 * weak[0]:.2f} → {1e3 * weak[-1]:.2f} mm over 5–40 ms)"
+        + (", more than with the default brake." if weak_span > brake_span else ".")
     )
     header = ["τ [ms]"] + [f"{r} Hz VE, {m:g} N·m [mm]" for r, m in curves]
     rows = [[f"{t * 1e3:g}"] + [curves[k][i] * 1e3 for k in curves] for i, t in enumerate(TIME_CONSTANTS_S)]

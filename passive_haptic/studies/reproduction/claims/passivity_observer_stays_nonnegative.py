@@ -30,6 +30,7 @@ def measure(ctx: Context) -> ClaimResult:
                         s["passivity_growth_J"],
                         s["passivity_spread_J"],
                         str(ok),
+                        1e3 * s["passivity_displayed_min_J"],
                     ]
                 )
                 checks[(name, label, c)] = s
@@ -67,31 +68,64 @@ def render(d: dict) -> ClaimResult:
         direct_nonneg[(r, "inward threshold 5 mm/s", "direct")]
         for r in ("plain_wall_50hz", "plain_wall_20hz")
     ]
-    grows_text = (
-        "and grows after the first contact"
-        if sq["passivity_growth_J"] > 0.01
-        else "but does not grow after the first contact (growth "
-        f"{sq['passivity_growth_J']:.2g} J: with the normal resultant zero the handle "
-        "hardly moves along n, so nothing enters the observer)"
-    )
+    quiet = direct_nonneg[("plain_wall_50hz", "F/T noise 0", "direct")]
+    growth = sq["passivity_growth_J"]
+    if growth > 0.01:
+        grows_text = f"and grows after the first contact (growth {growth:.2g} J)"
+    elif growth > -0.01:
+        grows_text = (
+            f"but does not grow after the first contact (growth {growth:.2g} J: with the normal "
+            "resultant zero the handle hardly moves along n, so nothing enters the observer)"
+        )
+    else:
+        grows_text = f"and falls after the first contact (growth {growth:.2g} J)"
     n_seeds = len(d["seeds"])
+    if nonneg_labels:
+        direct_text = f"direct stays ≥ 0 for all seeds only with {' or with '.join(sorted(nonneg_labels))}"
+    else:
+        direct_text = "direct goes negative for some seed under every variant tried"
+    direct_text += (
+        f"; with a noiseless F/T sensor its minimum is {sq['passivity_min_J']:.3g} J (≥ 0 for "
+        f"{quiet.phrase()}) {grows_text}"
+    )
+
+    def share(c_min: float, none_min: float) -> float:
+        return 100.0 * (1.0 - c_min / none_min) if none_min < 0 else float("nan")
+
+    disp = (
+        "On the displayed observer (SPEC §9: the force the brakes actually apply, from MuJoCo's "
+        f"friction-row forces; 50 Hz, seed 0) the same runs give none {1e3 * sn['passivity_displayed_min_J']:.1f} mJ, "
+        f"direct {1e3 * sd['passivity_displayed_min_J']:.1f} mJ, indirect "
+        f"{1e3 * si['passivity_displayed_min_J']:.1f} mJ: direct removes "
+        f"{share(sd['passivity_displayed_min_J'], sn['passivity_displayed_min_J']):.0f}% of no "
+        f"control's deficit there, against "
+        f"{share(sd['passivity_min_J'], sn['passivity_min_J']):.0f}% by the paper's observer, "
+        "which books the command before the torque limit (thousands of newtons the brakes never "
+        "display); the verdict keeps the paper's observer, as the claim is the paper's."
+    )
     expl = (
         f"Without control the observer goes negative (min {sn['passivity_min_J']:.3g} J at "
         f"50 Hz; negative for {'all' if none_neg else 'not all'} {n_seeds} seeds at both "
-        f"rates), as the paper says; direct stays ≥ 0 for all seeds only with "
-        f"{' or with '.join(sorted(nonneg_labels)) or 'no variant tried'} "
-        f"(min {sq['passivity_min_J']:.3g} J) {grows_text}; with the inward threshold at "
+        f"rates), as the paper says; {direct_text}; with the inward threshold at "
         f"5 mm/s it stays ≥ 0 for {wide[0].phrase()} at 50 Hz and {wide[1].phrase()} at "
         f"20 Hz, and with the default 0.05 N noise it goes to {sd['passivity_min_J']:.3g} J "
         f"(≥ 0 for {direct_nonneg[('plain_wall_50hz', 'defaults', 'direct')].phrase()}); "
-        f"indirect goes negative (min {si['passivity_min_J']:.3g} J): the chatter its "
-        "α = 1 branch leaves in place is what drives the observer negative."
+        f"indirect goes negative (min {si['passivity_min_J']:.3g} J"
+        + (
+            f", ≥ 0 for {indirect_nonneg[('plain_wall_50hz', 'defaults', 'indirect')].phrase()}"
+            if indirect_nonneg[("plain_wall_50hz", "defaults", "indirect")].k
+            else ""
+        )
+        + "): the chatter its α = 1 branch leaves in place is what drives the observer "
+        "negative. " + disp
     )
     details = (
         "The common observer W (SPEC §5: ≥ 0 passive), computed alike for every "
         "controller. Growth = W(end) − W(first contact + "
         f"{metrics.SETTLE_S:g} s); spread = max − min of W after that. Figures of "
-        "seed 0; the last column: for how many noise seeds W never goes negative.\n\n"
+        'seed 0; "min ≥ 0 for seeds": for how many noise seeds W never goes negative; the last '
+        "column: the displayed observer's minimum (the same observer on the force the brakes "
+        "actually display, SPEC §9).\n\n"
     )
     details += md_table(
         [
@@ -103,6 +137,7 @@ def render(d: dict) -> ClaimResult:
             "growth [J]",
             "spread [J]",
             "min ≥ 0 for seeds",
+            "displayed min [mJ]",
         ],
         rows,
     )

@@ -136,6 +136,7 @@ def _drift_text(dd: dict) -> tuple[str, str]:
             else "No seed stays smooth under these readings."
         )
     corr = [d["resultant_noise_corr"] for d in chat + stay]
+    corr_chat = [d["resultant_noise_corr"] for d in chat if not math.isnan(d["resultant_noise_corr"])]
     imp_c = [1e3 * d["noise_impulse_min_N_s"] for d in exits]
     imp_s = [1e3 * d["noise_impulse_min_N_s"] for d in stay]
     max_c = max(d["noise_max_N"] for d in exits)
@@ -145,16 +146,34 @@ def _drift_text(dd: dict) -> tuple[str, str]:
     pen0 = [1e3 * d["start_penetration_m"] for d in exits]
     speed = [1e3 * d["exit_speed_m_per_s"] for d in exits]
     separated = max(imp_c) < min(imp_s)
-    sentence = (
-        f"What differs in the seeds where direct still chatters at 5–10 mm/s (seed"
-        f"{'s' if len(chat_seeds) > 1 else ''} "
-        f"{', '.join(str(x) for x in sorted(chat_seeds))}; figure seed_drift.png), measured on the signals: the commanded "
-        f"normal resultant (Fh + αFc)·n is minus the F/T noise along n (correlation "
+    follows_noise = max(corr) < -0.8
+    cancelled = (
+        f"the commanded normal resultant (Fh + αFc)·n is minus the F/T noise along n (correlation "
         f"{min(corr):.2f} to {max(corr):.2f} in every seed; by construction, since the resultant "
         "is the true minus the measured hand force, so it shows what the handle feels, not a "
         "cause): Eq. 14 cancels the measured hand force, so the command leaves the handle "
-        "nothing along n but the sensor's error, and the handle drifts with it. The first exit is then a slow outward drift, not one event: δ "
-        f"falls from {min(pen0):.2f}–{max(pen0):.2f} mm to 0 at {min(speed):.1f}–"
+        "nothing along n but the sensor's error, and the handle drifts with it. "
+        if follows_noise
+        else "the commanded normal resultant (Fh + αFc)·n follows minus the F/T noise along n in "
+        f"some seeds only (correlation {min(corr):.2f} to {max(corr):.2f}; "
+        f"{min(corr_chat):.2f} to {max(corr_chat):.2f} in those that chatter): where it does, "
+        "Eq. 14 leaves the handle nothing along n but the sensor's error; where it does not, α "
+        "itself moves (the α = 1 branch), so the sensor's error is not the only thing acting. "
+    )
+    slow = max(speed) < 5.0
+    at_surface = not steps or max(steps) == 0 or step_pen <= 2e-5
+    sentence = (
+        f"What differs in the seeds where direct still chatters at 5–10 mm/s (seed"
+        f"{'s' if len(chat_seeds) > 1 else ''} "
+        f"{', '.join(str(x) for x in sorted(chat_seeds))}; figure seed_drift.png), measured on the "
+        "signals: "
+        + cancelled
+        + (
+            "The first exit is then a slow outward drift, not one event: δ "
+            if slow
+            else "Before the first exit δ "
+        )
+        + f"falls from {min(pen0):.2f}–{max(pen0):.2f} mm to 0 at {min(speed):.1f}–"
         f"{max(speed):.1f} mm/s outward, while the running F/T-noise impulse (the reading "
         f"overstating the hand's push) reaches {min(imp_c):.1f} to {max(imp_c):.1f} mN·s, "
         + (
@@ -162,15 +181,24 @@ def _drift_text(dd: dict) -> tuple[str, str]:
             if separated
             else f"overlapping the {min(imp_s):.1f} to {max(imp_s):.1f} mN·s of the seeds that stay in; "
         )
-        + f"no single F/T excursion triggers it (largest sample {max_c:.2f} N, "
-        + ("no larger than" if max_c <= max(max_s) else "larger than")
-        + f" the {min(max_s):.2f}–{max(max_s):.2f} N of the seeds that stay in), and α "
+        + (
+            f"no single F/T excursion triggers it (largest sample {max_c:.2f} N, no larger than "
+            f"the {min(max_s):.2f}–{max(max_s):.2f} N of the seeds that stay in)"
+            if max_c <= max(max_s)
+            else f"the largest F/T-noise sample before an exit is {max_c:.2f} N, against "
+            f"{min(max_s):.2f}–{max(max_s):.2f} N in the seeds that stay in"
+        )
+        + ", and α "
         + (
             f"takes no full rate-limit step in the {EXIT_LOOKBACK_S:g} s before the exit"
             if max(steps) == 0
             else f"takes {min(steps)}–{max(steps)} full rate-limit steps in the {EXIT_LOOKBACK_S:g} s "
-            f"before the exit, all at δ ≤ {1e3 * step_pen:.3f} mm, i.e. when the handle is "
-            "already at the surface"
+            f"before the exit, at δ up to {1e3 * step_pen:.3f} mm"
+            + (
+                ", i.e. when the handle is already at the surface"
+                if at_surface
+                else ": the ratchet takes part in some of these exits"
+            )
         )
         + "."
     )
@@ -287,41 +315,86 @@ def measure(ctx: Context) -> ClaimResult:
 
 
 def _explanation(data: dict, drift_sentence: str) -> str:
-    """The verdict's sentence from `measure`'s data."""
+    """The verdict's sentence from `measure`'s data (every finding conditional on it)."""
     d, i = data["smooth"]["direct"], data["smooth"]["indirect"]
     default = CLAIM4_VARIANTS[0][0]
     nd, nq, nw, ni = (data[k] for k in ("direct", "direct_quiet", "direct_wide", "indirect"))
     rq, rw = (count_holding(v["counts"]) for v in data["robust"].values())
     n_rob = len(next(iter(data["robust"].values()))["counts"])
+    quiet = d["F/T noise 0"]
     wide = d["direct inward threshold 5 mm/s"]
     wider = d["direct inward threshold 10 mm/s"]
     holding = [label for label, v in d.items() if v.holds]
-    return (
-        f"At the defaults neither proposed controller is smooth (direct "
-        f"{nd['contact_count']} contacts, brake 2 stuck {100 * nd['stick2']:.0f}%, smooth "
-        f"for {d[default].phrase()}; indirect {ni['contact_count']}, "
-        f"{100 * ni['stick2']:.0f}%, {i[default].phrase()}). Direct is smooth "
-        f"({nq['contact_count']} contact, brake 2 stuck {100 * nq['stick2']:.0f}%) with a "
-        f"noiseless F/T sensor ({d['F/T noise 0'].phrase()}; {rq} of {n_rob} robustness "
-        "variants for all seeds)"
-        + (", the only reading varied here that holds across seeds" if holding == ["F/T noise 0"] else "")
-        + f". With our reading's inward threshold raised from 2 to 5 mm/s it is smooth at "
-        f"seed 0 ({nw['contact_count']} contact, steady penetration "
-        f"{1e3 * nw['steady_penetration_m']:.1f} mm) but only for {wide.phrase()} "
-        f"(10 mm/s: {wider.k} of {wider.n}; over the robustness range {rw} of {n_rob} "
-        "variants are smooth for all seeds), so it does not count. "
-        "Eq. 14 cancels the measured hand force along n, so the handle has no normal "
-        "stiffness or damping and drifts with any error of the F/T reading (noise or a "
-        "constant bias); at the default 2 mm/s an inward speed that the velocity estimate "
-        "sees above the threshold takes the α = 1 branch, and the absolute rate limit "
-        f"adds 0.01 per tick, {0.01 / nd['alpha_median_contact']:.0f} times the median α "
-        "in contact (seed 0): brake 2 saturates, kicks the handle out and sticks (a "
-        'ratchet; see "Mechanisms, measured" for how many exits it precedes, seeds '
-        f"0–5). {drift_sentence} Indirect takes Eq. 24's α = 1 branch whenever v·fc1 ≥ 0 "
-        "or Wc ≥ 0 (not because the handle is still: it almost never is), its formula "
-        "value carries no hand-force information, and it "
-        "chatters like no control in every reading and K tried."
+    holding_i = [label for label, v in i.items() if v.holds]
+    text = (
+        f"At the defaults {'neither proposed controller is' if not (d[default] or i[default]) else 'not both are'} "
+        f"smooth (direct {nd['contact_count']} contacts, brake 2 stuck "
+        f"{100 * nd['stick2']:.0f}%, smooth for {d[default].phrase()}; indirect "
+        f"{ni['contact_count']}, {100 * ni['stick2']:.0f}%, {i[default].phrase()}). "
     )
+    quiet_figs = (
+        f"{nq['contact_count']} contact{'s' if nq['contact_count'] != 1 else ''}, brake 2 stuck "
+        f"{100 * nq['stick2']:.0f}% at seed 0"
+    )
+    if quiet.holds:
+        text += (
+            f"Direct is smooth with a noiseless F/T sensor ({quiet_figs}; {quiet.phrase()}; "
+            f"{rq} of {n_rob} robustness variants for all seeds)"
+            + (", the only reading varied here that holds across seeds" if holding == ["F/T noise 0"] else "")
+            + ". "
+        )
+    else:
+        text += (
+            f"With a noiseless F/T sensor it is not smooth either ({quiet_figs}; smooth for "
+            f"{quiet.phrase()}; {rq} of {n_rob} robustness variants smooth for all seeds). "
+        )
+    wide_figs = (
+        f"seed 0: {nw['contact_count']} contact{'s' if nw['contact_count'] != 1 else ''}, steady "
+        f"penetration {1e3 * nw['steady_penetration_m']:.1f} mm"
+    )
+    text += (
+        f"With our reading's inward threshold raised from 2 to 5 mm/s it is smooth for "
+        f"{wide.phrase()} ({wide_figs}; 10 mm/s: {wider.k} of {wider.n}; over the robustness "
+        f"range {rw} of {n_rob} variants are smooth for all seeds)"
+        + (", so it counts. " if wide.holds else ", so it does not count. ")
+    )
+    if holding or holding_i:
+        text += (
+            "Readings under which a proposed controller is smooth for every seed: "
+            + ", ".join([f"direct with {x}" for x in holding] + [f"indirect with {x}" for x in holding_i])
+            + ". "
+        )
+    else:
+        text += "No reading varied here makes either controller smooth for every seed. "
+    ratio = 0.01 / nd["alpha_median_contact"] if nd["alpha_median_contact"] > 0 else math.inf
+    law_alpha = nq["alpha_median_contact"]
+    text += (
+        "Eq. 14 cancels the measured hand force along n, so the law gives the handle no normal "
+        "stiffness or damping and it drifts with any error of the F/T reading (noise or a "
+        "constant bias) or of α (the soft friction row of earlier reports damped it; see "
+        '"What changed"); at the default 2 mm/s an inward speed that the velocity estimate '
+        "sees above the threshold takes the α = 1 branch, and the absolute rate limit adds 0.01 "
+        "per tick, "
+        + (
+            f"{ratio:.0f} times the median α in contact (seed 0)"
+            if ratio >= 2
+            else f"{0.01 / law_alpha:.0f} times the law's own α (median "
+            f"{law_alpha:.2g} in contact with a noiseless sensor; at the defaults the median, "
+            f"{nd['alpha_median_contact']:.2g}, is set by these excursions themselves)"
+        )
+        + ": brake 2 saturates, kicks the handle out and sticks (a ratchet; see "
+        '"Mechanisms, measured" for how many exits it precedes, seeds 0–5). '
+        + drift_sentence
+        + " Indirect takes Eq. 24's α = 1 branch whenever v·fc1 ≥ 0 or Wc ≥ 0 (not because the "
+        "handle is still: it almost never is), its formula value carries no hand-force "
+        "information, and it "
+        + (
+            "chatters like no control in every reading and K tried."
+            if not holding_i
+            else "is smooth only under the readings named above."
+        )
+    )
+    return text
 
 
 def _details(data: dict, drift_table: str) -> str:
@@ -397,10 +470,10 @@ def render(data: dict) -> ClaimResult:
         f"sensor noise varied, seeds {seeds[0]}–{seeds[-1]}",
         {
             "contacts direct/indirect": f"{nd['contact_count']}/{ni['contact_count']}",
-            "direct, noiseless F/T": f"{nq['contact_count']} contact, stuck "
-            f"{100 * nq['stick2']:.0f}%, smooth for "
+            "direct, noiseless F/T": f"{nq['contact_count']} contact{'s' if nq['contact_count'] != 1 else ''}, stuck "
+            f"{100 * nq['stick2']:.0f}% at seed 0; smooth for "
             f"{d['F/T noise 0'].phrase()}",
-            "direct, inward threshold 5 mm/s": f"{nw['contact_count']} contact, stuck "
+            "direct, inward threshold 5 mm/s": f"{nw['contact_count']} contact{'s' if nw['contact_count'] != 1 else ''}, stuck "
             f"{100 * nw['stick2']:.0f}% at seed 0; smooth for "
             f"{wide.phrase()}",
         },

@@ -72,7 +72,9 @@ def render(d: dict) -> ClaimResult:
     expl = (
         f"The tangential hand force grows with γ (no control {by_bin}"
         f" N over the γ bins 0–10°, 10–20°, 20–40°; "
-        f"{grows[('none', 'defaults')].phrase()}), but it is not smaller under the "
+        f"{grows[('none', 'defaults')].phrase()}), "
+        + ("but it is not smaller" if not any(less_ok) else "but it is smaller only in some cases")
+        + " under the "
         f"proposed controllers (direct, noiseless F/T: {' / '.join(fmt_number(x) for x in f_dq)} N; "
         f"smaller for all seeds in {count_holding(less_ok)} of {len(less_ok)} cases): it follows the "
         f"hand's normal push × tan γ ({' / '.join(fmt_number(x) for x in p_none)} N) for every controller, because "

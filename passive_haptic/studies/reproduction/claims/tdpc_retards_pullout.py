@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from passive_haptic.studies.reproduction.context import Context
 from passive_haptic.studies.reproduction.criteria import CONTROLLERS, PROPOSED
 from passive_haptic.studies.reproduction.formatting import md_table
@@ -69,15 +71,31 @@ def render(d: dict) -> ClaimResult:
     """The claim's text from `measure`'s data (no runs)."""
     holds_tdpc, holds_proposed, n_seeds = d["holds_tdpc"], d["holds_proposed"], d["n_seeds"]
     nominal = d["cases"][("pullout_50hz", 0.05)]
+    cases = d["cases"].values()
+    same = sum(
+        math.isclose(
+            v["indirect"]["pullout_pull_impulse_N_s"], v["none"]["pullout_pull_impulse_N_s"], rel_tol=1e-3
+        )
+        for v in cases
+    )
+    alpha_min = min(v["indirect"]["pullout_alpha_min"] for v in cases)
+    n_cases = len(holds_tdpc)
     expl = (
         f"TDPC needs more pulling effort than no control in {count_holding(holds_tdpc)} of "
-        f"{len(holds_tdpc)} cases for all {n_seeds} seeds (its damper flips the desired "
+        f"{n_cases} cases for all {n_seeds} seeds (its damper flips the desired "
         f"force into the wall, {nominal['tdpc']['pullout_flipped_ticks']} ticks at 50 Hz, "
         f"0.05 m/s, seed 0); direct needs less than TDPC in "
-        f"{count_holding(holds_proposed['direct'])} of {len(holds_tdpc)}, indirect in "
-        f"{count_holding(holds_proposed['indirect'])}: indirect holds α = 1 while the handle is "
-        "still (v = 0, Eq. 24's else branch), so after pressing it releases exactly like no "
-        "control, through the brake's lag."
+        f"{count_holding(holds_proposed['direct'])} of {n_cases}, indirect in "
+        f"{count_holding(holds_proposed['indirect'])}"
+        + (
+            f". Indirect's pull impulse equals no control's in {same} of {n_cases} cases (seed 0): "
+            f"through the withdrawal its α stays at or near 1 (≥ {alpha_min:.2f}; Eq. 24's else "
+            "branch while the handle is nearly still after pressing), so it releases exactly "
+            "like no control, through the brake's lag; it needs less effort than TDPC only where "
+            "TDPC needs more than no control."
+            if same == n_cases
+            else f"; indirect's pull impulse equals no control's in {same} of {n_cases} cases (seed 0)."
+        )
     )
     details = (
         "Withdrawal window: from the end of the press until the handle is out and the "

@@ -95,16 +95,27 @@ def render(d: dict) -> ClaimResult:
         if found and min(found) != max(found)
         else (f"{found[0]:g}" if found else "")
     )
+    stick1 = {v: s[v]["indirect"]["stick_fraction"][0] for v in VELOCITY_NOISES}
+    first_jam = min(found) if found else None
+    below = [v for v in VELOCITY_NOISES if first_jam is None or v < first_jam]
+    pairs = ", ".join(
+        f"{v:g}: {s[v]['indirect']['contact_count']}/{s[v]['none']['contact_count']}" for v in below
+    )
+    same_below = all(
+        abs(s[v]["indirect"]["contact_count"] - s[v]["none"]["contact_count"]) <= 2 for v in below
+    )
     expl = (
         f"Velocity noise does degrade the indirect run ({degrades.phrase()}), but not "
-        f"through its α law: from {jam_text} rad/s on (over the seeds) the noisy shaft "
-        "rates make the passive constraint pick region I now and then, brake 1 engages too "
-        f"and the handle jams (it covers {100 * worst['travel_ratio']:.0f}% of the hand's "
-        f"travel at {vmax:g} rad/s, against {100 * base['travel_ratio']:.0f}% without noise, "
-        f"seed 0), and no control jams identically (same travel as no control from 0.2 "
-        f"rad/s for {same_as_none.phrase()}); below that the indirect run is as chattering "
-        "as without noise (its few contacts and W ≥ 0 at high noise are the jam, not "
-        "smoothness)."
+        f"through its α law: from {jam_text} rad/s on (over the seeds) the handle jams (it "
+        f"covers {100 * worst['travel_ratio']:.0f}% of the hand's travel at {vmax:g} rad/s, "
+        f"against {100 * base['travel_ratio']:.0f}% without noise, seed 0): the noisy shaft "
+        "rates flip the passive constraint's signs, so brake 1 engages too (brake 1 stuck "
+        f"{100 * stick1[vmax]:.0f}% of contact at {vmax:g} rad/s, {100 * stick1[VELOCITY_NOISES[0]]:.0f}% "
+        f"without noise), and no control jams identically (same travel as no control from 0.2 "
+        f"rad/s for {same_as_none.phrase()}); below that indirect's contacts "
+        + ("follow no control's" if same_below else "differ from no control's")
+        + f" (indirect/none at seed 0, by noise in rad/s: {pairs}); its few contacts and W ≥ 0 "
+        "at high noise are the jam, not smoothness."
         if found
         else "Velocity noise up to the largest level tried does not stop the handle, and the "
         "indirect run changes no more than no control's."
