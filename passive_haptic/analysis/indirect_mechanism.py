@@ -125,8 +125,17 @@ def k_over_power_scale(result) -> float:
     return float(result.scenario.controller.K / np.median(np.abs(v * fc1 * Wc)[branch]))
 
 
+def fc1_median_N(result) -> float:
+    """Median |fc1| (the force after the passive constraint and scaling, along n_d) over in-wall
+    ticks with fc1 ≠ 0: the scale K is compared against in Eq. 24."""
+    _, _, _, fc1 = law_energy(result)
+    sel = _in_wall(result) & (fc1 != 0.0)
+    return float(np.median(np.abs(fc1[sel]))) if sel.any() else float("nan")
+
+
 def measure(result) -> dict:
     return {
+        "fc1_median_N": fc1_median_N(result),
         "formula_branch_share": formula_branch_share(result),
         "still_share": still_share(result),
         "brake2_saturation_share": brake2_saturation_share(result),

@@ -54,6 +54,9 @@ class StuckInWall:
       median_alpha, max_alpha: α over them.
       unstick_events: stuck → not stuck transitions while the handle is still in the wall
         (true penetration > 0 on the tick after).
+      episodes: stuck episodes (maximal runs of stuck ticks) with at least one in-wall tick.
+      episodes_ended_in_contact: of those, the ones that end (the brake slips again) while the
+        handle is still in the wall (true penetration > 0 on the tick after the episode).
     """
 
     ticks: int
@@ -62,6 +65,22 @@ class StuckInWall:
     median_alpha: float
     max_alpha: float
     unstick_events: int
+    episodes: int = 0
+    episodes_ended_in_contact: int = 0
+
+
+def stuck_episodes(stuck: np.ndarray, in_wall: np.ndarray, penetration: np.ndarray) -> tuple[int, int]:
+    """(episodes, ended in contact): maximal runs of `stuck` with an `in_wall` tick, and those
+    whose next tick has penetration > 0 (a run still going at the last tick has not ended)."""
+    edges = np.diff(np.concatenate([[0], stuck.astype(np.int8), [0]]))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)  # [start, end)
+    n, ended = 0, 0
+    for a, b in zip(starts, ends):
+        if not in_wall[a:b].any():
+            continue
+        n += 1
+        ended += bool(b < len(stuck) and penetration[b] > 0.0)
+    return n, ended
 
 
 def stuck_in_wall(result, brake: int = 1) -> StuckInWall:
@@ -71,8 +90,11 @@ def stuck_in_wall(result, brake: int = 1) -> StuckInWall:
     sel = stuck & in_wall_mask(result)
     pen = rec["penetration_m"]
     released = stuck[:-1] & ~stuck[1:] & (pen[1:] > 0.0)
+    episodes, ended = stuck_episodes(stuck, in_wall_mask(result), pen)
     if not sel.any():
-        return StuckInWall(0, float("nan"), float("nan"), float("nan"), float("nan"), int(released.sum()))
+        return StuckInWall(
+            0, float("nan"), float("nan"), float("nan"), float("nan"), int(released.sum()), episodes, ended
+        )
     fd_v = np.sum(rec["desired_force_N"] * rec["handle_vel_est_m_per_s"], axis=1)
     alpha = rec["alpha"]
     return StuckInWall(
@@ -82,6 +104,8 @@ def stuck_in_wall(result, brake: int = 1) -> StuckInWall:
         median_alpha=float(np.median(alpha[sel])),
         max_alpha=float(alpha[sel].max()),
         unstick_events=int(released.sum()),
+        episodes=episodes,
+        episodes_ended_in_contact=ended,
     )
 
 

@@ -22,7 +22,15 @@ from typing import Callable
 from passive_haptic.errors import ScenarioError
 from passive_haptic.output.files import atomic_path
 from passive_haptic.studies.reproduction import claims as claims_pkg
-from passive_haptic.studies.reproduction import beyond, figures, mechanisms_report, render, series, studies
+from passive_haptic.studies.reproduction import (
+    beyond,
+    figures,
+    instrument,
+    mechanisms_report,
+    render,
+    series,
+    studies,
+)
 from passive_haptic.studies.reproduction.context import Context
 from passive_haptic.studies.reproduction.criteria import NOT_REPRODUCED, PARTLY, REPRODUCED
 from passive_haptic.studies.reproduction.results import ClaimResult
@@ -81,6 +89,8 @@ def compute(numbers: list[int], progress: Callable[[str], None], ctx: Context | 
         progress("mechanisms (issue 10 §1)")
         computed["mechanisms"] = mechanisms_report.compute(ctx)
         computed["beyond"] = beyond.compute(ctx, progress)
+        progress("the instrument: every claim again on the soft friction row")
+        computed["instrument"] = instrument.compute(ctx, results, progress)
     wanted = {image for r in results for image in r.images}
     if computed is not None:
         wanted |= set(series.STUDY_FIGURES)

@@ -103,6 +103,8 @@ class Context:
       progress: called with a message before each new run (stderr progress).
       keep: how many full results (with recordings) to keep; summaries are always kept.
       seeds: the noise seeds the claims repeat their noisy checks over (default SEEDS).
+      base_overrides: applied to every run beneath its own overrides (e.g.
+        {"device.brake_friction_row": "soft"}: the whole reproduction on another instrument).
     """
 
     def __init__(
@@ -111,6 +113,7 @@ class Context:
         progress: Callable[[str], None] | None = None,
         keep: int = 24,
         seeds: tuple[int, ...] = SEEDS,
+        base_overrides: dict | None = None,
     ):
         if not seeds:
             raise ValueError("Context: at least one noise seed is needed")
@@ -118,6 +121,7 @@ class Context:
         self.progress = progress
         self.keep = keep
         self.seeds = tuple(seeds)
+        self.base_overrides = dict(base_overrides or {})
         self._shipped_seed: dict = {}
         self._results: dict = {}
         self._summaries: dict = {}
@@ -145,6 +149,7 @@ class Context:
             overrides.setdefault("duration_s", self.duration_s)
             overrides["duration_s"] = min(overrides["duration_s"], self.duration_s)
         scenario = load_shipped(name)
+        overrides = {**self.base_overrides, **overrides}
         return scenario.with_overrides(overrides) if overrides else scenario
 
     def result(self, name: str, controller: str, overrides: dict | None = None) -> RunResult:

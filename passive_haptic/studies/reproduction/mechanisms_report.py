@@ -66,6 +66,8 @@ def compute(ctx: Context) -> dict:
                     "v_out": st.median_outward_speed_m_per_s,
                     "alpha": st.median_alpha,
                     "unstick": st.unstick_events,
+                    "episodes": st.episodes,
+                    "ended_in_contact": st.episodes_ended_in_contact,
                     "contacts": r.metrics["contact_count"],
                 }
             )
@@ -137,17 +139,19 @@ def render(d: dict) -> list[str]:
         "Three mechanisms an earlier version of this report stated were contradicted by "
         "measurement; this section gives what the signals show instead "
         f"(`passive_haptic/analysis/mechanisms.py`, `indirect_mechanism.py`), over {_span(d)}. "
-        "The claims' verdicts are unchanged: they rest on the measured outcomes, not on "
-        "these explanations.",
+        "The claims' verdicts rest on the measured outcomes, not on these explanations.",
         "",
     ]
     return lines + _literal_lines(d) + _ratchet_lines(d) + _indirect_lines(d) + _relative_lines(d)
 
 
 def _literal_lines(d: dict) -> list[str]:
-    """(1) Direct, literal reading: a stuck brake 2 does unstick."""
-    rows = []
+    """(1) Direct, literal reading: does a stuck brake 2 unstick in contact? Per VE rate."""
+    rows, ends = [], {}
     for name, rs in d["literal"].items():
+        ep = [r.get("episodes", 0) for r in rs]
+        done = [r.get("ended_in_contact", 0) for r in rs]
+        ends[name] = (sum(done) / len(rs), sum(ep) / len(rs))
         rows.append(
             [
                 name,
@@ -155,15 +159,30 @@ def _literal_lines(d: dict) -> list[str]:
                 _range([r["fd_v_pos"] for r in rs], "{:.3f}"),
                 _range([r["v_out"] for r in rs], "{:+.2f}", 1e3),
                 _range([r["alpha"] for r in rs], "{:.1e}"),
-                _range([r["unstick"] for r in rs], "{:.0f}"),
+                _range(ep, "{:.0f}"),
+                _range(done, "{:.0f}"),
                 _range([r["contacts"] for r in rs], "{:.0f}"),
             ]
         )
+    unsticks = {name: e[0] > 0 for name, e in ends.items()}
+    per_rate = "; ".join(f"{name}: {e[0]:.0f} of {e[1]:.0f} episodes" for name, e in ends.items())
+    if all(unsticks.values()):
+        heading, verdict = "a stuck brake 2 does unstick", "the brake unsticks in contact"
+    elif any(unsticks.values()):
+        heading = "a stuck brake 2 unsticks in contact at some rates only"
+        verdict = "whether the brake then unsticks in contact depends on the rate"
+    else:
+        heading, verdict = (
+            "a stuck brake 2 does not unstick in contact",
+            "the brake still does not unstick in contact",
+        )
     return [
-        "### Direct, literal reading: a stuck brake 2 does unstick",
+        f"### Direct, literal reading: {heading}",
         "",
         'Claim: "with the literal reading (Eq. 14 only when Fd·v > 0) a stuck brake never '
-        'unsticks". Measured with no F/T noise, on the in-wall ticks with brake 2 stuck:',
+        'unsticks". Measured with no F/T noise, on the in-wall ticks with brake 2 stuck; an '
+        "episode is a run of stuck ticks with at least one in the wall, and it ends in contact "
+        "when the brake slips again while the handle is still in the wall:",
         "",
         md_table(
             [
@@ -172,20 +191,27 @@ def _literal_lines(d: dict) -> list[str]:
                 "share with Fd·v_est > 0",
                 "median outward speed [mm/s]",
                 "median α",
-                "unstick events in contact",
+                "stuck episodes",
+                "episodes ending in contact",
                 "contacts",
             ],
             rows,
         ),
         "",
-        "Power balance says why: with brake 2 stuck and brake 1 released, "
+        "Power balance says why Eq. 14 applies: with brake 2 stuck and brake 1 released, "
         "Fd·v = τd1·θ̇1 > 0, so a stuck brake 2 moves the handle out of the wall and "
         "Eq. 14 applies under the literal reading too: α falls to "
         + " and ".join(_range([r["alpha"] for r in rs], "{:.1e}") for rs in d["literal"].values())
-        + " (median, by scenario) and the brake unsticks in contact. The literal reading "
-        "fails (contacts above) by drifting out under zero normal force (next "
-        "paragraph), not by a brake that stays stuck. (No noise: every seed gives the "
-        "same run.)",
+        + f" (median, by scenario), but {verdict} ({per_rate}). "
+        + (
+            "The literal reading fails (contacts above) by drifting out under zero normal force "
+            "(next paragraph), not by a brake that stays stuck."
+            if all(unsticks.values())
+            else "Where the episodes do not end in contact the handle leaves the wall with brake 2 "
+            "still stuck, as without control; where they do, it drifts out under zero normal "
+            "force (next paragraph)."
+        )
+        + " (No noise: every seed gives the same run.)",
         "",
     ]
 
@@ -242,10 +268,18 @@ def _ratchet_lines(d: dict) -> list[str]:
         "The F/T sensor's error is what the neutral holding lets through: contacts per "
         "seed "
         f"({span}) at the default 0.05 N noise {ft['default']}, with no noise "
-        f"{ft['quiet']}, at {FT_SMALL_NOISE_N:g} N {ft['small']} (smooth at seed 0 does "
-        f"not hold across seeds); a constant bias of ±{FT_BIAS_N:g} N (x and y) with no "
-        f"noise gives {bias}: noise is not needed, "
-        "any small error of the reading moves the handle. The correlation of the normal resultant with the F/T "
+        f"{ft['quiet']}, at {FT_SMALL_NOISE_N:g} N {ft['small']}; a constant bias of "
+        f"±{FT_BIAS_N:g} N (x and y) with no noise gives {bias}: noise is not needed, "
+        "any small error of the reading moves the handle"
+        + (
+            "."
+            if max(ft["quiet"]) <= 2
+            else "; and with no sensor error at all the handle still leaves the wall, so the "
+            "reading's error is not the only cause: nothing damps the handle along n, and α's "
+            "own excursions move it (the soft friction row of earlier reports did damp it: "
+            '"What changed").'
+        )
+        + " The correlation of the normal resultant with the F/T "
         "error in claim 4 holds by construction (resultant = true − measured hand force) "
         "and is not evidence of cause.",
         "",
@@ -391,7 +425,8 @@ def _indirect_sentence(ind: dict) -> str:
         f"and α = 1 until {leaves} s "
         f"(K = {max(ind):g}), while the handle is already moving; the first exit follows at "
         f"{first_exit} s. Afterwards Eq. 24 gives "
-        "α = K/(v fc1 Wc), with K unscaled against fc1 (≈ 4e3 N, the wall's force through "
+        "α = K/(v fc1 Wc), with K unscaled against fc1 (median |fc1| in the wall "
+        f"{_range([r['fc1_median_N'] for r in K1], '{:.2g}')} N, the wall's force through "
         f"the FME): K / |v fc1 Wc| is {ratios}, "
         "so the formula's α spans orders of magnitude with K and none of them is set by "
         "the hand: Eq. 24 carries no hand-force information. On the other "

@@ -10,11 +10,9 @@ from __future__ import annotations
 from passive_haptic import __version__
 from passive_haptic.analysis import metrics
 from passive_haptic.device import brakes
-from passive_haptic.scenario import schema
 from passive_haptic.studies import redundancy
 from passive_haptic.studies.reproduction.criteria import (
     K_VALUES,
-    MIN_TRAVEL_RATIO,
     NOMINAL,
     PATH_LENGTH_M,
     PROPOSED,
@@ -22,9 +20,10 @@ from passive_haptic.studies.reproduction.criteria import (
     ROBUSTNESS_UNITS,
     SEEDS,
     UPDATE_RATES_HZ,
-    VELOCITY_NOISES,
     FT_NOISES,
 )
+from passive_haptic.studies.reproduction import open_questions
+from passive_haptic.studies.reproduction.open_questions import schema_default
 from passive_haptic.studies.reproduction.formatting import md_escape, md_table
 from passive_haptic.studies.reproduction.measures import is_smooth
 
@@ -33,12 +32,6 @@ RESPONSE_READING_TEXT = {
     "settling_2pct": "a 2% settling time",
     "time_constant": "the lag's time constant",
 }
-
-
-def schema_default(section: str, name: str):
-    """The schema's default of key `name` in `section` ("" for the top level)."""
-    keys = schema.SECTIONS[section]
-    return next(k.default for k in keys if k.name == name)
 
 
 def defaults_sentence() -> str:
@@ -73,12 +66,13 @@ def defaults_sentence() -> str:
         f"`alpha_reset = {reset}`); {direct_text} (`direct_reading = {direct}`); indirect "
         f"K = {ctl('K'):g} W·J; F/T noise {dev('ft_noise_N'):g} N (std per axis); velocity "
         f"noise {velocity:g}{'' if velocity == 0 else ' rad/s'}; stick threshold "
-        f"{dev('stick_threshold_rad_per_s'):g} rad/s. Every other reading is measured below."
+        f"{dev('stick_threshold_rad_per_s'):g} rad/s; brake friction row "
+        f"`{dev('brake_friction_row')}`, the model's timestep. Every other reading is measured below."
     )
 
 
 def _intro_lines(partial: bool, run_count: int, sim_time_s: float) -> list[str]:
-    """The title, the generation note and "How to read it"."""
+    """The title and the generation note."""
     lines = [
         "# Reproduction of the paper, claim by claim",
         "",
@@ -96,10 +90,17 @@ def _intro_lines(partial: bool, run_count: int, sim_time_s: float) -> list[str]:
             "**Partial report: only the claims named with `--claims` were run, and no sensitivity study.**",
             "",
         ]
-    seeds = ", ".join(str(x) for x in SEEDS)
     lines += [
         f"This report took {run_count} simulation runs ({sim_time_s:.0f} s of simulated time).",
         "",
+    ]
+    return lines
+
+
+def _how_to_read_lines() -> list[str]:
+    """ "How to read it": verdicts, seeds, defaults, definitions."""
+    seeds = ", ".join(str(x) for x in SEEDS)
+    return [
         "## How to read it",
         "",
         "- Verdicts: **reproduced** (holds at the defaults and over the stated robustness range), "
@@ -122,12 +123,14 @@ def _intro_lines(partial: bool, run_count: int, sim_time_s: float) -> list[str]:
         'hysteresis band; "brake 2 stuck" is the share of in-contact time with '
         "|θ̇B2| ≤ the stick threshold while its torque exceeds "
         f"{metrics.STUCK_TORQUE_N_M:g} N·m; passivity is the common observer of SPEC §5 "
-        "(≥ 0 passive), computed alike for every controller.",
+        "(≥ 0 passive), computed alike for every controller: the paper's, on the commanded "
+        "force before the torque limit (`passivity_min_J`), unless a column says *displayed* "
+        "(`passivity_displayed_min_J`: the same observer on the force the brakes actually "
+        "display, SPEC §9).",
         "- Nothing was tuned to favour a controller: every scenario is a shipped file "
         "(`scenarios/`) with the overrides written in each table.",
         "",
     ]
-    return lines
 
 
 def _seed_dependence_lines(studies) -> list[str]:
@@ -219,7 +222,13 @@ def render(
     """The markdown report, from the claims' results and the studies' data only."""
     lines = _intro_lines(partial, run_count, sim_time_s)
     if studies is not None:
+        from passive_haptic.studies.reproduction import instrument
+
+        lines += instrument.render(studies.get("instrument"), results)
+        lines += _how_to_read_lines()
         lines += _seed_dependence_lines(studies)
+    else:
+        lines += _how_to_read_lines()
     lines += _robustness_lines()
     lines += _summary_lines(results)
     lines += _claim_lines(results, fig_folder)
@@ -241,18 +250,6 @@ def extra_sections(studies, fig_folder: str) -> list[str]:
     if "beyond" in studies:
         lines += beyond.render(studies["beyond"], fig_folder)
     return lines
-
-
-def _jam_sentence(studies) -> str:
-    s = studies["velocity_noise"]["summary"]
-    jam = [v for v in VELOCITY_NOISES if s[v]["indirect"]["travel_ratio"] < MIN_TRAVEL_RATIO]
-    if not jam:
-        return "Velocity noise up to the largest level tried does not change that (claim 12)."
-    below = [v for v in VELOCITY_NOISES if v < jam[0]]
-    return (
-        f"Velocity noise up to {below[-1]:g} rad/s does not change that; from {jam[0]:g} "
-        "rad/s the handle jams (claim 12)."
-    )
 
 
 def _update_rate_lines(studies, fig_folder: str) -> list[str]:
@@ -282,14 +279,32 @@ def _update_rate_lines(studies, fig_folder: str) -> list[str]:
                 ]
             )
     rates = studies["brake_tau"]["rates"]
-    c_lo, c_hi = (ur[r]["none"]["contact_count"] for r in (UPDATE_RATES_HZ[0], UPDATE_RATES_HZ[-1]))
+    lo_r, hi_r = UPDATE_RATES_HZ[0], UPDATE_RATES_HZ[-1]
+    c_lo, c_hi = (ur[r]["none"]["contact_count"] for r in (lo_r, hi_r))
+    w_lo, w_hi = (ur[r]["none"]["passivity_min_J"] for r in (lo_r, hi_r))
     trend = "more" if c_hi > c_lo else ("fewer" if c_hi < c_lo else "as many")
+    reduced = [
+        what
+        for what, ok in (
+            (f"the observer's deficit ({w_lo:.3g} J at {lo_r} Hz, {w_hi:.3g} J at {hi_r} Hz)", w_hi > w_lo),
+            (
+                f"the first-contact penetration ({1e3 * rates[lo_r]:.2f} → {1e3 * rates[hi_r]:.2f} mm)",
+                rates[hi_r] < rates[lo_r],
+            ),
+        )
+        if ok
+    ]
     lines += [
         f"Without control a faster VE gives {trend} contacts ({c_lo} at "
-        f"{UPDATE_RATES_HZ[0]} Hz, {c_hi} at {UPDATE_RATES_HZ[-1]} Hz): the chatter "
-        "comes from force approximation and brake 2 sticking (claim 3), which a faster "
-        "update does not remove; what the faster update does reduce is the observer's "
-        "deficit and the first-contact penetration.",
+        f"{lo_r} Hz, {c_hi} at {hi_r} Hz)"
+        + (
+            ": the chatter comes from force approximation and brake 2 sticking (claim 3), which "
+            "a faster update does not remove"
+            if c_hi >= c_lo
+            else ""
+        )
+        + ("; what the faster update does reduce is " + " and ".join(reduced) if reduced else "")
+        + ".",
         "",
     ]
     lines += [
@@ -400,134 +415,12 @@ def _parameter_study_lines(studies, fig_folder: str) -> list[str]:
     return lines
 
 
-def _open_question_lines(studies) -> list[str]:
-    """The "Open questions of SPEC §5": α rate-limit readings, how brake 2 unsticks, ours/literal."""
-    t = md_table
-    lines = [
-        "## Open questions of SPEC §5, answered by measurement",
-        "",
-        "### The α rate-limit readings",
-        "",
-        '"The maximum difference of α within the control period of brake is 0.01": per '
-        "1 ms control tick or per brake response time (`alpha_rate_limit_period`), "
-        "symmetric or on increases only (`alpha_rate_limit_mode`), and whether the "
-        '"else 1" branch goes through the limit (`alpha_reset`). All eight readings, '
-        "both controllers, both VE rates (defaults otherwise):",
-        "",
-    ]
-    lines += [
-        t(
-            [
-                "period",
-                "mode",
-                "else-1 reset",
-                "VE",
-                "controller",
-                "contacts",
-                "brake 2 stuck",
-                "passivity min [J]",
-                "passivity final [J]",
-                "smooth",
-            ],
-            studies["alpha_readings"],
-        ),
-        "",
-    ]
-    lines += [
-        "### Indirect: how brake 2 unsticks",
-        "",
-        'An earlier version said "in pure stick v = 0, so Eq. 24 gives α = 1 and nothing '
-        'unsticks the brake"; the handle is in fact almost never still in the wall (see '
-        '"Mechanisms, measured" for the shares and the real mechanism). How brake 2 does '
-        "unstick, counted over its stuck-to-slip transitions in the `plain_wall_50hz` runs:",
-        "",
-        t(
-            [
-                "controller",
-                "transitions",
-                "with the command at 0",
-                "after the handle left the wall (held Fd = 0)",
-            ],
-            [[c, u["count"], u["released"], u["outside"]] for c, u in studies["unstick"].items()],
-        ),
-        "",
-        "With brake 2 stuck the handle moves off the wall at γ; the next VE sample (δ = 0) "
-        "sets the command to 0 and the brake slips once its lagged torque has decayed: the "
-        "uncontrolled run's mechanism, which is why indirect chatters like no control "
-        f"(claims 3, 4). {_jam_sentence(studies)}",
-        "",
-        "### Direct: `ours` vs `literal`",
-        "",
-        "The literal reading applies Eq. 14 only when Fd·v > 0 (α = 1 otherwise, Fd·v = 0 "
-        "included); ours also while stuck or moving inward slower than "
-        f"`inward_threshold_m_per_s` ({1e3 * schema_default('controller', 'inward_threshold_m_per_s'):g} "
-        "mm/s by default). `plain_wall_50hz`, direct:",
-        "",
-        t(
-            [
-                "direct_reading",
-                "variant",
-                "contacts",
-                "brake 2 stuck",
-                "passivity min [J]",
-                "median α in contact",
-                "smooth",
-            ],
-            studies["direct_reading"],
-        ),
-        "",
-        "The literal reading fails, but not because a stuck brake never unsticks: with brake "
-        "2 stuck the handle moves outward (Fd·v > 0), Eq. 14 applies and the brake unsticks "
-        'in contact; the handle then drifts out under zero normal force ("Mechanisms, '
-        'measured").',
-        "",
-    ]
-    return lines
-
-
-def _defaults_lines(studies) -> list[str]:
-    """The "Defaults worth a second look" table: one key changed per row."""
-    t = md_table
-    lines = [
-        "## Defaults worth a second look (measured both ways; no default was changed)",
-        "",
-        "`plain_wall_50hz`, one key changed per row (first value: the shipped default). "
-        "The lead decides; what the rows show: the direct controller's outcome hinges on the "
-        "F/T noise and on our reading's `inward_threshold_m_per_s`, whose 2 mm/s default is "
-        "of the order of the velocity estimate's own error along the normal (std "
-        f"{1e3 * studies['velocity_error']['std_m_per_s']:.2f} mm/s, 99th percentile "
-        f"{1e3 * studies['velocity_error']['p99_m_per_s']:.2f} mm/s in the noiseless direct "
-        "run's steady contact, from encoder quantization and the filter); the hand impedance "
-        "changes every controller's first-contact "
-        'penetration and contact count; "brake 2 stuck" is measured with the stick '
-        "threshold, so it moves with it (brake 2's slow slip along the start of the path is "
-        "below 0.05 rad/s).",
-        "",
-    ]
-    lines += [
-        t(
-            [
-                "key",
-                "value",
-                "controller",
-                "contacts",
-                "brake 2 stuck",
-                "passivity min [J]",
-                "first-contact penetration [mm]",
-            ],
-            studies["defaults"],
-        ),
-        "",
-    ]
-    return lines
-
-
 def _studies_section(studies, fig_folder: str) -> list[str]:
     """The sensitivity studies, the open questions and the defaults worth a second look."""
     return (
         ["## Sensitivity studies", ""]
         + _update_rate_lines(studies, fig_folder)
         + _parameter_study_lines(studies, fig_folder)
-        + _open_question_lines(studies)
-        + _defaults_lines(studies)
+        + open_questions.open_question_lines(studies)
+        + open_questions.defaults_lines(studies)
     )
