@@ -12,7 +12,8 @@ writes the Markdown the reproduction report embeds):
 - released share: of the ticks inside the wall (Fd ≠ 0), the share where nothing could be
   displayed (Fc = 0: every brake's sign against the force's need);
 - contacts (wall entries), the brakes' stick fractions (mean and largest over brakes), the mean
-  tangential hand force the operator overcomes, the passivity observer's minimum, the travel
+  tangential hand force the operator overcomes, the passivity observer's minimum (the paper's, on
+  the command, and the displayed one, on the force the brakes actually apply), the travel
   along the wall (a jam shows as travel well short of the 0.12 m asked), and the RMS of the
   handle's normal velocity in contact (chatter: lower is smoother).
 
@@ -66,6 +67,7 @@ def run_measures(result) -> dict:
         "stick_max": float(np.nanmax(stick)) if stick.size else math.nan,
         "tangential_force_N": float(M["mean_tangential_hand_force_N"]),
         "passivity_min_J": float(M["passivity_min_J"]),
+        "passivity_displayed_min_J": float(M["passivity_displayed_min_J"]),
         "travel_m": float(M["tangential_distance_m"]),
         "vn_rms_mm_per_s": float(1e3 * np.sqrt(np.mean(vn[contact] ** 2))) if contact.any() else math.nan,
     }
@@ -105,6 +107,7 @@ def compute(run: Callable | None = None, seeds=SEEDS) -> dict:
                 "tangential_force_N": mean("tangential_force_N"),
                 "passivity_min_J": mean("passivity_min_J"),
                 "passivity_worst_J": float(min(p["passivity_min_J"] for p in per)),
+                "passivity_displayed_min_J": mean("passivity_displayed_min_J"),
                 "travel_min_m": float(min(p["travel_m"] for p in per)),
                 "jams": int(sum(p["travel_m"] < JAM_TRAVEL_M for p in per)),
                 "vn_rms_mm_per_s": mean("vn_rms_mm_per_s"),
@@ -127,12 +130,13 @@ def verdict(data: dict) -> dict:
         "contacts_mean": 0,
         "vn_rms_mm_per_s": 0,
         "passivity_min_J": 0,
+        "passivity_displayed_min_J": 0,
         "tangential_force_N": 0,
     }
     for c in names:
         a, b = rows[(two, c)], rows[(four, c)]
         for key in better:
-            if key == "passivity_min_J":
+            if key in ("passivity_min_J", "passivity_displayed_min_J"):
                 better[key] += b[key] > a[key]
             elif key == "tangential_force_N":
                 better[key] += abs(b[key]) < abs(a[key])
@@ -161,13 +165,15 @@ def render_section(data: dict | None) -> list[str]:
         "force asked for and the displayable Fc over the ticks with both non-zero (all seeds "
         "pooled); released: share of in-wall ticks with nothing displayable; stick: the brakes' "
         "stick fractions (mean / largest brake); Ft: mean tangential hand force; W min: the "
-        "passivity observer's minimum (mean over seeds; worst); travel: the shortest of the "
+        "passivity observer's minimum (mean over seeds; worst); W_disp min: the same observer on "
+        "the force the brakes actually display (mean over seeds); travel: the shortest of the "
         "seeds (0.12 m asked); jams: seeds with travel < "
         f"{JAM_TRAVEL_M * 1e3:.0f} mm; v_n RMS: handle normal speed in contact (chatter).",
         "",
         "| controller | brakes | γ mean [°] | γ p95 [°] | released | contacts (range) | stick "
-        "mean / max | Ft [N] | W min [J] (worst) | travel min [mm] | jams | v_n RMS [mm/s] |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "mean / max | Ft [N] | W min [J] (worst) | W_disp min [mJ] | travel min [mm] | jams | "
+        "v_n RMS [mm/s] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for c in names:
         for name, m in SCENES:
@@ -178,6 +184,7 @@ def render_section(data: dict | None) -> list[str]:
                 f"{r['released_share']:.0%} | {r['contacts_mean']:.1f} ({lo}–{hi}) | "
                 f"{r['stick_mean']:.0%} / {r['stick_max']:.0%} | {r['tangential_force_N']:.2f} | "
                 f"{r['passivity_min_J']:.1f} ({r['passivity_worst_J']:.1f}) | "
+                f"{1e3 * r['passivity_displayed_min_J']:.1f} | "
                 f"{r['travel_min_m'] * 1e3:.0f} | {r['jams']}/{r['seeds']} | "
                 f"{_fmt(r['vn_rms_mm_per_s'], '.2f')} |"
             )
@@ -187,7 +194,8 @@ def render_section(data: dict | None) -> list[str]:
         f"mean γ for {b['gamma_mean_deg']}, smaller p95 γ for {b['gamma_p95_deg']}, a smaller "
         f"released share for {b['released_share']}, fewer contacts for {b['contacts_mean']}, "
         f"less normal chatter (v_n RMS) for {b['vn_rms_mm_per_s']}, a higher passivity minimum "
-        f"for {b['passivity_min_J']}, a smaller tangential hand force for "
+        f"for {b['passivity_min_J']} (displayed observer: {b['passivity_displayed_min_J']}), a "
+        "smaller tangential hand force for "
         f"{b['tangential_force_N']}; jammed seeds: {v['jams'][2]} with two brakes, "
         f"{v['jams'][4]} with four. " + _claim_sentence(v),
         "",
