@@ -244,7 +244,7 @@ _SOFT_ROW = ((0.02, 1.0), (0.9, 0.95, 0.001, 0.5, 2.0))  # MuJoCo's defaults
 
 def brake_tendon_ids(model: mujoco.MjModel) -> list[int]:
     """Tendon ids of the brakes `brake1` … `brakeM`, in brake order."""
-    ids = []
+    ids: list[int] = []
     while True:
         tid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TENDON, f"brake{len(ids) + 1}")
         if tid < 0:
