@@ -1,8 +1,21 @@
-r"""Why no passive law meets issue 10's goals on the plain wall turned toward −8°: a lower bound.
+r"""A quasi-static bound on the sinking in the reverse zone of walls turned down, *given* the
+first contact and issue 10's (since retired) criteria.
 
-On a wall turned by γ < 0 (about −2.5°, claim 3) the slide starts where brake 2's shaft must turn
-*backward* to follow the wall: on an ideal slide θ̇B2* ≤ 0 for s ∈ [0, s0] (the *reverse zone*,
-`analysis.slide_geometry`). There, with R_i = G⁻ᵀ e_i (brake i's force per unit torque, θ̇B_i = R_i·v):
+What this is, and what it is not (corrected in the third round): an earlier version of this
+docstring and of docs/tilted_walls.md called it a proof that "no passive law can meet issue 10's
+goals" on the plain wall turned toward −8°. It is not. It is a lower bound on the sinking that
+follows *from the first contact it is given* (time, place along the slide and settled depth,
+which the callers take from a `none` run) under a 20 % stuck budget, compared with the margin
+no control leaves; both inputs move with the noise seed and the timestep, so its verdict does
+too (`benchmarks/tilt_bound.py` prints it over seeds 0–5 and two timesteps: at −8°, 50 Hz it
+excludes the goals on some seeds only). A law that makes a different first contact is outside
+its premises. Whether any passive law can meet the goals there is open (a later issue answers it
+with a search over brake commands).
+
+The model. On a wall turned by γ < 0 (about −2.5°, claim 3) the slide starts where brake 2's
+shaft must turn *backward* to follow the wall: on an ideal slide θ̇B2* ≤ 0 for s ∈ [0, s0] (the
+*reverse zone*, `analysis.slide_geometry`). There, with R_i = G⁻ᵀ e_i (brake i's force per unit
+torque, θ̇B_i = R_i·v):
 
 * brake 2 slipping backward can only push *in* (its allowed force −sign(θ̇B2) R2 has
   R2·n < 0 there), so it can push out only while stuck, or while the handle sinks fast enough to
@@ -14,16 +27,23 @@ On a wall turned by γ < 0 (about −2.5°, claim 3) the slide starts where brak
 * a stuck brake 2 with the handle sliding moves it along G e1, into the wall (θ̇B2* < 0).
 
 So inside the reverse zone, as long as the hand's normal-to-tangential push exceeds r, every tick
-is either brake-2-stuck or sinking at ≥ v_min. The scripted `slide` hand (spring k, damper b,
-force bounded) pulls toward a reference r0 + u t t̂ at depth d; a handle stalled at the contact
-point (s_c, δ_c) — the most lag, so the smallest normal share the hand can have — sees
+is either brake-2-stuck or sinking at ≥ v_min. The scripted `slide` hand is a spring k toward a
+reference r0 + u t t̂ at depth d and a damper b on the handle's *absolute* velocity
+(`environments/operators.py`: F = k (r − x) − b ẋ), force bounded. A handle stalled at the
+contact point (s_c, δ_c) — the most lag, so the largest tangential force and the smallest normal
+share the hand can have; the damper adds nothing to a handle at rest — sees
 
-    F_n / F_t = k (d − δ_c) / (k (u t − s_c) + b u),   ≤ r  from  t* = ((d − δ_c)/r − b u/k + s_c)/u.
+    F_n / F_t = k (d − δ_c) / (k (u t − s_c)),   ≤ r  from  t* = ((d − δ_c)/r + s_c)/u.
+
+(The version before the third round had a −b u/k term in t*, as if the damper acted on the
+velocity relative to the reference; that made t* 0.067 s early for the shipped hand and the
+bound weaker than its premises give.)
 
 With a stuck-time budget B = 0.2 × contact time, the sinking is at least
 v_min × max(0, (t* − t_c) − B) (t_c the contact time), or, if the handle slides through the zone
 with brake 2 stuck instead, the depth G e1 loses over it, ∫ −θ̇B2*/(u (−R2·n)) ds: `hold_bound`
-returns the smaller. Both are properties of the device, the wall and the operator, not of a law.
+returns the smaller. It ignores inertia, the brake lag and noise, and uses the easiest hold in
+the zone.
 """
 
 from __future__ import annotations
@@ -84,7 +104,8 @@ def reverse_zone(scenario, depth_m: float = 0.0005, path_m: float = 0.115, sampl
 def hold_bound(
     scenario, contact_time_s: float, contact_s_m: float, contact_depth_m: float, depth_m: float = 0.0005
 ) -> dict:
-    """Lower bound on the extra sinking in the reverse zone under the stuck budget.
+    """Lower bound on the extra sinking in the reverse zone under the stuck budget, given the
+    first contact (module docstring: a bound given its inputs, not an impossibility result).
 
     Args:
       scenario: a plane-wall `slide` scenario.
@@ -110,8 +131,9 @@ def hold_bound(
         return out
     c1 = zone["c1_max"]
     r = c1 / math.sqrt(1.0 - c1 * c1)
-    u, k, b = op.speed_m_per_s, op.stiffness_N_per_m, op.damping_N_s_per_m
-    t_star = ((op.depth_m - contact_depth_m) / r - b * u / k + contact_s_m) / u
+    u = op.speed_m_per_s
+    # the hand's damper acts on the handle's absolute velocity: nothing on a stalled handle
+    t_star = ((op.depth_m - contact_depth_m) / r + contact_s_m) / u
     forced = max(0.0, t_star - contact_time_s)
     budget = STUCK_BUDGET * (scenario.duration_s - contact_time_s)
     sink = min(zone["v_min_m_per_s"] * max(0.0, forced - budget), zone["sink_along_free_line_m"])
