@@ -1,4 +1,5 @@
-"""Issue 10 §1 mechanism numbers over seeds 0–5 (uses passive_haptic.analysis.mechanisms).
+"""Issue 10 §1 mechanism numbers over seeds 0–5 (uses passive_haptic.analysis.mechanisms), on the
+shipped instrument (hard brake friction row since the third round).
 
 PYTHONPATH=$PWD python benchmarks/mechanisms_issue10.py [--seeds 0-5]
 """
@@ -40,7 +41,8 @@ def main() -> None:
                 f"  seed {seed}: ticks {st.ticks}, Fd·v>0 on {st.fd_dot_v_positive:.3f}, "
                 f"median v_out {st.median_outward_speed_m_per_s * 1e3:+.2f} mm/s, "
                 f"median α {st.median_alpha:.2e} (max {st.max_alpha:.2e}), "
-                f"unsticks in wall {st.unstick_events}, contacts {r.metrics['contact_count']}"
+                f"unsticks in wall {st.unstick_events}, stuck episodes {st.episodes} "
+                f"(ending in contact {st.episodes_ended_in_contact}), contacts {r.metrics['contact_count']}"
             )
         # (b) direct at the defaults: the ratchet; bias; noise 0.01 N.
         print("(b) direct at the defaults: α up-steps at the absolute rate limit before exits")
