@@ -181,17 +181,23 @@ def _why(number: int, hard, soft: dict, d: dict) -> str:
             ]
             for row, vals in (("hard", hv), ("soft", sv))
         }
+        counts = {
+            row: (vals.get("tdpc_cases_holding"), vals.get("indirect_cases_holding"), vals.get("n_cases"))
+            for row, vals in (("hard", hv), ("soft", sv))
+        }
         return (
-            "TDPC's pull impulse over no control's (seed 0, the six pull-out cases): "
-            f"{_range(ratio['hard'], '{:.2f}')} on the hard row, {_range(ratio['soft'], '{:.2f}')} "
-            "on the soft one. TDPC's damper flips the desired force into the wall while the hand "
-            "pulls out, and a brake engages against the pull; on the soft row that brake slid "
-            "(a clamped brake lets the handle slide, see above), so the retarding force the "
-            "paper describes showed only in some cases; on the hard row it holds, and TDPC "
-            "retards in every case."
+            "TDPC needs more pulling effort than no control for every seed in "
+            f"{counts['hard'][0]} of {counts['hard'][2]} pull-out cases on the hard row, "
+            f"{counts['soft'][0]} of {counts['soft'][2]} on the soft one, and indirect less than "
+            f"TDPC in {counts['hard'][1]} and {counts['soft'][1]}; TDPC's pull impulse over no "
+            f"control's at seed 0 is {_range(ratio['hard'], '{:.2f}')} on the hard row, "
+            f"{_range(ratio['soft'], '{:.2f}')} on the soft one. TDPC's damper flips the desired "
+            "force into the wall while the hand pulls out and a brake engages against the pull; "
+            "that it retards more on the hard row is consistent with the clamp test above (a "
+            "clamped brake holds there and slides on the soft row)."
             + (
                 " Indirect passes because TDPC got worse, not because indirect changed: its pull "
-                "impulse equals no control's in every case on both rows."
+                "impulse equals no control's in every case on both rows (seed 0)."
                 if all(
                     math.isclose(
                         v["indirect"]["pullout_pull_impulse_N_s"],
@@ -259,7 +265,7 @@ def render(d: dict | None, results) -> list[str]:
         if s is None:
             continue
         before = early.get(r.number, "–")
-        rows.append([f"[{r.number}](#claim-{r.number})", before, s["verdict"], r.verdict])
+        rows.append([f"[claim {r.number}](#claim-{r.number})", before, s["verdict"], r.verdict])
         if r.verdict != before or r.verdict != s["verdict"]:
             changed.append((r, s, before))
     lines = [

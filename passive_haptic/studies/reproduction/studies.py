@@ -51,10 +51,10 @@ def update_rate_study(ctx: Context) -> dict:
     return _cached(ctx, "update_rate", build)
 
 
-def first_contact_penetration(
+def first_contact_penetrations(
     ctx: Context, overrides: dict | None = None, controller: str = "none"
-) -> tuple[float, float]:
-    """(penetration, contact speed) of the first contact, averaged over PHASE_OFFSETS_M.
+) -> tuple[list[float], list[float]]:
+    """(penetrations, contact speeds) of the first contact, one per start of PHASE_OFFSETS_M.
 
     Each run starts the handle a little further from the wall, so the crossing falls at a
     different phase of the VE's sampling period; short runs (FIRST_CONTACT_RUN_S).
@@ -72,6 +72,15 @@ def first_contact_penetration(
         s = ctx.summary("plain_wall_50hz", controller, over)
         pens.append(s["first_contact_penetration_m"])
         speeds.append(s["contact_speed_m_per_s"])
+    return pens, speeds
+
+
+def first_contact_penetration(
+    ctx: Context, overrides: dict | None = None, controller: str = "none"
+) -> tuple[float, float]:
+    """(penetration, contact speed) of the first contact, averaged over PHASE_OFFSETS_M
+    (`first_contact_penetrations`)."""
+    pens, speeds = first_contact_penetrations(ctx, overrides, controller)
     return float(np.mean(pens)), float(np.mean(speeds))
 
 

@@ -16,13 +16,18 @@ from passive_haptic.studies.reproduction.criteria import (
 )
 from passive_haptic.studies.reproduction.formatting import md_table
 from passive_haptic.studies.reproduction.results import ClaimResult, verdict_from
-from passive_haptic.studies.reproduction.studies import brake_time_constant_study, contact_speed_study
+from passive_haptic.studies.reproduction.studies import (
+    brake_time_constant_study,
+    contact_speed_study,
+    first_contact_penetrations,
+)
 
 
 def measure(ctx: Context) -> ClaimResult:
     """Runs the studies and judges the claim (data only); `render` writes its text."""
     tc = brake_time_constant_study(ctx)
     sp = contact_speed_study(ctx)
+    phase = first_contact_penetrations(ctx, {"wall.update_rate_hz": 50})[0]
     curves = tc["curves"]
     default_curves = [k for k in curves if k[1] == DEFAULT_BRAKE_MAX_N_M]
     faster_brake = all(all(b > a for a, b in zip(curves[k], curves[k][1:])) for k in default_curves)
@@ -49,6 +54,7 @@ def measure(ctx: Context) -> ClaimResult:
             "slower_approach": slower_approach,
             "brake_dominates": brake_dominates,
             "verdict": verdict,
+            "phase_m": (min(phase), max(phase)),
         }
     )
 
@@ -105,8 +111,9 @@ def render(d: dict) -> ClaimResult:
         f"of the first contact, no control (direct and indirect use α = 1 until then), "
         f"averaged over {len(PHASE_OFFSETS_M)} start positions "
         f"{1e3 * PHASE_OFFSETS_M[0]:g}–{1e3 * PHASE_OFFSETS_M[-1]:g} mm apart so the "
-        "phase of the VE sampling at the crossing averages out (at 50 Hz one start "
-        "position alone moves it by ±0.4 mm). The brake lag's time constant τ is set "
+        "phase of the VE sampling at the crossing averages out (at 50 Hz the start "
+        f"position alone moves it from {1e3 * d['phase_m'][0]:.2f} to {1e3 * d['phase_m'][1]:.2f} "
+        "mm). The brake lag's time constant τ is set "
         "directly (`brake_response_reading = time_constant`).\n\n"
     )
     details += md_table(header, rows)

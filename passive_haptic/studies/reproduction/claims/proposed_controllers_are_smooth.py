@@ -242,9 +242,9 @@ def _variant_rows(ctx: Context) -> tuple[list[list], dict[str, dict[str, SeedCou
 
 # The two readings under which direct is smooth at the nominal point: (name, overrides).
 ROBUST_READINGS: tuple[tuple[str, dict], ...] = (
-    ("noiseless F/T sensor (`device.ft_noise_N = 0`)", QUIET_FT),
+    ("a noiseless F/T sensor (`device.ft_noise_N = 0`)", QUIET_FT),
     (
-        "inward threshold 5 mm/s (`controller.inward_threshold_m_per_s = 0.005`), default F/T noise",
+        "the inward threshold at 5 mm/s (`controller.inward_threshold_m_per_s = 0.005`), default F/T noise",
         WIDE_INWARD,
     ),
 )
@@ -400,7 +400,7 @@ def _explanation(data: dict, drift_sentence: str) -> str:
 def _details(data: dict, drift_table: str) -> str:
     """The claim's tables from `measure`'s data."""
     rob_tables = [
-        f"Direct with a {name}, over the robustness range (figures of seed "
+        f"Direct with {name}, over the robustness range (figures of seed "
         "0):\n\n"
         + md_table(
             [

@@ -148,6 +148,9 @@ def render(d: dict) -> ClaimResult:
         {
             "cases": d["cases"],
             "tdpc_ok": all(holds_tdpc),
+            "tdpc_cases_holding": count_holding(holds_tdpc),
+            "indirect_cases_holding": count_holding(holds_proposed["indirect"]),
+            "n_cases": len(holds_tdpc),
             "direct_ok": all(holds_proposed["direct"]),
             "indirect_ok": all(holds_proposed["indirect"]),
         },
