@@ -314,6 +314,11 @@ def render(d: dict | None, results) -> list[str]:
     return lines
 
 
+def _rate(name: str) -> str:
+    """ "50 Hz" for plain_wall_50hz."""
+    return name.removeprefix("plain_wall_").replace("hz", " Hz")
+
+
 def _table_lines(d: dict) -> list[str]:
     rows = []
     for (name, label, row), per in d["table"].items():
@@ -375,7 +380,7 @@ def _table_lines(d: dict) -> list[str]:
         "The two observers disagree on what direct's scaling does (medians over the seeds, "
         "hard row): by the paper's observer it removes "
         + ", ".join(
-            f"{100 * share[(n, 'hard')]:.0f} % of no control's deficit at {n[-4:]}" for n in TABLE_SCENARIOS
+            f"{100 * share[(n, 'hard')]:.0f} % of no control's deficit at {_rate(n)}" for n in TABLE_SCENARIOS
         )
         + "; by the displayed one "
         + ", ".join(f"{100 * share_disp[(n, 'hard')]:.0f} %" for n in TABLE_SCENARIOS)
