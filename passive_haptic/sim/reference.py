@@ -211,9 +211,11 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
                 0.0,
             )
         elif m == 2 and all(enabled):  # two brakes: the paper's form
-            region, fcx, fcy, *tau = fme.constrain(
-                dfx, dfy, G[0][0], G[0][1], G[1][0], G[1][1], *rates, *fm, dev.stick_threshold_rad_per_s
-            )
+            region, fcx, fcy, t1, t2 = fme.constrain(
+                dfx, dfy, G[0][0], G[0][1], G[1][0], G[1][1], rates[0], rates[1], fm[0], fm[1],
+                dev.stick_threshold_rad_per_s,
+            )  # fmt: skip
+            tau = [t1, t2]
         else:
             region, fcx, fcy = fme_m.constrain_m(
                 dfx, dfy, rx, ry, rates, sub_share, *hand_torque, dev.stick_threshold_rad_per_s, tau,
