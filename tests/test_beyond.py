@@ -76,6 +76,8 @@ GOOD = {
     "travel_fraction": 0.96,
     "tangential_distance_m": 0.115,
     "sim_time_s": 4.0,
+    "mean_tangential_hand_force_N": 0.42,
+    "wall_friction_drag_N": 0.0,
 }
 # One bound missed per case: (criterion, metric changes).
 MISSES = (
@@ -88,6 +90,7 @@ MISSES = (
     ("on_surface", {"first_contact_penetration_m": 1.9e-3}),
     ("on_surface", {"surface_error_rms_m": float("nan")}),
     ("free", {"travel_fraction": 0.5, "tangential_distance_m": 0.06}),
+    ("free", {"mean_tangential_hand_force_N": 1.6}),
 )
 
 

@@ -120,6 +120,62 @@ def _tightened(expect: Mapping | None, controller: str, metric: str, side: str, 
     return min(default, float(value)) if side == "max" else max(default, float(value))
 
 
+def margins(metrics: Mapping[str, Any], scenario, controller: str = "") -> dict[str, float]:
+    """Every bound of the criteria as a margin: ≥ 0 met, negative missed by that much, NaN (a
+    metric missing) missed. The one place the criteria's rules are written (`judge_metrics`
+    derives the verdicts from these, the report shows them).
+
+    Args:
+      metrics: the run's metrics (flattened or not, CSV strings too).
+      scenario: the task that ran (its operator and `[expect]`).
+      controller: the controller's name (selects `[expect.<controller>]`).
+
+    Returns:
+      {"criterion: bound [unit]": margin}; a criterion is met when all of its margins are.
+    """
+    v = reference_speed(metrics, scenario)
+    th = thresholds(scenario, v)
+
+    def num(metric: str) -> float:
+        return number(metrics, metric)
+
+    def bound(metric: str, default: float, side: str = "max") -> float:
+        return _tightened(scenario.expect, controller, metric, side, default)
+
+    out = {
+        "smooth: contacts ≤ 2": bound("contact_count", th["max_entries"]) - num("contact_count"),
+        "smooth: chatter ≤ v/10 [mm/s]": 1e3
+        * (bound("chatter_rms_m_per_s", th["chatter_m_per_s"]) - num("chatter_rms_m_per_s")),
+    }
+    if v is not None:
+        out["smooth: stall ≤ 0.2"] = bound("stall_fraction", th["max_stall_fraction"]) - num("stall_fraction")
+    out["passive: W_disp min ≥ −F·s [mJ]"] = 1e3 * (
+        num("passivity_displayed_min_J") - bound("passivity_displayed_min_J", -th["passive_J"], "min")
+    )
+    out["on_surface: reached the surface"] = 0.0 if math.isfinite(num("surface_error_rms_m")) else -math.inf
+    for metric, label in (
+        ("surface_error_in_max_m", "on_surface: in ≤ s [mm]"),
+        ("surface_error_out_max_m", "on_surface: out ≤ s [mm]"),
+        ("first_contact_penetration_m", "on_surface: first contact ≤ s [mm]"),
+    ):
+        out[label] = 1e3 * (bound(metric, th["surface_m"]) - num(metric))
+    if v is not None:
+        out["free: travel ≥ 0.8"] = num("travel_fraction") - bound(
+            "travel_fraction", th["min_travel_fraction"], "min"
+        )
+    wall_drag = num("wall_friction_drag_N")
+    wall_drag = wall_drag if math.isfinite(wall_drag) else 0.0
+    out["free: drag ≤ wall's + F/2 [N]"] = bound(
+        "mean_tangential_hand_force_N", wall_drag + th["drag_N"]
+    ) - num("mean_tangential_hand_force_N")
+    return out
+
+
+def missed(margin: float) -> bool:
+    """A margin that does not meet its bound (negative or NaN)."""
+    return not margin >= 0.0
+
+
 def judge_metrics(
     metrics: Mapping[str, Any], scenario, controller: str = "", failed: bool = False
 ) -> dict[str, bool]:
@@ -132,44 +188,13 @@ def judge_metrics(
       failed: the run did not complete (it meets no criterion).
 
     Returns:
-      {criterion: met} for `smooth`, `passive`, `on_surface`, `free` and `all`.
+      {criterion: met} for `smooth`, `passive`, `on_surface`, `free` and `all`: met when every
+      margin of that criterion (`margins`) is.
     """
     if failed:
         return {key: False for key in KEYS}
-    v = reference_speed(metrics, scenario)
-    th = thresholds(scenario, v)
-    ex = scenario.expect
-
-    def bound(metric: str, default: float, side: str = "max") -> float:
-        return _tightened(ex, controller, metric, side, default)
-
-    def within(metric: str, default: float) -> bool:
-        return number(metrics, metric) <= bound(metric, default)
-
-    surface = th["surface_m"]
-    on_surface = (
-        math.isfinite(number(metrics, "surface_error_rms_m"))
-        and within("surface_error_in_max_m", surface)
-        and within("surface_error_out_max_m", surface)
-        and within("first_contact_penetration_m", surface)
-    )
-    stall = number(metrics, "stall_fraction")
-    smooth = (
-        within("contact_count", th["max_entries"])
-        and within("chatter_rms_m_per_s", th["chatter_m_per_s"])
-        and (v is None or stall <= bound("stall_fraction", th["max_stall_fraction"]))
-    )
-    passive = number(metrics, "passivity_displayed_min_J") >= bound(
-        "passivity_displayed_min_J", -th["passive_J"], "min"
-    )
-    travel = number(metrics, "travel_fraction")
-    drag = number(metrics, "mean_tangential_hand_force_N")
-    wall_drag = number(metrics, "wall_friction_drag_N")
-    wall_drag = 0.0 if not math.isfinite(wall_drag) else wall_drag
-    free = (v is None or travel >= bound("travel_fraction", th["min_travel_fraction"], "min")) and (
-        drag <= bound("mean_tangential_hand_force_N", wall_drag + th["drag_N"])
-    )
-    verdict = {"smooth": smooth, "passive": passive, "on_surface": on_surface, "free": free}
+    m = margins(metrics, scenario, controller)
+    verdict = {c: not any(missed(v) for k, v in m.items() if k.split(":")[0] == c) for c in CRITERIA}
     verdict[ALL] = all(verdict.values())
     return verdict
 

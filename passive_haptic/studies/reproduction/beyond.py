@@ -117,56 +117,14 @@ KEEP = (
 
 
 def criterion_margins(row, scenario) -> dict[str, float]:
-    """Each bound of the criteria (`analysis.criteria.judge_metrics`) as a margin: ≥ 0 met,
-    negative missed by that much, NaN (a metric missing) missed.
-
-    Keys are "criterion: bound [unit]"; the bounds are the task's thresholds
-    (`criteria.thresholds`) tightened by its `[expect]`, as the judge tightens them. A run that
-    never reached the surface has its "reached the surface" margin at −inf. A failed run has
-    no margins (it meets no criterion).
-
-    Args:
-      row: a suite row (flattened metrics, `controller`, `error`).
-      scenario: the task that ran.
-    """
+    """Each bound of the criteria as a margin (`analysis.criteria.margins`); a failed run has
+    none (it meets no criterion)."""
     if row.get("error"):
         return {}
-    num = lambda key: criteria.number(row, key)  # noqa: E731
-    controller = str(row.get("controller", ""))
-    v = criteria.reference_speed(row, scenario)
-    th = criteria.thresholds(scenario, v)
-
-    def bound(metric: str, default: float, side: str = "max") -> float:
-        return criteria._tightened(scenario.expect, controller, metric, side, default)
-
-    s_m = th["surface_m"]
-    out = {
-        "smooth: contacts ≤ 2": bound("contact_count", th["max_entries"]) - num("contact_count"),
-        "smooth: chatter ≤ v/10 [mm/s]": 1e3
-        * (bound("chatter_rms_m_per_s", th["chatter_m_per_s"]) - num("chatter_rms_m_per_s")),
-    }
-    if v is not None:
-        out["smooth: stall ≤ 0.2"] = bound("stall_fraction", th["max_stall_fraction"]) - num("stall_fraction")
-    out["passive: W_disp min ≥ −F·s [mJ]"] = 1e3 * (
-        num("passivity_displayed_min_J") - bound("passivity_displayed_min_J", -th["passive_J"], "min")
-    )
-    out["on_surface: reached the surface"] = 0.0 if math.isfinite(num("surface_error_rms_m")) else -math.inf
-    for metric, label in (
-        ("surface_error_in_max_m", "on_surface: in ≤ s [mm]"),
-        ("surface_error_out_max_m", "on_surface: out ≤ s [mm]"),
-        ("first_contact_penetration_m", "on_surface: first contact ≤ s [mm]"),
-    ):
-        out[label] = 1e3 * (bound(metric, s_m) - num(metric))
-    if v is not None:
-        out["free: travel ≥ 0.8"] = num("travel_fraction") - bound(
-            "travel_fraction", th["min_travel_fraction"], "min"
-        )
-    return out
+    return criteria.margins(row, scenario, str(row.get("controller", "")))
 
 
-def missed(margin: float) -> bool:
-    """A margin that does not meet its bound (negative or NaN)."""
-    return not margin >= 0.0
+missed = criteria.missed
 
 
 def compute(ctx: Context, progress=None, workers: int | None = None) -> dict:
