@@ -58,10 +58,10 @@ def test_recorded_estimate_is_the_estimator_of_the_recorded_encoders(estimator):
     quantized shaft angles C q (recomputed here from the recorded true joint angles)."""
     scenario = _scenario(estimator)
     r = ph.run_scenario(scenario, controller="none")
-    run = sim_setup.prepare(scenario)
-    C = run.geometry.coupling
-    quantum = run.quantum_rad
-    q0 = np.asarray(run.q0_rad)
+    sim = ph.Simulation(scenario, controller="none")  # the run's start, before any tick
+    C = sim._core.kin.coupling
+    quantum = sim._core._quantum
+    q0 = np.asarray([sim.physics.named.data.qpos[j][0] for j in ("j1", "j2")])
     enc = np.round((r.recording["q_rad"] @ C.T) / quantum) * quantum
     start = np.round((C @ q0) / quantum) * quantum
     for i, est in enumerate(sim_setup.rate_estimators(scenario)):
