@@ -10,12 +10,14 @@ at the operator's start at rest with the brakes released.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 from typing import Any
 
 import mujoco
 import numpy as np
 
 from passive_haptic.control.controllers import Controller, registry
+from passive_haptic.control.controllers.base import DeviceFacts
 from passive_haptic.control import fme
 from passive_haptic.device import brakes, sensors, velocity
 from passive_haptic.device.model import DeviceGeometry, Physics, build_physics
@@ -70,7 +72,12 @@ def make_controller(scenario: Scenario, kind: str | None = None) -> Controller:
             f"unknown controller '{kind}' (known: {', '.join(registry.names())}){registry.UNKNOWN_HINT}"
         ) from None
     response = scenario.device.brake_response_time_s
-    return cls(scenario.controller, scenario.control_period_s, response)
+    facts = DeviceFacts.of(scenario)
+    if "device" in inspect.signature(cls.__init__).parameters:
+        return cls(scenario.controller, scenario.control_period_s, response, device=facts)
+    ctrl = cls(scenario.controller, scenario.control_period_s, response)  # an older signature
+    ctrl.bind(facts)
+    return ctrl
 
 
 def check_brake_count(ctrl: Controller, n_brakes: int, source: str) -> None:

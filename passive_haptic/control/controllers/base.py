@@ -12,10 +12,53 @@ both hooks, and is registered (see `passive_haptic.control.controllers.registry`
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
 import numpy as np
+
+
+@dataclasses.dataclass(frozen=True)
+class DeviceFacts:
+    """What a deployed controller knows of its own device and virtual environment by design (the
+    datasheet and the VE's settings, not measurements), bound by the runner before a run
+    (`Controller.bind`, from the scenario: `DeviceFacts.of`). The defaults are the scenario
+    schema's defaults (a controller built by hand, outside a run, sees those).
+
+    Attributes:
+      brake_max_torque_N_m: each brake's torque limit.
+      brake_time_constant_s: the brake lag's time constant (its response time as the scenario
+        reads it, `device.brake_response_reading`).
+      encoder_quantum_rad: one encoder count on a brake shaft.
+      ft_noise_N: the F/T sensor's noise (standard deviation per axis).
+      wall_stiffness_N_per_m: the virtual environment's stiffness k.
+      wall_update_period_s: the virtual environment's update period (its zero-order hold).
+    """
+
+    brake_max_torque_N_m: float = 1.0
+    brake_time_constant_s: float = 0.02 / math.log(9.0)
+    encoder_quantum_rad: float = 2.0 * math.pi / 40000
+    ft_noise_N: float = 0.05
+    wall_stiffness_N_per_m: float = 1.0e7
+    wall_update_period_s: float = 0.02
+
+    @classmethod
+    def of(cls, scenario) -> "DeviceFacts":
+        """The facts of a scenario's device and wall."""
+        from passive_haptic.device import brakes, sensors
+
+        dev, wall = scenario.device, scenario.wall
+        return cls(
+            brake_max_torque_N_m=dev.brake_max_torque_N_m,
+            brake_time_constant_s=brakes.time_constant_s(
+                dev.brake_response_time_s, dev.brake_response_reading
+            ),
+            encoder_quantum_rad=sensors.quantum_rad(dev.encoder_counts_per_rev),
+            ft_noise_N=dev.ft_noise_N,
+            wall_stiffness_N_per_m=wall.stiffness_N_per_m,
+            wall_update_period_s=1.0 / wall.update_rate_hz,
+        )
 
 
 class ControlState:
@@ -113,6 +156,8 @@ class Controller:
         as attributes, e.g. a SimpleNamespace, will do).
       dt_s: control period.
       brake_response_s: the brake's response time (for the rate limit read per response).
+      device: what the controller knows of its device and VE (`DeviceFacts`; default: the
+        schema's defaults), as `self.device`.
 
     Class attributes:
       name: the name scenario files use.
@@ -128,10 +173,18 @@ class Controller:
     reads_device_arrays = False
     supported_brakes: tuple[int, ...] | None = None
 
-    def __init__(self, params: Any, dt_s: float, brake_response_s: float):
+    def __init__(self, params: Any, dt_s: float, brake_response_s: float, device: DeviceFacts | None = None):
         self.params = params
         self.dt_s = dt_s
         self.brake_response_s = brake_response_s
+        self.device = device if device is not None else DeviceFacts()
+        self.reset()
+
+    def bind(self, device: DeviceFacts) -> None:
+        """Tells a controller built without them its device and virtual environment
+        (`DeviceFacts`), then resets it. (The runners' `make_controller` passes them to the
+        constructor instead, so `reset` runs once.)"""
+        self.device = device
         self.reset()
 
     def reset(self) -> None:
