@@ -6,23 +6,36 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
-from passive_haptic.control.controllers import ControlState
+from passive_haptic.control.controllers import ControlState, DeviceFacts
 from passive_haptic.control.controllers.direct_impedance import DirectImpedance
 from tests.conftest import SCENARIO_DIR
 
 B, KS, DREF = 20.0, 300.0, 5e-4
 
 
-def _controller(b=B, ks=KS, dref=DREF, tank=False, reserve=1e-4, anchor=True):
+def _controller(b=B, ks=KS, dref=DREF, tank=False, reserve=1e-4, anchor=True, cancel="raw"):
+    """The impedance law alone on explicit constants: the F/T reading cancelled as it is, no
+    control-rate wall and no full-brake first contact (these unit tests call only alpha()), and
+    brakes that never saturate (1e9 N·m), so α Fc is what the brakes display."""
     p = SimpleNamespace(
+        local_contact=False,
+        first_contact_brake=False,
+        cancel_hand_force=cancel,
+        push_filter_ratio=11.0,
+        reference_depth_counts=8.0,
+        stiffness_ratio=1.0,
+        damping_time_ratio=5.0,
         normal_damping_N_s_per_m=b,
         normal_stiffness_N_per_m=ks,
         reference_depth_m=dref,
         impedance_energy_tank=tank,
+        tank_reserve_counts=1.0,
         tank_reserve_J=reserve,
         tank_anchor=anchor,
     )
-    return DirectImpedance(p, 1e-3, 0.02)
+    ctrl = DirectImpedance(p, 1e-3, 0.02)
+    ctrl.bind(DeviceFacts(brake_max_torque_N_m=1e9))
+    return ctrl
 
 
 def _state(v_n, depth, fh_n, fc_n, fh_t=0.0, n=(0.0, -1.0)):

@@ -125,3 +125,28 @@ def test_cancelling_the_hand_is_active_unless_b_exceeds_the_hands_damping(b, sig
     # −Fh·n, i.e. it undoes the hand's own damping b_h = 20 N·s/m.
     w = _cycle_energy(b, b_hand=20.0)
     assert math.copysign(1.0, w) == sign
+
+
+def _cycle_energy_cancel(b, b_hand, cancel):
+    """As `_cycle_energy`, with the law cancelling either the raw F/T reading or its low-passed push."""
+    ctrl = _controller(b=b, tank=False, cancel=cancel)
+    n = int(round(1.0 / 5.0 / DT))
+    t = np.arange(n + 1) * DT
+    depth = 1e-3 + 2e-4 * np.sin(2 * math.pi * 5.0 * t)
+    rate = np.gradient(depth, DT)
+    w, f_prev = 0.0, 0.0
+    for k in range(n + 1):
+        v_n = -rate[k]
+        fh_n = -(300.0 * (5e-3 - depth[k])) - b_hand * v_n
+        s = _state(v_n, depth[k], fh_n, 1e4)
+        if k:
+            w += f_prev * v_n * DT
+        f_prev = -ctrl.alpha(s) * 1e4
+    return w
+
+
+def test_cancelling_the_filtered_push_leaves_the_hands_damping_to_the_hand():
+    # b = 10 N·s/m below the hand's 20: cancelling the raw reading is active over a ripple, the
+    # low-passed push (the default) is not: the hand's damping force is no longer undone.
+    assert _cycle_energy_cancel(10.0, 20.0, "raw") < 0.0
+    assert _cycle_energy_cancel(10.0, 20.0, "filtered") > 0.0

@@ -21,9 +21,12 @@ the encoders instead of the true velocity):
 i.e. the work of last tick's force over the displacement it acted on. Booking the estimated
 velocity instead, f(k−1) v̂_n(k) Δt, was tried first and does not work: the filtered estimate lags
 the true velocity, so over an in/out ripple Σ f v̂ Δt and Σ f v Δt drift apart (measured on
-plain_wall_20hz seed 0: Ŵ stayed at the reserve, 1e-4 J, while W fell to −1.9 mJ). A position
-difference telescopes: over any interval with f constant the booked work is f times the measured
-displacement, off by at most f × one encoder step (≈ 3 N × 0.04 mm ≈ 1e-4 J), never accumulating.
+plain_wall_20hz seed 0, soft brake row: Ŵ stayed at the reserve, 1e-4 J, while W fell to
+−1.9 mJ). A position difference telescopes: over any interval with f constant the booked work is
+f times the measured displacement, off by at most f × one encoder step, never accumulating. (One
+count of the handle along n is 6.3 µm on the arm at 40000 counts/rev, so ≈ 9 µJ at the measured
+1.5 N push; this docstring said "≈ 3 N × 0.04 mm ≈ 1e-4 J", the shipped hand's force bound and a
+count six times too large.)
 
 The tank then bounds the command of this tick, whose energy the observer books with the next tick's
 velocity, using v̂_n(k) as the prediction of v_n(k+1). When v̂_n(k) > 0 (moving out) and
@@ -36,15 +39,22 @@ nothing displayable along n_d (Fc·n_d ≤ 0) the bound is 1: such a command can
 
 Choices:
 
-* The reserve W_r ≥ 0 (`tank_reserve_J`) absorbs what the booking and the prediction miss: the
-  encoder step (above), the one-tick delay between the command and the velocity the observer
-  books it with (the handle reversing between ticks) and the estimator's error in the
-  prediction v̂_n(k) ≈ v_n(k+1). With W_r = 0 the bound is exact only if both are exact.
+* The reserve W_r ≥ 0 (`reserve_J`; `direct_impedance` sets it every tick to its
+  `tank_reserve_counts` × one encoder step × the measured push) absorbs what the booking and the
+  prediction miss: the encoder step (above), the one-tick delay between the command and the
+  velocity the observer books it with (the handle reversing between ticks) and the estimator's
+  error in the prediction v̂_n(k) ≈ v_n(k+1). With W_r = 0 the bound is exact only if both are
+  exact.
+* What is booked is the law's choice (`commit`): `direct_impedance` books α no larger than the
+  α at which a brake reaches its torque limit, since beyond it the brakes display no more.
 * The tank never *adds* force: it only lowers α. A law under it keeps α ∈ [0, 1] and its sign
   rules; where the tank binds, the handle moves out freely (α = 0 displays nothing), and the
-  hand, which pushes in, brings it back, refilling the tank. It therefore cannot make the wall
-  softer on the way in; it stops the law from pushing the handle back out with energy it never
-  absorbed (the handle then rests deeper than the law's reference depth).
+  hand, which pushes in, brings it back, refilling the tank. That can make the wall softer: a
+  law that anchors its spring where the tank can pay (`direct_impedance`'s `tank_anchor`) lets
+  the handle rest deeper. (Corrected: this docstring said the tank "cannot make the wall softer
+  on the way in". Measured with a 5000 counts/rev encoder on plain_wall_50hz, seed 0, under
+  `direct_impedance` before its re-tune: 4.12 mm deep with the tank, 0.93 mm without; after the
+  re-tune 0.42 mm both ways: benchmarks/retune_extensions.txt.)
 * The tank keeps its level across contacts, as the observer does from t = 0.
 """
 
