@@ -144,11 +144,11 @@ def _ticks(c, n, depth_m, w=(0.0, 0.0), phi_deg=10.0, fd_N=1e4):
     return st, f, a
 
 
-@pytest.mark.parametrize("rate, stuck", [(0.0, True), (1.5e-4, True), (2.0e-4, False)])
+@pytest.mark.parametrize("rate, stuck", [(0.0, True), (0.04, True), (0.06, False)])
 def test_stuck_handle_is_released_even_deeper_than_the_first_contact(rate, stuck):
     # 1.2 mm > δ_peak = 1 mm: the old law never released there (it wound F̂ up instead).
-    # θ̇B = (r, r) moves the handle at |G θ̇B| = 11.5 r m/s here: 1.7 mm/s at r = 1.5e-4 (held,
-    # under the 2 mm/s stuck speed), 2.3 mm/s at 2e-4 (sliding: F̂ grows, the handle is deep).
+    # θ̇B = (r, r) from the encoders: held while every shaft turns slower than the device's stick
+    # threshold ω_s = 0.05 rad/s (stuck_rate_ratio 1), sliding above it (F̂ grows: deep).
     c = _servoing()
     log0 = c.log_force
     _ticks(c, 200, 1.2e-3, w=(rate, rate))
@@ -282,7 +282,7 @@ def test_stiffness_floor_acts_only_below_f_s_while_sinking(force_hat_N):
     # δ = 0.9 mm past δ_ref = 0.6 mm (e = 0.5, c = κ_p e = 0.75 with the handle at rest in δ):
     # F_n = F̂ + F_s c below F_s = 3 N, F̂ (1 + c) from F_s up; shallower than δ_ref never F_s.
     for depth_m, sinking in ((0.9e-3, True), (0.3e-3, False)):
-        c = _servoing(select_brake=False)
+        c = _servoing(select_brake=False, stiffness_force_N=3.0)  # the floor is off by default
         c.log_force = c.log_low = c.log_high = math.log(force_hat_N)  # F̂ held for the check
         _ticks(c, 50, depth_m, w=(-1.0, -1.0))
         e = (depth_m - 0.6e-3) / 0.6e-3

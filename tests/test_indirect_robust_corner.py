@@ -51,8 +51,9 @@ def test_held_handle_is_released_unless_armed_and_deeper_than_the_peak(armed, de
 
 @pytest.mark.parametrize("force_hat_N, grows", [(1.0, True), (2.9, True), (3.0, False), (10.0, False)])
 def test_pushed_in_held_handle_winds_force_up_only_to_the_floor(force_hat_N, grows):
-    # F_s = 3 N: below it F̂ grows (e > 0), at or above it F̂ stays put (no wind-up, no release).
-    c = _servoing()
+    # F_s = 3 N (set: the default F_s = 0 has no floor): below it F̂ grows (e > 0), at or above
+    # it F̂ stays put (no wind-up, no release).
+    c = _servoing(stiffness_force_N=3.0)
     c.armed = True
     c.log_force = log0 = math.log(force_hat_N)
     _held(c, 5, 1.2e-3)
