@@ -98,7 +98,10 @@ SEEDED = ("plain_wall_m8_50hz", "plain_wall_m8_20hz")
 SEEDS = range(6)
 # Anticipating laws act before the VE reports contact (sdof, band read the gap at the control
 # rate), so their "first contact" is a touch of a few µm, not the VE hold and the brake lag.
-ANTICIPATING = ("sdof", "band")
+# The extensions place the wall by the gap at the control rate too since their re-tune
+# (controllers/local_contact.py): their first contact is a 0.18-0.25 mm stop at full brake, where
+# 2 % is 4-5 µm, under one encoder count (6.3 µm); measured 10-11 µm between dt and dt/2.
+ANTICIPATING = ("sdof", "band", "direct_impedance", "indirect_robust")
 
 
 @pytest.mark.parametrize("path,kind", CASES, ids=IDS)

@@ -109,14 +109,17 @@ def test_every_suite_task_is_finite_and_deterministic_per_seed(task):
 REPRODUCIBLE = ("none", "direct", "indirect", "direct_impedance", "indirect_robust")
 
 
-# indirect_robust's brake choice reshapes Fd (no α policy can reproduce it): without it, its α
-# servo is an α policy like the others.
-ALPHA_ONLY = {"controller.select_brake": False}
+# indirect_robust's brake choice and both extensions' wall at the control rate reshape Fd (no α
+# policy can reproduce them): without them, the laws are α policies like the others.
+ALPHA_ONLY = {
+    "indirect_robust": {"controller.select_brake": False, "controller.local_contact": False},
+    "direct_impedance": {"controller.local_contact": False},
+}
 
 
 def _same_as_runner(task, controller, overrides=None):
-    if controller == "indirect_robust":
-        overrides = {**(overrides or {}), **ALPHA_ONLY}
+    if controller in ALPHA_ONLY:
+        overrides = {**(overrides or {}), **ALPHA_ONLY[controller]}
     env = environments.load(task, seed=2, overrides=overrides)
     policy = ControllerPolicy(controller, env.scenario)
     _rollout(env, policy)
@@ -157,6 +160,8 @@ def test_a_law_that_reshapes_the_desired_force_is_refused_as_a_policy():
         ControllerPolicy("tdpc", scenario)
     with pytest.raises(ScenarioError, match="indirect_robust"):
         ControllerPolicy("indirect_robust", scenario)  # its brake choice is on by default
+    with pytest.raises(ScenarioError, match="direct_impedance"):
+        ControllerPolicy("direct_impedance", scenario)  # its control-rate wall is on by default
 
 
 def test_ticks_per_step_holds_the_action_and_sums_the_reward():
@@ -171,7 +176,7 @@ def test_ticks_per_step_holds_the_action_and_sums_the_reward():
 
 
 def test_reward_prefers_a_shallow_passive_follower_to_no_control():
-    env = environments.load("plane_50hz", overrides={"duration_s": 2.0, **ALPHA_ONLY})
+    env = environments.load("plane_50hz", overrides={"duration_s": 2.0, **ALPHA_ONLY["indirect_robust"]})
     _, none = _rollout(env, ControllerPolicy("none", env.scenario))
     _, robust = _rollout(env, ControllerPolicy("indirect_robust", env.scenario))
     assert robust.sum() > none.sum()

@@ -47,7 +47,10 @@ SLIDE_ROTATIONS_DEG = (-8.0, -3.0, 0.0, 3.0, 8.0)
 STICK2_GOAL = 0.2  # issue 10 §3: brake 2 stuck less than this share of contact (strict)
 STICK2_NAME = f"brake 2 stuck < {STICK2_GOAL:g}"
 # Issue 10 §3's sensor goals: direct_impedance under F/T noise and bias, indirect_robust under
-# velocity noise (with the F/T noise too: it must hold "with any F/T noise").
+# velocity noise (with the F/T noise too: it must hold "with any F/T noise"). The velocity noise
+# is added to the shaft-rate estimate, which indirect_robust never reads (it differentiates the
+# encoder positions itself): the noise reaches it only through the passive constraint's
+# slip/stick test, i.e. through Fc. The variant tests that path, not the law's own estimator.
 SENSOR_VARIANTS = (
     ("direct_impedance", "F/T noise 0.2 N", {"device.ft_noise_N": 0.2}),
     ("direct_impedance", "F/T bias +0.05 N", {"device.ft_bias_N": [0.05, 0.05]}),
