@@ -186,7 +186,7 @@ class DirectImpedance(Controller):
             "float",
             1.0,
             doc="direct_impedance: k_s = ratio × σ_F / δ_ref (σ_F: device.ft_noise_N), the spring "
-            "that an F/T error of ratio⁻¹ σ_F moves by δ_ref.",
+            "that an F/T error of ratio × σ_F moves by δ_ref.",
             low=0.0,
             high=1e4,
         ),

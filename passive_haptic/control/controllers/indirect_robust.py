@@ -216,7 +216,8 @@ PARAMETERS = (
         "float",
         0.5,
         doc="indirect_robust: κ_p, relative normal stiffness (F_n = F̂ (1 + κ_p e + …)); ≥ 1 "
-        "releases the brake before the handle reaches the surface.",
+        "releases the brake before the handle reaches the surface, below 1 leaves (1 − κ_p) F̂ "
+        "there.",
         low=0.0,
         high=1e3,
     ),
