@@ -51,7 +51,9 @@ SLIDE_ROTATIONS_DEG = (-8.0, -3.0, 0.0, 3.0, 8.0)
 STICK2_GOAL = 0.2
 # Issue 10 §3's sensor variants: direct_impedance under F/T noise and bias, indirect_robust under
 # velocity noise (with the F/T noise too: it must hold "with any F/T noise"), judged by the
-# criteria.
+# criteria. The velocity noise is added to the shaft-rate estimate, which indirect_robust never
+# reads (it differentiates the encoder positions itself): it reaches the law only through the
+# passive constraint's slip/stick test.
 SENSOR_VARIANTS = (
     ("direct_impedance", "F/T noise 0.2 N", {"device.ft_noise_N": 0.2}),
     ("direct_impedance", "F/T bias +0.05 N", {"device.ft_bias_N": [0.05, 0.05]}),
