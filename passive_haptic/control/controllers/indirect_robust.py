@@ -75,7 +75,7 @@ on the tuning set only (28 runs; all criteria 1 → 20 of 28):
   old gain oscillated at 4–6 Hz with a growing amplitude on the plain wall, W −6.8 mJ).
 * T_d = `derivative_time_ratio` × T_b = 0.5 × 9.1 ms = 4.6 ms (was 10 ms): 0 → 3, 1.1 → 19,
   2.2 → 6 of 28.
-* T_i = `integral_time_ratio` × T_b = 5.5 × 9.1 ms = 50 ms (as before).
+* T_i = `integral_time_ratio` × T_b = 5.5 × 9.1 ms = 50 ms (as before; 2.7 → 20, 11 → 19).
 * The δ̇ and v filters' cut-off = `rate_filter_ratio` / (2π T_b) = 3 × 17.5 Hz = 52 Hz (was
   30 Hz): the filter's lag stays well inside the brake's. 1.7 → 18 of 28.
 * **F0** (`initial_force_N` = 0, derived): the normal force the brakes display at their torque
@@ -90,6 +90,11 @@ on the tuning set only (28 runs; all criteria 1 → 20 of 28):
 * **The stuck test** (`stuck_rate_ratio` 1): held = every brake shaft's encoder rate below the
   device's stick threshold, the passive constraint's own definition of stuck (was: encoder
   speed below 2 mm/s, a tenth of the shipped operator's slowest slide). 0.5 → 19, 2 → 20 of 28.
+
+The optimum is narrow: single steps from it fall steeply (above), and the same search with two
+more candidate values ends elsewhere (ρ 0.4, κ_p 0.35, T_d 1.1 T_b, filter 10 bandwidths: 21 of
+28; docs/beyond.md), so these gains are a point on a knife edge of the tuning set, not a
+margin.
 
 Anti-jam release (a handle the brakes hold still): the integral is driven as if the handle were
 at the surface (e = −1), so F̂ falls by e per T_i, *at any depth*. An earlier version released
