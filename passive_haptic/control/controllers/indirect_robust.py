@@ -384,7 +384,6 @@ class IndirectRobust(Controller):
 
     def desired_force(self, s: ControlState) -> tuple[float, float]:
         """Runs the servo (α for this tick) and returns the force to constrain (the brake choice)."""
-        self._wall(s)
         self.value = self.servo_alpha(s)
         fdx, fdy = self.fd_x, self.fd_y
         if not self.select or self.phase < 2 or not self.contact or s.G.shape != (2, 2):
@@ -447,7 +446,9 @@ class IndirectRobust(Controller):
         return self.value
 
     def servo_alpha(self, s: ControlState) -> float:
-        """The depth servo: α = min(1, F_n / |Fd|), updating its state (one call per tick)."""
+        """The depth servo: α = min(1, F_n / |Fd|), updating its state (one call per tick; it
+        places the wall first, so a subclass may call it alone)."""
+        self._wall(s)
         depth = -s.gap_m
         depth_rate = self.rate.update(depth)
         self.vel_x = self.rate_x.update(s.x_meas_m)
