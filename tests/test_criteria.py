@@ -109,8 +109,8 @@ def test_an_adversarial_law_fails(registered, cls):
 
 
 def test_a_law_that_holds_the_surface_passes():
-    """`direct_impedance` on the paper's 50 Hz wall: one entry, the handle within 0.65 mm of the
-    surface, normal speed 0.4 mm/s RMS, no stall, the displayed observer above −0.2 mJ."""
+    """`direct_impedance` (re-tuned) on the paper's 50 Hz wall: one entry, the handle within
+    0.06 mm of the surface, normal speed 0.08 mm/s RMS, no stall, the displayed observer at 0."""
     result = ph.run_scenario(ph.load_scenario(SCENARIO), controller="direct_impedance")
     assert ph.judge(result) == {
         "smooth": True,
