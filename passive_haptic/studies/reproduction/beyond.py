@@ -273,7 +273,8 @@ def _criteria_sentence(d: dict) -> str:
         f"*on_surface*: the handle within ±s = d/5 ({s_mm:.0f} mm for the 5 mm press) of the "
         "surface while the hand presses, first contact included; *free*: travel ≥ "
         f"{th.get('min_travel_fraction', math.nan):g} of the operator's reference along the "
-        "surface (no jam); *all*: the four; a task's `[expect]` may tighten a bound."
+        "surface (no jam) and drag ≤ the wall's own friction + F/2; *all*: the four; a task's "
+        "`[expect]` may tighten a bound."
     )
 
 
