@@ -2,13 +2,11 @@
 like a brake, on every device, at the shipped timestep and at half of it; MuJoCo's default row
 (`brake_friction_row = "soft"`) does not: the other side of the boundary."""
 
-import mujoco
-import numpy as np
 import pytest
 
 import passive_haptic as ph
-from passive_haptic.device import kinematics
 from passive_haptic import build_physics
+from passive_haptic.device.clamp import clamped_slide
 from passive_haptic.device.model import HARD_ROW_TIMESTEPS, brake_tendon_ids
 
 DEVICES = ("plain_wall_50hz", "five_bar_plain_wall", "five_bar_pter_plain_wall")
@@ -17,46 +15,9 @@ STOP_WITHIN_M = 50e-6
 
 
 def _clamped_slide_m(name: str, timestep_scale: float = 1.0, row: str = "hard") -> tuple[float, float]:
-    """A handle pushed toward the wall until it moves at 90 mm/s, then every brake clamped at its
-    limit: (distance slid from the clamp to rest or 20 ms, speed 1 ms after the clamp)."""
-    scenario = ph.load_scenario(name)
-    scenario = scenario.with_overrides(
-        {
-            "device.timestep_s": scenario.device.timestep_s * timestep_scale,
-            "device.brake_friction_row": row,
-        }
-    )
-    physics = build_physics(scenario)
-    m, d = physics.model.ptr, physics.data.ptr
-    d.qpos[:] = kinematics.for_model(m).qpos_at(scenario.operator.start_m)
-    m.tendon_frictionloss[:] = 0.0
-    mujoco.mj_forward(m, d)
-    site = m.site("handle").id
-    jac = np.zeros((3, m.nv))
-    h = m.opt.timestep
-
-    def speed() -> float:
-        mujoco.mj_jacSite(m, d, jac, None, site)
-        return float(np.linalg.norm(jac[:2] @ d.qvel))
-
-    push = np.array([0.0, 3.0, 0.0])
-    for _ in range(int(1.0 / h)):
-        if speed() >= APPROACH_M_PER_S:
-            break
-        mujoco.mj_jacSite(m, d, jac, None, site)
-        d.qfrc_applied[:] = jac.T @ push
-        mujoco.mj_step(m, d)
-    assert speed() >= APPROACH_M_PER_S
-    d.qvel[:] *= APPROACH_M_PER_S / speed()  # exactly 90 mm/s (a velocity along the chain scales)
-    d.qfrc_applied[:] = 0.0
-    m.tendon_frictionloss[brake_tendon_ids(m)] = scenario.device.brake_max_torque_N_m
-    start = d.site_xpos[site][:2].copy()
-    after_1ms = None
-    for k in range(int(0.02 / h)):
-        mujoco.mj_step(m, d)
-        if (k + 1) * h >= 1e-3 and after_1ms is None:
-            after_1ms = speed()
-    return float(np.linalg.norm(d.site_xpos[site][:2] - start)), float(after_1ms)
+    """(distance slid after the clamp, speed 1 ms after it): `device.clamp.clamped_slide`."""
+    out = clamped_slide(ph.load_scenario(name), row, timestep_scale)
+    return out["slide_m"], out["speed_after_1ms_m_per_s"]
 
 
 @pytest.mark.parametrize("scale", [1.0, 0.5], ids=["dt", "dt/2"])

@@ -8,6 +8,8 @@ import math
 
 import pytest
 
+import passive_haptic as ph
+from passive_haptic.device.clamp import clamped_slide
 from passive_haptic.studies.reproduction import instrument
 from passive_haptic.studies.reproduction.context import Context
 from passive_haptic.studies.reproduction.criteria import NOT_REPRODUCED, PARTLY, REPRODUCED
@@ -15,8 +17,8 @@ from passive_haptic.studies.reproduction.results import ClaimResult
 
 
 def test_a_clamped_brake_stops_on_the_hard_row_and_slides_on_the_soft_one():
-    hard = instrument.clamped_slide("plain_wall_50hz", "hard")
-    soft = instrument.clamped_slide("plain_wall_50hz", "soft")
+    hard = clamped_slide(ph.load_scenario("plain_wall_50hz"), "hard")
+    soft = clamped_slide(ph.load_scenario("plain_wall_50hz"), "soft")
     assert hard["slide_m"] < 50e-6 and hard["speed_after_1ms_m_per_s"] < 1e-4
     assert soft["slide_m"] > 0.3e-3  # measured 0.7 mm
     assert soft["speed_after_1ms_m_per_s"] > 0.5 * instrument.CLAMP_SPEED_M_PER_S

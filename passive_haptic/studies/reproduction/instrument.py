@@ -8,7 +8,7 @@ brakes actually display is recorded (`displayed_force_N`, `passivity_displayed_J
 `compute(ctx, results)` measures, through the `Context` cache:
 
 * the instrument itself: a handle at 90 mm/s with every brake clamped at its limit, on each row
-  (`clamped_slide`: how far it slides, how fast it still moves 1 ms after the clamp);
+  (`device.clamp.clamped_slide`: how far it slides, how fast it still moves 1 ms after the clamp);
 * every claim again on the soft row at this timestep (a second `Context` whose runs all carry
   `device.brake_friction_row = "soft"`), so a verdict that differs between the rows is the row's
   doing, measured, not inferred;
@@ -26,11 +26,9 @@ from __future__ import annotations
 
 import math
 
-import mujoco
 import numpy as np
 
-from passive_haptic.device import kinematics
-from passive_haptic.device.model import brake_tendon_ids, build_physics
+from passive_haptic.device.clamp import CLAMP_SPEED_M_PER_S, clamped_slide
 from passive_haptic.studies.reproduction import claims as claims_pkg
 from passive_haptic.studies.reproduction.context import Context, load_shipped, seeded
 from passive_haptic.studies.reproduction.criteria import PARTLY, REPRODUCED
@@ -63,54 +61,6 @@ TABLE_RUNS: tuple[tuple[str, str, dict], ...] = (
     ("direct, F/T noise 0", "direct", {"device.ft_noise_N": 0.0}),
     ("indirect", "indirect", {}),
 )
-CLAMP_SPEED_M_PER_S = 0.09  # the plain wall's first-contact approach speed
-CLAMP_WINDOW_S = 0.02
-
-
-def clamped_slide(name: str = "plain_wall_50hz", row: str = "hard") -> dict:
-    """A handle pushed until it moves at 90 mm/s, then every brake clamped at its limit.
-
-    Args:
-      name: a shipped scenario (its device and timestep).
-      row: the brake friction row.
-
-    Returns:
-      {"slide_m": distance slid from the clamp over CLAMP_WINDOW_S, "speed_after_1ms_m_per_s"}.
-    """
-    scenario = load_shipped(name).with_overrides({ROW_KEY: row})
-    physics = build_physics(scenario)
-    m, d = physics.model.ptr, physics.data.ptr
-    d.qpos[:] = kinematics.for_model(m).qpos_at(scenario.operator.start_m)
-    m.tendon_frictionloss[:] = 0.0
-    mujoco.mj_forward(m, d)
-    site = m.site("handle").id
-    jac = np.zeros((3, m.nv))
-    h = m.opt.timestep
-
-    def speed() -> float:
-        mujoco.mj_jacSite(m, d, jac, None, site)
-        return float(np.linalg.norm(jac[:2] @ d.qvel))
-
-    push = np.array([0.0, 3.0, 0.0])
-    for _ in range(int(1.0 / h)):
-        if speed() >= CLAMP_SPEED_M_PER_S:
-            break
-        mujoco.mj_jacSite(m, d, jac, None, site)
-        d.qfrc_applied[:] = jac.T @ push
-        mujoco.mj_step(m, d)
-    d.qvel[:] *= CLAMP_SPEED_M_PER_S / speed()
-    d.qfrc_applied[:] = 0.0
-    m.tendon_frictionloss[brake_tendon_ids(m)] = scenario.device.brake_max_torque_N_m
-    start = d.site_xpos[site][:2].copy()
-    after_1ms = math.nan
-    for k in range(int(CLAMP_WINDOW_S / h)):
-        mujoco.mj_step(m, d)
-        if (k + 1) * h >= 1e-3 and math.isnan(after_1ms):
-            after_1ms = speed()
-    return {
-        "slide_m": float(np.linalg.norm(d.site_xpos[site][:2] - start)),
-        "speed_after_1ms_m_per_s": after_1ms,
-    }
 
 
 def _figures(s: dict) -> dict:
@@ -151,7 +101,7 @@ def compute(ctx: Context, results, progress=None) -> dict:
     ctx.sim_time_s += soft.sim_time_s
     return {
         "seeds": list(ctx.seeds),
-        "clamp": {row: clamped_slide("plain_wall_50hz", row) for row in ROWS},
+        "clamp": {row: clamped_slide(load_shipped("plain_wall_50hz"), row) for row in ROWS},
         "timestep_s": load_shipped("plain_wall_50hz").device.timestep_s,
         "soft": {
             n: {"verdict": r.verdict, "figures": dict(r.figures), "values": r.values}
