@@ -146,6 +146,17 @@ class ControlState:
         self.stick_threshold_rad_per_s = 0.05
 
 
+def most_loaded_brake_torque(state: "ControlState") -> float:
+    """max_i |(Gᵀ Fc)_i|: the torque the most loaded brake needs to display Fc (per unit α)."""
+    G = state.G
+    worst = 0.0
+    for i in range(G.shape[1]):
+        tq = abs(G[0, i] * state.fc_x + G[1, i] * state.fc_y)
+        if tq > worst:
+            worst = tq
+    return worst
+
+
 class Controller:
     """Base class: passive constraint and force approximation only (α = 1).
 

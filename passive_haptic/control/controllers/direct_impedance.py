@@ -130,7 +130,7 @@ bounds the resisting force to Fc; α ≥ 0 means the law cannot pull the handle 
 
 import math
 
-from passive_haptic.control.controllers.base import Controller, ControlState
+from passive_haptic.control.controllers.base import Controller, ControlState, most_loaded_brake_torque
 from passive_haptic.control.controllers.energy_tank import EnergyTank
 from passive_haptic.control.controllers.local_contact import normal_count_m, wall_at_control_rate
 from passive_haptic.scenario.schema import Key
@@ -382,12 +382,7 @@ class DirectImpedance(Controller):
 
     def _saturation_alpha(self, s: ControlState) -> float:
         """The α at which the most loaded brake reaches its torque limit, τ_max / max_i |(GᵀFc)_i|."""
-        G = s.G
-        worst = 0.0
-        for i in range(G.shape[1]):
-            tq = abs(G[0, i] * s.fc_x + G[1, i] * s.fc_y)
-            if tq > worst:
-                worst = tq
+        worst = most_loaded_brake_torque(s)
         return self.device.brake_max_torque_N_m / worst if worst > 0.0 else 1.0
 
     def _impedance_alpha(self, s: ControlState, fc_n: float) -> float:

@@ -180,7 +180,7 @@ import math
 
 import numpy as np
 
-from passive_haptic.control.controllers.base import Controller, ControlState
+from passive_haptic.control.controllers.base import Controller, ControlState, most_loaded_brake_torque
 from passive_haptic.control.controllers.local_contact import wall_at_control_rate
 from passive_haptic.scenario.schema import Key
 from passive_haptic.device.velocity import FilteredDifference
@@ -434,12 +434,7 @@ class IndirectRobust(Controller):
         """α of this tick, computed by `desired_force` (the runners call it first)."""
         if self.phase == 1:
             # The normal force the brakes can display along Fc at their torque limit.
-            G = s.G
-            worst = 0.0
-            for i in range(G.shape[1]):
-                tq = abs(G[0, i] * s.fc_x + G[1, i] * s.fc_y)
-                if tq > worst:
-                    worst = tq
+            worst = most_loaded_brake_torque(s)
             fc_n = s.fc_x * s.nd_x + s.fc_y * s.nd_y
             if worst > 0.0 and fc_n > 0.0:
                 self.saturated_force_N = self.device.brake_max_torque_N_m * fc_n / worst
