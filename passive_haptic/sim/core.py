@@ -379,10 +379,12 @@ class Core:
         q1, q2, dq1, dq2 = qs[ia], qs[ib], vs[da], vs[db]
         if self._two_dofs:
             x, y, j11, j12, j21, j22 = kin.forward_jacobian(q1, q2)
+            self._J_base = (j11, j12, j21, j22)
             jx, jy = [0.0, 0.0], [0.0, 0.0]
             jx[da], jx[db], jy[da], jy[db] = j11, j12, j21, j22
             vx, vy = j11 * dq1 + j12 * dq2, j21 * dq1 + j22 * dq2
         else:
+            self._J_base = kin.forward_jacobian(q1, q2)[2:]
             mujoco.mj_kinematics(m, d)
             mujoco.mj_comPos(m, d)
             mujoco.mj_jacSite(m, d, self._jac, None, self._site)
@@ -529,7 +531,7 @@ class Core:
                 jt1 += c1 * brake_force[i]
                 jt2 += c2 * brake_force[i]
         jt1, jt2 = jt1 / substeps, jt2 / substeps
-        _, _, b11, b12, b21, b22 = self.kin.forward_jacobian(q1, q2)
+        b11, b12, b21, b22 = self._J_base  # the true base-joint Jacobian of this tick (`_sense`)
         det = b11 * b22 - b12 * b21
         for w in self._warnings:
             if w.number:
