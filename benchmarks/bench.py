@@ -224,7 +224,7 @@ def main(argv=None) -> int:
     bare_s = median(bare)
     result = {
         "scenario": scenario.name,
-        "scenario_file": args.scenario,
+        "scenario_file": os.path.relpath(args.scenario, ROOT),  # no machine paths in outputs
         "sim_time_s": sim_s,
         "timestep_s": scenario.device.timestep_s,
         "substeps_per_tick": scenario.substeps,
@@ -335,7 +335,7 @@ def main(argv=None) -> int:
         profile(scenario, c, args.profile)
     if args.json:
         write_json(args.json, result)
-        print(f"wrote {args.json}")
+        print(f"wrote {os.path.relpath(args.json, ROOT)}")
     return 0
 
 

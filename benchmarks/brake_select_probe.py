@@ -2,7 +2,7 @@ r"""Probe `brake_select`: indirect_robust's depth servo with the brake chosen pe
 
 A research probe for issue 10's tilted walls, not a built-in controller: it is registered only
 by the benchmarks that import this module (`register()`), and it does not meet the goals on the
-walls turned toward −8° either (docs/tilted_walls.md: a bound given no control's first contact,
+walls turned toward −8° either (docs/findings/tilted_walls.md: a bound given no control's first contact,
 not a proof that no passive law can).
 
 The law, per control tick in contact (phase 2 of `indirect_robust`, whose servo gives the normal

@@ -1,4 +1,4 @@
-"""Probe: where a suite task's brake work turns positive, per physics step (docs/brake-work.md).
+"""Probe: where a suite task's brake work turns positive, per physics step (docs/findings/brake-work.md).
 
     python benchmarks/brake_work_probe.py TASK [--controller none]
                                           [--solreffriction S] [--solimpfriction D]

@@ -1,5 +1,5 @@
 """The largest per-tick brake work over every suite task × built-in controller, per device
-(docs/brake-work.md), for a friction row.
+(docs/findings/brake-work.md), for a friction row.
 
     PYTHONPATH=$PWD python benchmarks/brake_work_table.py [--row hard|soft] [--seed 0]
 

@@ -122,7 +122,7 @@ def main(argv=None) -> int:
                 "failed": failed,
             },
         )
-        print(f"wrote {args.json}")
+        print(f"wrote {os.path.relpath(args.json, ROOT)}")
     return 0 if same and not failed else 1
 
 

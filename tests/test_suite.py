@@ -202,6 +202,6 @@ def test_suite_task_under_none_keeps_the_physics_invariants(none_runs, path):
 @pytest.mark.parametrize("path", SUITE, ids=[p.stem for p in SUITE])
 def test_suite_task_under_none_brake_power_is_never_positive(none_runs, path):
     energy = none_runs[path.stem].recording["brake_energy_J"]
-    # With MuJoCo's default friction row this reached +1.6e-7 J (square_corners, docs/brake-work.md);
+    # With MuJoCo's default friction row this reached +1.6e-7 J (square_corners, docs/findings/brake-work.md);
     # the hard row (brake_friction_row = "hard") keeps it under the bound on every task.
     assert np.all(np.diff(energy) <= BRAKE_WORK_PER_TICK_J), "brake power must be ≤ 0 at every tick"

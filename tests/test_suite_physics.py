@@ -3,7 +3,7 @@ five-bar's with two brakes and P-TER's with four) × every built-in controller k
 net work ≤ 0 at every tick, the work of any one tick ≤ 1e-10 J, and raises no MuJoCo warning.
 
 With MuJoCo's default friction row the per-tick work reached +1.6e-7 J (square_corners,
-docs/brake-work.md); with the hard row (`[device] brake_friction_row = "hard"`, set for the
+docs/findings/brake-work.md); with the hard row (`[device] brake_friction_row = "hard"`, set for the
 timestep) the largest measured is 7.3e-11 J (P-TER square_corners, tdpc): a stuck brake's
 creep of ~1e-8 rad/s whose sign is the solver's residual, not energy the brakes return."""
 

@@ -2,7 +2,7 @@ r"""A quasi-static bound on the sinking in the reverse zone of walls turned down
 first contact and issue 10's (since retired) criteria.
 
 What this is, and what it is not (corrected in the third round): an earlier version of this
-docstring and of docs/tilted_walls.md called it a proof that "no passive law can meet issue 10's
+docstring and of docs/findings/tilted_walls.md called it a proof that "no passive law can meet issue 10's
 goals" on the plain wall turned toward −8°. It is not. It is a lower bound on the sinking that
 follows *from the first contact it is given* (time, place along the slide and settled depth,
 which the callers take from a `none` run) under a 20 % stuck budget, compared with the margin

@@ -9,8 +9,8 @@ and compares. Regenerate both with:
     passive-haptic suite --workers 2 --out docs/results/suite.csv --plot docs/images/suite_board.png
     python -m passive_haptic.studies.board_markdown docs/results/suite.csv > /tmp/board.md
 
-(then paste, or run `python -m passive_haptic.studies.board_markdown --update README.md
-docs/results/suite.csv`).
+(then paste, or run `python -m passive_haptic.studies.board_markdown --table-only --update
+README.md docs/results/suite.csv`).
 """
 
 from __future__ import annotations
@@ -39,8 +39,8 @@ def read_rows(path: pathlib.Path) -> list[dict]:
     return list(csv.DictReader(lines))
 
 
-def markdown(board: Iterable[BoardRow]) -> str:
-    """The board as a Markdown table, then per controller the tasks it fails, per criterion."""
+def markdown(board: Iterable[BoardRow], failures: bool = True) -> str:
+    """The board as a Markdown table, then (with `failures`) per controller the tasks it fails."""
     board = list(board)
     lines = [
         "| controller | runs | " + " | ".join(CRITERIA) + " | drag [N] |",
@@ -52,6 +52,8 @@ def markdown(board: Iterable[BoardRow]) -> str:
             f"| {LABELS.get(row.controller, row.controller)} | {row.runs} | {shares} | "
             f"{row.mean_tangential_hand_force_N:.2f} |"
         )
+    if not failures:
+        return "\n".join(lines)
     lines += ["", "Tasks failed (in any seed), per criterion:", ""]
     for row in board:
         parts = [f"*{c}*: {', '.join(tasks)}" for c, tasks in row.failing_tasks.items() if tasks]
@@ -59,7 +61,7 @@ def markdown(board: Iterable[BoardRow]) -> str:
     return "\n".join(lines)
 
 
-def from_csv(path: pathlib.Path, suite_dir: pathlib.Path | None = None) -> str:
+def from_csv(path: pathlib.Path, suite_dir: pathlib.Path | None = None, failures: bool = True) -> str:
     """The README block for a suite CSV whose tasks live in `suite_dir` (default: the shipped
     arm suite)."""
     from passive_haptic import resources
@@ -67,7 +69,7 @@ def from_csv(path: pathlib.Path, suite_dir: pathlib.Path | None = None) -> str:
 
     folder = suite_dir or resources.scenarios_dir() / "suite"
     scenarios: Mapping[str, object] = {s.name: s for s in (load(p) for p in sorted(folder.glob("*.toml")))}
-    return markdown(leaderboard(read_rows(path), scenarios))
+    return markdown(leaderboard(read_rows(path), scenarios), failures)
 
 
 def replace_block(text: str, block: str) -> str:
@@ -84,8 +86,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--update", type=pathlib.Path, metavar="README", help="rewrite the block in this file"
     )
+    parser.add_argument(
+        "--table-only", action="store_true", help="the table without the tasks each law fails (README)"
+    )
     args = parser.parse_args(argv)
-    block = from_csv(args.csv, args.suite_dir)
+    block = from_csv(args.csv, args.suite_dir, failures=not args.table_only)
     if args.update:
         args.update.write_text(
             replace_block(args.update.read_text(encoding="utf-8"), block), encoding="utf-8"

@@ -117,7 +117,7 @@ benchmarks/retune_extensions.txt):
   800 N/m: 1.2 mm), and *smooth* where the task itself stalls (replay_hand: 0.32 of the steady
   contact below a fifth of the reference speed, also under `none`).
 
-The earlier grids (soft row, relative criteria): docs/direct_impedance.md. What was tried and
+The earlier grids (soft row, relative criteria): docs/findings/direct_impedance.md. What was tried and
 dropped then: booking the tank with v̂ (it drifts above W: the filtered estimate lags); booking
 with max(Δx̂, v̂Δt) (the tank empties on velocity noise and the handle sinks); a stuck-brake line
 law (α so that the slipping brake alone renders the impedance along its free line: it asks for

@@ -93,7 +93,7 @@ on the tuning set only (28 runs; all criteria 1 → 20 of 28):
 
 The optimum is narrow: single steps from it fall steeply (above), and the same search with two
 more candidate values ends elsewhere (ρ 0.4, κ_p 0.35, T_d 1.1 T_b, filter 10 bandwidths: 21 of
-28; docs/beyond.md), so these gains are a point on a knife edge of the tuning set, not a
+28; docs/findings/beyond.md), so these gains are a point on a knife edge of the tuning set, not a
 margin.
 
 Anti-jam release (a handle the brakes hold still): the integral is driven as if the handle were
@@ -108,7 +108,7 @@ docstring gave as the reason the law never throws the handle out; with κ_p = 0.
 only while F̂ < 2 × the push, and F̂ starts at F0.)
 
 Why the brake choice: on a wall turned toward the arm (−5° … −12°) the slide needs brake 2's
-shaft nearly still or reversing (docs/tilted_walls.md); with Fd both brakes are asked for torque,
+shaft nearly still or reversing (docs/findings/tilted_walls.md); with Fd both brakes are asked for torque,
 the stalled brake 2 then holds, the handle moves on brake 1's free line into the wall, and the
 servo answers with more force (re-entries, and at −12° an active Fc: passivity −3.6 J). Releasing
 the stalled brake when the other one alone can push outward removes that hold; c_min = 0.05
@@ -135,7 +135,7 @@ recorded peak while held, before the servo ever slid at δ_ref; in the corner th
 release at any depth only, 2.8 mm; both, 1.18–1.19 mm; none 1.44 mm). On the hard row the
 corner holds the surface (0.6 mm) but stalls at it (0.87 of the steady contact) and does not
 get round (travel 0.18): *smooth* and *free* fail, before the re-tune and after.
-See docs/indirect_robust_robustness.md and docs/indirect_robust_corner.md.
+See docs/findings/indirect_robust_robustness.md and docs/findings/indirect_robust_corner.md.
 
 Why δ_ref = ρ δ_peak: the first contact's depth is set by the approach speed and the brake's lag
 (and, without the control-rate wall, the VE's hold), the same for every law that starts at
