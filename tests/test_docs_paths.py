@@ -25,8 +25,9 @@ PLACEHOLDER = re.compile(r"[A-Z]{2,}|brakeN|\*|\{|<|\.\.\.|…|\bN\b")
 def _names(page: pathlib.Path):
     text = page.read_text(encoding="utf-8")
     for span in re.findall(r"`([^`\n]+)`", text) + re.findall(r"^    .*$", text, re.M):
-        for path in PATH.findall(span):
-            yield "path", path
+        for match in PATH.finditer(span):
+            if span[match.end() : match.end() + 1] not in ("{", "*", "<"):  # a pattern, not a name
+                yield "path", match.group(1)
         for module in MODULE.findall(span):
             yield "module", module
     for link in LINK.findall(text):
