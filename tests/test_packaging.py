@@ -9,7 +9,6 @@ import os
 import pathlib
 import subprocess
 import sys
-import sysconfig
 import tomllib
 
 import pytest
@@ -200,9 +199,10 @@ def test_the_function_length_check_counts_methods_nested_functions_and_decorator
 
 @pytest.mark.slow
 def test_wheel_runs_a_shipped_scenario_by_name_from_an_empty_folder(tmp_path):
-    """Build the wheel, install it into a fresh environment outside the checkout (dependencies
-    borrowed from this one through a path file, so nothing is downloaded), and run from an empty
-    folder: the models and scenarios must come from the wheel."""
+    """Build the wheel, install it into a fresh environment outside the checkout with the
+    dependencies it declares (resolved by pip from the package index, or pip's cache after CI's
+    own install), and run from an empty folder: the models and scenarios must come from the
+    wheel, and the pins in pyproject.toml must give a working install."""
     wheels = tmp_path / "wheels"
     subprocess.run(
         [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(ROOT)],
@@ -216,22 +216,21 @@ def test_wheel_runs_a_shipped_scenario_by_name_from_an_empty_folder(tmp_path):
     assert "passive_haptic/py.typed" in names  # typed package (PEP 561)
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names), names[-5:]
     env_dir = tmp_path / "env"
-    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(env_dir)], check=True)
+    subprocess.run([sys.executable, "-m", "venv", str(env_dir)], check=True)
     python = env_dir / "bin" / "python"
+    installed = subprocess.run(
+        [str(python), "-m", "pip", "install", "-q", "--disable-pip-version-check", str(wheel)],
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
+    assert installed.returncode == 0, installed.stderr[-2000:]
     site = subprocess.run(
         [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
         check=True,
         capture_output=True,
         text=True,
     ).stdout.strip()
-    subprocess.run(
-        [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", site, str(wheel)],
-        check=True,
-        capture_output=True,
-    )
-    # This environment's dependencies, but not its editable passive_haptic (a path added by a
-    # .pth line is not scanned for further .pth files, so the editable finder stays off).
-    (pathlib.Path(site) / "deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
     empty = tmp_path / "empty"
     empty.mkdir()
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"} | {"MUJOCO_GL": "disabled"}
