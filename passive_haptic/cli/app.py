@@ -13,7 +13,7 @@ import sys
 
 from passive_haptic.errors import ScenarioError, SimulationError
 
-COMMANDS = ("run", "check", "sweep", "compare", "fme", "reproduce", "list", "suite", "schema")
+COMMANDS = ("run", "check", "sweep", "compare", "fme", "reproduce", "list", "suite", "map", "schema")
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
