@@ -204,7 +204,10 @@ def build_tasks(scenario: Scenario, grid: MapGrid, controllers: Sequence[str]) -
             f"{', '.join(taken)}: set by the map itself (--stiffness, --rates, --damping, --seeds, "
             "--controllers), not by --set"
         )
-    return sweep.expand(scenario, grid.keys(), controllers)
+    try:
+        return sweep.expand(scenario, grid.keys(), controllers)
+    except ScenarioError as err:  # the sweep names the point; here it is a cell of the map
+        raise ScenarioError(str(err).replace("sweep point", "map cell", 1)) from None
 
 
 def relative_misses(metrics: Mapping[str, Any], scenario: Scenario, controller: str) -> dict[str, float]:
