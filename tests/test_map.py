@@ -491,3 +491,23 @@ def test_map_figure_needs_cells():
 @pytest.mark.parametrize("value, text", [(1e3, "1e3"), (2.5e4, "2.5e4"), (1e7, "1e7"), (500.0, "500")])
 def test_stiffness_text(value, text):
     assert fig_mod.stiffness_text(value) == text
+
+
+def test_cli_controllers_whose_figures_would_collide_are_bad_input(tmp_path, capsys):
+    class Colon(InterruptsThirdRun):
+        name = "law:one"
+
+    class Underscore(InterruptsThirdRun):
+        name = "law_one"
+
+    ph.register(Colon)
+    ph.register(Underscore)
+    out = tmp_path / "m"
+    try:
+        code = cli.main(["map", str(PLAIN), "--controllers", "law:one,law_one", "--out", str(out)])
+    finally:
+        registry.unregister(Colon.name)
+        registry.unregister(Underscore.name)
+    assert code == 2
+    assert "would share the figure map_law_one.png" in capsys.readouterr().err
+    assert not out.exists()

@@ -149,6 +149,10 @@ def main(args) -> int:
     base = overrides.load(args.scenario, args.set)
     tasks = smap.build_tasks(base, grid, controllers)  # every cell validated before any run
     names = list(dict.fromkeys(t.controller for t in tasks))
+    files = [figure_name(n) for n in names]
+    clash = sorted({f for f in files if files.count(f) > 1})
+    if clash:
+        raise ScenarioError(f"--controllers: {', '.join(names)} would share the figure {clash[0]}")
     shape = " × ".join(str(len(v)) for v in grid.keys().values())
     where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{workers} worker(s)"
     print(
