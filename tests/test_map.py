@@ -294,6 +294,18 @@ CHATTER = GOOD | {"chatter_rms_m_per_s": 0.01}  # (10 − 2.5) / 2.5 = 3.0
 DRAG = GOOD | {"mean_tangential_hand_force_N": 2.0}  # 0.5 N over 1.5 N: r = 1/3
 ENTRIES = GOOD | {"contact_count": 5}  # 3 over 2: r = 1.5
 NEVER = GOOD | {"surface_error_rms_m": math.nan}  # never reached the surface: r = ∞
+# Held off the wall (as sdof does on the plain wall): no contact, so chatter and stall are
+# undefined (NaN, r = ∞ each), and the displayed energy dips to −25.5 mJ: (25.5 − 3) / 3 = 7.5.
+OFF_WALL = GOOD | {
+    "contact_count": 0,
+    "surface_error_rms_m": math.nan,
+    "surface_error_in_max_m": 0.0,
+    "first_contact_penetration_m": 0.0,
+    "surface_error_out_max_m": 0.00076,
+    "chatter_rms_m_per_s": math.nan,
+    "stall_fraction": math.nan,
+    "passivity_displayed_min_J": -0.0255,
+}
 FIRST_LABEL = "on_surface: first contact ≤ s [mm]"
 CHATTER_LABEL = "smooth: chatter ≤ v/10 [mm/s]"
 
@@ -342,6 +354,16 @@ def test_judge_row_relative_misses_are_the_hand_computed_ones(plain):
     assert v["missed_bounds"] == {"smooth: contacts ≤ 2": pytest.approx(1.5)}
     v = smap.judge_row(NEVER | {"controller": "direct", "error": ""}, plain)
     assert v["missed_bounds"] == {"on_surface: reached the surface": math.inf}
+    v = smap.judge_row(OFF_WALL | {"controller": "direct", "error": ""}, plain)
+    assert v["missed_bounds"] == {
+        "on_surface: reached the surface": math.inf,
+        CHATTER_LABEL: math.inf,
+        "smooth: stall ≤ 0.2": math.inf,
+        "passive: W_disp min ≥ −F·s [mJ]": pytest.approx(7.5),
+    }
+    # The cause, not its undefined consequences (smooth comes first in the criteria's order).
+    assert (v["worst_criterion"], v["worst_bound"]) == ("on_surface", "on_surface: reached the surface")
+    assert (v["smooth"], v["passive"], v["on_surface"]) == (False, False, False)
 
 
 def test_every_bound_of_the_criteria_has_a_scale(plain):

@@ -27,8 +27,11 @@ for chatter, 0.2 stall, F·s for the displayed energy, s for the three surface e
 travel, F/2 drag); a bound whose metric is missing (NaN), or a run that never reached the
 surface, has r = ∞. A cell's colour is the share of its seeds meeting `all`. Its *worst
 criterion* is the one missed by the most seeds; a tie goes to the larger relative miss over
-those seeds; within it the *worst bound* is chosen by the same rule. A run that failed (its row
-has an `error`) counts under the pseudo-criterion `error` instead (r = ∞), so a cell whose runs
+those seeds; within it the *worst bound* is chosen by the same rule. A run that never reached
+the surface has no contact, so its contact metrics (chatter, stall, ...) are undefined: for the
+ranking only the cause counts then (`on_surface: reached the surface`, with its finite misses
+such as the displayed energy), not the undefined consequences. A run that failed (its row has
+an `error`) counts under the pseudo-criterion `error` instead (r = ∞), so a cell whose runs
 crash says so rather than naming a criterion.
 """
 
@@ -58,6 +61,7 @@ MAP_KEYS = (STIFFNESS_KEY, RATE_KEY, DAMPING_KEY, SEED_KEY, CONTROLLER_KEY)
 DEFAULT_STIFFNESS_N_PER_M = (1e3, 1e4, 1e5, 1e6, 1e7)
 DEFAULT_RATES_HZ = (20.0, 50.0, 200.0, 1000.0)
 ERROR = "error"  # the pseudo-criterion of a run that failed
+NOT_REACHED = "on_surface: reached the surface"  # the `criteria.margins` label
 VERDICT_COLUMNS = (*criteria.KEYS, "worst_criterion", "worst_bound", "missed_bounds")
 
 # Which default threshold (criteria.thresholds key, and the factor to the margin's unit) scales
@@ -277,6 +281,8 @@ def _worst(runs: Sequence[tuple[bool, Mapping[str, float]]]) -> tuple[str, str]:
             count[ERROR] = count.get(ERROR, 0) + 1
             largest[ERROR] = math.inf
             continue
+        if NOT_REACHED in misses:  # no contact: the undefined contact metrics are consequences
+            misses = {b: r for b, r in misses.items() if b == NOT_REACHED or math.isfinite(r)}
         by_criterion: dict[str, float] = {}
         for label, r in misses.items():
             crit = label.partition(":")[0]
