@@ -154,9 +154,10 @@ def main(args) -> int:
     if clash:
         raise ScenarioError(f"--controllers: {', '.join(names)} would share the figure {clash[0]}")
     shape = " × ".join(str(len(v)) for v in grid.keys().values())
+    axes = "k × f_VE × b × seeds" if grid.damping_N_s_per_m is not None else "k × f_VE × seeds"
     where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{workers} worker(s)"
     print(
-        f"map of {base.name}: {len(names)} controller(s) × {shape} (k × f_VE{' × b' if grid.damping_N_s_per_m is not None else ''} × seeds) = {len(tasks)} runs on {where}",
+        f"map of {base.name}: {len(names)} controller(s) × {shape} ({axes}) = {len(tasks)} runs on {where}",
         file=sys.stderr,
     )
     started = time.perf_counter()
