@@ -11,7 +11,6 @@ from passive_haptic.scenario import loader as scenario_mod
 from passive_haptic import resources
 from passive_haptic.errors import ScenarioError
 from passive_haptic.analysis.metrics import flatten
-from passive_haptic.sim.runner import run_scenario
 
 
 def add_parser(sub) -> None:
@@ -25,6 +24,13 @@ def add_parser(sub) -> None:
         help="scenario files, folders of them (searched recursively) or shipped names",
     )
     overrides.add_set_argument(p)
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="run the scenarios in N local processes (default 1); the table is the same for any N",
+    )
     p.set_defaults(func=main)
 
 
@@ -62,11 +68,37 @@ def evaluate(metrics: dict, bounds: dict) -> list[tuple[str, float, str, float, 
     return rows
 
 
+def _run_all(scenarios, workers: int) -> list[dict]:
+    """The flattened metrics (and `error`) of every scenario × checked controller, in order, run
+    through the sweep machinery (one process, or a local pool of `workers`)."""
+    from passive_haptic.studies import sweep
+
+    pairs = [
+        (scenario, kind)
+        for scenario in scenarios
+        if any(scenario.expect.values()) or len(scenario.expect) > 1
+        for kind in controllers_to_check(scenario)
+    ]
+    tasks = [
+        sweep.Task(i, {}, kind, scenario.with_overrides({"controller.kind": kind}))
+        for i, (scenario, kind) in enumerate(pairs)
+    ]
+    return sweep.run_sweep(tasks, workers=max(1, workers))
+
+
 def main(args) -> int:
     sets = overrides.parse_sets(args.set)
     scenarios = [
         overrides.apply(scenario_mod.load(p), sets) for p in scenario_files(args.paths)
     ]  # validate all first
+    if args.workers < 1:
+        raise ScenarioError(f"--workers: expected a whole number ≥ 1, got {args.workers}")
+    try:
+        rows = iter(_run_all(scenarios, args.workers))
+    except KeyboardInterrupt as err:  # Ctrl-C: a cut-short check proves nothing either way
+        done = len(getattr(err, "rows", []))
+        print(f"interrupted after {done} runs: nothing judged")
+        return 130
     failures = checked = 0
     sw = max([len("scenario"), *(len(s.name) for s in scenarios)])
     cw = max([len("controller"), *(len(k) for s in scenarios for k in controllers_to_check(s))])
@@ -76,15 +108,14 @@ def main(args) -> int:
             print(f"{scenario.name:<{sw}} {'-':<{cw}} (no [expect] table: skipped)")
             continue
         for kind in controllers_to_check(scenario):
-            result = run_scenario(scenario, controller=kind)
-            if not result.completed:  # Ctrl-C: a cut-short run proves nothing either way
-                print(
-                    f"interrupted during {scenario.name} / {kind}: "
-                    f"{checked - failures} passed, {failures} failed so far"
-                )
-                return 130
+            row = next(rows)
+            if row["error"]:  # a failed run fails the check; the others still run
+                checked += 1
+                failures += 1
+                print(f"{scenario.name:<{sw}} {kind:<{cw}} run failed: {row['error']}")
+                continue
             bounds = dict(scenario.expect.get("*", {})) | scenario.expect.get(kind, {})
-            for metric, value, op, limit, ok in evaluate(result.metrics, bounds):
+            for metric, value, op, limit, ok in evaluate(row, bounds):
                 checked += 1
                 failures += not ok
                 print(
