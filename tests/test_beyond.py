@@ -129,6 +129,7 @@ def test_gap_rows_report_only_missed_bounds_with_their_margin():
     assert math.isclose(missed["on_surface: in ≤ s [mm]"][1], -0.3, abs_tol=1e-3)
 
 
+@pytest.mark.slow
 def test_mechanisms_section_from_short_runs():
     ctx = Context(duration_s=1.0, seeds=(0, 1))
     data = mechanisms_report.compute(ctx)

@@ -1,4 +1,8 @@
-"""`passive-haptic check`: the CI gate researchers put in their own pipelines."""
+"""`passive-haptic check`: the CI gate researchers put in their own pipelines.
+
+That the shipped scenarios pass their own bounds is CI's last line (`.ci/run`:
+`passive-haptic check scenarios/`), not repeated here; these check what that line cannot: a
+violated bound fails, per-controller and per-brake bounds, bad bounds are input errors."""
 
 import pytest
 
@@ -13,12 +17,6 @@ def _write(tmp_path, expect: str, name="s.toml"):
     path = tmp_path / name
     path.write_text(text + expect)
     return path
-
-
-def test_shipped_scenarios_pass_their_own_bounds(capsys):
-    assert cli.main(["check", str(SCENARIO_DIR)]) == 0
-    out = capsys.readouterr().out
-    assert " 0 failed" in out
 
 
 def test_a_violated_bound_fails_with_exit_1(tmp_path, capsys):

@@ -60,6 +60,7 @@ def test_context_counts_seeds_and_shares_the_shipped_seed_run():
     assert (never.k, never.n) == (0, 3) and c.run_count == 3  # cached
 
 
+@pytest.mark.slow
 def test_noise_reaches_direct_but_not_none_or_indirect_on_the_plain_wall(short_ctx):
     # What lets the report-consistency test below use seed 0 alone for claims 3, 7 and 11.
     for c, varies in (("none", False), ("indirect", False), ("direct", True)):
@@ -100,6 +101,7 @@ def test_claim3_also_at_20hz(short_ctx):
     assert rp.is_chatter(s), (s["contact_count"], s["stick_fraction"])
 
 
+@pytest.mark.slow
 def test_claim3_holds_for_every_seed(short_ctx):
     for name in ("plain_wall_50hz", "plain_wall_20hz"):
         count = short_ctx.seeds_for(rp.is_chatter, name, "none")
@@ -153,6 +155,7 @@ def test_claim11_direct_alpha_does_read_the_magnitude():
     assert alpha_a != alpha_b
 
 
+@pytest.mark.slow
 def test_claim11_indirect_run_unchanged_by_ft_noise(short_ctx):
     quiet = short_ctx.result("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.0})
     noisy = short_ctx.result("plain_wall_50hz", "indirect", {"device.ft_noise_N": 0.05})
@@ -227,6 +230,7 @@ def test_claim4_direct_with_noiseless_ft_sensor_is_smooth_on_the_soft_row_only(c
     assert not rp.is_smooth(ctx.summary("plain_wall_50hz", "direct"))
 
 
+@pytest.mark.slow
 def test_claim4_direct_with_wider_inward_threshold_is_smooth_for_some_seeds_only(ctx):
     # The report's finding: smooth for some seeds (seeds 1 and 3 on the hard row), not for
     # every seed, so it does not count.
@@ -259,6 +263,7 @@ def test_claim8_tangential_force_grows_with_gamma_as_push_tan_gamma(ctx):
             assert m == pytest.approx(p, rel=0.15), (c, measured, predicted)
 
 
+@pytest.mark.slow
 def test_claim5_slower_approach_reduces_first_contact_penetration():
     ctx = rp.Context()
     fast, v_fast = rp.first_contact_penetration(ctx, {"operator.damping_N_s_per_m": 20.0})
@@ -286,6 +291,7 @@ def test_pullout_window_metrics_on_a_run(ctx):
     assert f["brake_work_J"] <= 0.0  # brakes only dissipate
 
 
+@pytest.mark.slow
 def test_reproduce_command_writes_report_and_figures_atomically(tmp_path):
     from passive_haptic import cli
 
@@ -319,6 +325,7 @@ def test_reproduce_command_interrupted_writes_nothing(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_committed_report_is_current_for_the_fast_claims(ctx):
     """docs/reproduction.md is the command's output: its verdicts must match fresh runs."""
     import re

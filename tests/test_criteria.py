@@ -108,6 +108,7 @@ def test_an_adversarial_law_fails(registered, cls):
     assert not verdict["all"]
 
 
+@pytest.mark.slow
 def test_a_law_that_holds_the_surface_passes():
     """`direct_impedance` (re-tuned) on the paper's 50 Hz wall: one entry, the handle within
     0.06 mm of the surface, normal speed 0.08 mm/s RMS, no stall, the displayed observer at 0."""

@@ -21,6 +21,7 @@ def test_page_is_the_generated_markdown():
     assert PAGE.read_text(encoding="utf-8") == schema.markdown()
 
 
+@pytest.mark.slow
 def test_generator_command_prints_the_page():
     proc = subprocess.run(
         [sys.executable, "-m", "passive_haptic.scenario.schema"],

@@ -5,6 +5,8 @@ import pathlib
 import subprocess
 import sys
 
+import pytest
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 
@@ -24,6 +26,7 @@ def _run(script, *args, cwd):
     )
 
 
+@pytest.mark.slow
 def test_my_controller_registers_and_runs_beside_the_built_ins(tmp_path):
     done = _run("my_controller.py", "--duration", "1.0", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
@@ -34,6 +37,7 @@ def test_my_controller_registers_and_runs_beside_the_built_ins(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_small_study_writes_its_png_into_the_given_folder(tmp_path):
     out = tmp_path / "out"
     done = _run("small_study.py", str(out), "--seeds", "2", "--duration", "0.5", cwd=tmp_path)

@@ -60,7 +60,10 @@ def first_difference(a: np.ndarray, b: np.ndarray):
 
 
 @pytest.mark.parametrize("kind", BUILTIN)
-@pytest.mark.parametrize("name", list(SCENARIOS))
+# The long noisy run is the slow one (~1 s per law): CI's; the quick loop runs the short ones.
+@pytest.mark.parametrize(
+    "name", [pytest.param(n, marks=pytest.mark.slow) if n.endswith("_long_noisy") else n for n in SCENARIOS]
+)
 def test_fast_loop_equals_reference_bit_for_bit(name, kind):
     scenario = _scenario(name)
     fast = ph.run_scenario(scenario, controller=kind)

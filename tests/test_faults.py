@@ -268,6 +268,7 @@ def _interrupt(tmp_path, extra=()):
     return proc.returncode, out, before + err, target
 
 
+@pytest.mark.slow
 def test_sigint_leaves_a_json_marked_incomplete_and_exits_130(tmp_path):
     code, out, err, target = _interrupt(tmp_path)
     assert code == 130
@@ -390,6 +391,7 @@ def test_different_seed_changes_the_sensor_noise():
     )
 
 
+@pytest.mark.slow
 def test_runs_in_separate_processes_write_identical_json(tmp_path):
     path = tmp_path / "noisy.toml"
     path.write_text(toml_text(NOISY))

@@ -136,6 +136,7 @@ def test_loop_stays_closed_under_a_3N_push(scene, brake_N_m):
         assert max(gaps) < 1e-6, (direction, max(gaps))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scene", SCENES)
 @pytest.mark.parametrize("pose", [START_M, END_M], ids=["start", "end"])
 def test_all_brakes_stuck_hold_the_handle_in_every_direction(scene, pose):
@@ -162,6 +163,7 @@ def test_default_brake_impedance_opens_the_loop_under_noslip():
     assert worst_stiff < 1e-7
 
 
+@pytest.mark.slow
 def test_with_default_friction_and_no_noslip_the_stuck_brakes_creep():
     """The other side of the creep bound (SPEC §2 trap): with MuJoCo's default friction
     impedance and reference and no noslip, 'stuck' brakes creep by millimetres per second."""
@@ -207,6 +209,7 @@ def _hand(data, center=(0.115, 0.215), radius_m=0.03, hz=1.0, stiffness_N_per_m=
     return force
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scene", SCENES)
 def test_brakes_never_produce_energy(scene):
     """The hand drags the handle round a circle against brakes whose torques vary, so they
@@ -233,6 +236,7 @@ def test_brakes_never_produce_energy(scene):
     assert powers.sum() * model.opt.timestep < -0.1
 
 
+@pytest.mark.slow
 def test_default_brake_reference_makes_brakes_active():
     """The other side: with MuJoCo's default solreffriction (20 ms) the same drag shows steps
     where the brakes deliver power (> 1 mW)."""

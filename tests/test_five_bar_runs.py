@@ -47,7 +47,10 @@ def _supported(kind, n_brakes):
 
 
 @pytest.mark.parametrize("name", SCENES)
-@pytest.mark.parametrize("kind", CONTROLLERS)
+# Every law on both five-bars is CI's (~0.5 s a run); the quick loop runs `direct` on both.
+@pytest.mark.parametrize(
+    "kind", [k if k == "direct" else pytest.param(k, marks=pytest.mark.slow) for k in CONTROLLERS]
+)
 def test_every_controller_runs_passive_brakes_without_warning(runs, name, kind):
     n_brakes = _n_brakes(name)
     if not _supported(kind, n_brakes):
@@ -74,6 +77,7 @@ def test_halving_the_timestep_removes_the_positive_engagement_ticks(runs, name):
     assert np.diff(result.recording["brake_energy_J"]).max() <= 1e-11
 
 
+@pytest.mark.slow
 def test_same_seed_same_trace_other_seed_other_trace(runs):
     name = "five_bar_pter_plain_wall"
     a = runs(name, "direct").recording
@@ -136,6 +140,7 @@ def test_start_inside_the_workspace_loads():
     ph.load_scenario("five_bar_plain_wall").with_overrides({"operator.start_m": [0.12, 0.21]})
 
 
+@pytest.mark.slow
 def test_trace_of_four_brakes_holds_every_brake(tmp_path):
     from passive_haptic.output import trace, trace_read
 
@@ -153,6 +158,7 @@ def test_trace_of_four_brakes_holds_every_brake(tmp_path):
     assert "world/handle/fme/reference" in entities
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model,n_refs", [("coupled_tendon_arm", 2), ("five_bar", 2), ("five_bar_pter", 4)])
 def test_fme_command_draws_every_shipped_device(tmp_path, capsys, model, n_refs):
     from passive_haptic.cli.app import main

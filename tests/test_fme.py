@@ -73,6 +73,7 @@ def test_realizability_changes_sign_exactly_at_the_stick_threshold():
     assert not fme.realizable(tau_d, np.array([-THRESHOLD]), hand, THRESHOLD)[0]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("coupling", [np.eye(2), np.array([[4.0, 0.0], [4.0, 4.0]])])
 def test_scalar_fast_path_agrees_with_the_numpy_reference(coupling):
     rng = np.random.default_rng(7)

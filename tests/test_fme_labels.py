@@ -28,6 +28,7 @@ def _boxes(fig, texts):
     return [t.get_window_extent(renderer) for t in texts]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("theta1,theta2,coupling,velocity", CASES)
 def test_fme_labels_do_not_overlap(theta1, theta2, coupling, velocity):
     fig, samples = fme_plot.figure(fme_plot.make_case(theta1, theta2, coupling), velocity)
@@ -48,6 +49,7 @@ def test_fme_labels_do_not_overlap(theta1, theta2, coupling, velocity):
             assert not b.overlaps(ob), (t.get_text(), other.get_text())
 
 
+@pytest.mark.slow
 def test_each_label_is_nearer_its_own_arrow_tip_than_any_other_tip():
     case = fme_plot.make_case(45, 90, "identity")
     fig, samples = fme_plot.figure(case, (0.05, 0.02))

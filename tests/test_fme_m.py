@@ -137,6 +137,7 @@ def test_reference_forces_make_the_handle_force_of_one_brake():
         np.testing.assert_allclose(J.T @ R[i], PTER_C[i], atol=1e-12)  # Jᵀ F = Cᵀ e_i
 
 
+@pytest.mark.slow
 def test_four_brakes_exact_display_sums_to_fd_with_least_total_torque():
     rng = np.random.default_rng(3)
     n_exact = 0
@@ -170,6 +171,7 @@ def test_four_brakes_exact_display_sums_to_fd_with_least_total_torque():
     assert n_exact > 200
 
 
+@pytest.mark.slow
 def test_more_brakes_never_shrink_the_exact_region():
     """P-TER's first two brakes are the 2-brake device (C = k I): whenever those two display Fd
     exactly, the four do too."""

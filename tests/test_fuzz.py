@@ -141,6 +141,7 @@ def test_mutated_documents_run_or_fail_cleanly(mutations):
     event(outcome(lambda: ph.scenario_from_dict(doc, "fuzz.toml")))
 
 
+@pytest.mark.slow
 @settings(max_examples=80, deadline=None)
 @given(
     st.dictionaries(

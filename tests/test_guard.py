@@ -10,20 +10,26 @@ import pytest
 
 import passive_haptic as ph
 from passive_haptic.control.controllers import BUILTIN
-from tests.conftest import SCENARIO_DIR
+from tests.conftest import SCENARIO_DIR, slow_except
+
+
+class _LazyMetrics(dict):
+    """metrics[rate, kind]: the plain wall at `rate` Hz under `kind`, run on first use (a
+    quick-loop selection runs only the cases it reads)."""
+
+    def __missing__(self, key):
+        rate, kind = key
+        scenario = ph.load_scenario(SCENARIO_DIR / f"plain_wall_{rate}hz.toml")
+        self[key] = ph.run_scenario(scenario, controller=kind).metrics
+        return self[key]
 
 
 @pytest.fixture(scope="module")
 def metrics():
-    out = {}
-    for rate in (50, 20):
-        scenario = ph.load_scenario(SCENARIO_DIR / f"plain_wall_{rate}hz.toml")
-        for kind in BUILTIN:
-            out[rate, kind] = ph.run_scenario(scenario, controller=kind).metrics
-    return out
+    return _LazyMetrics()
 
 
-@pytest.mark.parametrize("kind", BUILTIN)
+@pytest.mark.parametrize("kind", slow_except(BUILTIN, {"none"}, ids=list(BUILTIN)))
 def test_penetration_stays_millimetric(metrics, kind):
     # The first contact dominates. The VE hold (20 ms at 50 Hz, 50 ms at 20 Hz) lets the handle
     # in before the first in-wall sample; after it the 1 N·m brake stops the 3 N hand within a
@@ -57,6 +63,7 @@ def test_direct_scaling_removes_the_booked_activity_not_the_displayed(metrics, r
     assert direct["passivity_displayed_min_J"] < 0.5 * none["passivity_displayed_min_J"] < 0.0
 
 
+@pytest.mark.slow
 def test_pullout_displays_no_active_energy_for_every_controller():
     # Pressing straight in and withdrawing along the normal involves no force approximation:
     # the desired force during withdrawal is in the active region and every brake is released,

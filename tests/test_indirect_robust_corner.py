@@ -94,6 +94,7 @@ def _metrics(s, controller):
     return ph.run_scenario(s, controller=controller).metrics
 
 
+@pytest.mark.slow
 def test_square_corner_stays_bounded_and_free():
     # The suite's corner (seed 0): the hand pulls the handle into the lower face while heading
     # round the corner. Leaderboard criteria against no control: bounded, free.
@@ -103,6 +104,7 @@ def test_square_corner_stays_bounded_and_free():
     assert ours["tangential_distance_m"] >= 0.9 * none["tangential_distance_m"]
 
 
+@pytest.mark.slow
 def test_plane_jam_at_minus_5_deg_is_still_released():
     # The case that freezing F̂ deeper than δ_peak broke (locked 4.5 s, then 4 contacts).
     base = ph.load_scenario(SCENARIO_DIR / "plain_wall_50hz.toml")

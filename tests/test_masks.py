@@ -82,15 +82,21 @@ def test_recording_helpers_read_the_named_columns_and_rows():
         r"(>|>=)[^,;]*\+\s*(\w+\.)?SETTLE_S\b",  # ... or without brackets
     ],
 )
-def test_no_module_but_masks_writes_the_rules_inline(pattern):
-    found = [
-        f"{path.relative_to(PACKAGE)}:{n}: {code}"
-        for path in PACKAGE.rglob("*.py")
+def test_no_module_but_masks_writes_the_rules_inline(package_code_lines, pattern):
+    found = [f"{name}:{n}: {code}" for name, n, code in package_code_lines if re.search(pattern, code)]
+    assert found == []
+
+
+@pytest.fixture(scope="module")
+def package_code_lines():
+    """(file, line number, code) of every package module but masks.py, tokenized once for all
+    the patterns above (tokenizing the package is the slow part)."""
+    return [
+        (str(path.relative_to(PACKAGE)), n, code)
+        for path in sorted(PACKAGE.rglob("*.py"))
         if path.name != "masks.py"
         for n, code in _code_lines(path.read_text(encoding="utf-8"))
-        if re.search(pattern, code)
     ]
-    assert found == []
 
 
 def _code_lines(source: str):

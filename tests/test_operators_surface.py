@@ -256,6 +256,7 @@ def test_suite_geometry_in_reach_and_link1_never_vertical(path):
         assert math.degrees(q1) < 89.0 and q2 < 0.0, (p, math.degrees(q1))
 
 
+@pytest.mark.slow
 def test_a_jammed_contour_is_warned_about_and_a_free_one_is_not():
     import passive_haptic as ph
     from passive_haptic.analysis.run_warnings import jam_warning

@@ -92,6 +92,7 @@ def _resolved(module: str, names: list[str]) -> list[str]:
     return out
 
 
+@pytest.mark.slow
 def test_imports_run_down_the_layers():
     upward = []
     for path in sorted(PACKAGE.rglob("*.py")):
@@ -158,6 +159,7 @@ def _long_functions(source: str, limit: int = MAX_FUNCTION_LINES) -> dict[str, i
     return out
 
 
+@pytest.mark.slow
 def test_no_function_is_over_120_lines_but_the_plain_reference():
     long = {
         (str(p.relative_to(ROOT)), name): n

@@ -13,13 +13,16 @@ from passive_haptic.control.controllers import BUILTIN
 
 from passive_haptic.device.model import DeviceGeometry, build_physics
 from passive_haptic.sim.runner import initial_joint_angles
-from tests.conftest import SHIPPED, minimal_document
+from tests.conftest import SHIPPED, minimal_document, slow_except
 
 # The arm's scenarios. The five-bar's (model five_bar/…) run the same battery, with the bounds
 # measured for that device, in tests/test_five_bar_runs.py.
 ARM_SCENARIOS = [p for p in SHIPPED if "five_bar/" not in p.read_text(encoding="utf-8")]
 CASES = [(path, kind) for path in ARM_SCENARIOS for kind in BUILTIN]
 IDS = [f"{p.stem}-{k}" for p, k in CASES]
+# The quick loop (`-m "not slow"`) runs the battery on one case; CI on every case.
+QUICK = {"plain_wall_50hz-indirect"}
+BATTERY = slow_except(CASES, QUICK, ids=IDS)
 
 # The bound on the brake work of one tick (J), for every shipped scenario and law.
 BRAKE_WORK_PER_TICK_J = 1e-10
@@ -48,7 +51,7 @@ def runs():
     return get
 
 
-@pytest.mark.parametrize("path,kind", CASES, ids=IDS)
+@pytest.mark.parametrize("path,kind", BATTERY)
 def test_brakes_never_produce_energy(runs, path, kind):
     result = runs(path, kind)
     energy = result.recording["brake_energy_J"]
@@ -62,7 +65,7 @@ def test_brakes_never_produce_energy(runs, path, kind):
     assert np.all(np.diff(energy) <= BRAKE_WORK_PER_TICK_J), "brake power must be ≤ 0 at every tick"
 
 
-@pytest.mark.parametrize("path,kind", CASES, ids=IDS)
+@pytest.mark.parametrize("path,kind", BATTERY)
 def test_run_completes_with_finite_signals_and_no_mujoco_warning(runs, path, kind):
     result = runs(path, kind)
     assert result.completed
@@ -75,7 +78,7 @@ def test_run_completes_with_finite_signals_and_no_mujoco_warning(runs, path, kin
             assert math.isfinite(value), name
 
 
-@pytest.mark.parametrize("path,kind", CASES, ids=IDS)
+@pytest.mark.parametrize("path,kind", BATTERY)
 def test_same_seed_same_trace(runs, path, kind):
     first = runs(path, kind)
     again = ph.run_scenario(ph.load_scenario(path), controller=kind)
@@ -128,7 +131,7 @@ FIRST_CONTACT_CASES = [
 ]
 
 
-@pytest.mark.parametrize("path,kind", FIRST_CONTACT_CASES)
+@pytest.mark.parametrize("path,kind", slow_except(FIRST_CONTACT_CASES, QUICK))
 def test_halving_the_timestep_keeps_the_first_contact(runs, path, kind):
     coarse = runs(path, kind)
     fine = runs(path, kind, **{"device.timestep_s": coarse.scenario.device.timestep_s / 2})
@@ -190,6 +193,7 @@ def test_chattering_runs_keep_their_distribution_over_seeds(name):
     assert abs(np.median(depth_a) - np.median(depth_b)) <= 2e-4
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", [n for n in CHATTERING if n not in SEEDED])
 def test_unseeded_chattering_runs_keep_their_rate_and_depth(runs, name):
     path = next(p for p in ARM_SCENARIOS if p.stem == name)

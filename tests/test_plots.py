@@ -55,6 +55,7 @@ def test_compare_runs_every_controller_and_writes_one_png(tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cmp.png", "short.toml"]
 
 
+@pytest.mark.slow
 def test_compare_figure_has_fig8_rows_and_shared_scales(two_runs):
     fig = plots.compare_figure(two_runs)
     axes = np.array(fig.axes[: len(plots.ROWS) * 2]).reshape(len(plots.ROWS), 2)
@@ -75,6 +76,7 @@ def test_compare_figure_has_fig8_rows_and_shared_scales(two_runs):
         ), b
 
 
+@pytest.mark.slow
 def test_brake_torque_row_draws_command_and_torque_of_every_brake_and_shades_saturation(two_runs):
     fig = plots.compare_figure(two_runs)
     axes = np.array(fig.axes[: len(plots.ROWS) * 2]).reshape(len(plots.ROWS), 2)
@@ -104,6 +106,7 @@ def test_brake_torque_row_draws_command_and_torque_of_every_brake_and_shades_sat
         assert any(line.get_color() == plots.BRAKE_COLORS[b] for line in ax.lines)
 
 
+@pytest.mark.slow
 def test_compare_y_labels_do_not_overlap(two_runs):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
@@ -157,6 +160,7 @@ def test_compare_rrd_holds_one_recording_per_controller(tmp_path):
     assert len(trace.rr.chunk.RrdReader(str(rrd)).recordings()) == 2
 
 
+@pytest.mark.slow
 def test_a_figure_that_fails_to_write_leaves_nothing(tmp_path, two_runs, monkeypatch):
     fig = plots.compare_figure(two_runs)
 
@@ -183,6 +187,7 @@ def test_bad_figure_names_are_bad_input(tmp_path):
     )  # stretched arm: singular
 
 
+@pytest.mark.slow
 def test_fme_fig2_writes_a_png(tmp_path, capsys):
     out = tmp_path / "fig2.png"
     assert cli.main(["fme", "--theta1-deg", "45", "--theta2-deg", "90", "--plot", str(out)]) == 0
@@ -192,6 +197,7 @@ def test_fme_fig2_writes_a_png(tmp_path, capsys):
         assert name in printed
 
 
+@pytest.mark.slow
 def test_fme_fig2_labels_the_four_reference_forces():
     case = fme_plot.make_case(45, 90, "identity")
     fig, samples = fme_plot.figure(case)
@@ -203,6 +209,7 @@ def test_fme_fig2_labels_the_four_reference_forces():
         assert tuple(np.round(r, 12)) in tips
 
 
+@pytest.mark.slow
 def test_fme_fig3_labels_the_samples_with_the_regions_fme_computes(tmp_path, capsys):
     velocity = (0.0, -0.05)  # the paper: the handle moving -y
     case = fme_plot.make_case(45, 90, "identity")
@@ -242,6 +249,7 @@ def test_fme_fig3_labels_the_samples_with_the_regions_fme_computes(tmp_path, cap
     assert "active" in printed and "passive FME 2 available" in printed
 
 
+@pytest.mark.slow
 def test_fme_tendon_coupling_uses_the_model_geometry(tmp_path):
     case = fme_plot.make_case(80, -110, "tendon")
     assert (case.link1_m, case.link2_m) == (0.23, 0.16)

@@ -33,6 +33,7 @@ def always_release():
     registry.unregister(AlwaysRelease.name)
 
 
+@pytest.mark.slow
 def test_registered_controller_runs_by_name_through_the_api(always_release):
     scenario = ph.load_scenario(SCENARIO_DIR / "plain_wall_50hz.toml").with_overrides({"duration_s": 1.0})
     result = ph.run_scenario(scenario, controller="always_release")
@@ -78,6 +79,7 @@ def test_register_rejects_non_controllers():
         ph.register(object)
 
 
+@pytest.mark.slow
 def test_entry_point_controller_runs_from_the_command_line(tmp_path):
     """A controller in an installed distribution's `passive_haptic.controllers` entry points
     runs by name without editing the package (a dist-info on the path is what pip installs)."""

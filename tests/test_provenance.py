@@ -110,6 +110,7 @@ def test_suite_csv_carries_the_provenance_per_row(tmp_path):
     assert json.loads(row["overrides"]) == {"duration_s": 0.3, "seed": 1, "controller.kind": "none"}
 
 
+@pytest.mark.slow
 def test_sweep_csv_carries_the_provenance_per_row(tmp_path):
     out = tmp_path / "s.csv"
     args = ["sweep", TASK, "--grid", "duration_s=0.2,0.3", "--controllers", "none", "--workers", "1"]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 import passive_haptic as ph
 from passive_haptic.studies import redundancy
@@ -44,6 +45,7 @@ def test_run_measures_angle_is_zero_in_region_one_and_below_ninety():
     assert m["contacts"] >= 1
 
 
+@pytest.mark.slow
 def test_section_has_a_row_per_controller_and_device_and_a_verdict():
     data = redundancy.compute(_short, seeds=(0,))
     lines = redundancy.render_section(data)
@@ -61,6 +63,7 @@ def test_section_has_a_row_per_controller_and_device_and_a_verdict():
     )
 
 
+@pytest.mark.slow
 def test_report_renders_the_section_through_its_hook(monkeypatch):
     from passive_haptic.studies.reproduction import render
 

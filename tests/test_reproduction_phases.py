@@ -65,6 +65,7 @@ def test_passivity_trend_falls_back_to_the_first_contact_when_nothing_settles():
     assert never["final_J"] == 7.0 and math.isnan(never["growth_J"])
 
 
+@pytest.mark.slow
 def test_report_fme_figure_labels_clear_of_each_other_and_of_the_legend():
     fig = figures._fig3(series._fig3(None))
     FigureCanvasAgg(fig).draw()

@@ -195,6 +195,7 @@ class _NoBrake1(Controller):
         return s.fd_x, s.fd_y
 
 
+@pytest.mark.slow
 def test_a_disabled_brake_gets_exactly_zero_command_in_a_run_and_torque_when_enabled():
     s = ph.load_scenario("five_bar_pter_plain_wall").with_overrides({"duration_s": 2.0})
     ph.register(_NoBrake1)
@@ -214,6 +215,7 @@ def pter_sdof():
     return ph.run_scenario(ph.load_scenario("five_bar_pter_plain_wall"), controller="sdof")
 
 
+@pytest.mark.slow
 def test_sdof_on_four_brakes_keeps_brake_energy_nonpositive_per_tick(pter_sdof):
     """Completed runs raise on any MuJoCo warning (sim/core.py), so completing is the no-warning
     check; the per-tick bound is the five-bar's measured engagement bound."""
@@ -232,6 +234,7 @@ def test_sdof_on_four_brakes_uses_at_most_two_brakes_and_keeps_alpha_one(pter_sd
     assert np.all(rec["alpha"] == 1.0)
 
 
+@pytest.mark.slow
 def test_sdof_on_four_brakes_same_seed_same_trace(pter_sdof):
     b = ph.run_scenario(ph.load_scenario("five_bar_pter_plain_wall"), controller="sdof").recording
     a = pter_sdof.recording

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
+from tests.conftest import slow_except
 
 CASES = [
     ("plain_wall_50hz", "direct", {}),
@@ -20,7 +21,14 @@ def _scenario(name, overrides):
     return ph.load_scenario(name).with_overrides({"duration_s": 1.2, **overrides})
 
 
-@pytest.mark.parametrize("name,kind,overrides", CASES, ids=[f"{c[0].split('/')[-1]}-{c[1]}" for c in CASES])
+@pytest.mark.parametrize(
+    "name,kind,overrides",
+    slow_except(
+        CASES,
+        {"plain_wall_50hz-direct", "plain_wall_20hz-indirect"},
+        ids=[f"{c[0].split('/')[-1]}-{c[1]}" for c in CASES],
+    ),
+)
 def test_a_restored_snapshot_continues_bit_for_bit(name, kind, overrides):
     scenario = _scenario(name, overrides)
     whole = ph.run_scenario(scenario, controller=kind)
@@ -42,6 +50,7 @@ def test_a_restored_snapshot_continues_bit_for_bit(name, kind, overrides):
     }
 
 
+@pytest.mark.slow
 def test_a_snapshot_restores_into_a_run_that_went_elsewhere():
     """Restore after the run went on past the end: the rows from the snapshot on are rewritten."""
     scenario = _scenario("plain_wall_50hz", {})

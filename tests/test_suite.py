@@ -16,6 +16,7 @@ from passive_haptic.cli.app import main as cli_main
 from passive_haptic.cli.suite import parse_seeds
 from passive_haptic.errors import ScenarioError
 from passive_haptic.studies.leaderboard import CRITERIA, judge_row, leaderboard
+from tests.conftest import slow_except
 
 SUITE_DIR = resources.scenarios_dir() / "suite"
 SUITE = sorted(SUITE_DIR.glob("*.toml"))
@@ -111,6 +112,7 @@ def short_suite(tmp_path):
     return folder
 
 
+@pytest.mark.slow
 def test_suite_command_runs_tasks_x_controllers_x_seed(short_suite, tmp_path, capsys):
     out, plot = tmp_path / "results.csv", tmp_path / "board.png"
     code = cli_main(
@@ -180,12 +182,22 @@ def test_the_shipped_suite_bounds_penetration_in_common_tables_only():
             assert "none" in named, path.name
 
 
+class _LazyRuns(dict):
+    """none_runs[stem]: the suite task under `none`, run on first use."""
+
+    def __missing__(self, stem):
+        self[stem] = ph.run_scenario(
+            ph.load_scenario(next(p for p in SUITE if p.stem == stem)), controller="none"
+        )
+        return self[stem]
+
+
 @pytest.fixture(scope="module")
 def none_runs():
-    return {p.stem: ph.run_scenario(ph.load_scenario(p), controller="none") for p in SUITE}
+    return _LazyRuns()
 
 
-@pytest.mark.parametrize("path", SUITE, ids=[p.stem for p in SUITE])
+@pytest.mark.parametrize("path", slow_except(SUITE, {"plane_50hz"}, ids=[p.stem for p in SUITE]))
 def test_suite_task_under_none_keeps_the_physics_invariants(none_runs, path):
     result = none_runs[path.stem]
     assert result.completed
@@ -199,7 +211,7 @@ def test_suite_task_under_none_keeps_the_physics_invariants(none_runs, path):
         assert math.isfinite(result.metrics[name]), name
 
 
-@pytest.mark.parametrize("path", SUITE, ids=[p.stem for p in SUITE])
+@pytest.mark.parametrize("path", slow_except(SUITE, {"plane_50hz"}, ids=[p.stem for p in SUITE]))
 def test_suite_task_under_none_brake_power_is_never_positive(none_runs, path):
     energy = none_runs[path.stem].recording["brake_energy_J"]
     # With MuJoCo's default friction row this reached +1.6e-7 J (square_corners, docs/brake-work.md);

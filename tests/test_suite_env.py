@@ -11,6 +11,7 @@ import passive_haptic as ph
 from passive_haptic import environments
 from passive_haptic.errors import ScenarioError
 from passive_haptic.suite_env import BrakeEnv, ControllerPolicy
+from tests.conftest import slow_except
 
 SHORT = {"duration_s": 0.03}  # 30 ticks: the mixin's episodes end
 
@@ -40,10 +41,12 @@ class ReplayEnvContractTest(_Mixin, absltest.TestCase):
     task = "replay_hand"
 
 
+@pytest.mark.slow  # its long action sequence runs ~1 s; the arm's classes keep the quick loop
 class FiveBarEnvContractTest(_Mixin, absltest.TestCase):
     task = "suite_five_bar/plane_50hz"
 
 
+@pytest.mark.slow
 class FiveBarPterEnvContractTest(_Mixin, absltest.TestCase):
     task = "suite_five_bar_pter/square_corners"
 
@@ -95,7 +98,7 @@ def _rollout(env, policy):
     return observations, np.array(rewards)
 
 
-@pytest.mark.parametrize("task", environments.TASKS)
+@pytest.mark.parametrize("task", slow_except(environments.TASKS, {"plane_50hz"}, ids=environments.TASKS))
 def test_every_suite_task_is_finite_and_deterministic_per_seed(task):
     overrides = {"duration_s": 0.4, "device.ft_noise_N": 0.1}
     rng_policy = lambda seed: lambda obs, r=np.random.default_rng(seed): r.uniform(0, 1, 2)  # noqa: E731
@@ -138,6 +141,7 @@ def _same_as_runner(task, controller, overrides=None):
     return env.recording.table, result.recording.table
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("controller", REPRODUCIBLE)
 @pytest.mark.parametrize("task", ["plane_50hz", "square_corners"])
 def test_a_policy_reproducing_a_controller_gives_the_runners_table_bit_for_bit(task, controller):
@@ -145,12 +149,15 @@ def test_a_policy_reproducing_a_controller_gives_the_runners_table_bit_for_bit(t
     assert np.array_equal(ours, runner)
 
 
-@pytest.mark.parametrize("task", environments.TASKS)
+@pytest.mark.parametrize(
+    "task", slow_except(environments.TASKS, {"plane_50hz", "replay_hand"}, ids=environments.TASKS)
+)
 def test_direct_as_a_policy_matches_the_runner_on_every_task(task):
     ours, runner = _same_as_runner(task, "direct", {"duration_s": 0.6})
     assert np.array_equal(ours, runner)
 
 
+@pytest.mark.slow
 def test_unequal_alphas_scale_each_brake_alone():
     env = environments.load("plane_50hz", overrides={"duration_s": 1.0})
     ts = env.reset()
@@ -185,6 +192,7 @@ def test_ticks_per_step_holds_the_action_and_sums_the_reward():
         BrakeEnv(one.scenario, ticks_per_step=0)
 
 
+@pytest.mark.slow
 def test_reward_prefers_a_shallow_passive_follower_to_no_control():
     env = environments.load("plane_50hz", overrides={"duration_s": 2.0, **ALPHA_ONLY["indirect_robust"]})
     _, none = _rollout(env, ControllerPolicy("none", env.scenario))
@@ -192,6 +200,7 @@ def test_reward_prefers_a_shallow_passive_follower_to_no_control():
     assert robust.sum() > none.sum()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("task", ["suite_five_bar/plane_50hz", "suite_five_bar_pter/plane_50hz"])
 @pytest.mark.parametrize("controller", ["none", "direct", "indirect"])
 def test_a_policy_reproduces_the_runner_on_the_five_bars_bit_for_bit(task, controller):

@@ -124,6 +124,7 @@ def test_expand_rejects_bad_points_before_running(short, grid, controllers, matc
         sweep.expand(short, grid, controllers)
 
 
+@pytest.mark.slow
 def test_two_workers_give_the_rows_of_one(short):
     tasks = sweep.expand(
         short, {"wall.update_rate_hz": [20, 50], "device.ft_noise_N": [0.0, 0.1]}, ["tdpc", "indirect"]
@@ -139,6 +140,7 @@ def test_two_workers_give_the_rows_of_one(short):
     assert serial[3]["stick_fraction_brake2"] == direct.metrics["stick_fraction"][1]
 
 
+@pytest.mark.slow
 def test_failed_run_records_its_error_and_the_others_go_on(short, failing_controller):
     tasks = sweep.expand(short, {"seed": [0, 1]}, ["none", failing_controller])
     rows = sweep.run_sweep(tasks, workers=2)
@@ -161,6 +163,7 @@ def _read_csv(path):
         return list(csv.DictReader(f))
 
 
+@pytest.mark.slow
 def test_cli_writes_csv_and_plot(tmp_path, capsys):
     out = tmp_path / "sweep.csv"
     code = cli.main(
@@ -198,6 +201,7 @@ def test_cli_writes_csv_and_plot(tmp_path, capsys):
     assert "4/4 runs" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_cli_csv_holds_exact_metrics(tmp_path, short):
     out = tmp_path / "s.csv"
     assert (
@@ -223,6 +227,7 @@ def test_cli_csv_holds_exact_metrics(tmp_path, short):
     assert float(row["brake_energy_J"]) == direct["brake_energy_J"]
 
 
+@pytest.mark.slow
 def test_cli_exit_1_when_a_run_fails(tmp_path, failing_controller, capsys):
     out = tmp_path / "s.csv"
     code = cli.main(
@@ -321,6 +326,7 @@ class InterruptsThirdRun(Controller):
         return 1.0
 
 
+@pytest.mark.slow
 def test_cli_ctrl_c_writes_the_finished_runs_and_exits_130(tmp_path):
     ph.register(InterruptsThirdRun)
     InterruptsThirdRun.runs = 0

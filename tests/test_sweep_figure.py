@@ -71,6 +71,7 @@ def test_title_names_the_scenario_and_the_constant_keys_and_axes_carry_units():
     assert max(max(ln.get_ydata()) for ln in _data_lines(ax)) == pytest.approx(8.0)  # mm
 
 
+@pytest.mark.slow
 def test_legend_lies_outside_every_panel():
     fig = sweep_fig.sweep_figure(_rows(), KEYS, "s")
     FigureCanvasAgg(fig).draw()

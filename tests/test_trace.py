@@ -65,6 +65,7 @@ def short_trace(short_run, tmp_path_factory):
     return path
 
 
+@pytest.mark.slow
 def test_run_rrd_writes_a_verified_trace_with_the_architecture_paths(tmp_path, capsys):
     out = tmp_path / "run.rrd"
     assert cli.main(["run", str(_scenario_file(tmp_path)), "--controller", "direct", "--rrd", str(out)]) == 0
@@ -145,6 +146,7 @@ def test_spatial_entities_are_decimated_and_the_file_stays_small(short_run, shor
     assert trace.rr.chunk.RrdReader(str(short_trace)).blueprints()
 
 
+@pytest.mark.slow
 def test_a_four_second_trace_stays_under_20_mb(plain_wall_50hz, tmp_path):
     assert plain_wall_50hz.duration_s == 4.0
     result = runner.run_scenario(plain_wall_50hz, controller="direct")
@@ -154,6 +156,7 @@ def test_a_four_second_trace_stays_under_20_mb(plain_wall_50hz, tmp_path):
     assert len(trace.read_scalars(path)["wall/penetration_m"][1]) == 4000
 
 
+@pytest.mark.slow
 def test_an_interrupted_run_still_writes_a_valid_trace_of_what_ran(tmp_path, monkeypatch):
     real = runner.run_scenario
 
@@ -200,6 +203,7 @@ def _complete(path, ticks: int) -> bool:
     )
 
 
+@pytest.mark.slow
 def test_live_stream_and_file_hold_the_same_data(tmp_path):
     # rerun-sdk (a dependency) ships the `rerun` CLI: its absence is a broken install.
     assert os.path.exists(RERUN), f"rerun CLI missing at {RERUN}"
@@ -244,6 +248,7 @@ def test_live_stream_and_file_hold_the_same_data(tmp_path):
         np.testing.assert_array_equal(from_stream[entity][1], values, err_msg=entity)
 
 
+@pytest.mark.slow
 def test_no_viewer_at_the_url_is_a_warning_with_a_file_and_bad_input_without(tmp_path, capsys):
     url = f"rerun+http://127.0.0.1:{_free_port()}/proxy"  # nothing listens there
     scenario = str(_scenario_file(tmp_path, 0.3))

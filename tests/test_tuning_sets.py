@@ -42,6 +42,7 @@ def test_held_out_has_tasks_and_seeds_the_tuning_set_never_runs():
     assert {c[1] for c in ts.HELD_OUT} - {c[1] for c in ts.TUNING} >= {4, 5}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(ts.SETS))
 def test_every_case_loads_and_both_devices_are_in_each_set(name):
     models = set()

@@ -113,6 +113,7 @@ def test_malformed_toml_names_the_line(tmp_path, capsys):
     assert_bad_input(tmp_path, capsys, text, "malformed TOML", f"line {line}")
 
 
+@pytest.mark.slow
 def test_malformed_toml_through_the_console_script(tmp_path):
     # End to end: the installed `passive-haptic` prints one line, no traceback, exit 2.
     path = tmp_path / "broken.toml"

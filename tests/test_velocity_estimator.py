@@ -35,8 +35,11 @@ def test_default_uses_no_estimator_object():
     assert kinds == ["FOAW", "FOAW"]
 
 
-@pytest.mark.parametrize("kind", ["direct", "indirect_robust"])
-@pytest.mark.parametrize("estimator", ESTIMATORS)
+@pytest.mark.parametrize("kind", ["direct", pytest.param("indirect_robust", marks=pytest.mark.slow)])
+@pytest.mark.parametrize(
+    "estimator",
+    [e if e == "filtered_difference" else pytest.param(e, marks=pytest.mark.slow) for e in ESTIMATORS],
+)
 def test_fast_loop_equals_reference_for_each_estimator(estimator, kind):
     scenario = _scenario(estimator, **{"device.velocity_noise_rad_per_s": 0.05, "seed": 2})
     fast = ph.run_scenario(scenario, controller=kind)
@@ -70,6 +73,7 @@ def test_recorded_estimate_is_the_estimator_of_the_recorded_encoders(estimator):
         np.testing.assert_allclose(r.recording["shaft_rate_est_rad_per_s"][:, i], expected, rtol=0, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_estimators_differ_from_the_default():
     a = ph.run_scenario(_scenario("filtered_difference"), controller="none").recording
     for estimator in ("foaw", "levant"):
