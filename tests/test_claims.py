@@ -115,6 +115,7 @@ def test_claim7_approximation_angle_matches_paper_at_nominal(ctx):
     assert abs(s["gamma_end_deg"] - 33.0) <= rp.GAMMA_TOLERANCE_DEG, s["gamma_end_deg"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("label,overrides", VARIANTS, ids=IDS)
 def test_claim7_approximation_angle_grows_along_x(ctx, label, overrides):
     result = ctx.result("plain_wall_50hz", "none", overrides)
@@ -203,6 +204,7 @@ def test_claim1_fig3_region_i_exact_and_region_ii_along_one_reference():
     assert seen == {fme.REGION_I, fme.REGION_II, fme.REGION_ACTIVE}
 
 
+@pytest.mark.slow
 def test_claim2_tdpc_retards_pullout_more_than_none_and_direct(ctx):
     over = {"operator.withdraw_speed_m_per_s": 0.05}
     s = {c: ctx.summary("pullout_50hz", c, over) for c in ("none", "tdpc", "direct")}
@@ -213,6 +215,7 @@ def test_claim2_tdpc_retards_pullout_more_than_none_and_direct(ctx):
     assert s["none"]["pullout_flipped_ticks"] == 0
 
 
+@pytest.mark.slow
 def test_claim4_direct_with_noiseless_ft_sensor_is_smooth_on_the_soft_row_only(ctx):
     # Measured on the third round's instrument: with the hard brake row (shipped) direct with a
     # noiseless F/T sensor chatters (7 contacts at seed 0, the same run for every seed); on
@@ -249,6 +252,7 @@ def test_claim4_direct_with_wider_inward_threshold_is_smooth_for_some_seeds_only
             assert d["exit_t_s"] > 0.5 and d["exit_speed_m_per_s"] > 0.0, d
 
 
+@pytest.mark.slow
 def test_claim4_indirect_not_smooth_at_defaults(ctx):
     # The report's "indirect chatters" finding: if this starts failing, the verdict must change.
     assert not rp.is_smooth(ctx.summary("plain_wall_50hz", "indirect"))

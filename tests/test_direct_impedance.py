@@ -102,6 +102,7 @@ def _none_and_impedance(name):
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["plain_wall_50hz", "plain_wall_20hz"])
 def test_goal_criteria_on_shipped_plain_wall_seed_0(name):
     ref, run = _none_and_impedance(name)

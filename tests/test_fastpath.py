@@ -59,8 +59,14 @@ def first_difference(a: np.ndarray, b: np.ndarray):
     return int(tick), names[column]
 
 
-@pytest.mark.parametrize("kind", BUILTIN)
-# The long noisy run is the slow one (~1 s per law): CI's; the quick loop runs the short ones.
+# Every law on every case is CI's (each pair runs the fast loop and the plain reference); the quick
+# loop runs two laws (one α law, one with its own brake choice) on the short cases.
+QUICK_LAWS = ("direct", "indirect_robust")
+
+
+@pytest.mark.parametrize(
+    "kind", [k if k in QUICK_LAWS else pytest.param(k, marks=pytest.mark.slow) for k in BUILTIN]
+)
 @pytest.mark.parametrize(
     "name", [pytest.param(n, marks=pytest.mark.slow) if n.endswith("_long_noisy") else n for n in SCENARIOS]
 )

@@ -57,6 +57,7 @@ DIVERGING = document(
 # --- faults are reported with the simulated time and the state, exit 1 ----------------------
 
 
+@pytest.mark.slow
 def test_diverging_physics_is_reported_at_its_time_by_the_console_script(tmp_path):
     path = tmp_path / "diverging.toml"
     path.write_text(toml_text(DIVERGING))

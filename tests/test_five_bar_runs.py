@@ -87,6 +87,7 @@ def test_same_seed_same_trace_other_seed_other_trace(runs):
     assert not np.array_equal(a["hand_force_meas_N"], c["hand_force_meas_N"])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "name,kind",
     [

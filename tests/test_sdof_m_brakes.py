@@ -227,6 +227,7 @@ def test_sdof_on_four_brakes_keeps_brake_energy_nonpositive_per_tick(pter_sdof):
     assert r.metrics["brake_energy_J"] < 0.0
 
 
+@pytest.mark.slow
 def test_sdof_on_four_brakes_uses_at_most_two_brakes_and_keeps_alpha_one(pter_sdof):
     rec = pter_sdof.recording
     used = rec["brake_command_N_m"] > 0.0

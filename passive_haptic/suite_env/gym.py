@@ -124,7 +124,7 @@ class BrakeGymEnv(gymnasium.Env):
       ValueError: an unknown render mode.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": None}
 
     def __init__(
         self,
@@ -141,6 +141,8 @@ class BrakeGymEnv(gymnasium.Env):
         self.render_mode = render_mode
         self.dm_env = _load_dm(task, overrides=overrides, ticks_per_step=ticks_per_step, **reward)
         self._scenario = self.dm_env.scenario  # the seed of reset(seed=...) goes on top of it
+        steps_per_s = self._scenario.n_ticks / self._scenario.duration_s / self.dm_env.ticks_per_step
+        self.metadata = {**self.metadata, "render_fps": steps_per_s}  # one frame per step
         self.action_space = _box(self.dm_env.action_spec())
         self.observation_space = spaces.Dict(
             {k: _box(s, *self._bounds(k)) for k, s in self.dm_env.observation_spec().items()}
@@ -210,7 +212,7 @@ class BrakeGymEnv(gymnasium.Env):
         """The scene from above as an (H, W, 3) uint8 image ("rgb_array"), or None."""
         if self.render_mode is None:
             return None
-        core = self.dm_env._core
+        core = self.dm_env._core  # the episode's tick (BrakeEnv keeps it between steps)
         if core is None:
             raise RuntimeError("render() before reset(): there is no scene yet")
         m, d = core.physics.model.ptr, core.physics.data.ptr
