@@ -57,6 +57,7 @@ DIVERGING = document(
 # --- faults are reported with the simulated time and the state, exit 1 ----------------------
 
 
+@pytest.mark.slow
 def test_diverging_physics_is_reported_at_its_time_by_the_console_script(tmp_path):
     path = tmp_path / "diverging.toml"
     path.write_text(toml_text(DIVERGING))
@@ -268,6 +269,7 @@ def _interrupt(tmp_path, extra=()):
     return proc.returncode, out, before + err, target
 
 
+@pytest.mark.slow
 def test_sigint_leaves_a_json_marked_incomplete_and_exits_130(tmp_path):
     code, out, err, target = _interrupt(tmp_path)
     assert code == 130
@@ -390,6 +392,7 @@ def test_different_seed_changes_the_sensor_noise():
     )
 
 
+@pytest.mark.slow
 def test_runs_in_separate_processes_write_identical_json(tmp_path):
     path = tmp_path / "noisy.toml"
     path.write_text(toml_text(NOISY))
