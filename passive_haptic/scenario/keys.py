@@ -1,7 +1,8 @@
-"""What a scenario key is: `Key` (name, type, unit, default, range, doc) and the frozen, typed
-section classes built from a tuple of keys (`section_type`).
+"""What a scenario key is: `Key` (name, type, unit, default, range, doc).
 
-The tables of keys themselves are in `passive_haptic.scenario.schema`.
+The keys themselves are the typed fields of the section classes in
+`passive_haptic.scenario.sections` (read into tables by `passive_haptic.scenario.schema`);
+controllers declare their extra [controller] keys as `Key`s (`PARAMETERS`).
 """
 
 from __future__ import annotations
@@ -78,6 +79,7 @@ _UNIT_SUFFIXES = (
 )
 
 
+# The Python type of each kind (the fields of controllers' extra keys, `sections.with_parameters`).
 _PY_TYPES: dict[str, Any] = {
     "float": float,
     "int": int,
@@ -87,41 +89,6 @@ _PY_TYPES: dict[str, Any] = {
     "floats": tuple[float, ...],
     "vec2s": tuple[tuple[float, float], ...],
 }
-
-
-_SECTION_TYPES: dict[tuple[str, tuple[str, ...]], type] = {}
-
-
-def section_type(section: str, keys: tuple[Key, ...]) -> type:
-    """A frozen dataclass for one section, one field per key (the `Key` in its metadata).
-
-    A key whose default is FROM_MODEL is `None` until the device layer fills it from the
-    compiled model. The type is cached per key set (the [controller] section grows by the
-    keys registered controllers declare).
-    """
-    cache_key = (section, tuple(key.name for key in keys))
-    cached = _SECTION_TYPES.get(cache_key)
-    if cached is not None:
-        return cached
-    fields = []
-    for key in keys:
-        kind = _PY_TYPES[key.kind]
-        if key.default is FROM_MODEL:
-            kind = kind | None
-        fields.append((key.name, kind, dataclasses.field(metadata={"key": key})))
-    title = "".join(part.capitalize() for part in (section or "top").split("_")) + "Section"
-
-    def __reduce__(self):  # a generated class pickles by its keys (sweeps send scenarios to workers)
-        return _rebuild_section, (section, keys, dataclasses.astuple(self))
-
-    cls = dataclasses.make_dataclass(title, fields, frozen=True, namespace={"__reduce__": __reduce__})
-    cls.__module__ = __name__
-    _SECTION_TYPES[cache_key] = cls
-    return cls
-
-
-def _rebuild_section(section: str, keys: tuple[Key, ...], values: tuple) -> Any:
-    return section_type(section, keys)(*values)
 
 
 def _k(*args, **kwargs) -> Key:

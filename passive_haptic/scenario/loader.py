@@ -17,21 +17,29 @@ import tomllib
 from typing import Any, Mapping
 
 from passive_haptic.scenario import schema
+from passive_haptic.scenario.sections import (
+    ControllerSection,
+    DeviceSection,
+    OperatorSection,
+    TopLevel,
+    WallSection,
+    with_parameters,
+)
 from passive_haptic import resources
 from passive_haptic.environments import walls
 from passive_haptic.errors import ScenarioError
 
 
 @dataclasses.dataclass(frozen=True)
-class Scenario:
+class Scenario(TopLevel):
     """A validated, immutable scenario.
 
     Attributes:
-      name, description, duration_s, seed: top-level keys.
-      device, wall, operator, controller: frozen dataclasses, one field per schema key (the
-        `schema.Key` in each field's metadata), defaults filled in, vectors as tuples of floats,
-        the wall normal normalized. [device] keys whose default is the model's hold the
-        compiled model's value.
+      name, description, duration_s, seed: top-level keys (`sections.TopLevel`).
+      device, wall, operator, controller: the typed, frozen sections (`sections.DeviceSection`
+        etc.), one field per key, defaults filled in, vectors as tuples of floats, the wall
+        normal normalized. [device] keys whose default is the model's hold the compiled
+        model's value; [controller] has a field more per key registered controllers declare.
       expect: {controller kind or "*": {metric: {"min": x, "max": y}}}.
       source: the file (or "<dict>") the scenario came from, for messages.
       document: the raw TOML document, for overrides (sweeps) and re-validation.
@@ -43,18 +51,14 @@ class Scenario:
         pairs in the order first given (a later value of a key replaces the earlier one).
     """
 
-    name: str
-    description: str
-    duration_s: float
-    seed: int
-    device: Any
-    wall: Any
-    operator: Any
-    controller: Any
-    expect: dict
+    device: DeviceSection
+    wall: WallSection
+    operator: OperatorSection
+    controller: ControllerSection
+    expect: dict[str, dict[str, dict[str, float]]]
     source: str
-    document: dict
-    device_keys_set: frozenset = frozenset()
+    document: dict[str, Any]
+    device_keys_set: frozenset[str] = frozenset()
     source_sha256: str | None = None
     overrides: tuple[tuple[str, Any], ...] = ()
 
@@ -187,19 +191,18 @@ def from_dict(document: Mapping[str, Any], source: str = "<dict>") -> Scenario:
     if any(device_values[name] is None for name in model_keys):
         device_values.update(_model_values(device_values, device_set, source))
 
-    def typed(section: str):
-        keys, values = sections[section]
-        return schema.section_type(section, keys)(**values)
+    builtin_controller_keys = len(schema.CONTROLLER)
+    plugin_keys = sections["controller"][0][builtin_controller_keys:]
 
     scenario = Scenario(
         name=top["name"],
         description=top["description"],
         duration_s=top["duration_s"],
         seed=top["seed"],
-        device=typed("device"),
-        wall=typed("wall"),
-        operator=typed("operator"),
-        controller=typed("controller"),
+        device=DeviceSection(**sections["device"][1]),
+        wall=WallSection(**sections["wall"][1]),
+        operator=OperatorSection(**sections["operator"][1]),
+        controller=with_parameters(plugin_keys)(**sections["controller"][1]),
         expect=expect,
         source=source,
         document=dict(document),
