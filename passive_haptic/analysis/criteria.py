@@ -45,7 +45,11 @@ v = the mean speed of its reference path along the surface):
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
+
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
+    from passive_haptic.sim.simulation import RunResult
 
 CRITERIA = ("smooth", "passive", "on_surface", "free")
 ALL = "all"
@@ -61,7 +65,7 @@ MIN_TRAVEL_FRACTION = 0.8
 DRAG_SHARE_OF_FORCE = 0.5
 
 
-def thresholds(scenario, reference_speed_m_per_s: float | None = None) -> dict[str, float]:
+def thresholds(scenario: Scenario, reference_speed_m_per_s: float | None = None) -> dict[str, float]:
     """The default thresholds of a task (before its `[expect]` tightens them).
 
     Args:
@@ -88,7 +92,7 @@ def thresholds(scenario, reference_speed_m_per_s: float | None = None) -> dict[s
     }
 
 
-def reference_speed(metrics: Mapping[str, Any], scenario) -> float | None:
+def reference_speed(metrics: Mapping[str, Any], scenario: Scenario) -> float | None:
     """v from a run's metrics: travelled reference distance over the simulated time."""
     travel = number(metrics, "tangential_distance_m")
     fraction = number(metrics, "travel_fraction")
@@ -120,7 +124,7 @@ def _tightened(expect: Mapping | None, controller: str, metric: str, side: str, 
     return min(default, float(value)) if side == "max" else max(default, float(value))
 
 
-def margins(metrics: Mapping[str, Any], scenario, controller: str = "") -> dict[str, float]:
+def margins(metrics: Mapping[str, Any], scenario: Scenario, controller: str = "") -> dict[str, float]:
     """Every bound of the criteria as a margin: ≥ 0 met, negative missed by that much, NaN (a
     metric missing) missed. The one place the criteria's rules are written (`judge_metrics`
     derives the verdicts from these, the report shows them).
@@ -177,7 +181,7 @@ def missed(margin: float) -> bool:
 
 
 def judge_metrics(
-    metrics: Mapping[str, Any], scenario, controller: str = "", failed: bool = False
+    metrics: Mapping[str, Any], scenario: Scenario, controller: str = "", failed: bool = False
 ) -> dict[str, bool]:
     """The criteria from a run's metrics (a `RunResult.metrics` or a suite row).
 
@@ -199,7 +203,7 @@ def judge_metrics(
     return verdict
 
 
-def judge(result) -> dict[str, bool]:
+def judge(result: RunResult) -> dict[str, bool]:
     """The five criteria of a run.
 
     Args:

@@ -23,19 +23,23 @@ from the recorded signals with the controller's arithmetic (`controllers/indirec
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from passive_haptic.analysis.metrics import CONTACT_HYSTERESIS_M
 
+if TYPE_CHECKING:
+    from passive_haptic.sim.simulation import RunResult
+
 STILL_SPEED_M_PER_S = 1e-4  # "the handle is still": |v_n| < 0.1 mm/s
 
 
-def _normal(result) -> np.ndarray:
+def _normal(result: RunResult) -> np.ndarray:
     return np.asarray(result.scenario.wall.normal, dtype=float)
 
 
-def law_energy(result) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def law_energy(result: RunResult) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(W, Wc, v, fc1) per tick, re-computed as `Indirect.alpha` does (W0 from the scenario)."""
     rec = result.recording
     n = _normal(result)
@@ -73,14 +77,14 @@ def still_share(result, speed_m_per_s: float = STILL_SPEED_M_PER_S) -> float:
     return float((np.abs(vn[inside]) < speed_m_per_s).mean()) if inside.any() else math.nan
 
 
-def brake2_saturation_share(result) -> float:
+def brake2_saturation_share(result: RunResult) -> float:
     inside = _in_wall(result)
     limit = result.scenario.device.brake_max_torque_N_m
     cmd = result.recording["brake_command_N_m"][:, 1]
     return float((cmd[inside] >= limit).mean()) if inside.any() else math.nan
 
 
-def _first_contact(result) -> tuple[int, int, int]:
+def _first_contact(result: RunResult) -> tuple[int, int, int]:
     """(first in-wall tick, tick of the deepest point before the first exit, first exit tick)."""
     rec = result.recording
     pen = rec["penetration_m"]
@@ -116,7 +120,7 @@ def first_exit_s(result) -> float:
     return float(rec["t_s"][k_exit]) if 0 <= k_exit < rec.n else math.inf
 
 
-def k_over_power_scale(result) -> float:
+def k_over_power_scale(result: RunResult) -> float:
     """K / median |v fc1 Wc| over formula-branch ticks (α = K/(v fc1 Wc) before clipping)."""
     _, Wc, v, fc1 = law_energy(result)
     branch = (Wc < 0.0) & (v * fc1 < 0.0) & _in_wall(result)

@@ -14,13 +14,17 @@ Definitions used throughout:
 from __future__ import annotations
 
 import dataclasses
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from passive_haptic.analysis import masks
 
+if TYPE_CHECKING:
+    from passive_haptic.sim.simulation import RunResult
 
-def stuck_mask(result, brake: int) -> np.ndarray:
+
+def stuck_mask(result: RunResult, brake: int) -> np.ndarray:
     """Per tick: brake `brake` (0-based) is stuck (`masks.stuck`, the `stick_fraction` one)."""
     rec = result.recording
     return masks.stuck_of(rec, result.scenario.device.stick_threshold_rad_per_s)[:, brake]
@@ -31,7 +35,7 @@ def in_wall_mask(result) -> np.ndarray:
     return np.any(result.recording["desired_force_N"] != 0.0, axis=1)
 
 
-def outward_speed(result, estimated: bool = False) -> np.ndarray:
+def outward_speed(result: RunResult, estimated: bool = False) -> np.ndarray:
     """v·n per tick, m/s: true velocity, or the estimate G θ̇B the controller sees."""
     name = "handle_vel_est_m_per_s" if estimated else "handle_vel_m_per_s"
     return result.recording[name] @ np.asarray(result.scenario.wall.normal)
@@ -132,7 +136,7 @@ class Ratchet:
     median_alpha_peak_before_exit: float
 
 
-def alpha_ratchet(result, window_s: float = 0.05) -> Ratchet:
+def alpha_ratchet(result: RunResult, window_s: float = 0.05) -> Ratchet:
     """How often an exit follows α steps of the full (absolute) rate limit.
 
     An up-step is an in-wall tick with α(k) − α(k−1) ≥ 0.99 × the limit per tick: with α in use

@@ -7,6 +7,7 @@ which generates docs/metrics.md; this module computes them.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -28,6 +29,10 @@ from passive_haptic.analysis.metric_registry import (  # noqa: E402
     PRESS_SHARE,
     STALL_SHARE,
 )
+
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
+    from passive_haptic.sim.recording import Recording
 
 MIN_REFERENCE_TRAVEL_M = 1e-3  # a reference that moves less along the surface has no travel
 
@@ -52,7 +57,7 @@ def contact_entries(
     return np.array(entries, dtype=int)
 
 
-def compute(rec, scenario) -> dict:
+def compute(rec: Recording, scenario: Scenario) -> dict:
     """All metrics of SPEC §7 (except sim_time_s and wall_time_s, which the runner adds)."""
     n = rec.n
     m = getattr(rec, "n_brakes", 2)  # per-brake lists: one entry per brake
@@ -111,7 +116,7 @@ def compute(rec, scenario) -> dict:
     return out
 
 
-def display_metrics(rec, scenario, gap, contact, fh_t, distance) -> dict:
+def display_metrics(rec: Recording, scenario: Scenario, gap, contact, fh_t, distance) -> dict:
     """The display metrics of SPEC §9 (definitions: `metric_registry`)."""
     out: dict = {}
     t, pos, vel = rec["t_s"], rec["handle_pos_m"], rec["handle_vel_m_per_s"]
@@ -166,7 +171,7 @@ def _rms(values: np.ndarray) -> float:
     return float(np.sqrt(np.mean(values * values))) if len(values) else math.nan
 
 
-def reference_distance_m(rec, scenario, wall) -> float | None:
+def reference_distance_m(rec: Recording, scenario: Scenario, wall) -> float | None:
     """The distance the operator's reference path covers along the surface over the recorded
     ticks, in the coordinate of `tangential_distance_m`; None for an operator with no path."""
     from passive_haptic.environments import hand
@@ -183,7 +188,7 @@ def reference_distance_m(rec, scenario, wall) -> float | None:
     return distance
 
 
-def _tangential_speed(rec, scenario, wall) -> np.ndarray:
+def _tangential_speed(rec: Recording, scenario: Scenario, wall) -> np.ndarray:
     """The true handle speed along the surface coordinate of `tangential_distance_m`."""
     vel = rec["handle_vel_m_per_s"]
     if scenario.wall.kind == "plane":
@@ -193,7 +198,7 @@ def _tangential_speed(rec, scenario, wall) -> np.ndarray:
     return sign * np.sum(vel * wall.tangent(rec["handle_pos_m"]), axis=1)
 
 
-def _along_surface_path(scenario, wall, path: np.ndarray) -> tuple[None, float]:
+def _along_surface_path(scenario: Scenario, wall, path: np.ndarray) -> tuple[None, float]:
     if scenario.wall.kind == "plane":
         return None, float((path[-1] - path[0]) @ _travel_tangent(scenario))
     op = scenario.operator
@@ -202,7 +207,7 @@ def _along_surface_path(scenario, wall, path: np.ndarray) -> tuple[None, float]:
     return None, float(sign * (arc[-1] - arc[0]))
 
 
-def _along_surface(rec, scenario, pos: np.ndarray) -> tuple[np.ndarray, float]:
+def _along_surface(rec: Recording, scenario: Scenario, pos: np.ndarray) -> tuple[np.ndarray, float]:
     """The hand force along the surface per tick and the distance covered along it.
 
     A plane: along its tangent in the direction of travel. A circle or polygon: along the
@@ -218,7 +223,7 @@ def _along_surface(rec, scenario, pos: np.ndarray) -> tuple[np.ndarray, float]:
     return sign * np.sum(rec["hand_force_N"] * wall.tangent(pos), axis=1), distance
 
 
-def _travel_tangent(scenario) -> np.ndarray:
+def _travel_tangent(scenario: Scenario) -> np.ndarray:
     nx, ny = scenario.wall.normal
     tangent = np.array([-ny, nx])
     op = scenario.operator

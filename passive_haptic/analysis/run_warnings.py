@@ -4,11 +4,15 @@ arm's reach, and a slide that barely moved (a jam)."""
 from __future__ import annotations
 
 from passive_haptic.environments import hand
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
 
 JAM_TRAVEL_SHARE = 0.2
 
 
-def reach_warning(scenario) -> str | None:
+def reach_warning(scenario: Scenario) -> str | None:
     """A sentence naming the time and the reach when the operator's reference path leaves the
     arm's workspace during the run (None when it stays inside, or the operator plays a force).
 
@@ -28,7 +32,7 @@ def reach_warning(scenario) -> str | None:
     return hand.workspace_message(reference, t_out, dev.base_m, dev.link1_length_m, dev.link2_length_m)
 
 
-def jam_warning(scenario, metrics) -> str | None:
+def jam_warning(scenario: Scenario, metrics: dict[str, Any]) -> str | None:
     """A sentence when a slide or contour run barely moved along the surface (both brakes
     holding: a passive device is rigid then, e.g. when the wall normal lines up with a
     reference force, or on a convex surface)."""

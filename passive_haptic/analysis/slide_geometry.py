@@ -15,13 +15,19 @@ which the wall normal lines up with R2 (≈ −2.5° for the shipped device, cla
 from __future__ import annotations
 
 import numpy as np
+from typing import TYPE_CHECKING
 
 from passive_haptic.analysis import masks
 from passive_haptic.control import fme
 from passive_haptic.device.model import DeviceGeometry, build_physics
 
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
 
-def ideal_slide(scenario, depth_m: float = 0.0005, path_m: float = 0.115, samples: int = 200) -> dict:
+
+def ideal_slide(
+    scenario: Scenario, depth_m: float = 0.0005, path_m: float = 0.115, samples: int = 200
+) -> dict:
     """Shaft rates along an ideal slide at `depth_m` inside a plane wall.
 
     Returns:
@@ -45,7 +51,7 @@ def ideal_slide(scenario, depth_m: float = 0.0005, path_m: float = 0.115, sample
     return {"s_m": s, "shaft_rate_rad_per_s": rates}
 
 
-def stick_share(scenario, brake: int = 1, depth_m: float = 0.0005, path_m: float = 0.115) -> float:
+def stick_share(scenario: Scenario, brake: int = 1, depth_m: float = 0.0005, path_m: float = 0.115) -> float:
     """Share of the ideal slide on which brake `brake` (0-based) turns slower than the stick
     threshold (it would count as stuck on a perfect slide)."""
     rates = ideal_slide(scenario, depth_m, path_m)["shaft_rate_rad_per_s"][:, brake]

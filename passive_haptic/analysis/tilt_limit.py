@@ -49,6 +49,7 @@ the zone.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -56,10 +57,15 @@ from passive_haptic.analysis.slide_geometry import ideal_slide
 from passive_haptic.control import fme
 from passive_haptic.device.model import DeviceGeometry, build_physics
 
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
+
 STUCK_BUDGET = 0.2  # issue 10 §3: brake 2 stuck less than 20 % of contact
 
 
-def reverse_zone(scenario, depth_m: float = 0.0005, path_m: float = 0.115, samples: int = 400) -> dict:
+def reverse_zone(
+    scenario: Scenario, depth_m: float = 0.0005, path_m: float = 0.115, samples: int = 400
+) -> dict:
     """The start of the slide where brake 2's shaft turns backward (θ̇B2* ≤ 0) on an ideal slide.
 
     Returns:
@@ -102,7 +108,11 @@ def reverse_zone(scenario, depth_m: float = 0.0005, path_m: float = 0.115, sampl
 
 
 def hold_bound(
-    scenario, contact_time_s: float, contact_s_m: float, contact_depth_m: float, depth_m: float = 0.0005
+    scenario: Scenario,
+    contact_time_s: float,
+    contact_s_m: float,
+    contact_depth_m: float,
+    depth_m: float = 0.0005,
 ) -> dict:
     """Lower bound on the extra sinking in the reverse zone under the stuck budget, given the
     first contact (module docstring: a bound given its inputs, not an impossibility result).

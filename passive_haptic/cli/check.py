@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import sys
 import pathlib
+from typing import TYPE_CHECKING
 
 from passive_haptic.cli import overrides
 from passive_haptic.scenario import loader as scenario_mod
@@ -12,6 +13,9 @@ from passive_haptic import resources
 from passive_haptic.errors import ScenarioError
 from passive_haptic.analysis.metrics import flatten
 from passive_haptic.sim.runner import run_scenario
+
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
 
 
 def add_parser(sub) -> None:
@@ -44,7 +48,7 @@ def scenario_files(paths) -> list[pathlib.Path]:
     return files
 
 
-def controllers_to_check(scenario) -> list[str]:
+def controllers_to_check(scenario: Scenario) -> list[str]:
     named = [k for k in scenario.expect if k != "*"]
     return named or [scenario.controller.kind]
 

@@ -10,11 +10,15 @@ value is bad input (exit 2) with a message naming the key.
 
 from __future__ import annotations
 
+import pathlib
 import re
 import tomllib
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from passive_haptic.errors import ScenarioError
+
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
 
 _KEY = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*(\.[A-Za-z_*][A-Za-z0-9_-]*)*")
 _BARE_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_./+-]*")  # names and relative paths: five_bar/scene.xml
@@ -66,7 +70,7 @@ def parse_sets(items: list[str] | None) -> dict[str, Any]:
     return out
 
 
-def apply(scenario, overrides: dict[str, Any]):
+def apply(scenario: Scenario, overrides: dict[str, Any]) -> Scenario:
     """The scenario with the overrides, validated again; errors say they came from --set."""
     if not overrides:
         return scenario
@@ -77,7 +81,7 @@ def apply(scenario, overrides: dict[str, Any]):
         raise ScenarioError(f"{err} (with --set {given})") from None
 
 
-def load(path, items: list[str] | None):
+def load(path: str | pathlib.Path, items: list[str] | None) -> Scenario:
     """`loader.load(path)` with the command's --set values applied."""
     from passive_haptic.scenario import loader
 

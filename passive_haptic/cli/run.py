@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING, Callable
 
 from passive_haptic.cli import overrides
 from passive_haptic.analysis import run_warnings
@@ -13,6 +14,9 @@ from passive_haptic.output.signals import check_signals_target, write_signals
 from passive_haptic.sim.runner import run_scenario
 from passive_haptic.analysis.criteria import judge
 from passive_haptic.output.summary import criteria_line, table
+
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
 
 
 def add_parser(sub) -> None:
@@ -104,7 +108,7 @@ def main(args) -> int:
 PROGRESS_MIN_DURATION_S = 10.0
 
 
-def _progress(scenario, always: bool = False):
+def _progress(scenario: Scenario, always: bool = False) -> Callable[[float], None] | None:
     """A live percentage on stderr for long runs on a terminal, or for any run with `always`
     (`--progress`; a line per update when stderr is not a terminal). None otherwise."""
     tty = sys.stderr.isatty()

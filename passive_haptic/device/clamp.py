@@ -9,6 +9,7 @@ both rows.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -16,11 +17,14 @@ import numpy as np
 from passive_haptic.device import kinematics
 from passive_haptic.device.model import brake_tendon_ids, build_physics
 
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
+
 CLAMP_SPEED_M_PER_S = 0.09  # the plain wall's first-contact approach speed
 CLAMP_WINDOW_S = 0.02
 
 
-def clamped_slide(scenario, row: str = "hard", timestep_scale: float = 1.0) -> dict:
+def clamped_slide(scenario: Scenario, row: str = "hard", timestep_scale: float = 1.0) -> dict:
     """A handle pushed until it moves at 90 mm/s, then every brake clamped at its limit.
 
     Args:

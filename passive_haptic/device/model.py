@@ -10,6 +10,7 @@ import collections
 import pathlib
 import dataclasses
 import os
+from typing import TYPE_CHECKING
 
 os.environ.setdefault("MUJOCO_GL", "disabled")  # nothing renders; keeps dm_control quiet
 
@@ -18,6 +19,10 @@ import numpy as np
 from dm_control import mjcf
 
 from passive_haptic.errors import ScenarioError
+
+if TYPE_CHECKING:
+    from passive_haptic.device.kinematics import Kinematics
+    from passive_haptic.scenario import Scenario
 
 JOINTS = ("j1", "j2")
 BRAKES = ("brake1", "brake2")
@@ -91,12 +96,12 @@ _TREE_EDITS = {
 _NEEDED = "body base, geom link1_geom, body link2, geom link2_geom, body handle, geom handle_geom, tendons brake1 and brake2"
 
 
-def _user_device_keys(scenario) -> dict:
+def _user_device_keys(scenario: Scenario) -> dict:
     """The [device] tree edits of the keys the scenario file itself sets (the model has the rest)."""
     return {name: getattr(scenario.device, name) for name in _TREE_EDITS if name in scenario.device_keys_set}
 
 
-def build_mjcf(scenario) -> mjcf.RootElement:
+def build_mjcf(scenario: Scenario) -> mjcf.RootElement:
     """Loads the scenario's MJCF scene and applies the [device] keys the scenario sets.
 
     Keys the scenario leaves out keep the model file's values.
@@ -224,12 +229,12 @@ def _five_bar_values(model: mujoco.MjModel) -> dict:
     }
 
 
-def compiled_model(scenario) -> mujoco.MjModel:
+def compiled_model(scenario: Scenario) -> mujoco.MjModel:
     """The scenario's compiled device model (cached, shared: read it, never write it)."""
     return _compiled(scenario.model_path, _user_device_keys(scenario), scenario.source).model.ptr
 
 
-def compiled_kinematics(scenario):
+def compiled_kinematics(scenario: Scenario) -> Kinematics:
     """The `passive_haptic.device.kinematics.Kinematics` of the scenario's device.
 
     Raises:
@@ -244,7 +249,7 @@ _COMPILED: "collections.OrderedDict[tuple, Physics]" = collections.OrderedDict()
 _COMPILED_MAX = 16
 
 
-def build_physics(scenario) -> Physics:
+def build_physics(scenario: Scenario) -> Physics:
     """Compiles the scenario's device into a fresh `Physics` (its own model and data).
 
     Parsing and compiling through dm_control.mjcf costs ~20 ms, several times a 4 s run's

@@ -7,6 +7,7 @@ hands that follow any wall kind (`contour`) or play a recording (`replay`).
 from __future__ import annotations
 
 import pathlib
+from typing import TYPE_CHECKING
 
 from passive_haptic.environments import operators, surface_operators, walls
 from passive_haptic.environments.surface_operators import (  # noqa: F401  (re-exported)
@@ -15,8 +16,11 @@ from passive_haptic.environments.surface_operators import (  # noqa: F401  (re-e
     workspace_message,
 )
 
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
 
-def make(scenario, wall: walls.Wall | None = None):
+
+def make(scenario: Scenario, wall: walls.Wall | None = None):
     """The operator of `scenario`: an object with `force(t, x, y, vx, vy) -> (fx, fy)`.
 
     Args:

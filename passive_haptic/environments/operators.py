@@ -19,10 +19,14 @@ over the physics substeps (a 1 kHz zero-order hold, far above a hand's bandwidth
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from passive_haptic.scenario.sections import OperatorSection, WallSection
 
 
 class Operator:
-    def __init__(self, op, wall):
+    def __init__(self, op: OperatorSection, wall: WallSection):
         self.max_force = op.max_force_N
         self.damping = op.damping_N_s_per_m
         nx, ny = wall.normal
@@ -53,7 +57,7 @@ class Impedance(Operator):
 
 
 class Slide(Impedance):
-    def __init__(self, op, wall):
+    def __init__(self, op: OperatorSection, wall: WallSection):
         super().__init__(op, wall)
         nx, ny = self.normal
         tx, ty = -ny, nx  # a wall tangent
@@ -71,7 +75,7 @@ class Slide(Impedance):
 
 
 class Pullout(Impedance):
-    def __init__(self, op, wall):
+    def __init__(self, op: OperatorSection, wall: WallSection):
         super().__init__(op, wall)
         self.k = op.stiffness_N_per_m
         self.depth = op.depth_m
@@ -87,7 +91,7 @@ class Pullout(Impedance):
 
 
 class Profile(Operator):
-    def __init__(self, op, wall):
+    def __init__(self, op: OperatorSection, wall: WallSection):
         super().__init__(op, wall)
         self.times = op.times_s
         self.forces = op.force_N

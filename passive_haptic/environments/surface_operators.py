@@ -35,9 +35,12 @@ from __future__ import annotations
 
 import math
 import pathlib
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 from passive_haptic.environments import operators, walls as walls_mod
+
+if TYPE_CHECKING:
+    from passive_haptic.scenario.sections import OperatorSection
 
 # Keys for `[operator]` beyond schema.OPERATOR, for merging into the schema when wired in.
 PATH_HEADER = ("t_s", "x_m", "y_m")
@@ -52,7 +55,7 @@ class Contour(operators.Impedance):
     """Follow the surface of `wall` (a walls.Wall or a `[wall]` section) from the point nearest
     `op.start_m`, at `op.speed_m_per_s`, `op.depth_m` beyond it, in `op.sense`."""
 
-    def __init__(self, op, wall):
+    def __init__(self, op: OperatorSection, wall: Any):
         self.wall = w = _wall(wall)
         self.max_force = op.max_force_N
         self.damping = op.damping_N_s_per_m
@@ -214,7 +217,7 @@ def read_replay_csv(path) -> tuple[str, list[float], list[tuple[float, float]]]:
 class Replay(operators.Impedance):
     """Drive the hand from a CSV (`op.file`, relative to `base_dir`)."""
 
-    def __init__(self, op, wall=None, base_dir=None):
+    def __init__(self, op: OperatorSection, wall: Any = None, base_dir: str | pathlib.Path | None = None):
         self.max_force = op.max_force_N
         self.damping = op.damping_N_s_per_m
         self.k = getattr(op, "stiffness_N_per_m", 300.0)

@@ -22,7 +22,10 @@ import json
 import os
 import pathlib
 import subprocess
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
 
 FIELDS = ("package_version", "git_commit", "mujoco_version", "scenario_sha256", "seed", "overrides")
 GIT_TIMEOUT_S = 2.0
@@ -94,7 +97,9 @@ def _git_commit(directory: str) -> str | None:
     return commit if head.returncode == 0 and commit else None
 
 
-def provenance(scenario, controller: str | None = None, directory: str | os.PathLike | None = None) -> dict:
+def provenance(
+    scenario: Scenario, controller: str | None = None, directory: str | os.PathLike | None = None
+) -> dict:
     """The provenance of one run of `scenario`.
 
     Args:

@@ -47,7 +47,7 @@ draw y down); the logged coordinates are the physical ones.
 from __future__ import annotations
 
 import sys
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
@@ -58,6 +58,9 @@ from passive_haptic.device.model import DeviceGeometry
 from passive_haptic.errors import ScenarioError
 from passive_haptic.sim.recording import Recording
 from passive_haptic.scenario import Scenario
+
+if TYPE_CHECKING:
+    from passive_haptic.sim.simulation import RunResult
 
 
 from passive_haptic.output.trace_layout import (  # noqa: F401 (the layout, re-exported)
@@ -361,7 +364,7 @@ def _new_id() -> str:
 
 
 def write_trace(
-    path, result, spatial_rate_hz: float = SPATIAL_RATE_HZ, fme_rate_hz: float = FME_RATE_HZ
+    path, result: RunResult, spatial_rate_hz: float = SPATIAL_RATE_HZ, fme_rate_hz: float = FME_RATE_HZ
 ) -> None:
     """Writes a finished (or interrupted) run's trace to `path` (the caller makes it atomic)."""
     writer = make_writer(

@@ -7,6 +7,7 @@ entities are the arm's (`device/brake{i}/…`, `world/…`) with i running to m.
 from __future__ import annotations
 
 import types
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import rerun as rr
@@ -15,6 +16,10 @@ import rerun.blueprint as rrb
 from passive_haptic.device import five_bar, kinematics
 from passive_haptic.output import trace
 from passive_haptic.output.trace import _column, _sim_time, _strips
+
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
+    from passive_haptic.sim.recording import Recording
 
 BRAKE_COLORS = ((30, 30, 200), (200, 40, 30), (20, 140, 60), (200, 150, 0), (140, 40, 160), (0, 150, 170))
 
@@ -35,7 +40,7 @@ def _brake_scalars(n_brakes: int) -> dict:
     return out
 
 
-def scalar_series(rec, scenario, first: int = 0, end: int | None = None) -> dict:
+def scalar_series(rec: Recording, scenario: Scenario, first: int = 0, end: int | None = None) -> dict:
     """As `trace.scalar_series`, with every brake of the recording."""
     m = rec.n_brakes
     out = {}
@@ -62,7 +67,7 @@ def scalar_series(rec, scenario, first: int = 0, end: int | None = None) -> dict
 class TraceWriterM(trace.TraceWriter):
     """`trace.TraceWriter` for any device `passive_haptic.device.kinematics` knows."""
 
-    def __init__(self, scenario, controller, model, **kwargs):
+    def __init__(self, scenario: Scenario, controller: str, model, **kwargs):
         self.kin = kinematics.for_model(model)
         self.five_bar = (
             five_bar.FiveBarGeometry.from_model(model) if self.kin.kind == kinematics.FIVE_BAR else None
@@ -70,7 +75,7 @@ class TraceWriterM(trace.TraceWriter):
         self.n_brakes = self.kin.n_brakes
         dev = scenario.device
         # What the base class reads of the arm's geometry: base, reach (view bounds, wall), C.
-        shim = types.SimpleNamespace(
+        shim: Any = types.SimpleNamespace(
             base_m=dev.base_m, link1_m=dev.link1_length_m, link2_m=dev.link2_length_m, coupling=np.eye(2)
         )
         super().__init__(scenario, controller, shim, **kwargs)

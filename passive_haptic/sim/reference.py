@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+from typing import TYPE_CHECKING
 
 from passive_haptic.control import fme, fme_m
 from passive_haptic.control.controllers import ControlState, Controller
@@ -29,6 +30,9 @@ from passive_haptic.device.model import brake_tendon_ids, build_physics
 from passive_haptic.environments import hand, walls
 from passive_haptic.sim import setup
 from passive_haptic.sim.recording import Recording
+
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
 
 _FRICTION_TENDON = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON)
 
@@ -104,7 +108,7 @@ def add_substep_brake_work(model, data, C, brake_of, only_brakes, da, db, energy
     return energy, None, forces
 
 
-def run_reference(scenario, controller: str | None = None) -> Recording:
+def run_reference(scenario: Scenario, controller: str | None = None) -> Recording:
     """Runs the scenario with the plain loop and returns its recording.
 
     Args:

@@ -19,7 +19,7 @@ import argparse
 import csv
 import pathlib
 import sys
-from typing import Iterable, Mapping
+from typing import Iterable
 
 from passive_haptic.studies.leaderboard import CRITERIA, BoardRow, leaderboard
 
@@ -66,7 +66,7 @@ def from_csv(path: pathlib.Path, suite_dir: pathlib.Path | None = None) -> str:
     from passive_haptic.scenario import load
 
     folder = suite_dir or resources.scenarios_dir() / "suite"
-    scenarios: Mapping[str, object] = {s.name: s for s in (load(p) for p in sorted(folder.glob("*.toml")))}
+    scenarios = {s.name: s for s in (load(p) for p in sorted(folder.glob("*.toml")))}
     return markdown(leaderboard(read_rows(path), scenarios))
 
 

@@ -16,9 +16,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Iterable, Mapping, Sequence
 
 from passive_haptic.analysis import criteria
+
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
 
 CRITERIA = criteria.KEYS  # smooth, passive, on_surface, free, all
 
@@ -52,12 +55,12 @@ def _ok(row: Mapping | None) -> bool:
     return row is not None and not row.get("error")
 
 
-def judge_row(row: Mapping, scenario) -> dict[str, bool]:
+def judge_row(row: Mapping, scenario: Scenario) -> dict[str, bool]:
     """The criteria of one suite row (`criteria.judge_metrics` on its flattened metrics)."""
     return criteria.judge_metrics(row, scenario, str(row.get("controller", "")), failed=not _ok(row))
 
 
-def leaderboard(rows: Iterable[Mapping], scenarios: Mapping[str, object]) -> list[BoardRow]:
+def leaderboard(rows: Iterable[Mapping], scenarios: Mapping[str, Scenario]) -> list[BoardRow]:
     """One `BoardRow` per controller, in the order controllers first appear in `rows`.
 
     Args:

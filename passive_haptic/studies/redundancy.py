@@ -23,11 +23,14 @@ Run: `PYTHONPATH=$PWD python -m passive_haptic.studies.redundancy` (prints the s
 from __future__ import annotations
 
 import math
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from passive_haptic.control.controllers import registry
+
+if TYPE_CHECKING:
+    from passive_haptic.sim.simulation import RunResult
 
 SCENES = (("five_bar_plain_wall", 2), ("five_bar_pter_plain_wall", 4))
 SEEDS = (0, 1, 2, 3, 4, 5)
@@ -44,7 +47,7 @@ def controllers() -> list[str]:
     return out
 
 
-def run_measures(result) -> dict:
+def run_measures(result: RunResult) -> dict:
     """The study's figures of one run."""
     rec, M = result.recording, result.metrics
     fd, fc = rec["controller_desired_force_N"], rec["control_force_N"]

@@ -226,7 +226,7 @@ class BrakeEnv(dm_env.Environment):
         op = self.scenario.operator
         return -1.0 if getattr(op, "kind", "") == "contour" and op.sense == "cw" else 1.0
 
-    def _tangent(self, pos):
+    def _tangent(self, pos: np.ndarray) -> tuple[float, ...]:
         """The direction of travel along the surface at `pos` (as `analysis.metrics`)."""
         if self.scenario.wall.kind == "plane":
             return self._plane_tangent

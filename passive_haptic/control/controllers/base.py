@@ -14,9 +14,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
 
 
 @dataclasses.dataclass(frozen=True)
@@ -44,7 +47,7 @@ class DeviceFacts:
     wall_update_period_s: float = 0.02
 
     @classmethod
-    def of(cls, scenario) -> "DeviceFacts":
+    def of(cls, scenario: Scenario) -> "DeviceFacts":
         """The facts of a scenario's device and wall."""
         from passive_haptic.device import brakes, sensors
 

@@ -14,6 +14,7 @@ across the columns, so controllers compare at a glance. Drawn on a `matplotlib.f
 from __future__ import annotations
 
 import textwrap
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -23,6 +24,11 @@ from matplotlib.patches import Patch
 
 from passive_haptic.analysis import masks, metrics
 from passive_haptic.output.files import atomic_path
+
+if TYPE_CHECKING:
+    from passive_haptic.scenario import Scenario
+    from passive_haptic.sim.simulation import RunResult
+    from passive_haptic.sim.recording import Recording
 
 ROWS = ("path", "penetration", "passivity", "alpha", "hand_x", "hand_y", "brake_torque", "brake_speed")
 ROW_LABELS = {
@@ -64,7 +70,7 @@ def stuck_intervals(t_s: np.ndarray, stuck: np.ndarray, dt_s: float) -> list[tup
     return [(float(t_s[a]), float(t_s[b] + dt_s)) for a, b in zip(starts, ends)]
 
 
-def brake_stuck(rec, scenario, brake: int) -> np.ndarray:
+def brake_stuck(rec: Recording, scenario: Scenario, brake: int) -> np.ndarray:
     """(n,) bool: brake `brake` stuck (`passive_haptic.analysis.masks.stuck`)."""
     return masks.stuck_of(rec, scenario.device.stick_threshold_rad_per_s)[:, brake]
 
@@ -74,13 +80,13 @@ def brake_count(rec) -> int:
     return int(np.asarray(rec["brake_torque_N_m"]).reshape(rec.n, -1).shape[1])
 
 
-def saturated(rec, scenario, brake: int) -> np.ndarray:
+def saturated(rec: Recording, scenario: Scenario, brake: int) -> np.ndarray:
     """(n,) bool: brake `brake`'s command at the torque limit `device.brake_max_torque_N_m`."""
     limit = scenario.device.brake_max_torque_N_m
     return rec["brake_command_N_m"][:, brake] >= limit * (1.0 - SATURATION_TOL)
 
 
-def compare_figure(results: dict, title: str | None = None) -> Figure:
+def compare_figure(results: dict[str, RunResult], title: str | None = None) -> Figure:
     """The Fig. 8-like figure for {controller: RunResult} (same scenario). Returns the Figure."""
     names = list(results)
     if not names:
@@ -138,7 +144,7 @@ def compare_figure(results: dict, title: str | None = None) -> Figure:
     return fig
 
 
-def _column(axes, result, name):
+def _column(axes, result: RunResult, name: str) -> None:
     rec, scenario = result.recording, result.scenario
     n = rec.n
     t = rec["t_s"]
@@ -189,7 +195,7 @@ def _title_lines(title: str, width: int, max_lines: int = 2) -> str:
     return "\n".join(lines)
 
 
-def _brake_rows(ax_torque, ax_speed, result) -> None:
+def _brake_rows(ax_torque, ax_speed, result: RunResult) -> None:
     """Every brake's torque (commanded dashed, actual solid, saturation shaded) and shaft speed
     (each brake's stuck intervals as a bar in its colour along the bottom of the panel, one
     lane per brake, so several brakes stuck at once stay apart)."""
@@ -216,7 +222,7 @@ def _brake_rows(ax_torque, ax_speed, result) -> None:
             )
 
 
-def _zoom_on_wall(ax, results) -> None:
+def _zoom_on_wall(ax, results: dict[str, RunResult]) -> None:
     """Limits the path row's normal axis to the wall's neighbourhood (shared by every column),
     so millimetre penetrations show; the wall's inside is shaded."""
     scenario = next(iter(results.values())).scenario

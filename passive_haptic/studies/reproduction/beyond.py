@@ -24,7 +24,7 @@ import os
 import numpy as np
 
 from passive_haptic import resources
-from passive_haptic.scenario import load
+from passive_haptic.scenario import Scenario, load
 from passive_haptic.studies import leaderboard as lb
 from passive_haptic.studies import sweep
 from passive_haptic.analysis import criteria, slide_geometry
@@ -87,7 +87,7 @@ def scenario_names() -> list[str]:
     return list(PLAIN_WALLS) + [f"suite/{p.stem}" for p in suite_files()]
 
 
-def _load(name: str):
+def _load(name: str) -> Scenario:
     if name.startswith("suite/"):
         return load(resources.scenarios_dir() / f"{name}.toml")
     return load_shipped(name)
@@ -138,7 +138,7 @@ def compute(ctx: Context, progress=None, workers: int | None = None) -> dict:
         ctx.note_scenario(name, sc)
         for t in sweep.expand(sc, {"seed": list(ctx.seeds)}, CONTROLLERS):
             tasks.append(sweep.Task(len(tasks), {"task": name, **t.params}, t.controller, t.scenario))
-    judged_by: dict[str, object] = dict(scenarios)
+    judged_by: dict[str, Scenario] = dict(scenarios)
     for name in SENSOR_SCENARIOS:
         for controller, label, over in SENSOR_VARIANTS:
             point = scenarios[name].with_overrides(over)
