@@ -1,5 +1,22 @@
-"""Scenarios: the schema of every key (`schema`) and TOML loading and validation (`loader`)."""
+"""Scenarios: the typed sections, the one source of every key (`sections`), the key tables read
+from them (`schema`) and TOML loading and validation (`loader`)."""
 
 from passive_haptic.scenario.loader import Scenario, from_dict, load
+from passive_haptic.scenario.sections import (
+    ControllerSection,
+    DeviceSection,
+    OperatorSection,
+    TopLevel,
+    WallSection,
+)
 
-__all__ = ["Scenario", "from_dict", "load"]
+__all__ = [
+    "ControllerSection",
+    "DeviceSection",
+    "OperatorSection",
+    "Scenario",
+    "TopLevel",
+    "WallSection",
+    "from_dict",
+    "load",
+]

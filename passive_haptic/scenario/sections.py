@@ -128,7 +128,8 @@ class DeviceSection:
     )
     brake_response_reading: Literal["rise_10_90", "settling_2pct", "time_constant"] = field(
         metadata=key(
-            "How the response time maps to the first-order lag's time constant τ: `rise_10_90` τ = t/ln 9, `settling_2pct` τ = t/ln 50, `time_constant` τ = t.",
+            "How the response time maps to the first-order lag's time constant τ: `rise_10_90` τ = t/ln 9,"
+            " `settling_2pct` τ = t/ln 50, `time_constant` τ = t.",
             "rise_10_90",
         )
     )
@@ -138,7 +139,11 @@ class DeviceSection:
     control_rate_hz: float = field(metadata=key("Brake control loop rate.", 1000.0, low=1.0, high=1e5))
     brake_friction_row: Literal["hard", "soft", "model"] = field(
         metadata=key(
-            "MuJoCo's friction row of the brake tendons (`device/model.py`): `hard` sets it for the timestep (time constant 2·dt/0.99, impedance 0.9999: a clamped brake stops its shaft within one step, like a brake); `soft` is MuJoCo's default row (0.02 s, impedance 0.9-0.95: a stuck brake slows its shaft like a 10 ms damper, what every result before the third round used); `model` keeps what the MJCF file says.",
+            "MuJoCo's friction row of the brake tendons (`passive_haptic/device/model.py`): `hard` sets it"
+            " for the timestep (time constant 2·dt/0.99, impedance 0.9999: a clamped brake stops its shaft"
+            " within one step, like a brake); `soft` is MuJoCo's default row (0.02 s, impedance 0.9-0.95: "
+            "a stuck brake slows its shaft like a 10 ms damper, what every result before the third round "
+            "used); `model` keeps what the MJCF file says.",
             "hard",
         )
     )
@@ -164,7 +169,9 @@ class DeviceSection:
     )
     velocity_estimator: Literal["filtered_difference", "foaw", "levant"] = field(
         metadata=key(
-            "Shaft-rate estimator (`device/velocity.py`): `filtered_difference` (backward difference through the low-pass), `foaw` (first-order adaptive windowing) or `levant` (Levant's robust exact differentiator).",
+            "Shaft-rate estimator (`passive_haptic/device/velocity.py`): `filtered_difference` (backward "
+            "difference through the low-pass), `foaw` (first-order adaptive windowing) or `levant` "
+            "(Levant's robust exact differentiator).",
             "filtered_difference",
         )
     )
@@ -225,7 +232,9 @@ class WallSection:
     )
     angle_deg: float = field(
         metadata=key(
-            "The plane turned from the paper's wall (normal (0, −1)) by this angle, counter-clockwise: n = (sin θ, −cos θ), computed for you. Set `normal` or `angle_deg`, not both; with `normal` set, this holds the angle of that normal.",
+            "The plane turned from the paper's wall (normal (0, −1)) by this angle, counter-clockwise: n ="
+            " (sin θ, −cos θ), computed for you. Set `normal` or `angle_deg`, not both; with `normal` set,"
+            " this holds the angle of that normal.",
             0.0,
             low=-180.0,
             high=180.0,
@@ -257,7 +266,8 @@ class WallSection:
     )
     side: WallSide = field(
         metadata=key(
-            "`outside`: the shape is the wall (an obstacle; free space outside it); `inside`: the shape is the free space (a hole, a box, a channel).",
+            "`outside`: the shape is the wall (an obstacle; free space outside it); `inside`: the shape is"
+            " the free space (a hole, a box, a channel).",
             "outside",
             applies_to=("circle", "polygon"),
         )
@@ -357,14 +367,16 @@ class OperatorSection:
     )
     sense: Literal["ccw", "cw"] = field(
         metadata=key(
-            "Contour direction about the shape: counter-clockwise or clockwise (on a plane, ccw is the normal turned +90°: +x on the paper's wall).",
+            "Contour direction about the shape: counter-clockwise or clockwise (on a plane, ccw is the "
+            "normal turned +90°: +x on the paper's wall).",
             "ccw",
             applies_to=("contour",),
         )
     )
     file: str = field(
         metadata=key(
-            "CSV to replay, relative to the scenario file: columns `t_s, x_m, y_m` (reference path) or `t_s, fx_N, fy_N` (hand force).",
+            "CSV to replay, relative to the scenario file: columns `t_s, x_m, y_m` (reference path) or "
+            "`t_s, fx_N, fy_N` (hand force).",
             "",
             applies_to=("replay",),
         )
@@ -382,7 +394,8 @@ class ControllerSection:
 
     kind: str = field(
         metadata=key(
-            "Controller name: a built-in (`none`, `tdpc`, `direct`, `indirect`) or one registered under `passive_haptic.control.controllers`.",
+            "Controller name: a built-in (`none`, `tdpc`, `direct`, `indirect`) or one registered under "
+            "`passive_haptic.control.controllers`.",
             "none",
         )
     )
@@ -402,7 +415,8 @@ class ControllerSection:
     )
     alpha_rate_limit_mode: Literal["symmetric", "increase_only", "relative"] = field(
         metadata=key(
-            "`symmetric`: |Δα| ≤ limit both ways; `increase_only`: decreases act at once; `relative`: |Δ ln α| ≤ ln(1 + limit), α ≥ 1e-7.",
+            "`symmetric`: |Δα| ≤ limit both ways; `increase_only`: decreases act at once; `relative`: |Δ "
+            "ln α| ≤ ln(1 + limit), α ≥ 1e-7.",
             "symmetric",
         )
     )
@@ -414,7 +428,8 @@ class ControllerSection:
     )
     direct_reading: Literal["ours", "literal"] = field(
         metadata=key(
-            "`ours`: Eq. 14 unless moving inward faster than `inward_threshold_m_per_s` (stick included); `literal`: Eq. 14 only when Fd·v > 0.",
+            "`ours`: Eq. 14 unless moving inward faster than `inward_threshold_m_per_s` (stick included); "
+            "`literal`: Eq. 14 only when Fd·v > 0.",
             "ours",
         )
     )
