@@ -23,7 +23,8 @@ PACKAGE = ROOT / "passive_haptic"
 LAYERS = (
     # The metric registry is a leaf (names, units, definitions) the schema reads.
     ("passive_haptic.errors", "passive_haptic.resources", "passive_haptic.analysis.metric_registry"),
-    ("passive_haptic.scenario.schema", "passive_haptic.scenario.keys"),
+    # The typed sections are the keys themselves (`scenario/sections.py`), below everything.
+    ("passive_haptic.scenario.schema", "passive_haptic.scenario.keys", "passive_haptic.scenario.sections"),
     (
         "passive_haptic.environments.walls",
         "passive_haptic.environments.polygon_checks",
@@ -71,9 +72,22 @@ def _rank(module: str) -> int:
     return rank
 
 
+def _type_only(tree: ast.AST) -> set[ast.AST]:
+    """The nodes under `if TYPE_CHECKING:` (annotations only: nothing runs them)."""
+    out: set[ast.AST] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and ast.unparse(node.test) in ("TYPE_CHECKING", "typing.TYPE_CHECKING"):
+            for child in node.body:
+                out.update(ast.walk(child))
+    return out
+
+
 def _imports(path: pathlib.Path):
     tree = ast.parse(path.read_text(encoding="utf-8"))
+    type_only = _type_only(tree)
     for node in ast.walk(tree):
+        if node in type_only:
+            continue
         if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("passive_haptic"):
             names = [f"{node.module}.{a.name}" for a in node.names]
             yield node.module, names
@@ -108,8 +122,14 @@ def test_imports_run_down_the_layers():
     assert not upward, "imports up the layers:\n" + "\n".join(upward)
 
 
-def test_the_layer_check_catches_an_upward_import():
+def test_the_layer_check_catches_an_upward_import(tmp_path):
     assert _rank("passive_haptic.sim.runner") > _rank("passive_haptic.device.model")
+    mod = tmp_path / "m.py"
+    mod.write_text(
+        "from typing import TYPE_CHECKING\nimport passive_haptic.sim\n"
+        "if TYPE_CHECKING:\n    from passive_haptic.scenario import Scenario\n"
+    )
+    assert [m for m, _ in _imports(mod)] == ["passive_haptic.sim"]  # the type-only one skipped
     assert _rank("passive_haptic.scenario.schema") < _rank("passive_haptic.scenario.loader")
 
 

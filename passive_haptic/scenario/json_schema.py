@@ -1,4 +1,7 @@
-"""A JSON Schema (draft-07) of scenario files, built from `schema.py`'s Keys, for editors.
+"""A JSON Schema (draft-07) of scenario files, built from the typed sections' Keys, for editors.
+
+The Keys are the fields of the section classes (`sections.py`, read into `schema.py`'s tables),
+so the schema, the validator and the types mypy checks have one source.
 
 TOML language servers (e.g. Taplo / "Even Better TOML") read a JSON Schema and then complete keys,
 show each key's doc and unit, and flag unknown keys, wrong types, values out of range and keys of
