@@ -261,7 +261,7 @@ def test_the_page_is_the_generators_output_and_names_the_classes():
         page == schema.markdown()
     )  # regenerate: python -m passive_haptic.scenario.schema > docs/scenarios.md
     for cls in ("DeviceSection", "WallSection", "OperatorSection", "ControllerSection"):
-        assert f"`passive_haptic.scenario.sections.{cls}`" in page
+        assert f"`{sections.__name__}.{cls}`" in page
 
 
 # ---------------------------------------------------------------------------------------------
@@ -273,15 +273,16 @@ def test_the_page_is_the_generators_output_and_names_the_classes():
     shutil.which("mypy") is None and importlib.util.find_spec("mypy") is None, reason="no mypy"
 )
 def test_mypy_refuses_a_misspelt_key_and_a_wrong_type(tmp_path):
+    package = sections.__name__.rsplit(".", 1)[0]  # where `Scenario` lives, if the package moves
     good = tmp_path / "good.py"
     good.write_text(
-        "from passive_haptic.scenario import Scenario\n\n\n"
+        f"from {package} import Scenario\n\n\n"
         "def stiffness(s: Scenario) -> float:\n"
         "    return s.wall.stiffness_N_per_m * s.operator.start_m[0]\n"
     )
     bad = tmp_path / "bad.py"
     bad.write_text(
-        "from passive_haptic.scenario import Scenario\n\n\n"
+        f"from {package} import Scenario\n\n\n"
         "def stiffness(s: Scenario) -> float:\n"
         "    return s.wall.stiffnes_N_per_m\n\n\n"
         "def kind(s: Scenario) -> int:\n"
