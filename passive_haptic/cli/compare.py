@@ -19,6 +19,7 @@ from passive_haptic.cli import overrides
 from passive_haptic.control.controllers import BUILTIN, registry
 from passive_haptic.errors import ScenarioError, SimulationError
 from passive_haptic.output.files import atomic_path, check_target
+from passive_haptic.output.progress import RunProgress, is_terminal
 from passive_haptic.sim.runner import run_scenario
 from passive_haptic.output.summary import table
 
@@ -57,31 +58,32 @@ def _controllers(arg: str | None) -> list[str]:
 
 
 class _Progress:
-    """Progress on stderr: a live percentage on a terminal, one line per run otherwise."""
+    """Progress on stderr: a tqdm bar per run on a terminal, and one line per finished run."""
 
-    def __init__(self, total: int):
-        self.total, self.tty = total, sys.stderr.isatty()
+    def __init__(self, total: int, duration_s: float):
+        self.total, self.duration_s = total, duration_s
         self.index, self.name = 0, ""
+        self.bar: RunProgress | None = None
 
     def start(self, index: int, name: str) -> None:
         self.index, self.name, self.started = index, name, time.perf_counter()
-        self(0.0)
+        if is_terminal(sys.stderr):
+            label = f"  [{index + 1}/{self.total}] {name}"
+            self.bar = RunProgress(name, self.duration_s, desc=label, leave=False)
 
     def __call__(self, fraction: float) -> None:
-        if self.tty:
-            print(
-                f"\r  [{self.index + 1}/{self.total}] {self.name:<10} {fraction:4.0%}",
-                end="",
-                file=sys.stderr,
-                flush=True,
-            )
+        if self.bar is not None:
+            self.bar(fraction)
 
     def done(self, status: str) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
         line = (
             f"  [{self.index + 1}/{self.total}] {self.name:<10} {status} "
             f"({time.perf_counter() - self.started:.2f} s)"
         )
-        print(("\r" if self.tty else "") + line, file=sys.stderr, flush=True)
+        print(line, file=sys.stderr, flush=True)
 
 
 def main(args) -> int:
@@ -99,7 +101,7 @@ def main(args) -> int:
         f"{scenario.name}: comparing {', '.join(names)} ({scenario.duration_s:g} s simulated each)",
         file=sys.stderr,
     )
-    progress = _Progress(len(names))
+    progress = _Progress(len(names), scenario.duration_s)
     results, failures, interrupted = {}, {}, False
     for index, name in enumerate(names):
         progress.start(index, name)

@@ -8,6 +8,7 @@ from passive_haptic.cli import overrides
 from passive_haptic.analysis import run_warnings
 from passive_haptic.analysis.run_warnings import jam_warning  # noqa: F401
 from passive_haptic.output.files import atomic_path, check_target, write_json
+from passive_haptic.output.progress import RunProgress, is_terminal
 from passive_haptic.output.provenance import provenance
 from passive_haptic.output.signals import check_signals_target, write_signals
 from passive_haptic.sim.runner import run_scenario
@@ -75,8 +76,8 @@ def main(args) -> int:
         else:
             result = run_scenario(scenario, controller=args.controller, progress=progress)
     finally:
-        if progress is not None and sys.stderr.isatty():
-            print(file=sys.stderr)
+        if progress is not None:
+            progress.close()
     metrics = dict(result.metrics)
     metrics = {"scenario": scenario.name, "controller": result.controller} | metrics
     print(
@@ -104,18 +105,13 @@ def main(args) -> int:
 PROGRESS_MIN_DURATION_S = 10.0
 
 
-def _progress(scenario, always: bool = False):
-    """A live percentage on stderr for long runs on a terminal, or for any run with `always`
-    (`--progress`; a line per update when stderr is not a terminal). None otherwise."""
-    tty = sys.stderr.isatty()
-    if not always and (scenario.duration_s < PROGRESS_MIN_DURATION_S or not tty):
+def _progress(scenario, always: bool = False) -> RunProgress | None:
+    """A tqdm bar of the simulated share on stderr for long runs on a terminal, or for any run
+    with `always` (`--progress`; a line per update when stderr is not a terminal). None
+    otherwise."""
+    if not always and (scenario.duration_s < PROGRESS_MIN_DURATION_S or not is_terminal(sys.stderr)):
         return None
-
-    def show(fraction: float) -> None:
-        text = f"  {scenario.name}: {fraction:4.0%} of {scenario.duration_s:g} s simulated"
-        print("\r" + text if tty else text, end="" if tty else "\n", file=sys.stderr, flush=True)
-
-    return show
+    return RunProgress(scenario.name, scenario.duration_s)
 
 
 def _run_traced(scenario, args, progress=None):

@@ -30,7 +30,6 @@ import itertools
 import json
 import math
 import os
-import sys
 import time
 import tomllib
 import uuid
@@ -41,6 +40,7 @@ from typing import Any, Callable, Iterable, Sequence
 from passive_haptic.errors import ScenarioError
 from passive_haptic.analysis.metrics import EXTRA_METRICS, METRIC_NAMES, PER_BRAKE, flatten
 from passive_haptic.output.files import atomic_path
+from passive_haptic.output.progress import SweepProgress
 from passive_haptic.output.provenance import FIELDS as PROVENANCE_FIELDS, provenance
 from passive_haptic.scenario import Scenario
 
@@ -339,35 +339,6 @@ def plot_summary(path, rows: Sequence[dict], param_keys: Sequence[str], scenario
     save_figure(sweep_figure(rows, param_keys, scenario_name), path)
 
 
-class ProgressBar:
-    """A one-line progress bar on stderr (a line per tenth when stderr is not a terminal)."""
-
-    def __init__(self, stream=None, width: int = 30):
-        self.stream = stream or sys.stderr
-        self.width = width
-        self.started = time.perf_counter()
-        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
-        self._last_tenth = -1
-
-    def __call__(self, done: int, total: int, failed: int) -> None:
-        elapsed = time.perf_counter() - self.started
-        eta = elapsed / done * (total - done) if done else math.inf
-        filled = int(self.width * done / total) if total else self.width
-        text = (
-            f"[{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} runs"
-            f"{f', {failed} failed' if failed else ''}, {elapsed:.1f} s"
-            f"{f', ETA {eta:.0f} s' if done < total else ''}"
-        )
-        if self.tty:
-            self.stream.write("\r" + text + ("\n" if done == total else ""))
-            self.stream.flush()
-            return
-        tenth = done * 10 // total if total else 10
-        if tenth != self._last_tenth:
-            self._last_tenth = tenth
-            print(text, file=self.stream, flush=True)
-
-
 def default_workers() -> int:
     """The CPUs this process may use."""
     try:
@@ -378,7 +349,6 @@ def default_workers() -> int:
 
 __all__ = [
     "Task",
-    "ProgressBar",
     "default_workers",
     "expand",
     "metric_columns",
@@ -400,7 +370,7 @@ def run_with_progress(tasks, workers: int, scheduler: str | None) -> tuple[list[
     started = time.perf_counter()
     interrupted = False
     try:
-        rows = run_sweep(tasks, workers=workers, scheduler=scheduler, progress=ProgressBar())
+        rows = run_sweep(tasks, workers=workers, scheduler=scheduler, progress=SweepProgress())
     except KeyboardInterrupt as err:
         rows, interrupted = getattr(err, "rows", []), True
     return rows, interrupted, time.perf_counter() - started
