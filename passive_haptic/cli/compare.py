@@ -39,7 +39,10 @@ def add_parser(sub) -> None:
         help="also write a Rerun file with one recording per controller (open it with `rerun FILE`)",
     )
     p.add_argument(
-        "--controllers", metavar="A,B", help=f"comma-separated controllers (default: {','.join(BUILTIN)})"
+        "--controllers",
+        metavar="A,B",
+        help=f"comma-separated controllers, each a name or FILE.py:Class or module:Class "
+        f"(default: {','.join(BUILTIN)})",
     )
     p.add_argument("--dpi", type=int, default=100, help="figure resolution (default 100)")
     overrides.add_set_argument(p)
@@ -50,10 +53,8 @@ def _controllers(arg: str | None) -> list[str]:
     if arg is None:
         return list(BUILTIN)
     names = [c.strip() for c in arg.split(",")]
-    known = registry.names()
     for name in names:
-        if name not in known:
-            raise ScenarioError(f"--controllers: unknown controller '{name}' (known: {', '.join(known)})")
+        registry.require(name, "--controllers")  # a FILE.py:Class or module:Class resolves here
     return names
 
 

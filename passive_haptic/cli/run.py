@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 
 from passive_haptic.cli import overrides
+from passive_haptic.control.controllers import registry
 from passive_haptic.analysis import run_warnings
 from passive_haptic.analysis.run_warnings import jam_warning  # noqa: F401
 from passive_haptic.output.files import atomic_path, check_target, write_json
@@ -23,7 +24,12 @@ def add_parser(sub) -> None:
         epilog="What each metric means, of which signal and time window: docs/metrics.md",
     )
     p.add_argument("scenario", help="scenario TOML file, or a shipped scenario's name (passive-haptic list)")
-    p.add_argument("--controller", metavar="KIND", help="override [controller] kind")
+    p.add_argument(
+        "--controller",
+        metavar="KIND",
+        help="override [controller] kind: a controller's name, or the class of a law you "
+        "wrote as path/to/file.py:ClassName or module:ClassName (no packaging needed)",
+    )
     p.add_argument(
         "--json",
         metavar="FILE",
@@ -59,6 +65,8 @@ def add_parser(sub) -> None:
 
 
 def main(args) -> int:
+    if args.controller and registry.is_reference(args.controller):
+        registry.require(args.controller)  # before the scenario: a law's own keys then validate
     scenario = overrides.load(args.scenario, args.set)
     if args.json:
         check_target(args.json)  # a bad output name fails before the run, exit 2

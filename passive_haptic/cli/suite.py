@@ -46,7 +46,8 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--controllers",
         metavar="A,B",
-        help="comma-separated controllers (default: every registered one)",
+        help="comma-separated controllers, each a name or FILE.py:Class or module:Class "
+        "(default: every registered one)",
     )
     p.add_argument(
         "--seeds",
@@ -92,6 +93,8 @@ def parse_controllers(text: str | None) -> list[str]:
         names = [c.strip() for c in text.split(",")]
         if not all(names):
             raise ScenarioError(f"--controllers '{text}': empty controller name")
+        for name in names:  # before the tasks: a law's own keys then validate
+            registry.require(name, "--controllers")
     return list(dict.fromkeys(names))
 
 

@@ -15,6 +15,7 @@ import pathlib
 import sys
 
 from passive_haptic.scenario import loader as scenario_mod
+from passive_haptic.control.controllers import registry
 from passive_haptic.studies import sweep
 from passive_haptic.errors import ScenarioError
 from passive_haptic.output.files import check_target
@@ -55,7 +56,8 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--controllers",
         metavar="A,B",
-        help="comma-separated controllers (default: the scenario's [controller] kind)",
+        help="comma-separated controllers, each a name or FILE.py:Class or module:Class "
+        "(default: the scenario's [controller] kind)",
     )
     add_parallel_arguments(p)
     p.add_argument(
@@ -79,6 +81,8 @@ def main(args) -> int:
         controllers = [c.strip() for c in args.controllers.split(",")]
         if not all(controllers):
             raise ScenarioError(f"--controllers '{args.controllers}': empty controller name")
+        for name in controllers:  # before the scenario: a law's own keys then validate
+            registry.require(name, "--controllers")
     base = scenario_mod.load(args.scenario)
     grid = sweep.parse_grid(args.grid)
     tasks = sweep.expand(base, grid, controllers)

@@ -222,6 +222,8 @@ def _plugin_keys(raw: Mapping[str, Any], source: str) -> tuple[schema.Key, ...]:
         known = registry.names()
         close = difflib.get_close_matches(kind, known, n=1)
         hint = f"; did you mean '{close[0]}'?" if close else registry.UNKNOWN_HINT
+        if registry.is_reference(kind):  # resolved by a run's setup, never by a scenario file
+            hint = "; a FILE.py:Class or module:Class reference is given as --controller (or `controller=` in Python)"
         raise ScenarioError(
             f"{source}: 'controller.kind': unknown controller '{kind}' (known: {', '.join(known)}){hint}"
         ) from None
@@ -229,7 +231,7 @@ def _plugin_keys(raw: Mapping[str, Any], source: str) -> tuple[schema.Key, ...]:
     # file can carry a plugin's keys and still run under any controller (compare, check).
     builtin = {k.name for k in schema.CONTROLLER}
     extra: dict[str, schema.Key] = {}
-    for name in registry.names():
+    for name in registry.names() + registry.referenced():
         for key in getattr(registry.get(name), "PARAMETERS", ()):
             if key.name not in builtin:
                 extra.setdefault(key.name, key)

@@ -130,8 +130,7 @@ class Core:
     """
 
     def __init__(self, scenario: Scenario, controller: str | None = None):
-        if controller is not None and controller != scenario.controller.kind:
-            scenario = scenario.with_overrides({"controller.kind": controller})
+        scenario = setup.with_controller(scenario, controller)
         self.scenario = scenario
         self.controller: Controller = setup.make_controller(scenario)
         self.physics: Physics = build_physics(scenario)

@@ -111,8 +111,7 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
       scenario: a validated scenario.
       controller: a controller name overriding `[controller] kind`.
     """
-    if controller is not None and controller != scenario.controller.kind:
-        scenario = scenario.with_overrides({"controller.kind": controller})
+    scenario = setup.with_controller(scenario, controller)
     ctrl = setup.make_controller(scenario)
     physics = build_physics(scenario)
     model, data = physics.model.ptr, physics.data.ptr

@@ -22,11 +22,29 @@ from passive_haptic.errors import ScenarioError
 from passive_haptic.scenario import Scenario
 
 
+def with_controller(scenario: Scenario, controller: str | None) -> Scenario:
+    """`scenario` with `[controller] kind` set to `controller` (None: unchanged).
+
+    A `path/to/file.py:ClassName` or `module:ClassName` reference is resolved here, before the
+    override is validated (`registry.resolve`; scenario validation itself never imports code).
+
+    Raises:
+      ScenarioError: an unknown controller, or a reference that does not resolve (the message
+        names the file or module and what went wrong).
+    """
+    if controller is None or controller == scenario.controller.kind:
+        return scenario
+    if registry.is_reference(controller):
+        registry.resolve(controller)
+    return scenario.with_overrides({"controller.kind": controller})
+
+
 def make_controller(scenario: Scenario, kind: str | None = None) -> Controller:
-    """The controller named by `kind` (default: the scenario's), built from its [controller]."""
+    """The controller named by `kind` (default: the scenario's), built from its [controller];
+    `kind` may be a `file.py:ClassName` or `module:ClassName` reference (resolved here)."""
     kind = kind or scenario.controller.kind
     try:
-        cls = registry.get(kind)
+        cls = registry.resolve(kind)
     except KeyError:
         raise ScenarioError(
             f"unknown controller '{kind}' (known: {', '.join(registry.names())}){registry.UNKNOWN_HINT}"

@@ -25,7 +25,6 @@ the pool's start-up; `benchmarks/sweep_scaling.py` measures the throughput again
 from __future__ import annotations
 
 import csv
-import difflib
 import itertools
 import json
 import math
@@ -134,14 +133,9 @@ def expand(scenario: Scenario, grid: dict[str, list], controllers: Sequence[str]
             "give the controllers either as --controllers or as --grid controller.kind=..., not both"
         )
     names: list[str | None] = list(controllers) if controllers else [None]
-    known = registry.names()
     for name in names:
-        if name is not None and name not in known:
-            close = difflib.get_close_matches(name, known, n=1)
-            hint = f"; did you mean '{close[0]}'?" if close else ""
-            raise ScenarioError(
-                f"--controllers: unknown controller '{name}' (known: {', '.join(known)}){hint}"
-            )
+        if name is not None:
+            registry.require(name, "--controllers")  # a FILE.py:Class or module:Class resolves here
     keys = list(grid)
     tasks: list[Task] = []
     for values in itertools.product(*(grid[k] for k in keys)):

@@ -5,16 +5,20 @@ A researcher's controller runs by name like the built-ins, without editing the p
 * from Python: `passive_haptic.control.controllers.register(MyController)`;
 * from an installed package: an entry point in the group `passive_haptic.controllers`, e.g. in
   its pyproject.toml `[project.entry-points."passive_haptic.controllers"]
-  mine = "my_pkg.module:MyController"`.
+  mine = "my_pkg.module:MyController"`;
+* with no packaging at all: `--controller path/to/file.py:ClassName` or `module:ClassName`
+  (`reference.py`), resolved by the run's setup through `resolve()`.
 
 Scenario files only name controllers; they never import code.
 """
 
 from __future__ import annotations
 
+import difflib
 from importlib import metadata
 from typing import TypeVar
 
+from passive_haptic.control.controllers import reference
 from passive_haptic.control.controllers.band import Band
 from passive_haptic.control.controllers.base import Controller
 from passive_haptic.control.controllers.direct import Direct
@@ -24,11 +28,13 @@ from passive_haptic.control.controllers.indirect_robust import IndirectRobust
 from passive_haptic.control.controllers.none import NoControl
 from passive_haptic.control.controllers.sdof import SDOF
 from passive_haptic.control.controllers.tdpc import TDPC
+from passive_haptic.errors import ScenarioError
 
 ENTRY_POINT_GROUP = "passive_haptic.controllers"
 UNKNOWN_HINT = (
     f" (`register()` in a script lasts for that Python process; for the command line, "
-    f"declare the class under the '{ENTRY_POINT_GROUP}' entry point of your package)"
+    f"declare the class under the '{ENTRY_POINT_GROUP}' entry point of your package, or name "
+    f"it as path/to/file.py:ClassName or module:ClassName)"
 )
 # The paper's four, then the extensions (ours), then the peers the paper cites (SPEC §8).
 PAPER = ("none", "tdpc", "direct", "indirect")
@@ -39,7 +45,9 @@ BUILTIN = PAPER + EXTENSIONS + PEERS
 _registry: dict[str, type[Controller]] = {
     c.name: c for c in (NoControl, TDPC, Direct, Indirect, DirectImpedance, IndirectRobust, SDOF, Band)
 }
+_referenced: dict[str, type[Controller]] = {}  # `file.py:Class` / `module:Class` resolved so far
 _entry_points_loaded = False
+is_reference = reference.is_reference
 C = TypeVar("C", bound=type[Controller])
 
 
@@ -82,6 +90,50 @@ def names() -> list[str]:
 
 
 def get(name: str) -> type[Controller]:
-    """The controller class registered under `name` (KeyError if none)."""
+    """The controller class registered under `name`, or a reference `resolve()` loaded already
+    (KeyError if none; `get` never imports code)."""
     _load_entry_points()
-    return _registry[name]
+    if name in _registry:
+        return _registry[name]
+    return _referenced[name]
+
+
+def resolve(name: str) -> type[Controller]:
+    """The controller class for `name`: a registered name (`get`), or a `path/to/file.py:Class`
+    or `module:Class` reference, loaded once per process and then known to `get` by the
+    reference as written (not listed by `names()`).
+
+    Raises:
+      KeyError: an unknown registered name.
+      ScenarioError: a reference that does not resolve (`reference.load`).
+    """
+    if is_reference(name):
+        if name not in _referenced:
+            _referenced[name] = reference.load(name)
+        return _referenced[name]
+    return get(name)
+
+
+def require(name: str, option: str = "--controller") -> type[Controller]:
+    """`resolve(name)` for a command-line option: any failure is a ScenarioError (exit 2)
+    starting with `option`; an unknown name lists the known ones and the closest.
+
+    Raises:
+      ScenarioError: an unknown name, or a reference that does not resolve.
+    """
+    try:
+        return resolve(name)
+    except KeyError:
+        known = names()
+        close = difflib.get_close_matches(name, known, n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else UNKNOWN_HINT
+        raise ScenarioError(
+            f"{option}: unknown controller '{name}' (known: {', '.join(known)}){hint}"
+        ) from None
+    except ScenarioError as err:
+        raise ScenarioError(f"{option}: {err}") from None
+
+
+def referenced() -> list[str]:
+    """The references resolved so far in this process, in the order resolved."""
+    return list(_referenced)
