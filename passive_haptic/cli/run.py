@@ -1,4 +1,4 @@
-"""`passive-haptic run SCENARIO [--controller KIND] [--json FILE] [--rrd FILE]`."""
+"""`passive-haptic run SCENARIO [--controller KIND] [--json FILE] [--rrd FILE] [--gif FILE]`."""
 
 from __future__ import annotations
 
@@ -54,6 +54,12 @@ def add_parser(sub) -> None:
         "column names, the provenance as leading `# key: value` lines (Parquet: file "
         "metadata; it needs pyarrow)",
     )
+    p.add_argument(
+        "--gif",
+        metavar="FILE.gif",
+        help="write an animation of the 2-D scene (the device's links, the handle path, the "
+        "wall, the force arrows) for slides, 25 frames per simulated second",
+    )
     overrides.add_set_argument(p)
     p.add_argument(
         "--progress",
@@ -74,6 +80,8 @@ def main(args) -> int:
         check_target(args.rrd)
     if args.signals:
         check_signals_target(args.signals)
+    if getattr(args, "gif", None):
+        check_target(args.gif, suffix=".gif", option="--gif")
     reach = run_warnings.reach_warning(scenario)
     if reach:
         print(f"passive-haptic: warning: {reach}", file=sys.stderr)
@@ -104,6 +112,11 @@ def main(args) -> int:
         write_json(args.json, metrics | {"provenance": origin})
     if args.signals:
         write_signals(args.signals, result.recording, origin)
+    if getattr(args, "gif", None) and result.recording.n:
+        from passive_haptic.output.figures.scene import write_gif  # matplotlib only when asked
+
+        frames = write_gif(result, args.gif)
+        print(f"animation: {args.gif} ({frames} frames)")
     if not result.completed:
         print("interrupted: metrics cover the part that ran", file=sys.stderr)
         return 130
