@@ -107,7 +107,9 @@ def test_scalar_series_equal_the_recorded_arrays(short_run, short_trace):
         np.testing.assert_array_equal(times, expected_ns, err_msg=entity)
         np.testing.assert_array_equal(got, values, err_msg=entity)
     for entity, values in trace.scalar_series(rec, scenario).items():
-        np.testing.assert_array_equal(series[entity][1], values, err_msg=entity)
+        finite = np.isfinite(values) if values.ndim == 1 else np.isfinite(values).all(axis=1)
+        np.testing.assert_array_equal(series[entity][0], expected_ns[finite], err_msg=entity)
+        np.testing.assert_array_equal(series[entity][1], values[finite], err_msg=entity)  # NaN rows left out
         assert (1 if values.ndim == 1 else values.shape[1]) == len(trace.series_names(entity))
 
 
@@ -189,15 +191,13 @@ def _free_port():
         return s.getsockname()[1]
 
 
-def _complete(path, ticks: int) -> bool:
-    """The saved stream holds `ticks` values of every scalar entity (readable now)."""
+def _complete(path, counts: dict) -> bool:
+    """The saved stream holds `counts[entity]` values of every scalar entity (readable now)."""
     try:
         series = trace.read_scalars(path)
     except Exception:  # not written yet, or a chunk half-written
         return False
-    return set(series) == set(trace.SCALARS) | set(trace.DERIVED) and all(
-        len(values) == ticks for _, values in series.values()
-    )
+    return {entity: len(values) for entity, (_, values) in series.items()} == counts
 
 
 def test_live_stream_and_file_hold_the_same_data(tmp_path):
@@ -230,8 +230,9 @@ def test_live_stream_and_file_hold_the_same_data(tmp_path):
             )
             == 0
         )
+        counts = {entity: len(values) for entity, (_, values) in trace.read_scalars(out).items()}
         deadline = time.monotonic() + 30  # the viewer writes what it receives as it comes
-        while not _complete(saved, 600) and time.monotonic() < deadline:
+        while not _complete(saved, counts) and time.monotonic() < deadline:
             time.sleep(0.05)
     finally:
         viewer.send_signal(signal.SIGINT)
@@ -239,7 +240,8 @@ def test_live_stream_and_file_hold_the_same_data(tmp_path):
     from_file, from_stream = trace.read_scalars(out), trace.read_scalars(saved)
     assert set(from_file) == set(from_stream) == set(trace.SCALARS) | set(trace.DERIVED)
     for entity, (times, values) in from_file.items():
-        assert len(values) == 600
+        # Every tick, but γ only where it is defined (no NaN is logged).
+        assert len(values) == 600 or (entity == "controller/approx_angle_deg" and 0 < len(values) < 600)
         np.testing.assert_array_equal(from_stream[entity][0], times, err_msg=entity)
         np.testing.assert_array_equal(from_stream[entity][1], values, err_msg=entity)
 

@@ -168,7 +168,8 @@ class TraceWriter:
         s, g = self.scenario, self.geometry
         self.stream.send_blueprint(blueprint(s, g))
         self.stream.send_recording_name(f"{s.name} / {self.controller}")
-        rr.send_chunks(_static_chunks(), recording=self.stream)
+        self.stream.flush()  # what went through the batcher lands before the chunks sent
+        rr.send_chunks(_static_chunks(), recording=self.stream)  # directly (same order every run)
         (px, py), (nx, ny) = s.wall.point_m, s.wall.normal  # the wall depends on the scenario
         tx, ty = -ny, nx
         half = 2.0 * (g.link1_m + g.link2_m)
@@ -184,6 +185,7 @@ class TraceWriter:
             ),
             static=True,
         )
+        self.stream.flush()
 
     # -- bulk data --------------------------------------------------------------------------
     def send(self, rec: Recording, first: int, end: int) -> None:
@@ -201,16 +203,26 @@ class TraceWriter:
         return scalar_series(rec, self.scenario, first, end)
 
     def send_scalars(self, rec: Recording, first: int, end: int) -> None:
-        """Sends rows [first, end) of every scalar entity, one `send_columns` call each."""
-        stream, n = self.stream, end - first
-        time_col = [_sim_time(rec["t_s"][first:end])]
+        """Sends rows [first, end) of every scalar entity, one `send_columns` call each.
+
+        Rows with a non-finite value (γ where Fd or Fc is zero) are left out: a gap in the plot,
+        and two identical runs give traces `rerun rrd compare` accepts (NaN ≠ NaN)."""
+        stream = self.stream
+        t_s = rec["t_s"][first:end]
         scalars = rr.Scalars.descriptor_scalars()
         for entity, values in self.scalar_series(rec, first, end).items():
+            values = np.asarray(values, dtype=np.float64)
             per_row = 1 if values.ndim == 1 else values.shape[1]
-            flat = pa.array(np.ascontiguousarray(values, dtype=np.float64).reshape(-1))
+            finite = np.isfinite(values) if values.ndim == 1 else np.isfinite(values).all(axis=1)
+            if not finite.all():
+                values = values[finite]
+            n = len(values)
+            if n == 0:
+                continue
+            flat = pa.array(np.ascontiguousarray(values).reshape(-1))
             rr.send_columns(
                 entity,
-                indexes=time_col,
+                indexes=[_sim_time(t_s if n == len(t_s) else t_s[finite])],
                 columns=[_column(scalars, _Arrow(flat), per_row, n)],
                 recording=stream,
             )

@@ -113,7 +113,7 @@ def series_names(entity: str) -> tuple[str, ...]:
     return tuple(s[1] for s in DERIVED[entity])
 
 
-_STATIC_CHUNKS: list = []
+_STATIC_CHUNKS: list = []  # the (entity, style) pairs of `_styles()`, built once per process
 
 
 def _styles() -> list:
@@ -184,11 +184,13 @@ def _static_chunk(entity: str, archetype) -> "rr.chunk.Chunk":
 
 
 def _static_chunks() -> list:
-    """The styles as static chunks, built once per process and sent to every recording in one
-    call (chunks take the identity of the recording they are sent to)."""
+    """The styles as static chunks, sent to a recording in one call. The styles are built once
+    per process; the chunks afresh for each recording (~10 ms), so their ids, which order the
+    chunks of a file, follow the recording's own (`rerun rrd compare` of two runs in one
+    process, as of two processes)."""
     if not _STATIC_CHUNKS:
-        _STATIC_CHUNKS.extend(_static_chunk(entity, style) for entity, style in _styles())
-    return _STATIC_CHUNKS
+        _STATIC_CHUNKS.extend(_styles())
+    return [_static_chunk(entity, style) for entity, style in _STATIC_CHUNKS]
 
 
 class _Arrow:
