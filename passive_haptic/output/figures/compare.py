@@ -7,8 +7,12 @@ every brake's shaft speed with its stuck intervals shaded (stuck as in
 `passive_haptic.analysis.metrics`: |θ̇B| ≤ the stick threshold while the brake torque exceeds
 STUCK_TORQUE_N_M). Each signal row is drawn in one colour and its y-label carries that colour;
 the brake rows draw brake i in BRAKE_COLORS[i], as the legend says. Every row shares its scales
-across the columns, so controllers compare at a glance. Drawn on a `matplotlib.figure.Figure`
-(no pyplot, no backend switch); `save_figure` writes it with Agg.
+across the columns, so controllers compare at a glance. The path row is drawn to scale (equal
+x and y scales) with limits holding every controller's whole path, so no path is clipped (the
+penetration row shows the millimetres). Every text is at least MIN_FONT_PT at the saved size,
+with a column of COLUMN_WIDTH_IN per controller however many there are (8 give a 32 in figure).
+Drawn on a `matplotlib.figure.Figure` (no pyplot, no backend switch); `save_figure` writes it
+with Agg.
 """
 
 from __future__ import annotations
@@ -52,6 +56,10 @@ SATURATION_TOL = 1e-9  # a command within this share of the limit counts as satu
 
 
 STUCK_LANE = 0.07  # height of one brake's stuck bar, a share of the shaft-speed panel
+MIN_FONT_PT = 9.0  # the smallest text of the figure (tick labels, legend), at the saved size
+COLUMN_WIDTH_IN = 3.8  # one controller's column
+ROW_HEIGHT_IN = 1.7
+PATH_MARGIN = 0.05  # share of the path's extent added on each side of the path row
 
 
 def stuck_intervals(t_s: np.ndarray, stuck: np.ndarray, dt_s: float) -> list[tuple[float, float]]:
@@ -87,7 +95,7 @@ def compare_figure(results: dict, title: str | None = None) -> Figure:
         raise ValueError("compare_figure needs at least one run")
     ncol, nrow = len(names), len(ROWS)
     # At least 8 in wide, so one or two columns still hold the title and the legend.
-    fig = Figure(figsize=(max(8.0, 3.4 * ncol + 1.4), 1.6 * nrow + 1.4))
+    fig = Figure(figsize=(max(8.0, COLUMN_WIDTH_IN * ncol + 1.6), ROW_HEIGHT_IN * nrow + 1.8))
     axes = fig.subplots(nrow, ncol, sharey="row", squeeze=False)
     for row in range(1, nrow):  # time rows share the time axis; the path row shares x [mm]
         for col in range(ncol):
@@ -96,16 +104,16 @@ def compare_figure(results: dict, title: str | None = None) -> Figure:
         axes[0, col].sharex(axes[0, 0])
     for col, name in enumerate(names):
         _column(axes[:, col], results[name], name)
-    _zoom_on_wall(axes[0, 0], results)
+    _fit_path_row(axes[0], results)
     for row, key in enumerate(ROWS):
-        axes[row, 0].set_ylabel(ROW_LABELS[key], fontsize=8, color=COLORS.get(key, "black"))
+        axes[row, 0].set_ylabel(ROW_LABELS[key], fontsize=MIN_FONT_PT + 1, color=COLORS.get(key, "black"))
     for col in range(ncol):
-        axes[0, col].set_xlabel("handle x [mm]", fontsize=8)
-        axes[-1, col].set_xlabel("sim time t [s]")
+        axes[0, col].set_xlabel("handle x [mm]", fontsize=MIN_FONT_PT + 1)
+        axes[-1, col].set_xlabel("sim time t [s]", fontsize=MIN_FONT_PT + 1)
         for row in range(1, nrow - 1):
             axes[row, col].tick_params(labelbottom=False)
     for ax in axes.ravel():
-        ax.tick_params(labelsize=7)
+        ax.tick_params(labelsize=MIN_FONT_PT)
     first = next(iter(results.values()))
     brakes = brake_count(first.recording)
     limit = first.scenario.device.brake_max_torque_N_m
@@ -127,12 +135,12 @@ def compare_figure(results: dict, title: str | None = None) -> Figure:
         Patch(color="0.45", alpha=0.55, label="stuck (bar in the brake's colour)"),
     ]
     width_in = fig.get_figwidth()
-    legend_cols = max(1, min(len(handles), int(width_in / 1.75)))
+    legend_cols = max(1, min(len(handles), int(width_in / 2.1)))
     legend_rows = -(-len(handles) // legend_cols)
-    fig.legend(handles=handles, loc="lower center", ncol=legend_cols, frameon=False, fontsize=8)
+    fig.legend(handles=handles, loc="lower center", ncol=legend_cols, frameon=False, fontsize=MIN_FONT_PT)
     if title:
-        fig.suptitle(_title_lines(title, int(width_in * 12)), fontsize=11)
-    bottom = (0.22 * legend_rows + 0.1) / fig.get_figheight()
+        fig.suptitle(_title_lines(title, int(width_in * 10)), fontsize=MIN_FONT_PT + 3)
+    bottom = (0.24 * legend_rows + 0.1) / fig.get_figheight()
     fig.tight_layout(rect=(0, bottom, 1, 0.97 if title else 1))
     fig.align_ylabels(axes[:, 0])
     return fig
@@ -145,18 +153,14 @@ def _column(axes, result, name):
     pos_mm = rec["handle_pos_m"] * 1e3
     m = result.metrics
     axes[0].set_title(
-        f"{name}\nmax δ {m['max_penetration_m'] * 1e3:.3g} mm, {m['contact_count']} entries", fontsize=9
+        f"{name}\nmax δ {m['max_penetration_m'] * 1e3:.3g} mm, {m['contact_count']} entries",
+        fontsize=MIN_FONT_PT + 1,
     )
     # Path against the wall (the wall line through p0 along its tangent), in mm.
     (px, py), (nx, ny) = (np.asarray(scenario.wall.point_m) * 1e3), scenario.wall.normal
     ax = axes[0]
     ax.plot(pos_mm[:, 0], pos_mm[:, 1], color=COLORS["path"], lw=1)
     if n:
-        xs = np.array([pos_mm[:, 0].min(), pos_mm[:, 0].max()])
-        if abs(ny) > 1e-9:  # y of the surface at x: n·(x − p0) = 0
-            ax.plot(xs, py - nx * (xs - px) / ny, color=COLORS["wall"], lw=2)
-        else:
-            ax.axvline(px, color=COLORS["wall"], lw=2)
         entries = metrics.contact_entries(
             rec["penetration_m"], ((pos_mm[:, 0] - px) * nx + (pos_mm[:, 1] - py) * ny) * 1e-3
         )
@@ -177,7 +181,9 @@ def _column(axes, result, name):
     _brake_rows(axes[ROWS.index("brake_torque")], axes[ROWS.index("brake_speed")], result)
     axes[0].grid(True, lw=0.3, alpha=0.5)
     if not result.completed:
-        axes[0].text(0.02, 0.05, "interrupted", transform=axes[0].transAxes, color="red")
+        axes[0].text(
+            0.02, 0.05, "interrupted", transform=axes[0].transAxes, color="red", fontsize=MIN_FONT_PT + 1
+        )
 
 
 def _title_lines(title: str, width: int, max_lines: int = 2) -> str:
@@ -216,29 +222,40 @@ def _brake_rows(ax_torque, ax_speed, result) -> None:
             )
 
 
-def _zoom_on_wall(ax, results) -> None:
-    """Limits the path row's normal axis to the wall's neighbourhood (shared by every column),
-    so millimetre penetrations show; the wall's inside is shaded."""
+def path_limits_mm(results) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(x, y) limits in mm holding every run's whole handle path (finite samples), with a margin
+    of PATH_MARGIN of the larger extent plus 1 mm on each side."""
+    paths = [1e3 * np.asarray(r.recording["handle_pos_m"], float).reshape(-1, 2) for r in results.values()]
+    points = np.concatenate(paths) if paths else np.zeros((0, 2))
+    points = points[np.all(np.isfinite(points), axis=1)]
+    if len(points) == 0:
+        scenario = next(iter(results.values())).scenario
+        points = 1e3 * np.atleast_2d(np.asarray(scenario.operator.start_m, float))
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    pad = PATH_MARGIN * float(max(hi - lo)) + 1.0
+    return (float(lo[0] - pad), float(hi[0] + pad)), (float(lo[1] - pad), float(hi[1] + pad))
+
+
+def _fit_path_row(path_axes, results) -> None:
+    """The path row to scale: limits from every run's whole path (shared by the columns), equal
+    x and y scales, the wall's surface across the limits and its inside shaded."""
+    (x0, x1), (y0, y1) = path_limits_mm(results)
     scenario = next(iter(results.values())).scenario
     (px, py), (nx, ny) = np.asarray(scenario.wall.point_m) * 1e3, scenario.wall.normal
-    deepest = max((r.metrics["max_penetration_m"] for r in results.values() if r.recording.n), default=0.0)
-    margin = 1e3 * max(2e-3, 2.0 * (deepest if np.isfinite(deepest) else 0.0))  # mm
-    if abs(ny) >= abs(nx):  # a wall seen edge-on in y: zoom y around the surface
-        xs = np.concatenate([1e3 * r.recording["handle_pos_m"][:, 0] for r in results.values()])
-        if len(xs) == 0:
-            return
-        ys = py - nx * (np.array([xs.min(), xs.max()]) - px) / ny
-        lo, hi = ys.min() - margin, ys.max() + margin
-        ax.set_ylim(lo, hi)
-        for axis in ax.get_shared_y_axes().get_siblings(ax):
-            inside_hi = hi if ny < 0 else lo  # inside the wall is the side −n points to
-            axis.fill_between(np.array([xs.min(), xs.max()]), ys, inside_hi, color="0.85", zorder=0, lw=0)
-    else:
-        ys = np.concatenate([1e3 * r.recording["handle_pos_m"][:, 1] for r in results.values()])
-        if len(ys) == 0:
-            return
-        xs = px - ny * (np.array([ys.min(), ys.max()]) - py) / nx
-        ax.set_xlim(xs.min() - margin, xs.max() + margin)
+    for ax in path_axes:
+        if abs(ny) >= abs(nx):  # the surface as y(x): n·(p − p0) = 0
+            xs = np.array([x0, x1])
+            ys = py - nx * (xs - px) / ny
+            ax.plot(xs, ys, color=COLORS["wall"], lw=2)
+            ax.fill_between(xs, ys, y1 if ny < 0 else y0, color="0.85", zorder=0, lw=0)  # inside: −n
+        else:  # as x(y)
+            ys = np.array([y0, y1])
+            xs = px - ny * (ys - py) / nx
+            ax.plot(xs, ys, color=COLORS["wall"], lw=2)
+            ax.fill_betweenx(ys, xs, x1 if nx < 0 else x0, color="0.85", zorder=0, lw=0)
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
+        ax.set_aspect("equal", adjustable="box")
 
 
 def save_figure(fig, path, dpi: int = 100) -> None:
