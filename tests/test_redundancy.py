@@ -15,21 +15,22 @@ def _short(name, controller, seed):
     return ph.run_scenario(s, controller=controller)
 
 
-def test_study_runs_only_controllers_that_support_both_brake_counts():
+def test_study_runs_only_built_in_controllers_that_support_both_brake_counts():
     from passive_haptic.control.controllers import Controller, registry
 
-    class TwoOnly(Controller):
-        name = "test_two_brakes_only"
-        supported_brakes = (2,)
+    class AnyCount(Controller):
+        name = "test_any_brake_count"
+        supported_brakes = None  # would run on both devices, but it is no built-in
 
     names = redundancy.controllers()
     assert "none" in names and "direct" in names
     assert "sdof" in names and "band" in names  # sdof runs on m brakes since issue 12's sdof work
-    ph.register(TwoOnly)
+    assert set(names) <= set(registry.BUILTIN)
+    ph.register(AnyCount)
     try:
-        assert TwoOnly.name not in redundancy.controllers()
+        assert redundancy.controllers() == names  # a plugin does not change the study
     finally:
-        registry.unregister(TwoOnly.name)
+        registry.unregister(AnyCount.name)
 
 
 def test_run_measures_angle_is_zero_in_region_one_and_below_ninety():

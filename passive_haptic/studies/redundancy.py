@@ -35,9 +35,10 @@ JAM_TRAVEL_M = 0.06  # half the 0.12 m the operator asks for
 
 
 def controllers() -> list[str]:
-    """The built-in controllers that run on both devices (2 and 4 brakes)."""
+    """The built-in controllers that run on both devices (2 and 4 brakes); a registered or
+    installed plugin does not enter the study."""
     out = []
-    for name in registry.names():
+    for name in registry.BUILTIN:
         sup = registry.get(name).supported_brakes
         if sup is None or all(m in sup for _, m in SCENES):
             out.append(name)
