@@ -16,6 +16,8 @@ from passive_haptic.control.controllers import BUILTIN
 from passive_haptic.output.figures import compare as plots
 from passive_haptic.sim.runner import run_scenario
 
+pytestmark = pytest.mark.slow  # eight runs and an 8 × 8 figure drawn: ~15 s
+
 
 @pytest.fixture(scope="module")
 def eight_runs():
@@ -23,6 +25,11 @@ def eight_runs():
     figure used to clip)."""
     scenario = overrides.load("five_bar_pter_plain_wall", ["duration_s=1.0"])
     return {name: run_scenario(scenario, controller=name) for name in BUILTIN}
+
+
+@pytest.fixture(scope="module")
+def eight_drawn(eight_runs):
+    return _drawn(eight_runs)
 
 
 def _drawn(results):
@@ -40,9 +47,9 @@ def _inside(ax, xy) -> bool:
     return bool(np.all((xy[:, 0] >= x0) & (xy[:, 0] <= x1) & (xy[:, 1] >= y0) & (xy[:, 1] <= y1)))
 
 
-def test_every_path_lies_within_its_axes_with_eight_laws(eight_runs):
+def test_every_path_lies_within_its_axes_with_eight_laws(eight_runs, eight_drawn):
     assert len(eight_runs) == 8
-    fig, path_axes = _drawn(eight_runs)
+    fig, path_axes = eight_drawn
     for ax, (name, result) in zip(path_axes, eight_runs.items()):
         (line,) = _path_lines(ax)
         xy = np.column_stack(line.get_data())
@@ -65,8 +72,8 @@ def test_a_path_far_from_the_wall_widens_every_panel(eight_runs):
             assert _inside(ax, np.column_stack(line.get_data()))
 
 
-def test_no_text_is_under_9_pt_at_the_saved_size(eight_runs):
-    fig, _ = _drawn(eight_runs)
+def test_no_text_is_under_9_pt_at_the_saved_size(eight_drawn):
+    fig, _ = eight_drawn
     texts = [t for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
     assert len(texts) > 100  # tick labels, titles, labels and the legend all counted
     small = sorted({(t.get_text(), t.get_fontsize()) for t in texts if t.get_fontsize() < 9.0})

@@ -99,6 +99,7 @@ def test_python_api_takes_a_reference(law):
     assert result.controller == "my_law.py:HalfBrake" and result.metrics["alpha_mean"] == 0.5
 
 
+@pytest.mark.slow
 def test_compare_sweep_and_suite_take_references(law, tmp_path, capsys):
     plot = tmp_path / "c.png"
     controllers = "none,my_law.py:HalfBrake"

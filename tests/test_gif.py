@@ -12,6 +12,7 @@ from passive_haptic.output.figures import scene
 from passive_haptic.sim.runner import run_scenario
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["plain_wall_50hz", "five_bar_plain_wall"])
 def test_a_short_run_writes_an_animated_gif(tmp_path, capsys, name):
     gif = tmp_path / "scene.gif"
@@ -25,6 +26,16 @@ def test_a_short_run_writes_an_animated_gif(tmp_path, capsys, name):
     assert first.shape == last.shape and not np.array_equal(first, last)  # the scene moves
     assert f"animation: {gif}" in capsys.readouterr().out
     assert sorted(p.name for p in tmp_path.iterdir()) == ["scene.gif"]  # no temporary left
+
+
+@pytest.mark.parametrize("name", ["plain_wall_50hz", "five_bar_pter_plain_wall"])
+def test_write_gif_writes_the_frames_it_reports(tmp_path, name):
+    result = run_scenario(overrides.load(name, ["duration_s=0.1"]))
+    gif = tmp_path / "s.gif"
+    frames = scene.write_gif(result, gif, max_frames=3, dpi=30)
+    with Image.open(gif) as im:
+        assert im.n_frames == frames == 3
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.gif"]
 
 
 def test_a_wrong_gif_name_fails_before_the_run(tmp_path, capsys):

@@ -15,6 +15,9 @@ from passive_haptic.cli import overrides
 from passive_haptic.output import trace
 from passive_haptic.sim.runner import run_scenario
 
+pytestmark = pytest.mark.slow  # four traced runs and the rerun CLI; the fast check that no NaN
+# sample is logged is tests/test_trace.py::test_scalar_series_equal_the_recorded_arrays
+
 RERUN = str(pathlib.Path(sys.executable).parent / "rerun")
 
 
