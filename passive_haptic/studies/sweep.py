@@ -363,8 +363,11 @@ def run_with_progress(tasks, workers: int, scheduler: str | None) -> tuple[list[
     """
     started = time.perf_counter()
     interrupted = False
+    bar = SweepProgress()
     try:
-        rows = run_sweep(tasks, workers=workers, scheduler=scheduler, progress=SweepProgress())
+        rows = run_sweep(tasks, workers=workers, scheduler=scheduler, progress=bar)
     except KeyboardInterrupt as err:
         rows, interrupted = getattr(err, "rows", []), True
+    finally:
+        bar.close()  # an interrupted bar ends its line before the summary
     return rows, interrupted, time.perf_counter() - started
