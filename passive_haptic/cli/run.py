@@ -1,14 +1,16 @@
-"""`passive-haptic run SCENARIO [--controller KIND] [--json FILE] [--rrd FILE]`."""
+"""`passive-haptic run SCENARIO [--controller KIND] [--json FILE] [--rrd FILE] [--gif FILE]`."""
 
 from __future__ import annotations
 
 import sys
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING
 
 from passive_haptic.cli import overrides
+from passive_haptic.control.controllers import registry
 from passive_haptic.analysis import run_warnings
 from passive_haptic.analysis.run_warnings import jam_warning  # noqa: F401
 from passive_haptic.output.files import atomic_path, check_target, write_json
+from passive_haptic.output.progress import RunProgress, is_terminal
 from passive_haptic.output.provenance import provenance
 from passive_haptic.output.signals import check_signals_target, write_signals
 from passive_haptic.sim.runner import run_scenario
@@ -26,7 +28,12 @@ def add_parser(sub) -> None:
         epilog="What each metric means, of which signal and time window: docs/metrics.md",
     )
     p.add_argument("scenario", help="scenario TOML file, or a shipped scenario's name (passive-haptic list)")
-    p.add_argument("--controller", metavar="KIND", help="override [controller] kind")
+    p.add_argument(
+        "--controller",
+        metavar="KIND",
+        help="override [controller] kind: a controller's name, or the class of a law you "
+        "wrote as path/to/file.py:ClassName or module:ClassName (no packaging needed)",
+    )
     p.add_argument(
         "--json",
         metavar="FILE",
@@ -51,6 +58,12 @@ def add_parser(sub) -> None:
         "column names, the provenance as leading `# key: value` lines (Parquet: file "
         "metadata; it needs pyarrow)",
     )
+    p.add_argument(
+        "--gif",
+        metavar="FILE.gif",
+        help="write an animation of the 2-D scene (the device's links, the handle path, the "
+        "wall, the force arrows) for slides, 25 frames per simulated second",
+    )
     overrides.add_set_argument(p)
     p.add_argument(
         "--progress",
@@ -62,6 +75,8 @@ def add_parser(sub) -> None:
 
 
 def main(args) -> int:
+    if args.controller and registry.is_reference(args.controller):
+        registry.require(args.controller)  # before the scenario: a law's own keys then validate
     scenario = overrides.load(args.scenario, args.set)
     if args.json:
         check_target(args.json)  # a bad output name fails before the run, exit 2
@@ -69,6 +84,8 @@ def main(args) -> int:
         check_target(args.rrd)
     if args.signals:
         check_signals_target(args.signals)
+    if getattr(args, "gif", None):
+        check_target(args.gif, suffix=".gif", option="--gif")
     reach = run_warnings.reach_warning(scenario)
     if reach:
         print(f"passive-haptic: warning: {reach}", file=sys.stderr)
@@ -79,8 +96,8 @@ def main(args) -> int:
         else:
             result = run_scenario(scenario, controller=args.controller, progress=progress)
     finally:
-        if progress is not None and sys.stderr.isatty():
-            print(file=sys.stderr)
+        if progress is not None:
+            progress.close()
     metrics = dict(result.metrics)
     metrics = {"scenario": scenario.name, "controller": result.controller} | metrics
     print(
@@ -99,6 +116,11 @@ def main(args) -> int:
         write_json(args.json, metrics | {"provenance": origin})
     if args.signals:
         write_signals(args.signals, result.recording, origin)
+    if getattr(args, "gif", None) and result.recording.n:
+        from passive_haptic.output.figures.scene import write_gif  # matplotlib only when asked
+
+        frames = write_gif(result, args.gif)
+        print(f"animation: {args.gif} ({frames} frames)")
     if not result.completed:
         print("interrupted: metrics cover the part that ran", file=sys.stderr)
         return 130
@@ -108,18 +130,13 @@ def main(args) -> int:
 PROGRESS_MIN_DURATION_S = 10.0
 
 
-def _progress(scenario: Scenario, always: bool = False) -> Callable[[float], None] | None:
-    """A live percentage on stderr for long runs on a terminal, or for any run with `always`
-    (`--progress`; a line per update when stderr is not a terminal). None otherwise."""
-    tty = sys.stderr.isatty()
-    if not always and (scenario.duration_s < PROGRESS_MIN_DURATION_S or not tty):
+def _progress(scenario: Scenario, always: bool = False) -> RunProgress | None:
+    """A tqdm bar of the simulated share on stderr for long runs on a terminal, or for any run
+    with `always` (`--progress`; a line per update when stderr is not a terminal). None
+    otherwise."""
+    if not always and (scenario.duration_s < PROGRESS_MIN_DURATION_S or not is_terminal(sys.stderr)):
         return None
-
-    def show(fraction: float) -> None:
-        text = f"  {scenario.name}: {fraction:4.0%} of {scenario.duration_s:g} s simulated"
-        print("\r" + text if tty else text, end="" if tty else "\n", file=sys.stderr, flush=True)
-
-    return show
+    return RunProgress(scenario.name, scenario.duration_s)
 
 
 def _run_traced(scenario, args, progress=None):
