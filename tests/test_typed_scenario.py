@@ -131,7 +131,7 @@ def test_the_controller_section_carries_the_registered_controllers_keys():
     s = ph.load_scenario("plain_wall_50hz")
     c = s.controller
     assert isinstance(c, ControllerSection) and type(c) is not ControllerSection
-    extra = {k.name: k for name in registry.names() for k in getattr(registry.get(name), "PARAMETERS", ())}
+    extra = {k.name: k for name in registry.BUILTIN for k in getattr(registry.get(name), "PARAMETERS", ())}
     for name, k in extra.items():
         if name not in {f.name for f in dataclasses.fields(ControllerSection)}:
             assert getattr(c, name) == k.default, name

@@ -99,15 +99,15 @@ def get(name: str) -> type[Controller]:
 
 
 def resolve(name: str) -> type[Controller]:
-    """The controller class for `name`: a registered name (`get`), or a `path/to/file.py:Class`
-    or `module:Class` reference, loaded once per process and then known to `get` by the
-    reference as written (not listed by `names()`).
+    """The controller class for `name`: a registered name (`get`; a registered name wins, even
+    one with a colon), or a `path/to/file.py:Class` or `module:Class` reference, loaded once per
+    process and then known to `get` by the reference as written (not listed by `names()`).
 
     Raises:
       KeyError: an unknown registered name.
       ScenarioError: a reference that does not resolve (`reference.load`).
     """
-    if is_reference(name):
+    if is_reference(name) and name not in names():
         if name not in _referenced:
             _referenced[name] = reference.load(name)
         return _referenced[name]
