@@ -1,4 +1,4 @@
-"""What `control/fme_m.py` displays, measured in the 1 kHz loop (the README and docs/devices.md
+"""What `control/force_approximation.py` displays, measured in the 1 kHz loop (the README and docs/devices.md
 describe it from this): per run, over the ticks with a desired force,
 
 - region II: the displayed force is the boundary ray a next to Fd scaled to Fc = a |Fd|²/(a·Fd),
@@ -12,7 +12,7 @@ describe it from this): per run, over the ticks with a desired force,
 
     PYTHONPATH=$PWD python benchmarks/fme_m_check.py [--controller none,direct] [--seed 0]
 
-It wraps `fme_m.constrain_m` (the loop looks it up at the start of each run) and reads the
+It wraps `force_approximation.constrain` (the loop looks it up at the start of each run) and reads the
 signed rays it leaves in its scratch lists; nothing in the package changes.
 """
 
@@ -24,7 +24,7 @@ import numpy as np
 
 import passive_haptic as ph
 from passive_haptic import resources
-from passive_haptic.control import fme_m
+from passive_haptic.control import force_approximation
 
 SCENES = [
     name
@@ -42,34 +42,34 @@ def measure(name: str, controller: str, seed: int) -> dict:
     limit = scenario.device.brake_max_torque_N_m
     factors: list[float] = []
     counts = {"ticks": 0, "I": 0, "I_over_limit": 0, "II": 0, "active": 0, "active_with_nearest": 0}
-    original = fme_m.constrain_m
+    original = force_approximation.constrain
 
     def wrapped(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay, enabled=None):
         region, fcx, fcy = original(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay, enabled)
         if fdx != 0.0 or fdy != 0.0:
             counts["ticks"] += 1
-            if region == fme_m.REGION_I:
+            if region == force_approximation.REGION_I:
                 counts["I"] += 1
                 counts["I_over_limit"] += any(abs(t) > limit for t in tau_out)
-            elif region == fme_m.REGION_II:
+            elif region == force_approximation.REGION_II:
                 counts["II"] += 1
                 f2 = fdx * fdx + fdy * fdy
                 c2 = fcx * fcx + fcy * fcy
                 along = fcx * fdx + fcy * fdy
                 cos2 = along * along / (f2 * c2)
                 factors.append(1.0 / cos2)
-            elif region == fme_m.REGION_ACTIVE:
+            elif region == force_approximation.REGION_ACTIVE:
                 counts["active"] += 1
                 counts["active_with_nearest"] += any(
                     (ax[i] != 0.0 or ay[i] != 0.0) and ax[i] * fdx + ay[i] * fdy > 0.0 for i in range(len(ax))
                 )
         return region, fcx, fcy
 
-    fme_m.constrain_m = wrapped
+    force_approximation.constrain = wrapped
     try:
         ph.run_scenario(scenario, controller=controller)
     finally:
-        fme_m.constrain_m = original
+        force_approximation.constrain = original
     f = np.asarray(factors)
     return {
         **counts,
@@ -80,7 +80,7 @@ def measure(name: str, controller: str, seed: int) -> dict:
 
 
 def random_inputs(C, samples: int = 20000, seed: int = 0) -> dict:
-    """`fme_m.approximate` on random poses (J), shaft rates, hand forces and desired forces:
+    """`force_approximation.approximate` on random poses (J), shaft rates, hand forces and desired forces:
     how many "active" results (Fc = 0) had an allowed ray with a·Fd > 0 (a non-zero nearest
     force), and the region-II factor 1/cos²γ."""
     rng = np.random.default_rng(seed)
@@ -92,12 +92,14 @@ def random_inputs(C, samples: int = 20000, seed: int = 0) -> dict:
         if abs(np.linalg.det(J)) < 1e-3:
             continue
         fd = rng.normal(size=2)
-        region, fc, _, signs = fme_m.approximate(fd, J, C, rng.normal(size=len(C)), rng.normal(size=2), 0.05)
-        if region == fme_m.REGION_ACTIVE:
+        region, fc, _, signs = force_approximation.approximate(
+            fd, J, C, rng.normal(size=len(C)), rng.normal(size=2), 0.05
+        )
+        if region == force_approximation.REGION_ACTIVE:
             active += 1
-            rays = fme_m.reference_forces(J, C) * signs[:, None]
+            rays = force_approximation.reference_forces(J, C) * signs[:, None]
             nearest += any(np.any(r) and r @ fd > 0.0 for r in rays)
-        elif region == fme_m.REGION_II:
+        elif region == force_approximation.REGION_II:
             cos = fc @ fd / (np.linalg.norm(fc) * np.linalg.norm(fd))
             factors.append(1.0 / cos**2)
     f = np.asarray(factors)

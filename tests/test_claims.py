@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from passive_haptic.control import fme
+from passive_haptic.control import force_approximation
 from passive_haptic.studies import reproduction as rp
 from passive_haptic.studies.reproduction import claims as claims_pkg
 
@@ -184,20 +184,24 @@ def test_claim1_fig3_region_i_exact_and_region_ii_along_one_reference():
     seen = set()
     for a in np.linspace(0, 2 * np.pi, 360, endpoint=False):
         Fd = np.array([np.cos(a), np.sin(a)])
-        region, Fc, _ = fme.approximate(Fd, G, rate, np.zeros(2), 1e-9)
+        region, Fc, _ = force_approximation.approximate_two(Fd, G, rate, np.zeros(2), 1e-9)
         seen.add(region)
         tau_d, tau_c = G.T @ Fd, G.T @ Fc
         assert Fc @ v <= 1e-12  # every displayed force is passive, whatever Fd·v is
-        if region == fme.REGION_I:  # both brakes can make Fd passively: shown exactly
+        if region == force_approximation.REGION_I:  # both brakes can make Fd passively: shown exactly
             assert np.all(tau_d * rate < 0) and np.allclose(Fc, Fd)
-        elif region == fme.REGION_II:  # one brake alone, opposing its shaft, toward Fd
+        elif region == force_approximation.REGION_II:  # one brake alone, opposing its shaft, toward Fd
             assert not np.all(tau_d * rate < 0)
             engaged = np.flatnonzero(np.abs(tau_c) > 1e-9 * np.abs(tau_c).max())
             assert len(engaged) == 1 and tau_c[engaged[0]] * rate[engaged[0]] < 0
             assert Fc @ Fd > 0  # the nearer of that brake's two reference forces
         else:
             assert np.allclose(Fc, 0.0)
-    assert seen == {fme.REGION_I, fme.REGION_II, fme.REGION_ACTIVE}
+    assert seen == {
+        force_approximation.REGION_I,
+        force_approximation.REGION_II,
+        force_approximation.REGION_ACTIVE,
+    }
 
 
 def test_claim2_tdpc_retards_pullout_more_than_none_and_direct(ctx):

@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
-from passive_haptic.control import fme
+from passive_haptic.control import force_approximation
 from passive_haptic import cli
 from passive_haptic.environments import hand
 from passive_haptic.output import files as output
@@ -439,5 +439,8 @@ def test_an_encoder_reading_at_a_singular_pose_releases_the_brakes():
     result = ph.run_scenario(scenario, controller="direct")
     assert result.completed
     k = int(round(7.206 / scenario.control_period_s))
-    assert result.recording["region"][k] in (fme.REGION_NONE, fme.REGION_ACTIVE)
+    assert result.recording["region"][k] in (
+        force_approximation.REGION_NONE,
+        force_approximation.REGION_ACTIVE,
+    )
     assert np.all(result.recording["control_force_N"][k] == 0.0)

@@ -10,7 +10,7 @@ import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from passive_haptic.output.figures import fme as fme_plot
+from passive_haptic.output.figures import paper_force_ellipses as fme_plot
 from passive_haptic.output.figures import labels
 
 CASES = [
@@ -53,12 +53,12 @@ def test_each_label_is_nearer_its_own_arrow_tip_than_any_other_tip():
     fig, samples = fme_plot.figure(case, (0.05, 0.02))
     ax = fig.axes[1]
     FigureCanvasAgg(fig).draw()
-    from passive_haptic.control import fme
+    from passive_haptic.control import force_approximation
 
-    tips = dict(fme.reference_forces(case.G))
+    tips = dict(force_approximation.reference_forces_two(case.G))
     for s in samples:
         tips[s.label] = s.desired_N
-        if s.region == fme.REGION_II:
+        if s.region == force_approximation.REGION_II:
             tips["Fc" + s.label[2:]] = s.control_N
     to_px = ax.transData.transform
     for t in (t for t in ax.texts if t.get_gid() == labels.GID):

@@ -13,7 +13,8 @@ def cross2(a, b):
 
 
 import passive_haptic as ph
-from passive_haptic.control import fme
+from passive_haptic.control import force_approximation
+from passive_haptic.device import arm_2r
 from passive_haptic.device.model import DeviceGeometry, build_physics
 from tests.conftest import ROOT, minimal_document
 
@@ -33,13 +34,13 @@ def _set(physics, q):
 def test_jacobian_matches_finite_differences_and_mujoco(physics, q):
     geo = DeviceGeometry.from_model(physics.model.ptr)
     q = np.array(q)
-    J = fme.jacobian(q, geo.link1_m, geo.link2_m)
+    J = arm_2r.jacobian(q, geo.link1_m, geo.link2_m)
     eps = 1e-6
     fd = np.column_stack(
         [
             (
-                fme.forward(q + eps * e, geo.base_m, geo.link1_m, geo.link2_m)
-                - fme.forward(q - eps * e, geo.base_m, geo.link1_m, geo.link2_m)
+                arm_2r.forward(q + eps * e, geo.base_m, geo.link1_m, geo.link2_m)
+                - arm_2r.forward(q - eps * e, geo.base_m, geo.link1_m, geo.link2_m)
             )
             / (2 * eps)
             for e in np.eye(2)
@@ -51,7 +52,7 @@ def test_jacobian_matches_finite_differences_and_mujoco(physics, q):
     mujoco.mj_jacSite(physics.model.ptr, physics.data.ptr, jacp, None, physics.model.ptr.site("handle").id)
     np.testing.assert_allclose(J, jacp[:2], atol=1e-12)
     np.testing.assert_allclose(
-        fme.forward(q, geo.base_m, geo.link1_m, geo.link2_m), physics.handle_position(), atol=1e-12
+        arm_2r.forward(q, geo.base_m, geo.link1_m, geo.link2_m), physics.handle_position(), atol=1e-12
     )
 
 
@@ -93,7 +94,9 @@ def test_single_brake_forces_lie_along_the_other_link(physics, q):
         F = np.linalg.solve(J.T, tau_joint)
         cross = F[0] * along[1] - F[1] * along[0]
         assert abs(cross) < 1e-9 * np.linalg.norm(F) * np.linalg.norm(along)
-    R = fme.reference_forces(fme.force_map(np.array(q), geo.link1_m, geo.link2_m, geo.coupling))
+    R = force_approximation.reference_forces_two(
+        force_approximation.force_map(np.array(q), geo.link1_m, geo.link2_m, geo.coupling)
+    )
     assert abs(cross2(R["R2+"], link1)) < 1e-9 * np.linalg.norm(R["R2+"]) * np.linalg.norm(link1)
     assert abs(cross2(R["R1+"], link2)) < 1e-9 * np.linalg.norm(R["R1+"]) * np.linalg.norm(link2)
 
@@ -105,9 +108,11 @@ def test_calibrated_geometry_gives_the_papers_approximation_angles():
     Fd = np.array([0.0, -1.0])
 
     def gamma(x):
-        q = fme.inverse((x, 0.225), geo.base_m, geo.link1_m, geo.link2_m, elbow_sign=-1.0)
-        R = fme.reference_forces(fme.force_map(q, geo.link1_m, geo.link2_m, geo.coupling))["R2-"]
-        return float(fme.approximation_angle_deg(Fd, R)), q
+        q = arm_2r.inverse((x, 0.225), geo.base_m, geo.link1_m, geo.link2_m, elbow_sign=-1.0)
+        R = force_approximation.reference_forces_two(
+            force_approximation.force_map(q, geo.link1_m, geo.link2_m, geo.coupling)
+        )["R2-"]
+        return float(force_approximation.approximation_angle_deg(Fd, R)), q
 
     g06, _ = gamma(0.06)
     g17, _ = gamma(0.17)

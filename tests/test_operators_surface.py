@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from passive_haptic.control import fme
+from passive_haptic.device import arm_2r
 
 from passive_haptic.environments import operators
 from passive_haptic.environments import surface_operators as O
@@ -188,9 +188,9 @@ def test_path_leaves_workspace_finds_the_first_time():
     # |r − base| = l1 + l2 at x = −0.112 + sqrt(0.39² − 0.225²).
     expect = (-0.112 + math.sqrt(0.39**2 - 0.225**2) - 0.055) / 0.04
     assert t_out == pytest.approx(expect, abs=1e-5)
-    with pytest.raises(ValueError):  # agrees with fme.inverse just past it
-        fme.inverse(slide(t_out + 1e-4), BASE, L1, L2)
-    fme.inverse(slide(t_out - 1e-4), BASE, L1, L2)
+    with pytest.raises(ValueError):  # agrees with arm_2r.inverse just past it
+        arm_2r.inverse(slide(t_out + 1e-4), BASE, L1, L2)
+    arm_2r.inverse(slide(t_out - 1e-4), BASE, L1, L2)
     assert t_out == pytest.approx(3.789, abs=1e-3)  # a 4 s slide at 0.04 m/s runs out of reach
     assert O.path_leaves_workspace(slide, 3.7, BASE, L1, L2) is None
     message = O.workspace_message(slide, t_out, BASE, L1, L2)
@@ -252,7 +252,7 @@ def test_suite_geometry_in_reach_and_link1_never_vertical(path):
     if hasattr(o, "surface_frame"):
         pts += [o.surface_frame(t)[:2] for t in ts]
     for p in pts:
-        q1, q2 = fme.inverse(p, BASE, L1, L2)
+        q1, q2 = arm_2r.inverse(p, BASE, L1, L2)
         assert math.degrees(q1) < 89.0 and q2 < 0.0, (p, math.degrees(q1))
 
 

@@ -8,9 +8,10 @@ import pytest
 
 from passive_haptic import cli
 
-from passive_haptic.control import fme
+from passive_haptic.control import force_approximation
+from passive_haptic.device import arm_2r
 
-from passive_haptic.output.figures import fme as fme_plot
+from passive_haptic.output.figures import paper_force_ellipses as fme_plot
 
 from passive_haptic.output.figures import compare as plots
 
@@ -199,7 +200,7 @@ def test_fme_fig2_labels_the_four_reference_forces():
     assert {"R1+", "R1-", "R2+", "R2-"} <= texts and samples == []
     # The drawn arrows end at the reference forces fme computes.
     tips = [tuple(np.round(a.xy, 12)) for a in fig.axes[1].texts if hasattr(a, "xy")]
-    for r in fme.reference_forces(case.G).values():
+    for r in force_approximation.reference_forces_two(case.G).values():
         assert tuple(np.round(r, 12)) in tips
 
 
@@ -207,16 +208,24 @@ def test_fme_fig3_labels_the_samples_with_the_regions_fme_computes(tmp_path, cap
     velocity = (0.0, -0.05)  # the paper: the handle moving -y
     case = fme_plot.make_case(45, 90, "identity")
     fig, samples = fme_plot.figure(case, velocity)
-    rates = np.linalg.solve(fme.jacobian(np.radians([45, 90]), 0.2, 0.2), velocity)
+    rates = np.linalg.solve(arm_2r.jacobian(np.radians([45, 90]), 0.2, 0.2), velocity)
     drawn = " ".join(t.get_text() for t in fig.axes[1].texts)
     for s in samples:
-        region, Fc, _ = fme.approximate(s.desired_N, case.G, rates, -s.desired_N, 0.0)
+        region, Fc, _ = force_approximation.approximate_two(s.desired_N, case.G, rates, -s.desired_N, 0.0)
         assert s.region == region
         np.testing.assert_allclose(s.control_N, Fc)
-        words = {fme.REGION_I: "region I", fme.REGION_II: "region II", fme.REGION_ACTIVE: "active"}[region]
+        words = {
+            force_approximation.REGION_I: "region I",
+            force_approximation.REGION_II: "region II",
+            force_approximation.REGION_ACTIVE: "active",
+        }[region]
         assert f"{s.label} → {words}" in drawn
     # The paper's reading of Fig. 3: Fd1 region I, Fd2 region II, Fd3 active; FME 2 available.
-    assert [s.region for s in samples] == [fme.REGION_I, fme.REGION_II, fme.REGION_ACTIVE]
+    assert [s.region for s in samples] == [
+        force_approximation.REGION_I,
+        force_approximation.REGION_II,
+        force_approximation.REGION_ACTIVE,
+    ]
     assert fme_plot.available_quadrant(rates) == 1
     out = tmp_path / "fig3.png"
     assert (
@@ -247,7 +256,7 @@ def test_fme_tendon_coupling_uses_the_model_geometry(tmp_path):
     assert (case.link1_m, case.link2_m) == (0.23, 0.16)
     np.testing.assert_array_equal(case.coupling, [[4.0, 0.0], [4.0, 4.0]])
     # Brake 2 alone (τB = (0, 1)) pushes along link 1 (SPEC §2).
-    r2 = fme.reference_forces(case.G)["R2+"]
+    r2 = force_approximation.reference_forces_two(case.G)["R2+"]
     link1 = np.array([np.cos(case.q_rad[0]), np.sin(case.q_rad[0])])
     assert abs(r2[0] * link1[1] - r2[1] * link1[0]) < 1e-9 * np.linalg.norm(r2)
     out = tmp_path / "t.png"

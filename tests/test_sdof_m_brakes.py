@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
-from passive_haptic.control import fme, fme_m
+from passive_haptic.control import force_approximation
 from passive_haptic.control.controllers import Controller, ControlState, registry
 from passive_haptic.control.controllers.sdof import (
     SDOF,
@@ -47,12 +47,12 @@ def _params():
 
 def _fast(Fd, J, C, w, Fh, enabled):
     """constrain_m over an enabled subset, as sim/core.py calls it."""
-    R = fme_m.reference_forces(J, C)
-    share = fme_m.subset_share_matrix(C, enabled).tolist()
+    R = force_approximation.reference_forces(J, C)
+    share = force_approximation.subset_share_matrix(C, enabled).tolist()
     tq = np.asarray(J, float).T @ np.asarray(Fh, float)
     m = len(C)
     tau, ax, ay = [0.0] * m, [0.0] * m, [0.0] * m
-    region, fx, fy = fme_m.constrain_m(
+    region, fx, fy = force_approximation.constrain(
         float(Fd[0]),
         float(Fd[1]),
         list(R[:, 0]),
@@ -99,7 +99,7 @@ def test_lock_choice_minimises_the_line_alignment_on_random_poses():
         align = [abs(d @ (s.nd_x, s.nd_y)) / np.linalg.norm(d) for d in lines]
         assert align[i] == pytest.approx(min(align), abs=1e-12)
         assert np.allclose(lock_line_alignments(s), align, atol=1e-12)
-        R = fme_m.reference_forces(J, PTER_C)
+        R = force_approximation.reference_forces(J, PTER_C)
         cos = [abs(r @ (s.nd_x, s.nd_y)) / np.linalg.norm(r) for r in R]
         assert j != i and cos[j] == pytest.approx(max(c for k, c in enumerate(cos) if k != i))
 
@@ -156,14 +156,14 @@ def test_fme_over_an_enabled_subset_gives_disabled_brakes_exactly_zero(seed):
     enabled = [True, True, True, True]
     while all(enabled) or not any(enabled):
         enabled = list(rng.random(4) < 0.5)
-    region, fc, tau, _ = fme_m.approximate(Fd, J, PTER_C, w, Fh, THRESHOLD, enabled)
+    region, fc, tau, _ = force_approximation.approximate(Fd, J, PTER_C, w, Fh, THRESHOLD, enabled)
     fast = _fast(Fd, J, PTER_C, w, Fh, enabled)
     assert fast[0] == region
     np.testing.assert_allclose(fast[1], fc, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(fast[2], tau, rtol=1e-9, atol=1e-12)
     off = ~np.asarray(enabled)
     assert np.all(tau[off] == 0.0) and np.all(fast[2][off] == 0.0)
-    if region != fme.REGION_ACTIVE:
+    if region != force_approximation.REGION_ACTIVE:
         assert np.any(tau[~off] != 0.0)
 
 
@@ -177,9 +177,9 @@ def test_two_enabled_brakes_are_the_two_brake_fme_of_their_columns(pair):
         Fd, Fh = rng.normal(size=2), rng.normal(size=2)
         w = 0.3 * rng.normal(size=4)
         w[list(pair)] = PTER_C[list(pair)] @ (0.1 * rng.normal(size=2))
-        region, fc, tau, _ = fme_m.approximate(Fd, J, PTER_C, w, Fh, THRESHOLD, enabled)
+        region, fc, tau, _ = force_approximation.approximate(Fd, J, PTER_C, w, Fh, THRESHOLD, enabled)
         Gij = J @ np.linalg.inv(Cij)
-        r2, fc2, _ = fme.approximate(Fd, Gij, w[list(pair)], Fh, THRESHOLD)
+        r2, fc2, _ = force_approximation.approximate_two(Fd, Gij, w[list(pair)], Fh, THRESHOLD)
         np.testing.assert_allclose(fc, fc2, rtol=1e-9, atol=1e-12)
         np.testing.assert_allclose(tau[list(pair)], Gij.T @ fc2, rtol=1e-9, atol=1e-9)
         assert region == r2

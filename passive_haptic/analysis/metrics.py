@@ -12,7 +12,7 @@ import numpy as np
 
 from passive_haptic.analysis import masks
 from passive_haptic.analysis.masks import SETTLE_S, STUCK_TORQUE_N_M  # noqa: F401 (re-exported)
-from passive_haptic.control import fme
+from passive_haptic.control import force_approximation
 from passive_haptic.environments import walls
 
 # Re-exported: the metric names live in the schema (one source), readers import them from here.
@@ -96,7 +96,7 @@ def compute(rec, scenario) -> dict:
     fd, fc = rec["controller_desired_force_N"], rec["control_force_N"]
     both = contact & np.any(fd != 0.0, axis=1) & np.any(fc != 0.0, axis=1)
     if both.any():
-        gamma = fme.approximation_angle_deg(fd[both], fc[both])
+        gamma = force_approximation.approximation_angle_deg(fd[both], fc[both])
         out["approx_angle_deg_min"] = float(gamma.min())
         out["approx_angle_deg_max"] = float(gamma.max())
     else:

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from passive_haptic.analysis import masks
-from passive_haptic.control import fme
+from passive_haptic.device import arm_2r
 from passive_haptic.device.model import DeviceGeometry, build_physics
 
 
@@ -39,8 +39,8 @@ def ideal_slide(scenario, depth_m: float = 0.0005, path_m: float = 0.115, sample
     rates = np.empty((samples, 2))
     for i, si in enumerate(s):
         x = surface + si * t
-        q = fme.inverse(x, geometry.base_m, geometry.link1_m, geometry.link2_m, elbow_sign=-1.0)
-        J = fme.jacobian(q, geometry.link1_m, geometry.link2_m)
+        q = arm_2r.inverse(x, geometry.base_m, geometry.link1_m, geometry.link2_m, elbow_sign=-1.0)
+        J = arm_2r.jacobian(q, geometry.link1_m, geometry.link2_m)
         rates[i] = C @ np.linalg.solve(J, op.speed_m_per_s * t)
     return {"s_m": s, "shaft_rate_rad_per_s": rates}
 

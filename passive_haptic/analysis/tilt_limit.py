@@ -53,7 +53,8 @@ import math
 import numpy as np
 
 from passive_haptic.analysis.slide_geometry import ideal_slide
-from passive_haptic.control import fme
+from passive_haptic.control import force_approximation
+from passive_haptic.device import arm_2r
 from passive_haptic.device.model import DeviceGeometry, build_physics
 
 STUCK_BUDGET = 0.2  # issue 10 §3: brake 2 stuck less than 20 % of contact
@@ -82,8 +83,8 @@ def reverse_zone(scenario, depth_m: float = 0.0005, path_m: float = 0.115, sampl
     c1, v_min = [], []
     for i in range(k0):
         x = surface + s[i] * t
-        q = fme.inverse(x, geometry.base_m, geometry.link1_m, geometry.link2_m, elbow_sign=-1.0)
-        G = fme.force_map(q, geometry.link1_m, geometry.link2_m, geometry.coupling)
+        q = arm_2r.inverse(x, geometry.base_m, geometry.link1_m, geometry.link2_m, elbow_sign=-1.0)
+        G = force_approximation.force_map(q, geometry.link1_m, geometry.link2_m, geometry.coupling)
         R = np.linalg.inv(G).T
         a1 = -np.sign(rates[i, 0]) * R[:, 0]
         c1.append(float(a1 @ n / np.linalg.norm(a1)))

@@ -1,6 +1,6 @@
 """The `passive-haptic` command line.
 
-Each subcommand lives in `passive_haptic/cli/<name>.py` with `add_parser(subparsers)` and
+Each subcommand lives in `passive_haptic/cli/<name>.py` (or the module `MODULES` names) with `add_parser(subparsers)` and
 `main(args) -> int`. Exit codes (SPEC §7): 0 success, 2 bad input (a message naming the problem,
 no traceback), 1 a failed run or failed check, 130 interrupted (after writing what it has).
 """
@@ -14,6 +14,7 @@ import sys
 from passive_haptic.errors import ScenarioError, SimulationError
 
 COMMANDS = ("run", "check", "sweep", "compare", "fme", "reproduce", "list", "suite", "schema")
+MODULES = {"fme": "force_ellipses"}  # command → module, where the module has a longer name
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -30,7 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS:
-        module = importlib.import_module(f"passive_haptic.cli.{name}")
+        module = importlib.import_module(f"passive_haptic.cli.{MODULES.get(name, name)}")
         module.add_parser(sub)
     return parser
 

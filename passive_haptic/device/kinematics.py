@@ -28,6 +28,7 @@ import mujoco
 import numpy as np
 
 from passive_haptic.device import five_bar as five_bar_mod
+from passive_haptic.device.arm_2r import DeviceGeometry
 
 ARM, FIVE_BAR, SERIAL = "coupled_tendon_arm", "five_bar", "serial"
 BASE_JOINTS = ("j1", "j2")
@@ -171,8 +172,6 @@ def _serial(model, C, qadr, dadr) -> Kinematics:
 
 
 def _arm(model, C, qadr, dadr) -> Kinematics:
-    from passive_haptic.device.model import DeviceGeometry
-
     g = DeviceGeometry.from_model(model)
     bx, by = g.base_m
     l1, l2 = g.link1_m, g.link2_m
@@ -202,7 +201,7 @@ def _arm(model, C, qadr, dadr) -> Kinematics:
         error = reach_error(p)
         if error:
             raise ValueError(error)
-        # elbow θ2 < 0 (the paper's case), as `passive_haptic.control.fme.inverse`
+        # elbow θ2 < 0 (the paper's case), as `passive_haptic.device.arm_2r.inverse`
         dx, dy = p[0] - bx, p[1] - by
         q2 = -math.acos((dx * dx + dy * dy - l1 * l1 - l2 * l2) / (2 * l1 * l2))
         q1 = math.atan2(dy, dx) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))

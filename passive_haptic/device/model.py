@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import collections
 import pathlib
-import dataclasses
 import os
 
 os.environ.setdefault("MUJOCO_GL", "disabled")  # nothing renders; keeps dm_control quiet
@@ -19,8 +18,8 @@ from dm_control import mjcf
 
 from passive_haptic.errors import ScenarioError
 
-JOINTS = ("j1", "j2")
-BRAKES = ("brake1", "brake2")
+from passive_haptic.device import kinematics
+from passive_haptic.device.arm_2r import BRAKES, JOINTS, DeviceGeometry  # noqa: F401 (re-exported)
 
 
 class Physics(mjcf.Physics):
@@ -146,7 +145,6 @@ def model_values(model: mujoco.MjModel) -> dict:
     chain 1's bodies, reduction ratios C[0, 0] and C[1, 1]. The five-bar's geometry keys cannot
     be set from a scenario (its tree edits are the arm's): the model file is its source.
     """
-    from passive_haptic.device import kinematics
 
     try:
         kind = kinematics.device_kind(model)
@@ -184,7 +182,6 @@ def _serial_values(model: mujoco.MjModel) -> dict:
     mujoco.mj_kinematics(model, data)
     a1, a2 = data.xanchor[model.joint("j1").id][:2], data.xanchor[model.joint("j2").id][:2]
     handle = data.site_xpos[model.site("handle").id][:2]
-    from passive_haptic.device import kinematics
 
     C = kinematics.brake_coupling(model)
     bodies = [int(model.jnt_bodyid[model.joint(j).id]) for j in ("j1", "j2")]
@@ -235,7 +232,6 @@ def compiled_kinematics(scenario):
     Raises:
       ValueError: the model is no device the runners know (docs/devices.md).
     """
-    from passive_haptic.device import kinematics
 
     return kinematics.for_model(compiled_model(scenario))
 
@@ -322,39 +318,3 @@ def _compiled(path: pathlib.Path, edits: dict, source: str) -> Physics:
     else:
         _COMPILED.move_to_end(key)
     return template
-
-
-@dataclasses.dataclass(frozen=True)
-class DeviceGeometry:
-    """What the controller-side math needs to know about the device, read from the model.
-
-    Attributes:
-      base_m: joint 1 position (x, y).
-      link1_m, link2_m: link lengths (joint 1 to joint 2, joint 2 to handle site).
-      coupling: C, 2x2, θB = C q (rows: brakes; columns: joints).
-    """
-
-    base_m: tuple[float, float]
-    link1_m: float
-    link2_m: float
-    coupling: np.ndarray
-
-    @classmethod
-    def from_model(cls, model: mujoco.MjModel) -> "DeviceGeometry":
-        base = model.body("base").pos
-        link2 = model.body("link2").pos
-        handle_body = model.body("handle")
-        handle = handle_body.pos + model.site("handle").pos
-        coupling = np.zeros((2, 2))
-        joint_col = {model.joint(name).id: col for col, name in enumerate(JOINTS)}
-        for row, name in enumerate(BRAKES):
-            tid = model.tendon(name).id
-            adr, num = int(model.tendon_adr[tid]), int(model.tendon_num[tid])
-            for w in range(adr, adr + num):
-                coupling[row, joint_col[int(model.wrap_objid[w])]] += model.wrap_prm[w]
-        return cls(
-            base_m=(float(base[0]), float(base[1])),
-            link1_m=float(np.hypot(link2[0], link2[1])),
-            link2_m=float(np.hypot(handle[0], handle[1])),
-            coupling=coupling,
-        )

@@ -298,7 +298,7 @@ def path_leaves_workspace(
     """First time [s] in [0, duration_s] at which the reference leaves the arm's reach.
 
     The reach is the annulus r_min + margin ≤ |r − base| ≤ r_max − margin about the base, with
-    (r_min, r_max) = (|l1 − l2|, l1 + l2): with margin 0 exactly where `fme.inverse` finds joint
+    (r_min, r_max) = (|l1 − l2|, l1 + l2): with margin 0 exactly where `arm_2r.inverse` finds joint
     angles. The path is sampled every `step_s` (and at `duration_s`); the first sample out of
     reach is refined by bisection to `tolerance_s`. A path that leaves and re-enters between
     two samples is missed: choose `step_s` below (feature size / speed).

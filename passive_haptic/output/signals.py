@@ -3,7 +3,7 @@
 One row per control tick, one column per scalar signal, the unit in the column's name: a vector
 signal `handle_pos_m` becomes `handle_pos_x_m`, `handle_pos_y_m`; per-joint signals take
 `joint1`, `joint2` and per-brake signals `brake1`, `brake2` (`brake_torque_brake1_N_m`).
-`alpha` and `region` (the `control.fme.REGION_*` code) are dimensionless. CSV values are written
+`alpha` and `region` (the `control.force_approximation.REGION_*` code) are dimensionless. CSV values are written
 with 17 significant digits (they read back to the same float64); Parquet needs `pyarrow`
 (not a dependency: without it, a Parquet name is bad input before the run). Files appear
 complete under their name or not at all (`output.files.atomic_path`).

@@ -51,7 +51,8 @@ from typing import Callable
 
 import numpy as np
 
-from passive_haptic.control import fme
+from passive_haptic.control import force_approximation
+from passive_haptic.device import arm_2r
 from passive_haptic.output.trace_read import TIMELINE, entity_paths, read_scalars  # noqa: F401
 
 from passive_haptic.device.model import DeviceGeometry
@@ -274,22 +275,22 @@ class TraceWriter:
         tau_max = dev.brake_max_torque_N_m
         q = rec["q_rad"][rows]
         handle = rec["handle_pos_m"][rows]
-        G = fme.jacobians(q, g.link1_m, g.link2_m) @ self._Ci  # (n, 2, 2)
+        G = arm_2r.jacobians(q, g.link1_m, g.link2_m) @ self._Ci  # (n, 2, 2)
         GinvT = np.linalg.inv(G).transpose(0, 2, 1)
         if self._fme_scale is None:
             longest = np.linalg.norm(GinvT[0], axis=0).max() * tau_max
             self._fme_scale = FME_EXTENT_M / longest
         scale = self._fme_scale
         # (n, 4, m, 2): forces G^-T τ on the quadrant outlines, drawn around the handle.
-        outlines = np.einsum("qmj,nij->nqmi", fme.quadrant_torques(tau_max), GinvT) * scale
+        outlines = np.einsum("qmj,nij->nqmi", force_approximation.quadrant_torques(tau_max), GinvT) * scale
         outlines += handle[:, None, None, :]
-        signs = fme.available_signs(
+        signs = force_approximation.available_signs(
             G,
             rec["shaft_rate_est_rad_per_s"][rows],
             rec["hand_force_meas_N"][rows],
             dev.stick_threshold_rad_per_s,
         )
-        available = outlines[np.arange(n), fme.quadrant_index(signs)]
+        available = outlines[np.arange(n), force_approximation.quadrant_index(signs)]
         r = GinvT * (tau_max * scale)  # columns: R1+, R2+
         refs = np.stack([r[:, :, 0], -r[:, :, 0], r[:, :, 1], -r[:, :, 1]], axis=1)  # (n, 4, 2)
         time_col = [_sim_time(rec["t_s"][rows])]

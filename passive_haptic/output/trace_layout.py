@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from passive_haptic.analysis import masks
-from passive_haptic.control import fme
+from passive_haptic.control import force_approximation
 from passive_haptic.device.model import DeviceGeometry
 from passive_haptic.output.trace_read import TIMELINE
 from passive_haptic.scenario import Scenario
@@ -49,9 +49,9 @@ FME_EXTENT_M = 0.05  # the largest reference force at the start pose is drawn th
 CONNECT_TIMEOUT_S = 5.0
 SPAWN_WAIT_S = 5.0  # how long a spawned viewer may take to listen
 
-# Quadrant numbering (sign of brake 1, sign of brake 2 torque), as in passive_haptic.output.figures.fme:
+# Quadrant numbering (sign of brake 1, sign of brake 2 torque), as in passive_haptic.output.figures.paper_force_ellipses:
 # 1 = (−, −) and 2 = (+, −) as the paper's text states; 3 and 4 continue counter-clockwise.
-QUADRANT_SIGNS = fme.QUADRANT_SIGNS
+QUADRANT_SIGNS = force_approximation.QUADRANT_SIGNS
 QUADRANT_COLORS = ((66, 133, 244), (52, 168, 83), (251, 188, 5), (234, 67, 53))
 REFERENCE_LABELS = ("R1+", "R1-", "R2+", "R2-")
 
@@ -241,7 +241,7 @@ def stuck_mask(
 def approx_angle_deg(rec: Recording, first: int = 0, end: int | None = None) -> np.ndarray:
     """(n,) angle between Fd and Fc, degrees; nan where either is zero."""
     fd, fc = rec["desired_force_N"][first:end], rec["control_force_N"][first:end]
-    return fme.approximation_angle_deg(fd, fc)
+    return force_approximation.approximation_angle_deg(fd, fc)
 
 
 def scalar_series(

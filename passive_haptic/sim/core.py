@@ -10,7 +10,7 @@ One tick k (1 kHz by default), for the arm and the five-bars alike:
      plus noise; v_est = G θ̇B with G = J C⁺; reference forces R_i+ = J⁻ᵀ c_iᵀ;
   3. the **hand** force from the true state; the F/T reading adds bias and noise;
   4. the **virtual environment** at its rate: Fd = f(x_m, v_est), held (zero-order hold);
-  5. the **controller**: desired_force → passive constraint and FME (`control.fme_m`, over the
+  5. the **controller**: desired_force → passive constraint and FME (`control.force_approximation`, over the
      brakes the controller left enabled) → alpha → commands |α τ_i| clipped to the limit;
   6. the **observers**: the paper's W (command before the limit) and the displayed-force W
      (SPEC §5, §9);
@@ -36,7 +36,14 @@ from typing import Any, NamedTuple
 import mujoco
 import numpy as np
 
-from passive_haptic.control import fme, fme_m
+from passive_haptic.control.force_approximation import (
+    REGION_ACTIVE,
+    REGION_NONE,
+    constrain,
+    constrain_two,
+    share_matrix,
+    subset_share_matrix,
+)
 from passive_haptic.control.controllers import ControlState, Controller
 from passive_haptic.device import kinematics, sensors
 from passive_haptic.device.model import Physics, build_physics
@@ -167,7 +174,7 @@ class Core:
         cp = (np.linalg.inv(C) if C.shape[0] == 2 else np.linalg.pinv(C)).tolist()  # C⁻¹ for m = 2, else C⁺
         self._cp = cp
         self._col = [(i, ci[0], ci[1], cp[0][i], cp[1][i]) for i, ci in enumerate(self._c)]
-        self._share = fme_m.share_matrix(C).tolist()
+        self._share = share_matrix(C).tolist()
         self._tendon = [m.tendon(f"brake{i + 1}").id for i in range(nb)]
         self._tid_to_brake = {t: i for i, t in enumerate(self._tendon)}
         self._site = m.site("handle").id
@@ -472,27 +479,27 @@ class Core:
         en = st.brake_enabled.tolist()  # ControlState.brake_enabled: the FME over that subset
         if a11 * a22 - a12 * a21 == 0.0:  # singular measured pose: nothing is displayable
             region, fcx, fcy = (
-                (fme_m.REGION_NONE if dfx == 0.0 and dfy == 0.0 else fme_m.REGION_ACTIVE),
+                (REGION_NONE if dfx == 0.0 and dfy == 0.0 else REGION_ACTIVE),
                 0.0,
                 0.0,
             )
-        elif nb == 2 and en[0] and en[1]:  # two brakes: the paper's form (control/fme.py)
+        elif nb == 2 and en[0] and en[1]:  # two brakes: the paper's form (control/force_approximation.py)
             G = self._G_mv  # row-major (2, 2): g11, g12, g21, g22
-            region, fcx, fcy, t1, t2 = fme.constrain(
+            region, fcx, fcy, t1, t2 = constrain_two(
                 dfx, dfy, G[0], G[1], G[2], G[3], we[0], we[1], fmx, fmy, threshold
             )
             tau_out[0], tau_out[1] = t1, t2
         elif all(en):
-            region, fcx, fcy = fme_m.constrain_m(
-                dfx, dfy, rx, ry, we, self._share, tqx, tqy, threshold, tau_out, ax, ay
+            region, fcx, fcy = constrain(
+                dfx, dfy, rx, ry, we, self._share, tqx, tqy, threshold, tau_out, ax, ay, tau_max=self._tau_max
             )
         else:
             key = tuple(en)
             share = self._subset_shares.get(key)
             if share is None:
-                share = self._subset_shares[key] = fme_m.subset_share_matrix(self.kin.coupling, en).tolist()
-            region, fcx, fcy = fme_m.constrain_m(
-                dfx, dfy, rx, ry, we, share, tqx, tqy, threshold, tau_out, ax, ay, en
+                share = self._subset_shares[key] = subset_share_matrix(self.kin.coupling, en).tolist()
+            region, fcx, fcy = constrain(
+                dfx, dfy, rx, ry, we, share, tqx, tqy, threshold, tau_out, ax, ay, en, tau_max=self._tau_max
             )
         st.fc_x, st.fc_y, st.region = fcx, fcy, region
         return region, fcx, fcy, dfx, dfy, tau_out

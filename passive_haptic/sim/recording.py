@@ -29,7 +29,7 @@ SIGNALS = (
     ("hand_force_N", 2),  # true hand force on the handle
     ("hand_force_meas_N", 2),  # F/T reading
     ("alpha", 1),
-    ("region", 1),  # passive_haptic.control.fme.REGION_*
+    ("region", 1),  # passive_haptic.control.force_approximation.REGION_*
     ("brake_command_N_m", 2),  # |Gᵀ Fc'| clipped to the brake limit
     ("brake_torque_N_m", 2),  # lagged torque (tendon frictionloss)
     ("penetration_m", 1),  # true penetration δ

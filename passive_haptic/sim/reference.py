@@ -10,7 +10,7 @@ own rollout tests do for `rollout`.
 "Same math" is meant literally: floating-point addition is not associative, so every sum here
 adds its terms in the order the core does (left to right, starting from 0 where the core uses
 `sum`). Both call the same passive constraint and FME (the paper's two-brake form
-`control.fme.constrain` when two brakes are enabled, `control.fme_m.constrain_m` otherwise, each
+`control.force_approximation.constrain_two` when two brakes are enabled, `constrain` otherwise, each
 tested against its plain numpy form), the same device kinematics and the same MuJoCo functions;
 everything around them is written twice. The reference does not detect faults (NaN, divergence, MuJoCo warnings) and has
 no callbacks: it is for comparing, not for running experiments.
@@ -22,7 +22,14 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from passive_haptic.control import fme, fme_m
+from passive_haptic.control.force_approximation import (
+    REGION_ACTIVE,
+    REGION_NONE,
+    constrain,
+    constrain_two,
+    share_matrix,
+    subset_share_matrix,
+)
 from passive_haptic.control.controllers import ControlState, Controller
 from passive_haptic.device import kinematics, sensors
 from passive_haptic.device.model import brake_tendon_ids, build_physics
@@ -137,7 +144,7 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
     only_brakes = brakes_only(model)
     da, db = kin.dof_adr
     site, jac = model.site("handle").id, np.zeros((3, model.nv))
-    share = fme_m.share_matrix(kin.coupling).tolist()
+    share = share_matrix(kin.coupling).tolist()
     own_desired = type(ctrl).desired_force is not Controller.desired_force
     own_alpha = type(ctrl).alpha is not Controller.alpha
 
@@ -203,23 +210,23 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
         hand_torque = (a11 * fm[0] + a21 * fm[1], a12 * fm[0] + a22 * fm[1])
         tau = [0.0] * m
         enabled = state.brake_enabled.tolist()
-        sub_share = share if all(enabled) else fme_m.subset_share_matrix(kin.coupling, enabled).tolist()
+        sub_share = share if all(enabled) else subset_share_matrix(kin.coupling, enabled).tolist()
         if a11 * a22 - a12 * a21 == 0.0:  # singular measured pose: the FME releases every brake
             region, fcx, fcy = (
-                (fme_m.REGION_NONE if (dfx, dfy) == (0.0, 0.0) else fme_m.REGION_ACTIVE),
+                (REGION_NONE if (dfx, dfy) == (0.0, 0.0) else REGION_ACTIVE),
                 0.0,
                 0.0,
             )
         elif m == 2 and all(enabled):  # two brakes: the paper's form
-            region, fcx, fcy, t1, t2 = fme.constrain(
+            region, fcx, fcy, t1, t2 = constrain_two(
                 dfx, dfy, G[0][0], G[0][1], G[1][0], G[1][1], rates[0], rates[1], fm[0], fm[1],
                 dev.stick_threshold_rad_per_s,
             )  # fmt: skip
             tau = [t1, t2]
         else:
-            region, fcx, fcy = fme_m.constrain_m(
+            region, fcx, fcy = constrain(
                 dfx, dfy, rx, ry, rates, sub_share, *hand_torque, dev.stick_threshold_rad_per_s, tau,
-                [0.0] * m, [0.0] * m, None if all(enabled) else enabled,
+                [0.0] * m, [0.0] * m, None if all(enabled) else enabled, dev.brake_max_torque_N_m,
             )  # fmt: skip
         state.fc_x, state.fc_y, state.region = fcx, fcy, region
         alpha = ctrl.alpha(state) if own_alpha else 1.0

@@ -15,7 +15,7 @@ import numpy as np
 
 from passive_haptic.control.controllers import Controller, registry
 from passive_haptic.control.controllers.base import DeviceFacts
-from passive_haptic.control import fme
+from passive_haptic.device import arm_2r
 from passive_haptic.device import brakes, sensors, velocity
 from passive_haptic.device.model import DeviceGeometry
 from passive_haptic.errors import ScenarioError
@@ -57,7 +57,7 @@ def check_brake_count(ctrl: Controller, n_brakes: int, source: str) -> None:
 
 def initial_joint_angles(scenario: Scenario, geometry: DeviceGeometry) -> np.ndarray:
     """Joint angles putting the handle at operator.start_m, elbow θ2 < 0."""
-    return fme.inverse(
+    return arm_2r.inverse(
         scenario.operator.start_m, geometry.base_m, geometry.link1_m, geometry.link2_m, elbow_sign=-1.0
     )
 

@@ -7,7 +7,7 @@ This module computes, per (device, controller), over the seeds (data only; `rend
 writes the Markdown the reproduction report embeds):
 
 - γ along the path: the angle between the force asked for (`controller_desired_force_N`) and
-  the displayable Fc (`fme_m`, 0 in region I), over the ticks with both non-zero; mean and 95th
+  the displayable Fc (`force_approximation`, 0 in region I), over the ticks with both non-zero; mean and 95th
   percentile over all seeds' ticks pooled;
 - released share: of the ticks inside the wall (Fd ≠ 0), the share where nothing could be
   displayed (Fc = 0: every brake's sign against the force's need);

@@ -6,7 +6,7 @@ environment; the agent chooses, every control tick, one scale factor per brake,
     α ∈ [0, 1]^m,   brake i's command  τcmd_i = min(|α_i · τc_i|, τmax),
 
 where τc are the brake torques of the runner's passive constraint and FME
-(`passive_haptic.control.fme_m`) applied to the virtual environment's held desired force Fd. With α_1 = … = α_m = α this is exactly the runner's pipeline with a controller whose
+(`passive_haptic.control.force_approximation`) applied to the virtual environment's held desired force Fd. With α_1 = … = α_m = α this is exactly the runner's pipeline with a controller whose
 `alpha()` returned α and whose `desired_force()` is the default (Fd): `none`, `direct`,
 `indirect`, `direct_impedance`, `indirect_robust`. A law that reshapes the force before the
 passive constraint (`tdpc`, `sdof`, `band`) cannot be written as an α policy on this Fc.
@@ -32,7 +32,7 @@ Observation (dict of float64 arrays, m brakes; measured quantities as a controll
   force_map                     (2, m) G = J C⁺ at the measured pose (v = G θ̇B)
   penetration_m                 ()     max(0, −gap) at the measured position, control rate
   gap_m                         ()     signed distance outside the surface (< 0 inside)
-  region                        ()     `fme.REGION_*` of Fc
+  region                        ()     `force_approximation.REGION_*` of Fc
   in_wall                       ()     1.0 if the held VE sample is inside the wall
   time_s                        ()     time of the tick the next action applies to
   ============================  =====  ==================================================

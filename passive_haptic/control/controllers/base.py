@@ -72,7 +72,7 @@ class ControlState:
       v_x, v_y: estimated handle velocity G θ̇B.
       fh_x, fh_y: hand force from the F/T sensor (noisy).
       fc_x, fc_y: Fc, after the passive constraint and region II scaling (set before alpha()).
-      region: region code of Fc (`passive_haptic.control.fme.REGION_*`).
+      region: region code of Fc (`passive_haptic.control.force_approximation.REGION_*`).
       n_brakes: m, the device's number of brakes.
       shaft_rate_rad_per_s: (m,) numpy array, estimated brake shaft rates θ̇B, rad/s.
       G: (2, m) numpy array, G = J C⁺ at the measured joint angles (v = G θ̇B; for m = 2,

@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from passive_haptic.control import fme
+from passive_haptic.control import force_approximation
 from passive_haptic.output.figures import labels as arrow_labels
 from passive_haptic.studies.reproduction.criteria import (
     FT_NOISES,
@@ -45,11 +45,15 @@ def draw_all(data: dict, folder: pathlib.Path, progress=None) -> list[str]:
 def _fig3(d: dict) -> Figure:
     fig = Figure(figsize=(6, 6))
     ax = fig.subplots()
-    colors = {fme.REGION_I: "tab:green", fme.REGION_II: "tab:orange", fme.REGION_ACTIVE: "tab:red"}
+    colors = {
+        force_approximation.REGION_I: "tab:green",
+        force_approximation.REGION_II: "tab:orange",
+        force_approximation.REGION_ACTIVE: "tab:red",
+    }
     labels = {
-        fme.REGION_I: "region I: exact",
-        fme.REGION_II: "region II: approximated",
-        fme.REGION_ACTIVE: "active: Fc = 0",
+        force_approximation.REGION_I: "region I: exact",
+        force_approximation.REGION_II: "region II: approximated",
+        force_approximation.REGION_ACTIVE: "active: Fc = 0",
     }
     seen = set()
     for Fd, region in d["rays"]:
@@ -78,7 +82,7 @@ def _fig3(d: dict) -> Figure:
     legend = ax.legend(loc="lower left", fontsize=8)
     ax.grid(True, lw=0.3)
     # The labels keep clear of each other, the arrows, the FME outline and the legend (placed
-    # once the layout is final, as in output/figures/fme.py).
+    # once the layout is final, as in output/figures/force_approximation.py).
     outline = list(zip(ell.T[:-1], ell.T[1:]))
     arrow_labels.place(ax, pending, segments=outline, obstacles=[legend])
     return fig

@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from passive_haptic.analysis import masks, metrics
-from passive_haptic.control import fme
+from passive_haptic.control import force_approximation
 from passive_haptic.sim.runner import RunResult
 from passive_haptic.studies.reproduction.criteria import (
     ALPHA_NEAR_ZERO,
@@ -57,7 +57,7 @@ def gamma_deg(result: RunResult) -> tuple[np.ndarray, np.ndarray]:
     rec = result.recording
     fd, fc = rec["desired_force_N"], rec["control_force_N"]
     ok = (rec["penetration_m"] > 0.0) & np.any(fd != 0.0, axis=1) & np.any(fc != 0.0, axis=1)
-    return rec["handle_pos_m"][ok, 0], fme.approximation_angle_deg(fd[ok], fc[ok])
+    return rec["handle_pos_m"][ok, 0], force_approximation.approximation_angle_deg(fd[ok], fc[ok])
 
 
 def gamma_at(result: RunResult, x_m: float, band_m: float = X_BAND_M) -> float:
@@ -87,7 +87,7 @@ def tangential_force_by_gamma(
     fd, fc = rec["desired_force_N"], rec["control_force_N"]
     mask = steady_contact_mask(result) & np.any(fd != 0.0, axis=1) & np.any(fc != 0.0, axis=1)
     gam = np.full(len(fh), np.nan)
-    gam[mask] = fme.approximation_angle_deg(fd[mask], fc[mask])
+    gam[mask] = force_approximation.approximation_angle_deg(fd[mask], fc[mask])
     value = (-(fh @ n)) * np.tan(np.radians(gam)) if predicted else fh @ tangent
     out = []
     for lo, hi in zip(edges_deg[:-1], edges_deg[1:]):

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from passive_haptic.analysis import masks
-from passive_haptic.control import fme
+from passive_haptic.control import force_approximation
 from passive_haptic.studies.reproduction import studies as st
 from passive_haptic.studies.reproduction.claims.fme_regions_display_nearest_reference import (
     fig3_classification,
@@ -41,9 +41,15 @@ def _fig3(ctx: Context) -> dict:
     rays = []
     for a in np.linspace(0, 2 * np.pi, FIG3_DIRECTIONS, endpoint=False):
         Fd = np.array([np.cos(a), np.sin(a)]) * scale
-        region, _, _ = fme.approximate(Fd, G, d["shaft_rate"], np.zeros(2), 1e-9)
+        region, _, _ = force_approximation.approximate_two(Fd, G, d["shaft_rate"], np.zeros(2), 1e-9)
         rays.append((Fd, region))
-    return {"G": G, "v": d["v"], "scale": scale, "rays": rays, "references": fme.reference_forces(G)}
+    return {
+        "G": G,
+        "v": d["v"],
+        "scale": scale,
+        "rays": rays,
+        "references": force_approximation.reference_forces_two(G),
+    }
 
 
 def _pullout(ctx: Context) -> dict:

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from passive_haptic.control import fme
+from passive_haptic.control import force_approximation
 from passive_haptic.studies.reproduction.context import Context
 from passive_haptic.studies.reproduction.formatting import md_table
 from passive_haptic.studies.reproduction.results import ClaimResult
@@ -23,10 +23,10 @@ def fig3_classification(n_directions: int = 720) -> dict:
     """
     q = np.radians([45.0, 90.0])
     link_m = 0.2
-    G = fme.force_map(q, link_m, link_m, np.eye(2))
+    G = force_approximation.force_map(q, link_m, link_m, np.eye(2))
     v = np.array([0.0, -0.05])
     shaft_rate = np.linalg.solve(G, v)
-    refs = fme.reference_forces(G)
+    refs = force_approximation.reference_forces_two(G)
     counts = {"I": 0, "II": 0, "active": 0}
     exact_in_I = True
     along_single_reference = True
@@ -37,11 +37,11 @@ def fig3_classification(n_directions: int = 720) -> dict:
     fv_negative = 0
     for a in np.linspace(0.0, 2 * math.pi, n_directions, endpoint=False):
         Fd = np.array([math.cos(a), math.sin(a)])
-        region, Fc, mask = fme.approximate(Fd, G, shaft_rate, np.zeros(2), 1e-9)
-        counts[fme.REGION_NAMES[region]] += 1
-        if region == fme.REGION_I:
+        region, Fc, mask = force_approximation.approximate_two(Fd, G, shaft_rate, np.zeros(2), 1e-9)
+        counts[force_approximation.REGION_NAMES[region]] += 1
+        if region == force_approximation.REGION_I:
             exact_in_I &= bool(np.allclose(Fc, Fd))
-        if region == fme.REGION_II:
+        if region == force_approximation.REGION_II:
             i = int(np.nonzero(mask)[0][0])
             r = refs[f"R{i + 1}+"]
             cross = abs(r[0] * Fc[1] - r[1] * Fc[0]) / (np.linalg.norm(r) * np.linalg.norm(Fc))
@@ -50,9 +50,11 @@ def fig3_classification(n_directions: int = 720) -> dict:
             # released brake's one that the passive constraint allows: Fc must be the one at the
             # smallest angle to Fd among the forces the realizable brakes can make.
             usable = [refs[f"R{i + 1}+"], refs[f"R{i + 1}-"]]
-            angles = [fme.approximation_angle_deg(Fd, u) for u in usable]
-            nearest_reference &= bool(abs(fme.approximation_angle_deg(Fd, Fc) - min(angles)) < 1e-6)
-        shown = region in (fme.REGION_I, fme.REGION_II)
+            angles = [force_approximation.approximation_angle_deg(Fd, u) for u in usable]
+            nearest_reference &= bool(
+                abs(force_approximation.approximation_angle_deg(Fd, Fc) - min(angles)) < 1e-6
+            )
+        shown = region in (force_approximation.REGION_I, force_approximation.REGION_II)
         if Fd @ v > 1e-12:
             fv_positive += 1
             fv_positive_shown += shown
@@ -121,7 +123,7 @@ def render(d: dict, verdict: str) -> ClaimResult:
         "§2, Fig. 3",
         "A desired force in passive region II can only be approximated by the nearest available "
         "reference force; one with F·v > 0 cannot be displayed at all.",
-        "`fme.approximate` at θ = (45°, 90°), l1 = l2, C = I, v along −y (Fig. 3), 720 directions of Fd",
+        "`force_approximation.approximate_two` at θ = (45°, 90°), l1 = l2, C = I, v along −y (Fig. 3), 720 directions of Fd",
         {
             "region I/II/active": f"{c['I']}/{c['II']}/{c['active']}",
             "F·v > 0 shown": f"{100 * share_pos:.0f}%",

@@ -7,7 +7,7 @@ FMEs, delimited by the reference forces R1±, R2± (the handle force of brake i 
 
 Fig. 3 (with a handle velocity): the passive constraint allows one sign per brake (opposite to its
 shaft rate), so one passive FME is available; three sample desired forces are placed like the
-paper's Fd1, Fd2, Fd3 relative to it and labelled with the region `fme.approximate` computes
+paper's Fd1, Fd2, Fd3 relative to it and labelled with the region `force_approximation.approximate_two` computes
 (with Fc for region II). A brake whose shaft rate is exactly zero is in stick mode; the figure
 then takes the hand force as −Fd (the operator pushes against the displayed force).
 
@@ -26,11 +26,12 @@ import math
 
 import numpy as np
 
-from passive_haptic.control.fme import QUADRANT_SIGNS
+from passive_haptic.control.force_approximation import QUADRANT_SIGNS
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
-from passive_haptic.control import fme
+from passive_haptic.control import force_approximation
+from passive_haptic.device import arm_2r
 from passive_haptic.output.figures import labels as arrow_labels
 
 PAPER_LINK_M = 0.2  # l1 = l2 = l in Figs. 2-3; the shapes do not depend on l, the force scale does
@@ -59,7 +60,7 @@ class FmeCase:
 
     @property
     def G(self) -> np.ndarray:
-        return fme.force_map(self.q_rad, self.link1_m, self.link2_m, self.coupling)
+        return force_approximation.force_map(self.q_rad, self.link1_m, self.link2_m, self.coupling)
 
     @property
     def torque_name(self) -> str:
@@ -78,10 +79,10 @@ class Sample:
     @property
     def region_name(self) -> str:
         return {
-            fme.REGION_I: "region I",
-            fme.REGION_II: "region II",
-            fme.REGION_ACTIVE: "active",
-            fme.REGION_NONE: "none",
+            force_approximation.REGION_I: "region I",
+            force_approximation.REGION_II: "region II",
+            force_approximation.REGION_ACTIVE: "active",
+            force_approximation.REGION_NONE: "none",
         }[self.region]
 
 
@@ -122,7 +123,7 @@ def available_quadrant(rates: np.ndarray) -> int:
 
 def sample_forces(case: FmeCase, velocity_m_per_s) -> list[Sample]:
     """Fd1 inside the available passive FME, Fd2 needing the forbidden sign of brake 1 (mostly
-    brake 2), Fd3 opposite to Fd1; each classified by `fme.approximate`."""
+    brake 2), Fd3 opposite to Fd1; each classified by `force_approximation.approximate_two`."""
     G = case.G
     rates = shaft_rates(case, velocity_m_per_s)
     s1, s2 = QUADRANT_SIGNS[available_quadrant(rates)]
@@ -131,7 +132,7 @@ def sample_forces(case: FmeCase, velocity_m_per_s) -> list[Sample]:
     candidates = {"Fd1": 0.6 * r1 + 0.3 * r2, "Fd2": 0.5 * r2 - 0.2 * r1, "Fd3": -(0.6 * r1 + 0.3 * r2)}
     out = []
     for label, Fd in candidates.items():
-        region, Fc, _ = fme.approximate(Fd, G, rates, -Fd, STICK_THRESHOLD_RAD_PER_S)
+        region, Fc, _ = force_approximation.approximate_two(Fd, G, rates, -Fd, STICK_THRESHOLD_RAD_PER_S)
         out.append(Sample(label, Fd, region, Fc))
     return out
 
@@ -147,7 +148,7 @@ def figure(case: FmeCase, velocity_m_per_s=None):
     """Fig. 2 (and Fig. 3 with a velocity). Returns (Figure, samples: list[Sample] or [])."""
     G = case.G
     Ginv_T = np.linalg.inv(G).T
-    refs = fme.reference_forces(G)
+    refs = force_approximation.reference_forces_two(G)
     fig = Figure(figsize=(15.5, 5.2))
     ax_t, ax_f, ax_arm = fig.subplots(1, 3, gridspec_kw={"width_ratios": [1, 1.6, 0.9]})
     available = samples = None
@@ -260,8 +261,8 @@ def _force_panel(ax, case, Ginv_T, refs, available, samples):
         lines = []
         for smp in samples:
             line = f"{smp.label} → {smp.region_name}"
-            if smp.region == fme.REGION_II:
-                gamma = fme.approximation_angle_deg(smp.desired_N, smp.control_N)
+            if smp.region == force_approximation.REGION_II:
+                gamma = force_approximation.approximation_angle_deg(smp.desired_N, smp.control_N)
                 line += f" (Fc{smp.label[2:]}: force approximation, γ = {gamma:.0f}°)"
             lines.append(line)
         for k, (line, color) in enumerate(zip(lines, colors)):
@@ -287,7 +288,11 @@ def _force_panel(ax, case, Ginv_T, refs, available, samples):
     ax.set_ylabel("handle force Fy [N]")
     ax.set_title(
         "(b) passive FMEs in task space, F = G⁻ᵀ τ, ‖τ‖ ≤ 1 N·m"
-        + ("\nsample desired forces, labelled with fme.approximate's region" if samples else ""),
+        + (
+            "\nsample desired forces, labelled with force_approximation.approximate_two's region"
+            if samples
+            else ""
+        ),
         fontsize=9,
     )
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=7, frameon=False)
@@ -303,7 +308,7 @@ def _sample_arrows(ax, smp, color) -> list[arrow_labels.ArrowLabel]:
             smp.label, np.asarray(fd, float), origin, dict(color=color, fontsize=9, fontweight="bold")
         )
     ]
-    if smp.region == fme.REGION_II:
+    if smp.region == force_approximation.REGION_II:
         ax.annotate("", xy=fc, xytext=(0, 0), arrowprops=dict(arrowstyle="-|>", color=color, lw=1.2, ls="--"))
         out.append(
             arrow_labels.ArrowLabel(
@@ -318,7 +323,7 @@ def _arm_panel(ax, case, velocity):
     bx, by = case.base_m
     q1, q2 = case.q_rad
     elbow = (bx + case.link1_m * math.cos(q1), by + case.link1_m * math.sin(q1))
-    hand = fme.forward(case.q_rad, case.base_m, case.link1_m, case.link2_m)
+    hand = arm_2r.forward(case.q_rad, case.base_m, case.link1_m, case.link2_m)
     ax.plot([bx, elbow[0], hand[0]], [by, elbow[1], hand[1]], "-o", color="0.35", lw=3, ms=6)
     ax.plot(*hand, "o", color="tab:orange", ms=9, label="handle P")
     reach = case.link1_m + case.link2_m

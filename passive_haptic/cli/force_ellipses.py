@@ -3,10 +3,10 @@
 
 `passive-haptic fme --model NAME [--at X Y] [--velocity VX VY] --plot FILE.png`: the passive
 FMEs and all 2m reference forces of any shipped device (`coupled_tendon_arm`, `five_bar`,
-`five_bar_pter`) with the handle at (X, Y) (`passive_haptic.cli.fme_model`).
+`five_bar_pter`) with the handle at (X, Y) (`passive_haptic.cli.device_force_ellipses`).
 
 Prints the reference forces R1±, R2± and, with --velocity, the available passive FME and the
-region of each sample desired force (as `passive_haptic.control.fme.approximate` computes it).
+region of each sample desired force (as `passive_haptic.control.force_approximation.approximate_two` computes it).
 """
 
 from __future__ import annotations
@@ -68,7 +68,7 @@ def main(args) -> int:
     plot = pathlib.Path(args.plot)
     check_target(plot, suffix=".png", option="--plot")
     if args.model is not None:
-        from passive_haptic.cli.fme_model import main_model  # matplotlib only when it runs
+        from passive_haptic.cli.device_force_ellipses import main_model  # matplotlib only when it runs
 
         return main_model(args, plot)
     for name in ("theta1_deg", "theta2_deg"):
@@ -81,8 +81,10 @@ def main(args) -> int:
         raise ScenarioError("--velocity must be two finite numbers (m/s)")
     if args.dpi < 10 or args.dpi > 1000:
         raise ScenarioError(f"--dpi must be within 10..1000, got {args.dpi}")
-    from passive_haptic.control import fme  # matplotlib only when the command runs
-    from passive_haptic.output.figures import fme as fme_plot  # matplotlib only when the command runs
+    from passive_haptic.control import force_approximation
+    from passive_haptic.output.figures import (
+        paper_force_ellipses as fme_plot,
+    )  # matplotlib only when the command runs
     from passive_haptic.output.figures import compare as plots  # matplotlib only when the command runs
 
     case = fme_plot.make_case(args.theta1_deg, args.theta2_deg, args.coupling)
@@ -100,7 +102,7 @@ def main(args) -> int:
         f"θ = ({args.theta1_deg:g}°, {args.theta2_deg:g}°), {args.coupling} coupling, "
         f"l1 = {case.link1_m:g} m, l2 = {case.link2_m:g} m"
     )
-    for name, r in fme.reference_forces(case.G).items():
+    for name, r in force_approximation.reference_forces_two(case.G).items():
         r = np.where(np.abs(r) < 1e-12 * np.abs(r).max(), 0.0, r)  # print 0, not 7e-16
         print(f"  {name} = ({r[0]:+.4g}, {r[1]:+.4g}) N per N·m")
     if args.velocity is not None:
@@ -114,7 +116,7 @@ def main(args) -> int:
                 f"  {s.label} = ({s.desired_N[0]:+.4g}, {s.desired_N[1]:+.4g}) N: {s.region_name}"
                 + (
                     f", Fc = ({s.control_N[0]:+.4g}, {s.control_N[1]:+.4g}) N"
-                    if s.region == fme.REGION_II
+                    if s.region == force_approximation.REGION_II
                     else ""
                 )
             )

@@ -3,13 +3,13 @@ r"""The passive FMEs of any shipped device at a handle position, with all 2m ref
 
 For m brakes with coupling C (m × 2) and loop-closed handle Jacobian J at the pose, brake i
 alone at a unit torque gives the handle force R_i+ = J⁻ᵀ c_iᵀ (R_i− = −R_i+;
-`passive_haptic.control.fme_m.reference_forces`). With |τ_i| ≤ 1 N·m the reachable handle
+`passive_haptic.control.force_approximation.reference_forces`). With |τ_i| ≤ 1 N·m the reachable handle
 forces F = Σ τ_i R_i+ form the FME, here a zonogon (the Minkowski sum of the segments
 [R_i−, R_i+]; for m = 2 the parallelogram of the box, the paper's ellipse being the 2-norm
 ball instead of the box). A passive FME is the part one sign pattern s reaches: the zonogon of
 the segments [0, s_i R_i+]. With a handle velocity v, the passive constraint allows each brake
 only the sign against its shaft rate θ̇B = C J⁻¹ v: that pattern's passive FME is the available
-set (shaded), the cone of `fme_m` being its directions.
+set (shaded), the cone of `force_approximation` being its directions.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon
 
 from passive_haptic import resources
-from passive_haptic.control import fme_m
+from passive_haptic.control import force_approximation
 from passive_haptic.device import kinematics
 from passive_haptic.output.figures import labels as arrow_labels
 
@@ -82,7 +82,12 @@ def device_pose(name: str, handle_m) -> DevicePose:
         if not any(model.body_parentid[c] == b for c in range(model.nbody)):
             segments.append((data.xpos[b][:2].copy(), site.copy()))
     return DevicePose(
-        name, np.array([x, y]), J, kin.coupling, fme_m.reference_forces(J, kin.coupling), tuple(segments)
+        name,
+        np.array([x, y]),
+        J,
+        kin.coupling,
+        force_approximation.reference_forces(J, kin.coupling),
+        tuple(segments),
     )
 
 

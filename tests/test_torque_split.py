@@ -1,0 +1,130 @@
+"""The m-brake FME's torque split with the brake torque limit in mind
+(passive_haptic/control/force_approximation.py, module docstring "The torque split").
+
+Both sides: a command that the limit-aware split displays exactly, every brake within τ̄,
+where the plain pseudo-inverse W⁺ Fd asks one brake for more than τ̄ (clipped, it displays
+another force); a command beyond the limit zonogon τ̄ Z that no split can display within τ̄
+(checked against an independent LP solver); and m = 2, where the limit changes nothing."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+
+from passive_haptic.control import force_approximation
+from passive_haptic.device import arm_2r
+
+PTER_C = 4.0 * np.array([[1.0, 0.0], [0.0, 1.0], [1.0, -1.0], [1.0, 1.0]])
+ARM_C = np.array([[4.0, 0.0], [4.0, 4.0]])
+THRESHOLD = 0.1
+J = arm_2r.jacobian((0.9, -1.0), 0.23, 0.16)
+SLIP_ALL_POSITIVE = np.full(4, -1.0)  # every shaft slips backwards: every brake may push +
+FD_UP_N = np.array([0.0, 10.0])
+LIMIT_N_M = 0.35
+
+
+def _fast(Fd, C, w, Fh, tau_max):
+    R = force_approximation.reference_forces(J, C)
+    share = [tuple(p) for p in force_approximation.share_matrix(C)]
+    tq = J.T @ np.asarray(Fh, float)
+    m = len(C)
+    tau, ax, ay = [0.0] * m, [0.0] * m, [0.0] * m
+    region, fx, fy = force_approximation.constrain(
+        float(Fd[0]), float(Fd[1]), list(R[:, 0]), list(R[:, 1]), [float(x) for x in w], share,
+        tq[0], tq[1], THRESHOLD, tau, ax, ay, tau_max=tau_max,
+    )  # fmt: skip
+    return region, np.array([fx, fy]), np.array(tau)
+
+
+def _lp_least_peak(Fd, rays):
+    """min t s.t. Σ x_i a_i = Fd, 0 ≤ x_i ≤ t, by scipy's HiGHS (independent of the module)."""
+    m = len(rays)
+    c = np.r_[np.zeros(m), 1.0]
+    A_eq = np.c_[rays.T, np.zeros(2)]
+    A_ub = np.c_[np.eye(m), -np.ones(m)]
+    res = linprog(c, A_ub=A_ub, b_ub=np.zeros(m), A_eq=A_eq, b_eq=Fd, bounds=[(0, None)] * (m + 1))
+    return res.fun if res.status == 0 else math.inf
+
+
+def test_limit_aware_split_displays_exactly_where_the_pseudo_inverse_saturates():
+    R = force_approximation.reference_forces(J, PTER_C)
+    W = R.T
+    pinv = np.linalg.pinv(W) @ FD_UP_N
+    assert np.all(pinv > 0)  # the pseudo-inverse's signs are all allowed here: only the limit bites
+    assert pinv.max() > LIMIT_N_M  # ... and it asks one brake for more than the limit
+    clipped = np.minimum(pinv, LIMIT_N_M)
+    assert np.linalg.norm(W @ clipped - FD_UP_N) > 0.1  # clipped, it displays another force
+    got = force_approximation.approximate(
+        FD_UP_N, J, PTER_C, SLIP_ALL_POSITIVE, np.zeros(2), THRESHOLD, torque_limit_N_m=LIMIT_N_M
+    )
+    assert got.region == force_approximation.REGION_I
+    np.testing.assert_allclose(W @ got.torque, FD_UP_N, atol=1e-9)  # exact display
+    assert np.all(got.torque >= 0) and got.torque.max() <= LIMIT_N_M  # passive signs, within τ̄
+    # the least-total-torque split (no limit given) would exceed τ̄ too
+    plain = force_approximation.approximate(FD_UP_N, J, PTER_C, SLIP_ALL_POSITIVE, np.zeros(2), THRESHOLD)
+    assert plain.torque.max() > LIMIT_N_M
+    # the fast path chooses the same split
+    region, fc, tau = _fast(FD_UP_N, PTER_C, SLIP_ALL_POSITIVE, np.zeros(2), LIMIT_N_M)
+    assert region == force_approximation.REGION_I
+    np.testing.assert_allclose(fc, FD_UP_N)
+    np.testing.assert_allclose(tau, got.torque, rtol=1e-12, atol=1e-15)
+
+
+def test_a_command_beyond_the_limit_zonogon_has_no_split_within_the_limit():
+    R = force_approximation.reference_forces(J, PTER_C)
+    t_star = _lp_least_peak(FD_UP_N, R)
+    Fd = FD_UP_N * (LIMIT_N_M / t_star) * 1.01  # just outside τ̄ Z
+    got = force_approximation.approximate(
+        Fd, J, PTER_C, SLIP_ALL_POSITIVE, np.zeros(2), THRESHOLD, torque_limit_N_m=LIMIT_N_M
+    )
+    assert got.region == force_approximation.REGION_I  # still exact at α = 1 ...
+    assert got.torque.max() > LIMIT_N_M  # ... but no split keeps within τ̄
+    assert got.torque.max() == pytest.approx(LIMIT_N_M * 1.01, rel=1e-9)  # the least peak there
+    inside = FD_UP_N * (LIMIT_N_M / t_star) * 0.99  # just inside: within the limit
+    got = force_approximation.approximate(
+        inside, J, PTER_C, SLIP_ALL_POSITIVE, np.zeros(2), THRESHOLD, torque_limit_N_m=LIMIT_N_M
+    )
+    assert got.torque.max() <= LIMIT_N_M
+
+
+@pytest.mark.parametrize("limit_N_m", [0.05, 0.2, 1.0])
+def test_least_peak_split_is_the_lp_optimum_on_random_commands(limit_N_m):
+    rng = np.random.default_rng(7)
+    n_limited = 0
+    for _ in range(400):
+        q = rng.uniform(-math.pi, math.pi, 2)
+        Jr = arm_2r.jacobian(q, 0.23, 0.16)
+        if abs(np.linalg.det(Jr)) < 1e-3:
+            continue
+        Fd, w, Fh = 10.0 * rng.normal(size=2), 0.3 * rng.normal(size=4), rng.normal(size=2)
+        plain = force_approximation.approximate(Fd, Jr, PTER_C, w, Fh, THRESHOLD)
+        got = force_approximation.approximate(Fd, Jr, PTER_C, w, Fh, THRESHOLD, torque_limit_N_m=limit_N_m)
+        assert got.region == plain.region
+        np.testing.assert_allclose(got.force, plain.force)
+        R = force_approximation.reference_forces(Jr, PTER_C)
+        np.testing.assert_allclose(R.T @ got.torque, got.force, atol=1e-9)
+        assert np.all(got.torque * got.signs >= -1e-12) and np.all(got.torque[got.signs == 0] == 0)
+        if plain.region != force_approximation.REGION_I or np.abs(plain.torque).max() <= limit_N_m:
+            np.testing.assert_array_equal(got.torque, plain.torque)  # within the limit: unchanged
+            continue
+        n_limited += 1
+        rays = R * got.signs[:, None]
+        rays = rays[got.signs != 0]
+        assert np.abs(got.torque).max() == pytest.approx(_lp_least_peak(Fd, rays), rel=1e-7)
+    assert n_limited > 20
+
+
+def test_two_brakes_have_one_split_and_the_limit_changes_nothing():
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        Fd, w, Fh = 10.0 * rng.normal(size=2), 0.3 * rng.normal(size=2), rng.normal(size=2)
+        plain = force_approximation.approximate(Fd, J, ARM_C, w, Fh, THRESHOLD)
+        got = force_approximation.approximate(Fd, J, ARM_C, w, Fh, THRESHOLD, torque_limit_N_m=1e-3)
+        assert got.region == plain.region
+        np.testing.assert_array_equal(got.force, plain.force)
+        np.testing.assert_array_equal(got.torque, plain.torque)
+        G = J @ np.linalg.inv(ARM_C)
+        region, fc, _ = force_approximation.approximate_two(Fd, G, w, Fh, THRESHOLD)  # the paper's form
+        assert region == got.region
+        np.testing.assert_array_equal(fc, got.force)
