@@ -157,7 +157,7 @@ def test_trace_of_four_brakes_holds_every_brake(tmp_path):
 def test_fme_command_draws_every_shipped_device(tmp_path, capsys, model, n_refs):
     from passive_haptic.cli.app import main
 
-    plot = tmp_path / "force_approximation.png"
+    plot = tmp_path / "fme.png"
     assert main(["fme", "--model", model, "--velocity", "0.03", "0", "--plot", str(plot)]) == 0
     out = capsys.readouterr().out
     assert plot.is_file()
@@ -168,7 +168,7 @@ def test_fme_command_draws_every_shipped_device(tmp_path, capsys, model, n_refs)
 def test_fme_command_outside_the_workspace_is_a_clear_error(tmp_path, capsys):
     from passive_haptic.cli.app import main
 
-    plot = tmp_path / "force_approximation.png"
+    plot = tmp_path / "fme.png"
     assert main(["fme", "--model", "five_bar", "--at", "0.5", "0.5", "--plot", str(plot)]) == 2
     assert "--at" in capsys.readouterr().err
     assert not plot.exists()

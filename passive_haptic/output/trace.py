@@ -3,8 +3,9 @@
 Entity paths mirror the architecture:
 
   world/wall                         the wall surface (static)
-  world/arm                          the arm's links (strip base-elbow-handle) and joints
-                                     (points) at `spatial_rate_hz` (decimated; default 50 Hz)
+  world/arm                          the device's links (the arm's strip base-elbow-handle, the
+                                     five-bar's loop) and joints (points) at `spatial_rate_hz`
+                                     (decimated; default 50 Hz)
   world/handle                       the handle position (decimated)
   world/handle/force/{desired,control,command,hand}
                                      Fd, Fc, Fc' = α Fc and the hand force Fh as arrows from the
@@ -13,15 +14,18 @@ Entity paths mirror the architecture:
                                      3 N hand force and a 10⁴ N desired force show together; the
                                      true values are in the scalar series.
   world/handle/fme/{quadrants,available,reference}
-                                     the four passive FMEs at the present pose at `fme_rate_hz`
-                                     (default 10 Hz): brake torques up to the limit mapped to
-                                     handle forces, drawn at a fixed scale (m per N) chosen at
-                                     the start pose; `available` is the one the passive
-                                     constraint allows now; `reference` the arrows R1±, R2±.
-  device/brake{1,2}/torque_N_m       series: commanded, actual
-  device/brake{1,2}/shaft_speed_rad_per_s
+                                     at the present pose at `fme_rate_hz` (default 10 Hz), drawn
+                                     at a fixed scale (m per N) chosen at the start pose:
+                                     `reference` the 2m arrows R_i± = ±J⁻ᵀ c_iᵀ τ̄ (every device);
+                                     with two brakes also the four passive FMEs (`quadrants`:
+                                     brake torques up to the limit mapped to handle forces,
+                                     F = G⁻ᵀ τ) and `available`, the one the passive constraint
+                                     allows now (for m > 2 the passive FMEs are zonogons, not
+                                     drawn; `passive-haptic fme --model` draws them)
+  device/brake{1..m}/torque_N_m      series: commanded, actual
+  device/brake{1..m}/shaft_speed_rad_per_s
                                      series: measured, estimated (filtered sensor estimate)
-  device/brake{1,2}/stuck            1 while the brake holds (the `metrics` definition)
+  device/brake{1..m}/stuck           1 while the brake holds (the `metrics` definition)
   device/brake_energy_J
   controller/{alpha, passivity_J, approx_angle_deg, region}
   wall/penetration_m
@@ -52,10 +56,9 @@ from typing import Callable
 import numpy as np
 
 from passive_haptic.control import force_approximation
-from passive_haptic.device import arm_2r
+from passive_haptic.device import five_bar, kinematics
 from passive_haptic.output.trace_read import TIMELINE, entity_paths, read_scalars  # noqa: F401
 
-from passive_haptic.device.model import DeviceGeometry
 from passive_haptic.errors import ScenarioError
 from passive_haptic.sim.recording import Recording
 from passive_haptic.scenario import Scenario
@@ -76,9 +79,13 @@ from passive_haptic.output.trace_layout import (  # noqa: F401 (the layout, re-e
     SPAWN_WAIT_S,
     QUADRANT_SIGNS,
     QUADRANT_COLORS,
+    BRAKE_COLORS,
     REFERENCE_LABELS,
     SCALARS,
     DERIVED,
+    brake_color,
+    brake_scalars,
+    reference_labels,
     FORCE_ARROWS,
     series_names,
     _STATIC_CHUNKS,
@@ -99,7 +106,8 @@ from passive_haptic.output.trace_layout import (  # noqa: F401 (the layout, re-e
 
 
 class TraceWriter:
-    """Sends a run's recording to a `.rrd` file and/or a live viewer, chunk by chunk.
+    """Sends a run's recording to a `.rrd` file and/or a live viewer, chunk by chunk, for any
+    device `passive_haptic.device.kinematics` knows and any number of brakes m.
 
     Use `send` as the runner's `on_chunk` callback (rows arrive in order), then `close()`.
     The file and the stream get the same messages (one recording stream teed to both sinks).
@@ -107,7 +115,7 @@ class TraceWriter:
     Args:
       scenario: the scenario that runs.
       controller: the controller name (for the recording's name).
-      geometry: the device geometry (`DeviceGeometry.from_model`).
+      model: the compiled device model (`mujoco.MjModel`): its kinematics, coupling and m.
       rrd_path: file to write (write to a temporary name and rename: see `output.atomic_path`).
       connect_url: a running viewer's gRPC URL to stream to (None: no stream).
       spawn: start a viewer and stream to it.
@@ -119,7 +127,7 @@ class TraceWriter:
         self,
         scenario: Scenario,
         controller: str,
-        geometry: DeviceGeometry,
+        model,
         *,
         rrd_path=None,
         connect_url: str | None = None,
@@ -128,12 +136,16 @@ class TraceWriter:
         fme_rate_hz: float = FME_RATE_HZ,
         warn: Callable[[str], None] | None = None,
     ):
-        self.scenario, self.geometry, self.controller = scenario, geometry, controller
+        self.scenario, self.controller = scenario, controller
+        self.kin = kinematics.for_model(model)
+        self.n_brakes = self.kin.n_brakes
+        self.five_bar = (
+            five_bar.FiveBarGeometry.from_model(model) if self.kin.kind == kinematics.FIVE_BAR else None
+        )
         self._warn = warn or (lambda msg: print(f"passive-haptic: warning: {msg}", file=sys.stderr))
         rate = scenario.device.control_rate_hz
         self.spatial_every = max(1, int(round(rate / spatial_rate_hz)))
         self.fme_every = max(1, int(round(rate / fme_rate_hz)))
-        self._Ci = np.linalg.inv(geometry.coupling)
         self._fme_scale = None  # m per N, fixed at the first FME frame
         self._streaming = bool(connect_url or spawn)
         self.stream = rr.RecordingStream(APPLICATION_ID, recording_id=_new_id())
@@ -166,13 +178,13 @@ class TraceWriter:
     # -- static content -------------------------------------------------------------------
     def _send_layout(self) -> None:
         """Sends the blueprint, the recording's name, the static styles and the wall."""
-        s, g = self.scenario, self.geometry
-        self.stream.send_blueprint(blueprint(s, g))
+        s, dev = self.scenario, self.scenario.device
+        self.stream.send_blueprint(blueprint(s, self.n_brakes))
         self.stream.send_recording_name(f"{s.name} / {self.controller}")
-        rr.send_chunks(_static_chunks(), recording=self.stream)
+        rr.send_chunks(_static_chunks(self.n_brakes), recording=self.stream)
         (px, py), (nx, ny) = s.wall.point_m, s.wall.normal  # the wall depends on the scenario
         tx, ty = -ny, nx
-        half = 2.0 * (g.link1_m + g.link2_m)
+        half = 2.0 * (dev.link1_length_m + dev.link2_length_m)
         surface = [[px - half * tx, py - half * ty], [px + half * tx, py + half * ty]]
         inside = [[x - 0.01 * nx, y - 0.01 * ny] for x, y in surface]
         self.stream.log(
@@ -197,8 +209,7 @@ class TraceWriter:
             self.stream.flush(timeout_sec=0.0)  # start pushing to the viewer now
 
     def scalar_series(self, rec: Recording, first: int, end: int) -> dict:
-        """The scalar entities' values for rows [first, end) (a device with other brakes
-        overrides this, not `send_scalars`)."""
+        """The scalar entities' values for rows [first, end), every brake's."""
         return scalar_series(rec, self.scenario, first, end)
 
     def send_scalars(self, rec: Recording, first: int, end: int) -> None:
@@ -217,7 +228,7 @@ class TraceWriter:
             )
 
     def send_spatial(self, rec: Recording, first: int, end: int) -> None:
-        """Sends the decimated spatial entities (arm, handle, arrows, FMEs) of rows [first, end)."""
+        """Sends the decimated spatial entities (linkage, handle, arrows, FMEs) of rows [first, end)."""
         self._send_arm(rec, first, end)
         self._send_fme(rec, first, end)
 
@@ -230,13 +241,10 @@ class TraceWriter:
         n = len(rows)
         if n == 0:
             return
-        g, stream = self.geometry, self.stream
+        stream = self.stream
         time_col = [_sim_time(rec["t_s"][rows])]
-        q = rec["q_rad"][rows]
         handle = rec["handle_pos_m"][rows]
-        base = np.broadcast_to(np.asarray(g.base_m, float), (n, 2))
-        elbow = base + g.link1_m * np.column_stack([np.cos(q[:, 0]), np.sin(q[:, 0])])
-        points = np.stack([base, elbow, handle], axis=1)  # (n, 3, 2)
+        points = self._linkage(rec["q_rad"][rows], handle)  # (n, k, 2)
         comps = rr.components
         handle_batch = comps.Position2DBatch(handle)
         rr.send_columns(
@@ -245,7 +253,10 @@ class TraceWriter:
             columns=[
                 _column(rr.LineStrips2D.descriptor_strips(), _strips(points), 1, n),
                 _column(
-                    rr.Points2D.descriptor_positions(), comps.Position2DBatch(points.reshape(-1, 2)), 3, n
+                    rr.Points2D.descriptor_positions(),
+                    comps.Position2DBatch(points.reshape(-1, 2)),
+                    points.shape[1],
+                    n,
                 ),
             ],
             recording=stream,
@@ -266,57 +277,81 @@ class TraceWriter:
                 recording=stream,
             )
 
+    def _linkage(self, q: np.ndarray, handle: np.ndarray) -> np.ndarray:
+        """(n, k, 2) polyline points of the linkage for each frame: base, elbow, handle for a
+        serial device (the arm), the five-bar's closed loop A1, elbow 1, handle, elbow 2, A2."""
+        if self.five_bar is None:
+            dev = self.scenario.device
+            base = np.broadcast_to(np.asarray(dev.base_m, float), (len(q), 2))
+            elbow = base + dev.link1_length_m * np.column_stack([np.cos(q[:, 0]), np.sin(q[:, 0])])
+            return np.stack([base, elbow, handle], axis=1)
+        geo = self.five_bar
+        out = np.empty((len(q), 5, 2))
+        for k in range(len(q)):
+            e = geo.elbows(q[k])
+            out[k] = (geo.base_m[0], e[0], handle[k], e[1], geo.base_m[1])
+        return out
+
     def _send_fme(self, rec: Recording, first: int, end: int) -> None:
         rows = self._frames(first, end, self.fme_every)
         n = len(rows)
         if n == 0:
             return
-        g, dev, stream = self.geometry, self.scenario.device, self.stream
+        dev, stream, m, C = self.scenario.device, self.stream, self.n_brakes, self.kin.coupling
         tau_max = dev.brake_max_torque_N_m
         q = rec["q_rad"][rows]
         handle = rec["handle_pos_m"][rows]
-        G = arm_2r.jacobians(q, g.link1_m, g.link2_m) @ self._Ci  # (n, 2, 2)
-        GinvT = np.linalg.inv(G).transpose(0, 2, 1)
+        J = np.empty((n, 2, 2))
+        for k in range(n):
+            J[k].flat[:] = self.kin.forward_jacobian(*q[k])[2:]
+        R = np.linalg.solve(J.transpose(0, 2, 1), np.broadcast_to(C.T, (n, 2, m))).transpose(
+            0, 2, 1
+        )  # (n, m, 2)
         if self._fme_scale is None:
-            longest = np.linalg.norm(GinvT[0], axis=0).max() * tau_max
-            self._fme_scale = FME_EXTENT_M / longest
+            self._fme_scale = FME_EXTENT_M / (np.linalg.norm(R[0], axis=1).max() * tau_max)
         scale = self._fme_scale
-        # (n, 4, m, 2): forces G^-T τ on the quadrant outlines, drawn around the handle.
-        outlines = np.einsum("qmj,nij->nqmi", force_approximation.quadrant_torques(tau_max), GinvT) * scale
-        outlines += handle[:, None, None, :]
-        signs = force_approximation.available_signs(
-            G,
-            rec["shaft_rate_est_rad_per_s"][rows],
-            rec["hand_force_meas_N"][rows],
-            dev.stick_threshold_rad_per_s,
-        )
-        available = outlines[np.arange(n), force_approximation.quadrant_index(signs)]
-        r = GinvT * (tau_max * scale)  # columns: R1+, R2+
-        refs = np.stack([r[:, :, 0], -r[:, :, 0], r[:, :, 1], -r[:, :, 1]], axis=1)  # (n, 4, 2)
         time_col = [_sim_time(rec["t_s"][rows])]
-        m = outlines.shape[2]
         comps, strips = rr.components, rr.LineStrips2D.descriptor_strips()
-        rr.send_columns(
-            "world/handle/fme/quadrants",
-            indexes=time_col,
-            columns=[_column(strips, _strips(outlines.reshape(n * 4, m, 2)), 4, n)],
-            recording=stream,
-        )
-        rr.send_columns(
-            "world/handle/fme/available",
-            indexes=time_col,
-            columns=[_column(strips, _strips(available), 1, n)],
-            recording=stream,
-        )
+        if m == 2:  # the paper's passive FMEs: F = G⁻ᵀ τ, G⁻ᵀ = J⁻ᵀ Cᵀ (columns R1+, R2+)
+            GinvT = R.transpose(0, 2, 1)
+            G = np.linalg.inv(GinvT.transpose(0, 2, 1))
+            # (n, 4, k, 2): forces G^-T τ on the quadrant outlines, drawn around the handle.
+            outlines = (
+                np.einsum("qkj,nij->nqki", force_approximation.quadrant_torques(tau_max), GinvT) * scale
+            )
+            outlines += handle[:, None, None, :]
+            signs = force_approximation.available_signs(
+                G,
+                rec["shaft_rate_est_rad_per_s"][rows],
+                rec["hand_force_meas_N"][rows],
+                dev.stick_threshold_rad_per_s,
+            )
+            available = outlines[np.arange(n), force_approximation.quadrant_index(signs)]
+            k = outlines.shape[2]
+            rr.send_columns(
+                "world/handle/fme/quadrants",
+                indexes=time_col,
+                columns=[_column(strips, _strips(outlines.reshape(n * 4, k, 2)), 4, n)],
+                recording=stream,
+            )
+            rr.send_columns(
+                "world/handle/fme/available",
+                indexes=time_col,
+                columns=[_column(strips, _strips(available), 1, n)],
+                recording=stream,
+            )
+        refs = np.empty((n, 2 * m, 2))  # R1+, R1-, R2+, R2-, …
+        refs[:, 0::2], refs[:, 1::2] = R, -R
+        refs *= tau_max * scale
         rr.send_columns(
             "world/handle/fme/reference",
             indexes=time_col,
             columns=[
-                _column(rr.Arrows2D.descriptor_vectors(), comps.Vector2DBatch(refs.reshape(-1, 2)), 4, n),
+                _column(rr.Arrows2D.descriptor_vectors(), comps.Vector2DBatch(refs.reshape(-1, 2)), 2 * m, n),
                 _column(
                     rr.Arrows2D.descriptor_origins(),
-                    comps.Position2DBatch(np.repeat(handle, 4, axis=0)),
-                    4,
+                    comps.Position2DBatch(np.repeat(handle, 2 * m, axis=0)),
+                    2 * m,
                     n,
                 ),
             ],
@@ -380,21 +415,8 @@ def write_trace(
 
 
 def make_writer(scenario: Scenario, controller: str, model, **kwargs) -> TraceWriter:
-    """The arm's `TraceWriter`, or for any other device `trace_m.TraceWriterM` (m brakes)."""
-    from passive_haptic.device import kinematics
-
-    if kinematics.device_kind(model) == kinematics.ARM:
-        return TraceWriter(scenario, controller, DeviceGeometry.from_model(model), **kwargs)
-    from passive_haptic.output.trace_m import TraceWriterM
-
-    return TraceWriterM(scenario, controller, model, **kwargs)
-
-
-def geometry_of(scenario: Scenario) -> DeviceGeometry:
-    """The device geometry, compiled from the scenario's model (one MJCF compile)."""
-    from passive_haptic.device.model import build_physics
-
-    return DeviceGeometry.from_model(build_physics(scenario).model.ptr)
+    """The `TraceWriter` of a run of `scenario` on the compiled `model` (any device, m brakes)."""
+    return TraceWriter(scenario, controller, model, **kwargs)
 
 
 def run_traced(

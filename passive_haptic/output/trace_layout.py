@@ -12,7 +12,6 @@ import numpy as np
 
 from passive_haptic.analysis import masks
 from passive_haptic.control import force_approximation
-from passive_haptic.device.model import DeviceGeometry
 from passive_haptic.output.trace_read import TIMELINE
 from passive_haptic.scenario import Scenario
 from passive_haptic.sim.recording import Recording
@@ -53,28 +52,58 @@ SPAWN_WAIT_S = 5.0  # how long a spawned viewer may take to listen
 # 1 = (−, −) and 2 = (+, −) as the paper's text states; 3 and 4 continue counter-clockwise.
 QUADRANT_SIGNS = force_approximation.QUADRANT_SIGNS
 QUADRANT_COLORS = ((66, 133, 244), (52, 168, 83), (251, 188, 5), (234, 67, 53))
-REFERENCE_LABELS = ("R1+", "R1-", "R2+", "R2-")
+BRAKE_COLORS = ((30, 30, 200), (200, 40, 30), (20, 140, 60), (200, 150, 0), (140, 40, 160), (0, 150, 170))
+
+
+def brake_color(i: int, light: bool = False) -> tuple[int, int, int]:
+    """Brake i's colour (0-based; `light` for its commanded / estimated series)."""
+    r, g, b = BRAKE_COLORS[i % len(BRAKE_COLORS)]
+    return (min(255, r + 90), min(255, g + 90), min(255, b + 90)) if light else (r, g, b)
+
+
+def reference_labels(n_brakes: int) -> tuple[str, ...]:
+    """R1+, R1-, R2+, R2-, … for m brakes (the order of `world/handle/fme/reference`)."""
+    return tuple(f"R{i + 1}{s}" for i in range(n_brakes) for s in ("+", "-"))
+
+
+REFERENCE_LABELS = reference_labels(2)
+
 
 # entity: ((signal, column or None, colour, series name), ...): one entity per quantity, with
 # one series per component or variant, so that related series share one chunk (and one time
 # column): a `send_columns` call costs about the same for 1 or 8 values per row.
-SCALARS = {
-    "device/brake1/torque_N_m": (
-        ("brake_command_N_m", 0, (120, 120, 255), "commanded τ1 [N·m]"),
-        ("brake_torque_N_m", 0, (30, 30, 200), "actual τ1 [N·m]"),
-    ),
-    "device/brake1/shaft_speed_rad_per_s": (
-        ("shaft_rate_rad_per_s", 0, (30, 30, 200), "ωB1 [rad/s]"),
-        ("shaft_rate_est_rad_per_s", 0, (140, 140, 230), "ωB1 est. [rad/s]"),
-    ),
-    "device/brake2/torque_N_m": (
-        ("brake_command_N_m", 1, (255, 140, 120), "commanded τ2 [N·m]"),
-        ("brake_torque_N_m", 1, (200, 40, 30), "actual τ2 [N·m]"),
-    ),
-    "device/brake2/shaft_speed_rad_per_s": (
-        ("shaft_rate_rad_per_s", 1, (200, 40, 30), "ωB2 [rad/s]"),
-        ("shaft_rate_est_rad_per_s", 1, (230, 140, 130), "ωB2 est. [rad/s]"),
-    ),
+def brake_scalars(n_brakes: int) -> dict:
+    """The per-brake scalar entities `device/brake{i}/…` for i = 1 … m (layout of `SCALARS`)."""
+    out: dict[str, tuple] = {}
+    for i in range(n_brakes):
+        c, light = brake_color(i), brake_color(i, light=True)
+        out[f"device/brake{i + 1}/torque_N_m"] = (
+            ("brake_command_N_m", i, light, f"commanded τ{i + 1} [N·m]"),
+            ("brake_torque_N_m", i, c, f"actual τ{i + 1} [N·m]"),
+        )
+        out[f"device/brake{i + 1}/shaft_speed_rad_per_s"] = (
+            ("shaft_rate_rad_per_s", i, c, f"ωB{i + 1} [rad/s]"),
+            ("shaft_rate_est_rad_per_s", i, light, f"ωB{i + 1} est. [rad/s]"),
+        )
+    return out
+
+
+def scalars(n_brakes: int) -> dict:
+    """entity: ((signal, column or None, colour, series name), ...) of a device with m brakes."""
+    return {**brake_scalars(n_brakes), **_DEVICE_FREE_SCALARS}
+
+
+def derived(n_brakes: int) -> dict:
+    """entity: ((colour, series name),) of the series `scalar_series` computes, for m brakes."""
+    out = {
+        f"device/brake{i + 1}/stuck": ((brake_color(i), f"brake {i + 1} stuck (1 = stuck)"),)
+        for i in range(n_brakes)
+    }
+    out["controller/approx_angle_deg"] = (((230, 120, 0), "approximation angle γ [deg]"),)
+    return out
+
+
+_DEVICE_FREE_SCALARS = {
     "device/brake_energy_J": (("brake_energy_J", None, (90, 90, 90), "brake energy [J]"),),
     "controller/alpha": (("alpha", None, (20, 140, 60), "α"),),
     "controller/passivity_J": (("passivity_J", None, (120, 40, 160), "passivity W [J]"),),
@@ -93,11 +122,8 @@ SCALARS = {
         ("handle_pos_m", 1, (140, 140, 140), "y [m]"),
     ),
 }
-DERIVED = {  # entity: ((colour, series name),), computed by `scalar_series`
-    "device/brake1/stuck": (((30, 30, 200), "brake 1 stuck (1 = stuck)"),),
-    "device/brake2/stuck": (((200, 40, 30), "brake 2 stuck (1 = stuck)"),),
-    "controller/approx_angle_deg": (((230, 120, 0), "approximation angle γ [deg]"),),
-}
+SCALARS = scalars(2)  # the two-brake devices' (the arm's) entities
+DERIVED = derived(2)
 FORCE_ARROWS = {  # entity: (signal, colour)
     "world/handle/force/desired": ("desired_force_N", (230, 120, 0)),
     "world/handle/force/control": ("control_force_N", (120, 40, 160)),
@@ -106,20 +132,21 @@ FORCE_ARROWS = {  # entity: (signal, colour)
 }
 
 
-def series_names(entity: str) -> tuple[str, ...]:
+def series_names(entity: str, n_brakes: int = 2) -> tuple[str, ...]:
     """The series names of a scalar entity, in the order of its values' columns."""
-    if entity in SCALARS:
-        return tuple(s[3] for s in SCALARS[entity])
-    return tuple(s[1] for s in DERIVED[entity])
+    table = scalars(n_brakes)
+    if entity in table:
+        return tuple(s[3] for s in table[entity])
+    return tuple(s[1] for s in derived(n_brakes)[entity])
 
 
-_STATIC_CHUNKS: list = []
+_STATIC_CHUNKS: dict[int, list] = {}
 
 
-def _styles() -> list:
-    """(entity, archetype) styles that do not depend on the run."""
+def _styles(n_brakes: int = 2) -> list:
+    """(entity, archetype) styles that do not depend on the run, for a device with m brakes."""
     styles: list[tuple[str, Any]] = [("world", rr.Transform3D(scale=[1.0, -1.0, 1.0]))]
-    for entity, series in SCALARS.items():
+    for entity, series in scalars(n_brakes).items():
         styles.append(
             (
                 entity,
@@ -128,12 +155,12 @@ def _styles() -> list:
                 ),
             )
         )
-    for entity, derived in DERIVED.items():
+    for entity, extra in derived(n_brakes).items():
         styles.append(
             (
                 entity,
                 rr.SeriesLines(
-                    colors=[s[0] for s in derived], names=[s[1] for s in derived], widths=[1.5] * len(derived)
+                    colors=[s[0] for s in extra], names=[s[1] for s in extra], widths=[1.5] * len(extra)
                 ),
             )
         )
@@ -152,23 +179,34 @@ def _styles() -> list:
                 for entity, (_, color) in FORCE_ARROWS.items()
             ),
             (
-                "world/handle/fme/quadrants",
-                rr.LineStrips2D.from_fields(
-                    colors=QUADRANT_COLORS, radii=[0.0006], labels=[f"passive FME {i + 1}" for i in range(4)]
-                ),
-            ),
-            (
-                "world/handle/fme/available",
-                rr.LineStrips2D.from_fields(
-                    colors=[(20, 20, 20)], radii=[0.0015], labels=["available passive FME"]
-                ),
-            ),
-            (
                 "world/handle/fme/reference",
-                rr.Arrows2D.from_fields(colors=[(40, 40, 40)], radii=[0.0008], labels=list(REFERENCE_LABELS)),
+                rr.Arrows2D.from_fields(
+                    colors=[brake_color(i) for i in range(n_brakes) for _ in range(2)],
+                    radii=[0.0008],
+                    labels=list(reference_labels(n_brakes)),
+                ),
             ),
         ]
     )
+    if n_brakes == 2:  # the paper's passive FMEs (two brakes)
+        styles.extend(
+            [
+                (
+                    "world/handle/fme/quadrants",
+                    rr.LineStrips2D.from_fields(
+                        colors=QUADRANT_COLORS,
+                        radii=[0.0006],
+                        labels=[f"passive FME {i + 1}" for i in range(4)],
+                    ),
+                ),
+                (
+                    "world/handle/fme/available",
+                    rr.LineStrips2D.from_fields(
+                        colors=[(20, 20, 20)], radii=[0.0015], labels=["available passive FME"]
+                    ),
+                ),
+            ]
+        )
     return styles
 
 
@@ -183,12 +221,12 @@ def _static_chunk(entity: str, archetype) -> "rr.chunk.Chunk":
     return rr.chunk.Chunk.from_columns(entity, indexes=[], columns=columns)
 
 
-def _static_chunks() -> list:
-    """The styles as static chunks, built once per process and sent to every recording in one
-    call (chunks take the identity of the recording they are sent to)."""
-    if not _STATIC_CHUNKS:
-        _STATIC_CHUNKS.extend(_static_chunk(entity, style) for entity, style in _styles())
-    return _STATIC_CHUNKS
+def _static_chunks(n_brakes: int = 2) -> list:
+    """The styles as static chunks, built once per process (per m) and sent to every recording
+    in one call (chunks take the identity of the recording they are sent to)."""
+    if n_brakes not in _STATIC_CHUNKS:
+        _STATIC_CHUNKS[n_brakes] = [_static_chunk(entity, style) for entity, style in _styles(n_brakes)]
+    return _STATIC_CHUNKS[n_brakes]
 
 
 class _Arrow:
@@ -247,10 +285,12 @@ def approx_angle_deg(rec: Recording, first: int = 0, end: int | None = None) -> 
 def scalar_series(
     rec: Recording, scenario: Scenario, first: int = 0, end: int | None = None
 ) -> dict[str, np.ndarray]:
-    """The values each scalar entity of a trace holds for rows [first, end): {entity: (n,) for
-    one series, (n, k) for k series (columns in the order of `series_names`)}."""
+    """The values each scalar entity of a trace holds for rows [first, end), every brake of the
+    recording: {entity: (n,) for one series, (n, k) for k series (columns in the order of
+    `series_names`)}."""
+    m = rec.n_brakes
     out = {}
-    for entity, series in SCALARS.items():
+    for entity, series in scalars(m).items():
         if len(series) == 1:
             signal, col = series[0][:2]
             values = rec[signal][first:end]
@@ -260,8 +300,8 @@ def scalar_series(
         else:
             out[entity] = np.column_stack([rec[s[0]][first:end, s[1]] for s in series])
     stuck = stuck_mask(rec, scenario.device.stick_threshold_rad_per_s, first, end)
-    out["device/brake1/stuck"] = stuck[:, 0].astype(float)
-    out["device/brake2/stuck"] = stuck[:, 1].astype(float)
+    for i in range(m):
+        out[f"device/brake{i + 1}/stuck"] = stuck[:, i].astype(float)
     out["controller/approx_angle_deg"] = approx_angle_deg(rec, first, end)
     return out
 
@@ -280,18 +320,21 @@ def _arrow_vectors(force: np.ndarray) -> np.ndarray:
     return unit * length[:, None]
 
 
-def blueprint(scenario: Scenario, geometry: DeviceGeometry) -> rrb.Blueprint:
-    """The default layout: the arm and the wall (2-D) beside Fig. 8-like time series."""
-    reach = geometry.link1_m + geometry.link2_m
-    bx, by = geometry.base_m
+def blueprint(scenario: Scenario, n_brakes: int) -> rrb.Blueprint:
+    """The default layout: the device and the wall (2-D) beside Fig. 8-like time series, every
+    brake's speed and torque."""
+    dev = scenario.device
+    reach = dev.link1_length_m + dev.link2_length_m
+    bx, by = dev.base_m
     world = rrb.Spatial2DView(
-        name="arm and wall (y up)",
+        name="device and wall (y up)",
         origin="/",
         contents=["world/**"],
         visual_bounds=rrb.VisualBounds2D(
-            x_range=[bx - 0.2 * reach, bx + 1.2 * reach], y_range=[-(by + 1.1 * reach), -(by - 0.1 * reach)]
+            x_range=[bx - 0.7 * reach, bx + 1.2 * reach], y_range=[-(by + 1.1 * reach), -(by - 0.1 * reach)]
         ),
     )
+    brakes = range(1, n_brakes + 1)
     series = rrb.Vertical(
         rrb.TimeSeriesView(name="handle position [m]", origin="handle/position_m"),
         rrb.TimeSeriesView(name="penetration δ [m]", origin="wall/penetration_m"),
@@ -299,14 +342,15 @@ def blueprint(scenario: Scenario, geometry: DeviceGeometry) -> rrb.Blueprint:
         rrb.TimeSeriesView(name="α", origin="controller/alpha", axis_y=rrb.ScalarAxis(range=(0.0, 1.05))),
         rrb.TimeSeriesView(name="hand force [N]", origin="operator/hand_force_N"),
         rrb.TimeSeriesView(
-            name="brake 2 speed [rad/s] and stuck",
-            contents=["device/brake2/shaft_speed_rad_per_s", "device/brake2/stuck"],
+            name=f"brake speeds (all {n_brakes}) [rad/s] and stuck",
+            origin="device",
+            contents=[f"device/brake{i}/{s}" for i in brakes for s in ("shaft_speed_rad_per_s", "stuck")],
         ),
         rrb.TimeSeriesView(name="approximation angle γ [deg]", origin="controller/approx_angle_deg"),
         rrb.TimeSeriesView(
-            name="brake torques [N·m]",
+            name=f"brake torques (all {n_brakes}) [N·m]",
             origin="device",
-            contents=["device/brake1/torque_N_m", "device/brake2/torque_N_m"],
+            contents=[f"device/brake{i}/torque_N_m" for i in brakes],
         ),
         name="Fig. 8-like",
     )
