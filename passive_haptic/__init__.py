@@ -12,14 +12,17 @@ import os
 os.environ.setdefault("MUJOCO_GL", "disabled")  # headless: no renderer is used
 
 from passive_haptic.errors import ScenarioError, SimulationError  # noqa: E402
-from passive_haptic.scenario import Scenario, from_dict as scenario_from_dict, load as load_scenario  # noqa: E402
+from passive_haptic.scenario import Scenario  # noqa: E402
+from passive_haptic.sim.resolution import from_dict as scenario_from_dict, load as load_scenario  # noqa: E402
 from passive_haptic.sim.runner import RunResult, run_scenario  # noqa: E402
 from passive_haptic.sim.simulation import Simulation  # noqa: E402
 from passive_haptic.control.controllers import Controller, ControlState, register  # noqa: E402
 from passive_haptic.analysis.criteria import judge  # noqa: E402
 from passive_haptic.device.physics import build_physics  # noqa: E402
+from passive_haptic.version import __version__  # noqa: E402
 
 __all__ = [
+    "__version__",
     "Controller",
     "ControlState",
     "RunResult",
@@ -34,4 +37,3 @@ __all__ = [
     "run_scenario",
     "scenario_from_dict",
 ]
-__version__ = "0.1.0"

@@ -16,7 +16,8 @@ from passive_haptic import cli, resources
 from passive_haptic.cli import schema as schema_cli
 from passive_haptic.control.controllers import registry
 from passive_haptic.errors import ScenarioError
-from passive_haptic.scenario import from_dict, json_schema, schema
+from passive_haptic.scenario import json_schema, schema
+from passive_haptic.sim.resolution import from_dict  # validated and resolved, as `load_scenario` does
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "docs" / "scenario.schema.json"

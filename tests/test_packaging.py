@@ -1,5 +1,5 @@
-"""The package as users install it: the wheel carries the models and scenarios, the package
-list in pyproject.toml matches the tree, and imports run one way down the layers."""
+"""The package as users install it: the wheel carries the models and scenarios and the package
+list in pyproject.toml matches the tree (the import layers: tests/test_import_layers.py)."""
 
 from __future__ import annotations
 
@@ -17,100 +17,7 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "passive_haptic"
 
-# Lower layers never import higher ones. Data flows scenario → device → runner → recording →
-# analysis → trace / figures / report; walls and hands are geometry and scripts the loader
-# validates against, so they sit below it.
-LAYERS = (
-    # The metric registry is a leaf (names, units, definitions) the schema reads.
-    ("passive_haptic.errors", "passive_haptic.resources", "passive_haptic.analysis.metric_registry"),
-    ("passive_haptic.scenario.schema", "passive_haptic.scenario.keys"),
-    (
-        "passive_haptic.environments.walls",
-        "passive_haptic.environments.polygon_checks",
-        "passive_haptic.environments.wall_base",
-        "passive_haptic.environments.polygon",
-    ),
-    ("passive_haptic.environments",),
-    ("passive_haptic.scenario",),
-    ("passive_haptic.device",),
-    ("passive_haptic.control",),
-    ("passive_haptic.sim.recording",),
-    ("passive_haptic.analysis",),
-    ("passive_haptic.sim",),
-    ("passive_haptic.suite_env",),
-    ("passive_haptic.output",),
-    ("passive_haptic.studies",),
-    ("passive_haptic.cli", "passive_haptic.__init__", "passive_haptic.__main__"),
-)
-# Imports inside a function that go up on purpose, each with its reason.
-ALLOWED_UPWARD = {
-    # Validation resolves "the model's" [device] values by compiling the model (device layer).
-    ("passive_haptic.scenario.loader", "passive_haptic.device.model"),
-    # Validation accepts the [controller] keys registered controllers declare.
-    ("passive_haptic.scenario.loader", "passive_haptic.control.controllers"),
-    # A measuring helper that loads a shipped scenario for its own command-line entry.
-    ("passive_haptic.analysis.indirect_mechanism", "passive_haptic.studies.reproduction.context"),
-    # `environments.load(task)` (the dm_control.suite.load shape) builds the dm_env task, which
-    # runs the control tick of the sim layer.
-    ("passive_haptic.environments", "passive_haptic.suite_env"),
-}
-
-
-def _module_name(path: pathlib.Path) -> str:
-    parts = path.relative_to(ROOT).with_suffix("").parts
-    return ".".join(parts[:-1] if parts[-1] == "__init__" and len(parts) > 2 else parts)
-
-
-def _rank(module: str) -> int:
-    best, rank = -1, None
-    for i, prefixes in enumerate(LAYERS):
-        for prefix in prefixes:
-            if (module == prefix or module.startswith(prefix + ".")) and len(prefix) > best:
-                best, rank = len(prefix), i
-    assert rank is not None, f"{module} is in no layer of tests/test_packaging.py"
-    return rank
-
-
-def _imports(path: pathlib.Path):
-    tree = ast.parse(path.read_text(encoding="utf-8"))
-    for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("passive_haptic"):
-            names = [f"{node.module}.{a.name}" for a in node.names]
-            yield node.module, names
-        elif isinstance(node, ast.Import):
-            for a in node.names:
-                if a.name.startswith("passive_haptic"):
-                    yield a.name, [a.name]
-
-
-def _resolved(module: str, names: list[str]) -> list[str]:
-    """`from passive_haptic.x import y`: y's module when y is a submodule, else x."""
-    out = []
-    for name in names:
-        as_path = ROOT / pathlib.Path(*name.split("."))
-        out.append(name if as_path.with_suffix(".py").is_file() or as_path.is_dir() else module)
-    return out
-
-
-def test_imports_run_down_the_layers():
-    upward = []
-    for path in sorted(PACKAGE.rglob("*.py")):
-        importer = _module_name(path)
-        for module, names in _imports(path):
-            for imported in _resolved(module, names):
-                if imported == "passive_haptic" or imported.startswith(importer + "."):
-                    continue
-                if _rank(imported) > _rank(importer) and not any(
-                    importer == a and (imported == b or imported.startswith(b + "."))
-                    for a, b in ALLOWED_UPWARD
-                ):
-                    upward.append(f"{importer} imports {imported}")
-    assert not upward, "imports up the layers:\n" + "\n".join(upward)
-
-
-def test_the_layer_check_catches_an_upward_import():
-    assert _rank("passive_haptic.sim.runner") > _rank("passive_haptic.device.model")
-    assert _rank("passive_haptic.scenario.schema") < _rank("passive_haptic.scenario.loader")
+# The import layers (one way down, no cycles) are checked in tests/test_import_layers.py.
 
 
 def test_pyproject_lists_every_package():

@@ -145,22 +145,3 @@ def measure(result) -> dict:
         "k_over_power_scale": k_over_power_scale(result),
         "contact_count": result.metrics["contact_count"],
     }
-
-
-if __name__ == "__main__":  # python -m passive_haptic.analysis.indirect_mechanism [scenario]
-    import sys
-
-    import passive_haptic as ph
-
-    name = sys.argv[1] if len(sys.argv) > 1 else "plain_wall_50hz"
-    from passive_haptic.studies.reproduction.context import load_shipped
-
-    base = load_shipped(name)
-    for K in (1e-4, 1e-2, 1.0):
-        for seed in range(6):
-            r = ph.run_scenario(base.with_overrides({"seed": seed, "controller.K": K}), controller="indirect")
-            row = measure(r)
-            print(
-                f"K={K:g} seed={seed} "
-                + " ".join(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items())
-            )

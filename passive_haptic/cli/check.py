@@ -7,7 +7,7 @@ import sys
 import pathlib
 
 from passive_haptic.cli import overrides
-from passive_haptic.scenario import loader as scenario_mod
+from passive_haptic.sim import resolution as scenario_mod
 from passive_haptic import resources
 from passive_haptic.errors import ScenarioError
 from passive_haptic.analysis.metrics import flatten

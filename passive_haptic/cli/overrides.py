@@ -78,7 +78,7 @@ def apply(scenario, overrides: dict[str, Any]):
 
 
 def load(path, items: list[str] | None):
-    """`loader.load(path)` with the command's --set values applied."""
-    from passive_haptic.scenario import loader
+    """`resolution.load(path)` (validated and resolved) with the command's --set values applied."""
+    from passive_haptic.sim import resolution as loader
 
     return apply(loader.load(path), parse_sets(items))

@@ -23,7 +23,7 @@ from passive_haptic.cli.check import scenario_files
 from passive_haptic.cli.sweep import add_parallel_arguments
 from passive_haptic.errors import ScenarioError
 from passive_haptic.output.files import atomic_path, check_target
-from passive_haptic.scenario import loader as scenario_mod
+from passive_haptic.sim import resolution as scenario_mod
 from passive_haptic.studies import leaderboard, sweep
 
 DEFAULT_SEEDS = "0-5"

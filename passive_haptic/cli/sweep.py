@@ -14,7 +14,7 @@ from __future__ import annotations
 import pathlib
 import sys
 
-from passive_haptic.scenario import loader as scenario_mod
+from passive_haptic.sim import resolution as scenario_mod
 from passive_haptic.studies import sweep
 from passive_haptic.errors import ScenarioError
 from passive_haptic.output.files import check_target

@@ -37,7 +37,7 @@ def package_version() -> str:
     try:
         return metadata.version("passive_haptic")
     except metadata.PackageNotFoundError:
-        from passive_haptic import __version__
+        from passive_haptic.version import __version__
 
         return __version__
 

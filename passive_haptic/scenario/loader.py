@@ -3,6 +3,17 @@
 Every check runs before anything is simulated, and every failure raises `ScenarioError` with a
 message that names the file, the key and what was expected. The keys, types, defaults and ranges
 live in `passive_haptic.scenario.schema`.
+
+Validation and resolution are two steps. Validation (this module) checks the document on its
+own: keys, types, ranges, the rules between keys, the wall's geometry and the operator; it
+compiles no model and imports no controller. Resolution needs the layers above: the [device]
+values the file leaves to the model (read from the compiled model), the controller kind and the
+keys registered controllers declare, the [expect.KIND] tables' controller names, and the
+device's workspace. A `Resolver` (`passive_haptic.sim.resolution`, the setup of a run) passed to
+`load` / `from_dict` does those during the same pass; a `Scenario` remembers its resolver, so
+`with_overrides` re-resolves. `passive_haptic.load_scenario` and every run resolve; a scenario
+validated alone (`resolver=None`) holds None for the model's values and keeps unknown
+[controller] keys for the resolver (in `document`).
 """
 
 from __future__ import annotations
@@ -14,12 +25,35 @@ import hashlib
 import math
 import pathlib
 import tomllib
-from typing import Any, Mapping
+from typing import Any, Mapping, Protocol
 
 from passive_haptic.scenario import schema
 from passive_haptic import resources
-from passive_haptic.environments import walls
+from passive_haptic.environments import hand, walls
 from passive_haptic.errors import ScenarioError
+
+
+class Resolver(Protocol):
+    """What resolution supplies to `from_dict` (implemented by `passive_haptic.sim.resolution`).
+
+    Every method raises `ScenarioError` with a message naming the file and the key.
+    """
+
+    def controller_keys(self, raw: Mapping[str, Any], source: str) -> tuple[schema.Key, ...]:
+        """The extra [controller] keys registered controllers declare; checks `kind` exists."""
+        ...
+
+    def controller_names(self) -> list[str]:
+        """The registered controller kinds (for [expect.KIND] tables)."""
+        ...
+
+    def model_values(self, device_values: dict, device_set: frozenset, source: str) -> dict:
+        """The [device] values the model supplies (the keys in `device_set` applied)."""
+        ...
+
+    def check(self, scenario: "Scenario") -> None:
+        """The checks that need the compiled device (the workspace)."""
+        ...
 
 
 @dataclasses.dataclass(frozen=True)
@@ -41,6 +75,8 @@ class Scenario:
         for a scenario built from a dict. Overrides keep it: it names the file they started from.
       overrides: the `with_overrides` values applied since the file, as (dotted key, value)
         pairs in the order first given (a later value of a key replaces the earlier one).
+      resolver: the `Resolver` the scenario was resolved with, None if only validated (module
+        docstring); `with_overrides` uses it again.
     """
 
     name: str
@@ -57,6 +93,12 @@ class Scenario:
     device_keys_set: frozenset = frozenset()
     source_sha256: str | None = None
     overrides: tuple[tuple[str, Any], ...] = ()
+    resolver: Resolver | None = dataclasses.field(default=None, compare=False, repr=False)
+
+    @property
+    def resolved(self) -> bool:
+        """Whether the model's [device] values, the controller keys and the workspace are in."""
+        return self.resolver is not None
 
     @property
     def control_period_s(self) -> float:
@@ -64,6 +106,11 @@ class Scenario:
 
     @property
     def substeps(self) -> int:
+        if self.device.timestep_s is None:
+            raise ScenarioError(
+                f"{self.source}: 'device.timestep_s' is the model's and this scenario is only "
+                "validated: resolve it first (`passive_haptic.load_scenario`, `sim.resolution.resolve`)"
+            )
         return int(round(self.control_period_s / self.device.timestep_s))
 
     @property
@@ -102,12 +149,14 @@ class Scenario:
                 doc.get("wall", {}).pop(exclusive[dotted], None)
         applied = dict(self.overrides) | {k: copy.deepcopy(v) for k, v in overrides.items()}
         return dataclasses.replace(
-            from_dict(doc, self.source), source_sha256=self.source_sha256, overrides=tuple(applied.items())
+            from_dict(doc, self.source, self.resolver),
+            source_sha256=self.source_sha256,
+            overrides=tuple(applied.items()),
         )
 
 
-def load(path: str | pathlib.Path) -> Scenario:
-    """Reads and validates a scenario file.
+def load(path: str | pathlib.Path, resolver: Resolver | None = None) -> Scenario:
+    """Reads and validates a scenario file (and resolves it, given a `Resolver`).
 
     Raises:
       ScenarioError: the file is missing, is not valid TOML, or fails validation.
@@ -129,12 +178,14 @@ def load(path: str | pathlib.Path) -> Scenario:
             last = len(text.rstrip().splitlines()) or 1
             detail = detail.replace("(at end of document)", f"(at end of document, line {last})")
         raise ScenarioError(f"{path}: malformed TOML: {detail}") from None
-    scenario = from_dict(document, str(path))
+    scenario = from_dict(document, str(path), resolver)
     return dataclasses.replace(scenario, source_sha256=hashlib.sha256(data).hexdigest())
 
 
-def from_dict(document: Mapping[str, Any], source: str = "<dict>") -> Scenario:
-    """Validates a scenario given as a parsed TOML document."""
+def from_dict(
+    document: Mapping[str, Any], source: str = "<dict>", resolver: Resolver | None = None
+) -> Scenario:
+    """Validates a scenario given as a parsed TOML document (and resolves it, given a `Resolver`)."""
     if not isinstance(document, Mapping):
         raise ScenarioError(f"{source}: a scenario must be a table")
     document = copy.deepcopy(dict(document))
@@ -155,9 +206,11 @@ def from_dict(document: Mapping[str, Any], source: str = "<dict>") -> Scenario:
         if not isinstance(raw, Mapping):
             raise ScenarioError(f"{source}: '{section}' must be a table [{section}]")
         keys = schema.SECTIONS[section]
-        if section == "controller":
-            keys = keys + _plugin_keys(raw, source)
-        sections[section] = (keys, _section(raw, section, keys, source))
+        deferred = False
+        if section == "controller":  # the registered controllers' keys: resolution's
+            keys = keys + (resolver.controller_keys(raw, source) if resolver else ())
+            deferred = resolver is None
+        sections[section] = (keys, _section(raw, section, keys, source, deferred))
 
     _check_kind_keys(
         document.get("operator", {}), "operator", schema.OPERATOR, sections["operator"][1]["kind"], source
@@ -180,12 +233,12 @@ def from_dict(document: Mapping[str, Any], source: str = "<dict>") -> Scenario:
     wall["normal"] = (nx / norm, ny / norm)
     if "angle_deg" not in given:
         wall["angle_deg"] = math.degrees(math.atan2(wall["normal"][0], -wall["normal"][1]))
-    expect = _expect(document.get("expect", {}), source)
+    expect = _expect(document.get("expect", {}), source, resolver.controller_names() if resolver else None)
     device_set = frozenset(document.get("device", {}))
     device_keys, device_values = sections["device"]
     model_keys = [k.name for k in device_keys if k.default is schema.FROM_MODEL]
-    if any(device_values[name] is None for name in model_keys):
-        device_values.update(_model_values(device_values, device_set, source))
+    if resolver is not None and any(device_values[name] is None for name in model_keys):
+        device_values.update(resolver.model_values(device_values, device_set, source))
 
     def typed(section: str):
         keys, values = sections[section]
@@ -204,36 +257,10 @@ def from_dict(document: Mapping[str, Any], source: str = "<dict>") -> Scenario:
         source=source,
         document=dict(document),
         device_keys_set=device_set,
+        resolver=resolver,
     )
     _cross_checks(scenario)
     return scenario
-
-
-def _plugin_keys(raw: Mapping[str, Any], source: str) -> tuple[schema.Key, ...]:
-    """Extra [controller] keys that registered controllers declare in their PARAMETERS."""
-    from passive_haptic.control.controllers import registry
-
-    kind = raw.get("kind", "none")
-    if not isinstance(kind, str):
-        return ()
-    try:
-        registry.get(kind)
-    except KeyError:
-        known = registry.names()
-        close = difflib.get_close_matches(kind, known, n=1)
-        hint = f"; did you mean '{close[0]}'?" if close else registry.UNKNOWN_HINT
-        raise ScenarioError(
-            f"{source}: 'controller.kind': unknown controller '{kind}' (known: {', '.join(known)}){hint}"
-        ) from None
-    # Every registered controller's keys are accepted (each validated by its own Key), so one
-    # file can carry a plugin's keys and still run under any controller (compare, check).
-    builtin = {k.name for k in schema.CONTROLLER}
-    extra: dict[str, schema.Key] = {}
-    for name in registry.names():
-        for key in getattr(registry.get(name), "PARAMETERS", ()):
-            if key.name not in builtin:
-                extra.setdefault(key.name, key)
-    return tuple(extra.values())
 
 
 def _unknown(source: str, key: str, known: list[str], where: str = "") -> str:
@@ -243,11 +270,15 @@ def _unknown(source: str, key: str, known: list[str], where: str = "") -> str:
     return f"{source}: unknown key '{key}'{place}{hint}"
 
 
-def _section(raw: Mapping[str, Any], section: str, keys: tuple[schema.Key, ...], source: str) -> dict:
+def _section(
+    raw: Mapping[str, Any], section: str, keys: tuple[schema.Key, ...], source: str, deferred: bool = False
+) -> dict:
+    """The typed values of one section; with `deferred` an unknown key is left to resolution
+    (a registered controller's key) instead of refused."""
     by_name = {k.name: k for k in keys}
     skip = (set(schema.SECTIONS) - {""}) | {"expect"} if section == "" else set()
     for name in raw:
-        if name not in by_name and name not in skip:
+        if name not in by_name and name not in skip and not deferred:
             raise ScenarioError(_unknown(source, name, sorted(by_name), section))
     values = {}
     for key in keys:
@@ -347,9 +378,10 @@ def _check_kind_keys(
             )
 
 
-def _expect(raw: Any, source: str) -> dict:
-    from passive_haptic.control.controllers import registry
-
+def _expect(raw: Any, source: str, known: list[str] | None) -> dict:
+    """The [expect] bounds: {"*": common bounds, KIND: that controller's}. `known`: the
+    registered controller kinds (resolution), None when validating alone: then a table of
+    metric bounds is a controller's and its kind is checked at resolution."""
     if not isinstance(raw, Mapping):
         raise ScenarioError(f"{source}: 'expect' must be a table")
     out: dict[str, dict] = {}
@@ -367,10 +399,18 @@ def _expect(raw: Any, source: str) -> dict:
             if "min" in bound and "max" in bound and into[metric]["min"] > into[metric]["max"]:
                 raise ScenarioError(f"{source}: '{label}': min is greater than max")
 
-    known = registry.names()
-    common = {k: v for k, v in raw.items() if not (isinstance(v, Mapping) and k in known)}
+    def per_controller(name: str, value: Any) -> bool:
+        if known is not None:
+            return isinstance(value, Mapping) and name in known
+        return (
+            isinstance(value, Mapping)
+            and name not in schema.BOUNDABLE_METRICS
+            and (not value or not set(value) <= {"min", "max"})
+        )
+
+    common = {k: v for k, v in raw.items() if not per_controller(k, v)}
     for name, value in common.items():  # a table that is no metric bound: a misspelt controller
-        if (
+        if known is not None and (
             isinstance(value, Mapping)
             and (not value or not set(value) <= {"min", "max"})
             and name not in schema.BOUNDABLE_METRICS
@@ -394,7 +434,7 @@ def _cross_checks(s: Scenario) -> None:
     dev = s.device
     if not s.model_path.is_file():
         raise ScenarioError(f"{src}: 'device.model': model file not found: {s.model_path}")
-    ratio = s.control_period_s / dev.timestep_s
+    ratio = s.control_period_s / dev.timestep_s if dev.timestep_s is not None else 1.0  # else: resolution's
     if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
         raise ScenarioError(
             f"{src}: 'device.timestep_s' = {dev.timestep_s:g} s does not divide the control "
@@ -417,17 +457,8 @@ def _cross_checks(s: Scenario) -> None:
             f"control rate {dev.control_rate_hz:g} Hz into a whole number of control ticks"
         )
     start = s.operator.start_m
-    dx, dy = start[0] - dev.base_m[0], start[1] - dev.base_m[1]
-    reach = math.hypot(dx, dy)
-    l1, l2 = dev.link1_length_m, dev.link2_length_m
-    kin = _kinematics(s)
-    if kin is not None:  # not the arm: the device's own workspace
-        _check_device_reach(s, kin)
-    elif not (abs(l1 - l2) + 1e-6 < reach < l1 + l2 - 1e-6):
-        raise ScenarioError(
-            f"{src}: 'operator.start_m' = [{start[0]:g}, {start[1]:g}] is outside the workspace "
-            f"(distance {reach:.4f} m from the base, reachable {abs(l1 - l2):.4f}..{l1 + l2:.4f} m)"
-        )
+    if s.resolver is not None:  # the start (and path) in the device's workspace
+        s.resolver.check(s)
     try:
         wall = walls.make_wall(s.wall)
         wall.validate()
@@ -458,54 +489,8 @@ def _cross_checks(s: Scenario) -> None:
             )
 
 
-def _kinematics(s: Scenario):
-    """The device's `passive_haptic.device.kinematics.Kinematics`, or None for the arm (whose
-    reach is the annulus checked here from the [device] values)."""
-    from passive_haptic.device.model import compiled_kinematics
-
-    try:
-        kin = compiled_kinematics(s)
-    except ValueError as err:
-        raise ScenarioError(f"{s.source}: 'device.model': {err}") from None
-    return None if kin.kind == "coupled_tendon_arm" else kin
-
-
-REACH_STEP_S = 0.01  # the operator's reference path is checked at this spacing
-
-
-def _check_device_reach(s: Scenario, kin) -> None:
-    """The start and the operator's reference path lie in the device's workspace (away from its
-    singularities: `passive_haptic.device.kinematics`)."""
-    from passive_haptic.environments import hand
-
-    start = s.operator.start_m
-    if not kin.reachable(start):
-        raise ScenarioError(
-            f"{s.source}: 'operator.start_m' = [{start[0]:g}, {start[1]:g}] is outside the "
-            f"workspace of the {kin.describe}"
-        )
-    try:
-        reference = hand.reference_of(hand.make(s))
-    except ValueError:
-        return  # _check_operator reports it
-    if reference is None:
-        return
-    n = max(1, int(math.ceil(s.duration_s / REACH_STEP_S)))
-    for i in range(n + 1):
-        t = min(i * REACH_STEP_S, s.duration_s)
-        x, y = reference(t)
-        if not kin.reachable((x, y)):
-            raise ScenarioError(
-                f"{s.source}: 'operator': the hand's reference leaves the workspace of the "
-                f"{kin.describe} at t = {t:.2f} s, at [{x:.4f}, {y:.4f}] m; shorten the run, "
-                "slow the operator or move its start"
-            )
-
-
 def _check_operator(s: Scenario, wall) -> None:
-    """The operator can be built (a replay file parses); its reach is checked before a run."""
-    from passive_haptic.environments import hand
-
+    """The operator can be built (a replay file parses); its reach is checked at resolution."""
     if s.operator.kind == "replay" and not s.operator.file.strip():
         raise ScenarioError(
             f"{s.source}: 'operator.file' is missing: a replay operator plays a CSV "
@@ -515,29 +500,6 @@ def _check_operator(s: Scenario, wall) -> None:
         hand.make(s, wall)
     except ValueError as err:
         raise ScenarioError(f"{s.source}: {err}") from None
-
-
-def _model_values(device_values: dict, device_set: frozenset, source: str) -> dict:
-    """The [device] values the scenario leaves to the model, read from the compiled model.
-
-    The MJCF file is the single source of the device: a key the scenario sets edits the model
-    tree, a key it leaves out is read back from the compiled model, so code downstream sees one
-    consistent set of numbers and C is never typed twice. Compiling is the device layer's job
-    (`passive_haptic.device.model_defaults`); this is the one call validation makes into
-    it, imported here so that loading the schema does not import dm_control.
-    """
-    from passive_haptic.device import model as device
-
-    path = model_path(device_values["model"])
-    if not path.is_file():
-        raise ScenarioError(f"{source}: 'device.model': model file not found: {path}")
-    try:
-        return device.model_defaults(path, {k: device_values[k] for k in device_set})
-    except ScenarioError as err:
-        message = str(err)
-        raise ScenarioError(
-            message if message.startswith(source) else f"{source}: 'device.model': {message}"
-        ) from None
 
 
 def model_path(model: str) -> pathlib.Path:

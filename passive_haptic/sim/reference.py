@@ -34,7 +34,7 @@ from passive_haptic.control.controllers import ControlState, Controller
 from passive_haptic.device import kinematics, sensors
 from passive_haptic.device.model import brake_tendon_ids, build_physics
 from passive_haptic.environments import hand, walls
-from passive_haptic.sim import setup
+from passive_haptic.sim import resolution, setup
 from passive_haptic.sim.recording import Recording
 
 _FRICTION_TENDON = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON)
@@ -118,6 +118,7 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
       scenario: a validated scenario.
       controller: a controller name overriding `[controller] kind`.
     """
+    scenario = resolution.resolve(scenario)
     if controller is not None and controller != scenario.controller.kind:
         scenario = scenario.with_overrides({"controller.kind": controller})
     ctrl = setup.make_controller(scenario)

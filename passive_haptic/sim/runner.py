@@ -33,7 +33,7 @@ def run_scenario(
     """Runs one scenario headless.
 
     Args:
-      scenario: a validated scenario (`passive_haptic.scenario.load`).
+      scenario: a validated scenario (`passive_haptic.load_scenario`; resolved here if it is not).
       controller: a controller name overriding `[controller] kind`.
       progress: called with the fraction done, every `chunk_ticks` ticks.
       on_chunk: called with (recording, first_row, end_row) every `chunk_ticks` ticks and at

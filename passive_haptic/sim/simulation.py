@@ -19,6 +19,7 @@ from typing import Any
 from passive_haptic.analysis import metrics
 from passive_haptic.device.model import Physics
 from passive_haptic.scenario import Scenario
+from passive_haptic.sim import resolution
 from passive_haptic.sim.core import Core, Snapshot
 from passive_haptic.sim.recording import Recording
 
@@ -56,7 +57,7 @@ class Simulation:
     """
 
     def __init__(self, scenario: Scenario, controller: str | None = None):
-        self._core = Core(scenario, controller)
+        self._core = Core(resolution.resolve(scenario), controller)
         self._wall_time_s = 0.0
 
     @property

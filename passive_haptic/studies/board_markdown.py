@@ -63,7 +63,7 @@ def from_csv(path: pathlib.Path, suite_dir: pathlib.Path | None = None) -> str:
     """The README block for a suite CSV whose tasks live in `suite_dir` (default: the shipped
     arm suite)."""
     from passive_haptic import resources
-    from passive_haptic.scenario import load
+    from passive_haptic.sim.resolution import load
 
     folder = suite_dir or resources.scenarios_dir() / "suite"
     scenarios: Mapping[str, object] = {s.name: s for s in (load(p) for p in sorted(folder.glob("*.toml")))}

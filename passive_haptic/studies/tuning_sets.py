@@ -193,7 +193,7 @@ SETS: dict[str, list[Case]] = {"tuning": TUNING, "held_out": HELD_OUT}
 
 def scenario(case: Case):
     """The `Scenario` of a case: the file, its seed and its overrides applied."""
-    from passive_haptic.scenario import load as load_scenario
+    from passive_haptic.sim.resolution import load as load_scenario
 
     name, seed, overrides = case
     return load_scenario(name).with_overrides({**overrides, "seed": seed})

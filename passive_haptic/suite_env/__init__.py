@@ -17,7 +17,7 @@ from typing import Any, Mapping
 
 from passive_haptic import resources
 from passive_haptic.errors import ScenarioError
-from passive_haptic.scenario import loader
+from passive_haptic.sim import resolution as loader
 from passive_haptic.suite_env.env import BrakeEnv
 from passive_haptic.suite_env.policies import ControllerPolicy, control_state
 

@@ -24,7 +24,7 @@ import os
 import numpy as np
 
 from passive_haptic import resources
-from passive_haptic.scenario import load
+from passive_haptic.sim.resolution import load
 from passive_haptic.studies import leaderboard as lb
 from passive_haptic.studies import sweep
 from passive_haptic.analysis import criteria, slide_geometry
