@@ -36,14 +36,7 @@ from typing import Any, NamedTuple
 import mujoco
 import numpy as np
 
-from passive_haptic.control.force_approximation import (
-    REGION_ACTIVE,
-    REGION_NONE,
-    constrain,
-    constrain_two,
-    share_matrix,
-    subset_share_matrix,
-)
+from passive_haptic.control import force_approximation as fme  # the passive FME, any m
 from passive_haptic.control.controllers import ControlState, Controller
 from passive_haptic.device import kinematics, sensors
 from passive_haptic.device.model import Physics, build_physics
@@ -174,7 +167,7 @@ class Core:
         cp = (np.linalg.inv(C) if C.shape[0] == 2 else np.linalg.pinv(C)).tolist()  # C⁻¹ for m = 2, else C⁺
         self._cp = cp
         self._col = [(i, ci[0], ci[1], cp[0][i], cp[1][i]) for i, ci in enumerate(self._c)]
-        self._share = share_matrix(C).tolist()
+        self._share = fme.share_matrix(C).tolist()
         self._tendon = [m.tendon(f"brake{i + 1}").id for i in range(nb)]
         self._tid_to_brake = {t: i for i, t in enumerate(self._tendon)}
         self._site = m.site("handle").id
@@ -479,26 +472,26 @@ class Core:
         en = st.brake_enabled.tolist()  # ControlState.brake_enabled: the FME over that subset
         if a11 * a22 - a12 * a21 == 0.0:  # singular measured pose: nothing is displayable
             region, fcx, fcy = (
-                (REGION_NONE if dfx == 0.0 and dfy == 0.0 else REGION_ACTIVE),
+                (fme.REGION_NONE if dfx == 0.0 and dfy == 0.0 else fme.REGION_ACTIVE),
                 0.0,
                 0.0,
             )
         elif nb == 2 and en[0] and en[1]:  # two brakes: the paper's form (control/force_approximation.py)
             G = self._G_mv  # row-major (2, 2): g11, g12, g21, g22
-            region, fcx, fcy, t1, t2 = constrain_two(
+            region, fcx, fcy, t1, t2 = fme.constrain_two(
                 dfx, dfy, G[0], G[1], G[2], G[3], we[0], we[1], fmx, fmy, threshold
             )
             tau_out[0], tau_out[1] = t1, t2
         elif all(en):
-            region, fcx, fcy = constrain(
+            region, fcx, fcy = fme.constrain(
                 dfx, dfy, rx, ry, we, self._share, tqx, tqy, threshold, tau_out, ax, ay, tau_max=self._tau_max
             )
         else:
             key = tuple(en)
             share = self._subset_shares.get(key)
             if share is None:
-                share = self._subset_shares[key] = subset_share_matrix(self.kin.coupling, en).tolist()
-            region, fcx, fcy = constrain(
+                share = self._subset_shares[key] = fme.subset_share_matrix(self.kin.coupling, en).tolist()
+            region, fcx, fcy = fme.constrain(
                 dfx, dfy, rx, ry, we, share, tqx, tqy, threshold, tau_out, ax, ay, en, tau_max=self._tau_max
             )
         st.fc_x, st.fc_y, st.region = fcx, fcy, region

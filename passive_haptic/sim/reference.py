@@ -22,14 +22,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from passive_haptic.control.force_approximation import (
-    REGION_ACTIVE,
-    REGION_NONE,
-    constrain,
-    constrain_two,
-    share_matrix,
-    subset_share_matrix,
-)
+from passive_haptic.control import force_approximation as fme  # the passive FME, any m
 from passive_haptic.control.controllers import ControlState, Controller
 from passive_haptic.device import kinematics, sensors
 from passive_haptic.device.model import brake_tendon_ids, build_physics
@@ -145,7 +138,7 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
     only_brakes = brakes_only(model)
     da, db = kin.dof_adr
     site, jac = model.site("handle").id, np.zeros((3, model.nv))
-    share = share_matrix(kin.coupling).tolist()
+    share = fme.share_matrix(kin.coupling).tolist()
     own_desired = type(ctrl).desired_force is not Controller.desired_force
     own_alpha = type(ctrl).alpha is not Controller.alpha
 
@@ -211,21 +204,21 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
         hand_torque = (a11 * fm[0] + a21 * fm[1], a12 * fm[0] + a22 * fm[1])
         tau = [0.0] * m
         enabled = state.brake_enabled.tolist()
-        sub_share = share if all(enabled) else subset_share_matrix(kin.coupling, enabled).tolist()
+        sub_share = share if all(enabled) else fme.subset_share_matrix(kin.coupling, enabled).tolist()
         if a11 * a22 - a12 * a21 == 0.0:  # singular measured pose: the FME releases every brake
             region, fcx, fcy = (
-                (REGION_NONE if (dfx, dfy) == (0.0, 0.0) else REGION_ACTIVE),
+                (fme.REGION_NONE if (dfx, dfy) == (0.0, 0.0) else fme.REGION_ACTIVE),
                 0.0,
                 0.0,
             )
         elif m == 2 and all(enabled):  # two brakes: the paper's form
-            region, fcx, fcy, t1, t2 = constrain_two(
+            region, fcx, fcy, t1, t2 = fme.constrain_two(
                 dfx, dfy, G[0][0], G[0][1], G[1][0], G[1][1], rates[0], rates[1], fm[0], fm[1],
                 dev.stick_threshold_rad_per_s,
             )  # fmt: skip
             tau = [t1, t2]
         else:
-            region, fcx, fcy = constrain(
+            region, fcx, fcy = fme.constrain(
                 dfx, dfy, rx, ry, rates, sub_share, *hand_torque, dev.stick_threshold_rad_per_s, tau,
                 [0.0] * m, [0.0] * m, None if all(enabled) else enabled, dev.brake_max_torque_N_m,
             )  # fmt: skip
