@@ -6,9 +6,9 @@ describe it from this): per run, over the ticks with a desired force,
   largest factor;
 - active (Fc = 0): how many of those ticks had an allowed ray a with a·Fd > 0, i.e. a non-zero
   nearest available force (the projection of Fd on the cone) that is not displayed;
-- region I: how many ticks command a brake torque above the brake's limit (the least-total-torque
-  split ignores the limits; the loop clips each brake after the split, so the force displayed
-  there is not Fd's direction).
+- region I: how many ticks command a brake torque above the brake's limit (the split keeps to
+  the limit where any exact split can: `control/torque_split.py`; on the others the loop clips
+  each brake after the split, so the force displayed there is not Fd's direction).
 
     PYTHONPATH=$PWD python benchmarks/fme_m_check.py [--controller none,direct] [--seed 0]
 
@@ -19,6 +19,7 @@ signed rays it leaves in its scratch lists; nothing in the package changes.
 from __future__ import annotations
 
 import argparse
+import math
 
 import numpy as np
 
@@ -44,8 +45,12 @@ def measure(name: str, controller: str, seed: int) -> dict:
     counts = {"ticks": 0, "I": 0, "I_over_limit": 0, "II": 0, "active": 0, "active_with_nearest": 0}
     original = force_approximation.constrain
 
-    def wrapped(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay, enabled=None):
-        region, fcx, fcy = original(fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay, enabled)
+    def wrapped(
+        fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay, enabled=None, tau_max=math.inf
+    ):
+        region, fcx, fcy = original(
+            fdx, fdy, rx, ry, w, share, tqx, tqy, threshold, tau_out, ax, ay, enabled, tau_max=tau_max
+        )
         if fdx != 0.0 or fdy != 0.0:
             counts["ticks"] += 1
             if region == force_approximation.REGION_I:
@@ -130,7 +135,9 @@ def main() -> None:
 
 
 def report(controller: str, seed: int) -> None:
-    print(f"passive_haptic {ph.__version__}: fme_m in the loop, controller {controller}, seed {seed}")
+    print(
+        f"passive_haptic {ph.__version__}: force_approximation in the loop, controller {controller}, seed {seed}"
+    )
     print(
         f"{'scene':<40}{'ticks':>7}{'I':>7}{'I>limit':>9}{'II':>7}{'1/cos² med':>12}{'max':>8}"
         f"{'active':>8}{'active, nearest≠0':>19}"
