@@ -17,12 +17,13 @@ layer is that of the longest prefix listed):
  8. `output`: files, provenance, traces, figures
  9. `passive_haptic` (`__init__`): the public facade
 10. `suite_env`: the dm_env / gymnasium task suite
-11. `studies`: leaderboard, sweeps, the reproduction report (may import all of the above)
+11. `studies`: leaderboard, sweeps, the reproduction report (may import all of the above;
+    only the commands below import it, allow-listed)
 12. `cli`, `__main__`: the command line
 
-Nothing below `studies` imports `studies`, and `import passive_haptic` loads no `studies`
-module. The few known upward edges are allow-listed in `ALLOWED_UPWARD`, each with the planned
-move that removes it.
+Nothing outside `studies` imports `studies` (it leaves the testbed), and `import passive_haptic`
+loads no `studies` module. The known exceptions are allow-listed (`ALLOWED_UPWARD`,
+`ALLOWED_STUDIES_IMPORTS`), each with the planned move that removes it.
 """
 
 import ast
@@ -50,12 +51,20 @@ LAYERS = (
 )
 # Known upward edges, each removed by a planned move (not by changing these modules here).
 ALLOWED_UPWARD = {
-    # TODO(lead: studies/{leaderboard,board_markdown,leaderboard_figure,sweep}.py -> suite/):
-    # the `suite` and `sweep` commands then import the suite layer, not studies.
-    ("passive_haptic.cli.suite", "passive_haptic.studies.leaderboard"),
     # TODO(lead: environments/ -> world/, suite_env/ -> environments/): SPEC §8's
     # `passive_haptic.environments.load(task)` is then the suite environments' own package.
     ("passive_haptic.environments", "passive_haptic.suite_env"),
+}
+# `studies` leaves the testbed: nothing outside it imports it, but for these commands.
+ALLOWED_STUDIES_IMPORTS = {
+    # TODO(lead: studies/{leaderboard,board_markdown,leaderboard_figure,sweep}.py -> suite/):
+    # the `suite` and `sweep` commands then import the suite layer.
+    ("passive_haptic.cli.suite", "passive_haptic.studies.leaderboard"),
+    ("passive_haptic.cli.suite", "passive_haptic.studies.leaderboard_figure"),
+    ("passive_haptic.cli.suite", "passive_haptic.studies.sweep"),
+    ("passive_haptic.cli.sweep", "passive_haptic.studies.sweep"),
+    # TODO(lead: studies/reproduction -> passive_haptic_lab/): `reproduce` goes with it.
+    ("passive_haptic.cli.reproduce", "passive_haptic.studies.reproduction.build"),
 }
 
 
@@ -187,21 +196,26 @@ def test_no_upward_imports():
     assert not bad, "upward imports (layers in tests/test_import_layers.py):\n" + "\n".join(bad)
 
 
-def test_nothing_below_studies_imports_studies():
-    studies = _layer("passive_haptic.studies")
+def test_only_studies_import_studies():
+    """`studies` sits above every layer but the command line for its own imports, and nothing
+    outside it, the command line included, imports it (it leaves the testbed)."""
     bad = [
         f"{name} → {target}"
         for name, targets in sorted(_graph().items())
         for target in sorted(targets)
-        if _layer(name) < studies and _layer(target) == studies and (name, target) not in ALLOWED_UPWARD
+        if target.startswith("passive_haptic.studies")
+        and not name.startswith("passive_haptic.studies")
+        and (name, target) not in ALLOWED_STUDIES_IMPORTS
     ]
-    assert not bad, "\n".join(bad)
+    assert not bad, "imports of studies:\n" + "\n".join(bad)
 
 
 def test_allow_list_holds_only_edges_that_exist():
     """A move that removes an allow-listed edge must remove it here too."""
     graph = _graph()
-    stale = [edge for edge in ALLOWED_UPWARD if edge[1] not in graph.get(edge[0], ())]
+    stale = [
+        edge for edge in ALLOWED_UPWARD | ALLOWED_STUDIES_IMPORTS if edge[1] not in graph.get(edge[0], ())
+    ]
     assert not stale, f"allow-listed edges that no longer exist: {stale}"
 
 

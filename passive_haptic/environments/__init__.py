@@ -25,7 +25,7 @@ def load(task, seed=None, overrides=None, ticks_per_step=1, **reward):
     See `passive_haptic.suite_env.load` (arguments) and `passive_haptic.suite_env.env`
     (action, observation, reward).
     """
-    # Upward on purpose (tests/test_packaging.py ALLOWED_UPWARD): the env runs the control
+    # Upward on purpose (tests/test_import_layers.py ALLOWED_UPWARD): the env runs the control
     # tick, which lives above this layer.
     from passive_haptic.suite_env import load as _load
 

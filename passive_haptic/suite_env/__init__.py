@@ -7,7 +7,7 @@
         ts = env.step(np.ones(env.action_spec().shape))   # α = 1: the `none` controller
 
 This subpackage sits above `sim` (it runs the control tick); `passive_haptic.environments.load`
-reaches it through an import inside the function (tests/test_packaging.py, ALLOWED_UPWARD).
+reaches it through an import inside the function (tests/test_import_layers.py, ALLOWED_UPWARD).
 """
 
 from __future__ import annotations
