@@ -72,32 +72,43 @@ def test_limit_aware_split_displays_exactly_where_the_pseudo_inverse_saturates()
 
 
 def test_a_command_beyond_the_limit_zonogon_has_no_split_within_the_limit():
+    """Just outside τ̄ Z (the LP's least peak above τ̄) no split keeps within τ̄: the least-total
+    split is kept (the brake stage clips); just inside, the least-peak split displays it."""
     R = force_approximation.reference_forces(J, PTER_C)
     t_star = _lp_least_peak(FD_UP_N, R)
-    Fd = FD_UP_N * (LIMIT_N_M / t_star) * 1.01  # just outside τ̄ Z
+    outside = FD_UP_N * (LIMIT_N_M / t_star) * 1.01
     got = force_approximation.approximate(
-        Fd, J, PTER_C, SLIP_ALL_POSITIVE, np.zeros(2), THRESHOLD, torque_limit_N_m=LIMIT_N_M
+        outside, J, PTER_C, SLIP_ALL_POSITIVE, np.zeros(2), THRESHOLD, torque_limit_N_m=LIMIT_N_M
     )
+    plain = force_approximation.approximate(outside, J, PTER_C, SLIP_ALL_POSITIVE, np.zeros(2), THRESHOLD)
     assert got.region == force_approximation.REGION_I  # still exact at α = 1 ...
-    assert got.torque.max() > LIMIT_N_M  # ... but no split keeps within τ̄
-    assert got.torque.max() == pytest.approx(LIMIT_N_M * 1.01, rel=1e-9)  # the least peak there
-    inside = FD_UP_N * (LIMIT_N_M / t_star) * 0.99  # just inside: within the limit
+    assert got.torque.max() > LIMIT_N_M  # ... but over the limit
+    np.testing.assert_array_equal(got.torque, plain.torque)  # the least-total split, unchanged
+    inside = FD_UP_N * (LIMIT_N_M / t_star) * 0.99
     got = force_approximation.approximate(
         inside, J, PTER_C, SLIP_ALL_POSITIVE, np.zeros(2), THRESHOLD, torque_limit_N_m=LIMIT_N_M
     )
     assert got.torque.max() <= LIMIT_N_M
+    assert got.torque.max() == pytest.approx(0.99 * LIMIT_N_M, rel=1e-9)  # the least peak there
+    np.testing.assert_allclose(R.T @ got.torque, inside, atol=1e-9)
 
 
 @pytest.mark.parametrize("limit_N_m", [0.05, 0.2, 1.0])
 def test_least_peak_split_is_the_lp_optimum_on_random_commands(limit_N_m):
+    """Random poses, rates and directions, |Fd| scaled so that the least-total split asks up to
+    3× the limit: within the limit nothing changes; beyond it the least-peak split (the LP's
+    optimum, by scipy) wherever that is within the limit, the least-total split elsewhere."""
     rng = np.random.default_rng(7)
-    n_limited = 0
+    counts = {"unchanged": 0, "least_peak": 0, "beyond": 0}
     for _ in range(400):
         q = rng.uniform(-math.pi, math.pi, 2)
         Jr = arm_2r.jacobian(q, 0.23, 0.16)
         if abs(np.linalg.det(Jr)) < 1e-3:
             continue
-        Fd, w, Fh = 10.0 * rng.normal(size=2), 0.3 * rng.normal(size=4), rng.normal(size=2)
+        Fd, w, Fh = rng.normal(size=2), 0.3 * rng.normal(size=4), rng.normal(size=2)
+        unit = force_approximation.approximate(Fd, Jr, PTER_C, w, Fh, THRESHOLD)
+        if unit.region == force_approximation.REGION_I:
+            Fd = Fd * limit_N_m * rng.uniform(0.5, 3.0) / np.abs(unit.torque).max()
         plain = force_approximation.approximate(Fd, Jr, PTER_C, w, Fh, THRESHOLD)
         got = force_approximation.approximate(Fd, Jr, PTER_C, w, Fh, THRESHOLD, torque_limit_N_m=limit_N_m)
         assert got.region == plain.region
@@ -107,12 +118,18 @@ def test_least_peak_split_is_the_lp_optimum_on_random_commands(limit_N_m):
         assert np.all(got.torque * got.signs >= -1e-12) and np.all(got.torque[got.signs == 0] == 0)
         if plain.region != force_approximation.REGION_I or np.abs(plain.torque).max() <= limit_N_m:
             np.testing.assert_array_equal(got.torque, plain.torque)  # within the limit: unchanged
+            counts["unchanged"] += 1
             continue
-        n_limited += 1
         rays = R * got.signs[:, None]
-        rays = rays[got.signs != 0]
-        assert np.abs(got.torque).max() == pytest.approx(_lp_least_peak(Fd, rays), rel=1e-7)
-    assert n_limited > 20
+        t_star = _lp_least_peak(Fd, rays[got.signs != 0])
+        if t_star > limit_N_m * (1 + 1e-9):  # no split within the limit: the least-total kept
+            np.testing.assert_array_equal(got.torque, plain.torque)
+            counts["beyond"] += 1
+            continue
+        counts["least_peak"] += 1
+        assert np.abs(got.torque).max() == pytest.approx(t_star, rel=1e-7)
+        assert np.abs(got.torque).max() <= limit_N_m * (1 + 1e-12)
+    assert min(counts.values()) > 20, counts  # every side of the rule is exercised
 
 
 def test_two_brakes_have_one_split_and_the_limit_changes_nothing():

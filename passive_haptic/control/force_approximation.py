@@ -50,8 +50,9 @@ samples). The rule is the paper's "oblique" choice, not the Euclidean projection
 
 **The torque split (m > 2) and the limit.** In region I with m > 2 many brake torques make Fd
 (W has a null space); `passive_haptic.control.torque_split` chooses them: the split of least
-total torque, or, where that asks a brake for more than the limit τ̄ = brake_max_torque_N_m,
-the split of least peak torque (its docstring has the math). The plain pseudo-inverse W⁺ Fd
+total torque, or, where that asks a brake for more than the limit τ̄ = brake_max_torque_N_m
+and another split keeps every brake within τ̄, the split of least peak torque (its docstring
+has the math). The plain pseudo-inverse W⁺ Fd
 would ignore both the passive signs and τ̄. For m = 2 the split is unique: τ̄ changes nothing.
 
 Enabled subset (`ControlState.brake_enabled`, set by a controller such as `sdof`): the FME over
@@ -491,7 +492,7 @@ def approximate_from_signs(Fd, R, signs, torque_limit_N_m=math.inf) -> Approxima
             return none
         if t.max() > torque_limit_N_m and len(idx) > 2:
             peak, x = least_peak_split(float(Fd[0]), float(Fd[1]), list(rays[:, 0]), list(rays[:, 1]), idx)
-            if x is not None and peak < t.max():
+            if x is not None and peak <= torque_limit_N_m:
                 t = np.asarray(x)
         return Approximation(REGION_I, Fd.copy(), t * signs, signs)
 

@@ -28,9 +28,13 @@ asked for more than τ̄ while others idle, and clipping it at τ̄ displays a d
    2×2 system t Σ_{i∈A} a_i + x_f a_f = Fd for (t, x_f), kept when t > 0 and 0 ≤ x_f ≤ t
    (and t Σ_A a_i = Fd with no brake free): m 2^(m−1) solves (32 for four brakes), on the ticks
    that need it only. Geometrically t* is the gauge of the zonogon Z = {Σ x_i a_i : 0 ≤ x_i ≤ 1}
-   at Fd: Fd is displayable within the limit iff Fd ∈ τ̄ Z, i.e. t* ≤ τ̄. If t* > τ̄ no split
-   can display Fd within the limit; the least-peak split is still returned (the brake stage
-   clips each command at τ̄, SPEC §4).
+   at Fd: Fd is displayable within the limit iff Fd ∈ τ̄ Z, i.e. t* ≤ τ̄, and then that split
+   is returned: Fd is displayed exactly where the least-total (and the pseudo-inverse) split
+   would saturate a brake. If t* > τ̄ no split can display Fd within the limit (a stiff wall's
+   Fd in contact, typically): the least-total split is kept and the brake stage clips each
+   command at τ̄ (SPEC §4). Spreading the torque over more brakes there only to clip them too
+   distorts the displayed force as much and makes more brakes hold against the hand: on the
+   shipped P-TER scenarios it raised the penetration and the chatter.
 
 For m = 2, T(Fd) is one point: there is nothing to choose and the limit changes nothing. The
 split is checked against τ̄ at α = 1 (the controllers' α ≤ 1 only lowers the torques).
@@ -131,7 +135,8 @@ def least_peak_split(fdx, fdy, ax, ay, idx):
 def exact_split(fdx, fdy, ax, ay, nz, nr, tau_out, rx, ry, tau_max) -> bool:
     """The exact split of Fd over the signed rays (ax[i], ay[i]) of the brakes `nz` (|a_i|:
     nr[i]): least total torque over the pairs (and single rays), the least peak torque instead
-    where that exceeds `tau_max` (module docstring). Plain floats, for the 1 kHz loop.
+    where only that keeps every brake within `tau_max` (module docstring). Plain floats, for the
+    1 kHz loop.
 
     Writes the signed brake torques into `tau_out` (τ_i = ±x_i, the sign of a_i·R_i+ with
     R_i+ = (rx[i], ry[i])) and returns True; False if rounding at the cone's edge leaves no
@@ -169,7 +174,7 @@ def exact_split(fdx, fdy, ax, ay, nz, nr, tau_out, rx, ry, tau_max) -> bool:
         return False
     if (bx > tau_max or by > tau_max) and n > 2:
         peak, x = least_peak_split(fdx, fdy, ax, ay, nz)
-        if x is not None and peak < max(bx, by):
+        if x is not None and peak <= tau_max:
             for i in nz:
                 tau_out[i] = x[i] if ax[i] * rx[i] + ay[i] * ry[i] > 0.0 else -x[i]
             return True
