@@ -45,15 +45,15 @@ Fd = α a_lo + β a_hi:
 - active: α ≤ 0 and β ≤ 0 (Fd in −K), or a·Fd ≤ 0, or no brake has an allowed sign: Fc = 0.
 
 For m = 2 the two rays are the extreme rays and (α, β) = (s_1 τd_1, s_2 τd_2), which is the
-paper's rule (the cone fast path `constrain` is tested equal to `constrain_two` on random
-samples). The rule is the paper's "oblique" choice, not the Euclidean projection onto K.
+paper's rule (the cone fast path `constrain` is tested equal to the paper's form on random
+samples, tests/test_fme_m.py). The rule is the paper's "oblique" choice, not the Euclidean projection onto K.
 
 **The torque split (m > 2) and the limit.** In region I with m > 2 many brake torques make Fd
 (W has a null space); `passive_haptic.control.torque_split` chooses them: the split of least
 total torque, or, where that asks a brake for more than the limit τ̄ = brake_max_torque_N_m
 and another split keeps every brake within τ̄, the split of least peak torque (its docstring
-has the math). The plain pseudo-inverse W⁺ Fd
-would ignore both the passive signs and τ̄. For m = 2 the split is unique: τ̄ changes nothing.
+has the math). The plain pseudo-inverse W⁺ Fd would ignore both the passive signs and τ̄. For
+m = 2 the split is unique: τ̄ changes nothing.
 
 Enabled subset (`ControlState.brake_enabled`, set by a controller such as `sdof`): the FME over
 a subset S of the brakes. A brake outside S has no allowed sign (its torque is exactly 0), and
