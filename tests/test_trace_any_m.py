@@ -37,4 +37,7 @@ def test_reference_arrows_and_styles_scale_with_m():
     assert trace_layout.SCALARS == trace_layout.scalars(2)
     four = trace_layout.scalars(4)
     assert "device/brake4/shaft_speed_rad_per_s" in four and "device/brake5/torque_N_m" not in four
-    assert trace_layout.series_names("device/brake3/torque_N_m", 4) == ("commanded τ3 [N·m]", "actual τ3 [N·m]")
+    assert trace_layout.series_names("device/brake3/torque_N_m", 4) == (
+        "commanded τ3 [N·m]",
+        "actual τ3 [N·m]",
+    )
