@@ -67,6 +67,7 @@ from dm_env import specs
 from passive_haptic.analysis import metrics
 from passive_haptic.analysis.metrics import CONTACT_HYSTERESIS_M
 from passive_haptic.scenario import Scenario
+from passive_haptic.sim import resolution
 from passive_haptic.sim.core import Core
 from passive_haptic.sim.recording import Recording
 
@@ -94,7 +95,7 @@ class BrakeEnv(dm_env.Environment):
     ):
         if int(ticks_per_step) != ticks_per_step or ticks_per_step < 1:
             raise ValueError(f"ticks_per_step must be a whole number ≥ 1, got {ticks_per_step}")
-        self.scenario = scenario.with_overrides({"controller.kind": "none"})
+        self.scenario = resolution.resolve(scenario).with_overrides({"controller.kind": "none"})
         self.ticks_per_step = int(ticks_per_step)
         self.penetration_scale_m = penetration_scale_m
         self.entry_cost = entry_cost
