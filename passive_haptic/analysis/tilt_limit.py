@@ -54,7 +54,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from passive_haptic.analysis.slide_geometry import ideal_slide
-from passive_haptic.control import fme
+from passive_haptic.control import force_approximation
+from passive_haptic.device import arm_2r
 from passive_haptic.device.model import DeviceGeometry, build_physics
 
 if TYPE_CHECKING:
@@ -88,8 +89,8 @@ def reverse_zone(
     c1, v_min = [], []
     for i in range(k0):
         x = surface + s[i] * t
-        q = fme.inverse(x, geometry.base_m, geometry.link1_m, geometry.link2_m, elbow_sign=-1.0)
-        G = fme.force_map(q, geometry.link1_m, geometry.link2_m, geometry.coupling)
+        q = arm_2r.inverse(x, geometry.base_m, geometry.link1_m, geometry.link2_m, elbow_sign=-1.0)
+        G = force_approximation.force_map(q, geometry.link1_m, geometry.link2_m, geometry.coupling)
         R = np.linalg.inv(G).T
         a1 = -np.sign(rates[i, 0]) * R[:, 0]
         c1.append(float(a1 @ n / np.linalg.norm(a1)))

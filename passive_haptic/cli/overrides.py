@@ -82,7 +82,7 @@ def apply(scenario: Scenario, overrides: dict[str, Any]) -> Scenario:
 
 
 def load(path: str | pathlib.Path, items: list[str] | None) -> Scenario:
-    """`loader.load(path)` with the command's --set values applied."""
-    from passive_haptic.scenario import loader
+    """`resolution.load(path)` (validated and resolved) with the command's --set values applied."""
+    from passive_haptic.sim import resolution as loader
 
     return apply(loader.load(path), parse_sets(items))
