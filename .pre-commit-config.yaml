@@ -15,6 +15,6 @@ repos:
         types: [python]
       - id: mypy
         name: mypy (the package)
-        entry: mypy --follow-imports=silent passive_haptic
+        entry: mypy --follow-imports=silent passive_haptic passive_haptic_lab
         language: system
         pass_filenames: false

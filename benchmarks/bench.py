@@ -1,6 +1,6 @@
 """Benchmark: the testbed against bare MuJoCo on the same model, in one run, on this machine.
 
-    python benchmarks/bench.py [--scenario scenarios/plain_wall_50hz.toml] [--repeats 7]
+    python -m benchmarks bench -- [--scenario scenarios/plain_wall_50hz.toml] [--repeats 7]
                                [--json benchmarks/results.json]
 
 Measures, interleaved over `--repeats` rounds (medians reported, so a noisy neighbour on a
@@ -38,7 +38,7 @@ os.environ.setdefault("MUJOCO_GL", "disabled")
 
 import mujoco  # noqa: E402
 
-from passive_haptic.scenario import loader as scenario_mod  # noqa: E402
+from passive_haptic.config import loader as scenario_mod  # noqa: E402
 from passive_haptic.control.controllers import BUILTIN  # noqa: E402
 from passive_haptic.device.model import DeviceGeometry, build_physics  # noqa: E402
 from passive_haptic.output.files import write_json  # noqa: E402

@@ -1,6 +1,6 @@
 """Benchmark: the one tick (sim/core.py) on the five-bar against its own bare stepping.
 
-    python benchmarks/bench_five_bar.py [--repeats 3] [--controllers none,direct]
+    python -m benchmarks bench_five_bar -- [--repeats 3] [--controllers none,direct]
 
 For each shipped five-bar scenario (two brakes, four brakes), interleaved over `--repeats`
 rounds (medians reported): the bare physics, `mujoco.mj_step(model, data, nstep=...)` over the

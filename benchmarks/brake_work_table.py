@@ -1,7 +1,7 @@
 """The largest per-tick brake work over every suite task × built-in controller, per device
 (docs/findings/brake-work.md), for a friction row.
 
-    PYTHONPATH=$PWD python benchmarks/brake_work_table.py [--row hard|soft] [--seed 0]
+    python -m benchmarks brake_work_table -- [--row hard|soft] [--seed 0]
 
 Per run: the largest increment of the recorded `brake_energy_J` over one control tick (positive:
 the brakes returned energy in that tick) and the number of ticks above 1e-12 J. Prints one line

@@ -10,7 +10,7 @@ describe it from this): per run, over the ticks with a desired force,
   the limit where any exact split can: `control/torque_split.py`; on the others the loop clips
   each brake after the split, so the force displayed there is not Fd's direction).
 
-    PYTHONPATH=$PWD python benchmarks/fme_m_check.py [--controller none,direct] [--seed 0]
+    python -m benchmarks fme_m_check -- [--controller none,direct] [--seed 0]
 
 It wraps `force_approximation.constrain` (the loop looks it up at the start of each run) and reads the
 signed rays it leaves in its scratch lists; nothing in the package changes.

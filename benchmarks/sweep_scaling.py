@@ -1,10 +1,10 @@
 """Sweep throughput: N worker processes against 1, on this machine, in one run.
 
-    python benchmarks/sweep_scaling.py [--workers 2] [--seeds 2] [--repeats 3]
+    python -m benchmarks sweep_scaling -- [--workers 2] [--seeds 2] [--repeats 3]
                                        [--json benchmarks/sweep_scaling.json]
 
 The sweep is plain_wall_50hz (full duration) over every built-in controller × VE rates 20 and
-50 Hz × `--seeds` seeds, run through `passive_haptic.studies.sweep.run_sweep` exactly as
+50 Hz × `--seeds` seeds, run through `passive_haptic.suite.sweep.run_sweep` exactly as
 `passive-haptic sweep` runs it: `--workers 1` in this process, more workers in a process pool
 (its start-up included in the time). Rounds alternate 1 and N workers. Prints the throughput
 (runs/s) of each and the ratio (the issue asks ≥ 1.7× on 2 cores), from the medians and from
@@ -26,8 +26,8 @@ import time
 
 os.environ.setdefault("MUJOCO_GL", "disabled")
 
-from passive_haptic.scenario import loader as scenario_mod  # noqa: E402
-from passive_haptic.studies import sweep  # noqa: E402
+from passive_haptic.config import loader as scenario_mod  # noqa: E402
+from passive_haptic.suite import sweep  # noqa: E402
 from passive_haptic.control.controllers import BUILTIN  # noqa: E402
 from passive_haptic.output.files import write_json  # noqa: E402
 

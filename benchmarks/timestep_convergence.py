@@ -1,6 +1,6 @@
 """Timestep convergence: which physics timestep the shipped models use, and what it costs.
 
-    python benchmarks/timestep_convergence.py [--scales 4,2,1,0.5,0.25] [--seeds 0-5]
+    python -m benchmarks timestep_convergence -- [--scales 4,2,1,0.5,0.25] [--seeds 0-5]
                                               [--tolerance 0.02]
 
 Timesteps are the scales times each device's shipped timestep (arm 0.25 ms, five-bar 0.125 ms).

@@ -1,6 +1,6 @@
 """How much a Rerun trace adds to a run's wall time (budget: 25 %), measured in one process.
 
-    python benchmarks/trace_overhead.py [--scenario FILE] [--controller KIND] [--reps N]
+    python -m benchmarks trace_overhead -- [--scenario FILE] [--controller KIND] [--reps N]
                                         [--duration S] [--no-cli]
 
 In-process: the median wall time of `run_scenario` (model compile + 1 kHz loop + metrics)
@@ -36,7 +36,7 @@ def _timed(fn):
 
 def in_process(scenario_path, controller, reps, folder, duration_s=None):
     started = time.perf_counter()
-    from passive_haptic.scenario import loader as scenario_mod
+    from passive_haptic.config import loader as scenario_mod
     from passive_haptic.sim.runner import run_scenario
 
     base_import = time.perf_counter() - started

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 
 import passive_haptic as ph
-from passive_haptic.scenario.schema import Key
+from passive_haptic.config.schema import Key
 
 
 class SoftExit(ph.Controller):

@@ -12,7 +12,7 @@ import os
 os.environ.setdefault("MUJOCO_GL", "disabled")  # headless: no renderer is used
 
 from passive_haptic.errors import ScenarioError, SimulationError  # noqa: E402
-from passive_haptic.scenario import Scenario  # noqa: E402
+from passive_haptic.config import Scenario  # noqa: E402
 from passive_haptic.sim.resolution import from_dict as scenario_from_dict, load as load_scenario  # noqa: E402
 from passive_haptic.sim.runner import RunResult, run_scenario  # noqa: E402
 from passive_haptic.sim.simulation import Simulation  # noqa: E402

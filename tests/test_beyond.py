@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
-from passive_haptic.analysis import slide_geometry
-from passive_haptic.studies.reproduction import beyond, mechanisms_report
-from passive_haptic.studies.reproduction.context import Context, plain_wall_overrides
+from passive_haptic_lab.analysis import slide_geometry
+from passive_haptic_lab.reproduction import beyond, mechanisms_report
+from passive_haptic_lab.reproduction.context import Context, plain_wall_overrides
 from tests.conftest import SCENARIO_DIR
 
 
@@ -100,7 +100,7 @@ def _plain():
 
 @pytest.mark.parametrize("criterion,change", [("", {})] + list(MISSES))
 def test_criterion_margins_miss_exactly_where_the_judge_fails(criterion, change):
-    from passive_haptic.studies import leaderboard
+    from passive_haptic.suite import leaderboard
 
     sc = _plain()
     row = {**GOOD, **change}

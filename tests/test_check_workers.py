@@ -26,7 +26,7 @@ def test_workers_below_one_is_bad_input(capsys):
 
 
 def test_a_failed_run_fails_the_check_and_names_the_error(tmp_path, capsys, monkeypatch):
-    from passive_haptic.studies import sweep
+    from passive_haptic.suite import sweep
 
     def failing(task):
         return {"run": task.index, "controller": task.controller, "error": "SimulationError: boom"}

@@ -1,10 +1,10 @@
 """The paper's claims that the testbed reproduces, asserted from fresh short runs (issue 4).
 
 One test per reproduced claim, run at the nominal scenario and at both ends of every parameter
-of the stated robustness range (`passive_haptic.studies.reproduction.claims.ROBUSTNESS_RANGE`), and one per part
+of the stated robustness range (`passive_haptic_lab.reproduction.claims.ROBUSTNESS_RANGE`), and one per part
 of a "partly" claim that holds (so a change that breaks it shows up here before it shows up in
 docs/reproduction.md). The criteria are the report's own functions; the runs are made here.
-Where the report's verdict rests on the noise seeds (`passive_haptic.studies.reproduction.claims.SEEDS`), the test
+Where the report's verdict rests on the noise seeds (`passive_haptic_lab.reproduction.claims.SEEDS`), the test
 runs them too; elsewhere it relies on the measured fact, tested here, that the noise never
 reaches the no-control and indirect plain-wall runs.
 """
@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from passive_haptic.control import force_approximation
-from passive_haptic.studies import reproduction as rp
-from passive_haptic.studies.reproduction import claims as claims_pkg
+from passive_haptic_lab import reproduction as rp
+from passive_haptic_lab.reproduction import claims as claims_pkg
 
 VARIANTS = rp.robustness_variants()
 IDS = [label for label, _ in VARIANTS]
@@ -141,7 +141,7 @@ def test_claim11_direct_alpha_does_read_the_magnitude():
 
     from passive_haptic.control.controllers import ControlState
     from passive_haptic.control.controllers.direct import Direct
-    from passive_haptic.scenario.schema import CONTROLLER
+    from passive_haptic.config.schema import CONTROLLER
 
     params = SimpleNamespace(**{k.name: k.default for k in CONTROLLER})
     a, b = Direct(params, 1e-3, 0.02), Direct(params, 1e-3, 0.02)

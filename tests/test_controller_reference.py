@@ -21,7 +21,7 @@ SHORT = ["--set", "duration_s=0.5"]
 
 LAW = textwrap.dedent("""
     from passive_haptic import Controller
-    from passive_haptic.scenario import schema
+    from passive_haptic.config import schema
 
 
     class HalfBrake(Controller):

@@ -9,7 +9,7 @@ import tomllib
 import pytest
 
 import passive_haptic as ph
-from passive_haptic.scenario import schema
+from passive_haptic.config import schema
 from tests.conftest import ROOT
 from tests.test_validation import BASE
 
@@ -17,14 +17,14 @@ PAGE = ROOT / "docs" / "scenarios.md"
 
 
 def test_page_is_the_generated_markdown():
-    # Regenerate with: python -m passive_haptic.scenario.schema > docs/scenarios.md
+    # Regenerate with: python -m passive_haptic.config.schema > docs/scenarios.md
     assert PAGE.read_text(encoding="utf-8") == schema.markdown()
 
 
 @pytest.mark.slow
 def test_generator_command_prints_the_page():
     proc = subprocess.run(
-        [sys.executable, "-m", "passive_haptic.scenario.schema"],
+        [sys.executable, "-m", "passive_haptic.config.schema"],
         capture_output=True,
         text=True,
         timeout=120,

@@ -15,7 +15,16 @@ import pytest
 from tests.conftest import ROOT
 
 PAGES = sorted([ROOT / "README.md", *(ROOT / "docs").rglob("*.md")])
-TOP = ("passive_haptic", "passive_haptic_lab", "benchmarks", "tests", "docs", "models", "scenarios", "examples")
+TOP = (
+    "passive_haptic",
+    "passive_haptic_lab",
+    "benchmarks",
+    "tests",
+    "docs",
+    "models",
+    "scenarios",
+    "examples",
+)
 PATH = re.compile(r"(?<![\w./-])((?:%s)/[\w./-]*\w)" % "|".join(TOP))
 MODULE = re.compile(r"(?<![\w./-])((?:passive_haptic|passive_haptic_lab)(?:\.\w+)+)")
 LINK = re.compile(r"\]\(([^)\s#]+)(?:#[^)]*)?\)")

@@ -24,7 +24,7 @@ import pytest
 import passive_haptic as ph
 from passive_haptic.control import force_approximation
 from passive_haptic import cli
-from passive_haptic.environments import hand
+from passive_haptic.world import hand
 from passive_haptic.output import files as output
 from passive_haptic.control.controllers import Controller, registry
 from tests.test_validation import document, toml_text

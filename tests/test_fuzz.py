@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 
 import passive_haptic as ph
-from passive_haptic.scenario import schema
+from passive_haptic.config import schema
 from passive_haptic.sim import resolution as scenario_mod  # validated and resolved, as the CLI loads
 from passive_haptic.analysis.metrics import METRIC_NAMES
 from tests.test_validation import BASE, toml_text

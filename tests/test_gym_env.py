@@ -14,7 +14,7 @@ gymnasium = pytest.importorskip("gymnasium")
 from gymnasium.utils.env_checker import check_env
 
 from passive_haptic import environments
-from passive_haptic.suite_env import gym as ph_gym
+from passive_haptic.environments import gym as ph_gym
 
 SHORT = {"duration_s": 0.02}  # 20 ticks: the checker's steps never reach the end
 # One arm plane, the replayed hand, the five-bar and P-TER's five-bar: the quick loop's cases;
@@ -65,7 +65,7 @@ def test_registering_twice_changes_nothing_and_module_prefixed_ids_work():
     before = dict(gymnasium.registry)
     ph_gym.register()
     assert dict(gymnasium.registry) == before
-    env = gymnasium.make("passive_haptic.suite_env.gym:passive_haptic/plane_50hz-v0", overrides=SHORT)
+    env = gymnasium.make("passive_haptic.environments.gym:passive_haptic/plane_50hz-v0", overrides=SHORT)
     assert env.unwrapped.dm_env.scenario.name == environments.load("plane_50hz").scenario.name
 
 
@@ -221,6 +221,6 @@ def test_the_checker_catches_a_reset_that_ignores_its_seed():
 
 def test_without_the_extra_the_import_names_the_missing_package(monkeypatch):
     monkeypatch.setitem(sys.modules, "gymnasium", None)  # as if not installed
-    monkeypatch.delitem(sys.modules, "passive_haptic.suite_env.gym")
+    monkeypatch.delitem(sys.modules, "passive_haptic.environments.gym")
     with pytest.raises(ModuleNotFoundError, match=r"needs gymnasium .*pip install 'passive_haptic\[gym\]'"):
-        importlib.import_module("passive_haptic.suite_env.gym")
+        importlib.import_module("passive_haptic.environments.gym")

@@ -39,7 +39,7 @@ def test_ci_runs_every_test_without_deselecting_slow_ones():
 
 def test_ci_and_pre_commit_run_mypy_over_the_whole_package():
     mypy = [c for c in _ci_commands(CI.read_text()) if c and c[0] == "mypy"]
-    assert len(mypy) == 1 and mypy[0][-1] == "passive_haptic", mypy
+    assert len(mypy) == 1 and mypy[0][-2:] == ["passive_haptic", "passive_haptic_lab"], mypy
     assert _pre_commit_entries(PRE_COMMIT.read_text())["mypy"] == mypy[0]
 
 
@@ -48,8 +48,10 @@ def test_pre_commit_runs_ruff_check_and_the_format_check():
     assert hooks["ruff"] == ["ruff", "check"]
     assert hooks["ruff-format"] == ["ruff", "format", "--check"]
     ci = CI.read_text()
-    assert re.search(r"^ruff check passive_haptic tests benchmarks examples$", ci, re.M)
-    assert re.search(r"^ruff format --check passive_haptic tests benchmarks examples$", ci, re.M)
+    assert re.search(r"^ruff check passive_haptic passive_haptic_lab tests benchmarks examples$", ci, re.M)
+    assert re.search(
+        r"^ruff format --check passive_haptic passive_haptic_lab tests benchmarks examples$", ci, re.M
+    )
 
 
 def test_ruff_format_is_configured_at_the_lint_line_length():

@@ -1,29 +1,30 @@
 """Imports go one way (issue 17 item 5): no import cycles between the package's modules and
-no import from a lower layer to a higher one, with every import counted, function-level and
-`if TYPE_CHECKING:` ones included (walked with `ast`, nothing imported).
+no import from a lower layer to a higher one, every runtime import counted, function-level ones
+included (walked with `ast`, nothing imported). Imports under `if TYPE_CHECKING:` are
+annotations only (mypy checks them) and are left out.
 
 The layers, lowest first (a module may import its own layer and any lower one; a module's
 layer is that of the longest prefix listed):
 
  0. the leaf modules: `errors`, `resources`, `version`, `analysis.metric_registry` (the
     metric table the schema reads; it imports nothing of the package)
- 1. `scenario.schema`, `scenario.keys`, `scenario.json_schema`: the keys of a scenario file
- 2. `environments`: walls, hands, operators (geometry and scripts, validated against below)
- 3. `scenario`: validation (`scenario.loader`): no model compiled, no controller imported
+ 1. `config.schema`, `config.keys`, `config.sections`, `config.json_schema`: the keys
+ 2. `world`: walls, hands, operators (geometry and scripts, validated against below)
+ 3. `config`: validation (`config.loader`): no model compiled, no controller imported
  4. `device`: MJCF model, kinematics (the arm's in `device.arm_2r`), sensors, brakes
  5. `control`: the FME (`control.force_approximation`) and the controllers
- 6. `analysis`: masks, metrics and criteria over a recording (a run computes them: below sim)
- 7. `sim`: resolution (`sim.resolution`), setup, the tick, the run, `Simulation`
- 8. `output`: files, provenance, traces, figures
- 9. `passive_haptic` (`__init__`): the public facade
-10. `suite_env`: the dm_env / gymnasium task suite
-11. `studies`: leaderboard, sweeps, the reproduction report (may import all of the above;
-    only the commands below import it, allow-listed)
-12. `cli`, `__main__`: the command line
+ 6. `sim.recording`: the signal table a run fills and the metrics read
+ 7. `analysis`: masks, metrics and criteria over a recording (a run computes them: below sim)
+ 8. `sim`: resolution (`sim.resolution`), setup, the tick, the run, `Simulation`
+ 9. `output`: files, provenance, progress, traces, figures
+10. `suite`: sweeps, the leaderboard, the renderable-stiffness map
+11. `passive_haptic` (`__init__`): the public facade
+12. `environments`: the dm_env / Gymnasium task suite
+13. `cli`, `__main__`: the command line
 
-Nothing outside `studies` imports `studies` (it leaves the testbed), and `import passive_haptic`
-loads no `studies` module. The known exceptions are allow-listed (`ALLOWED_UPWARD`,
-`ALLOWED_STUDIES_IMPORTS`), each with the planned move that removes it.
+`passive_haptic_lab` (the reproduction report, studies, experiments) sits above all of it and
+nothing in `passive_haptic` imports it: `import passive_haptic` and every command module load
+no lab module (its `reproduce` command comes in through an entry point).
 """
 
 import ast
@@ -36,36 +37,22 @@ import passive_haptic
 PACKAGE_DIR = pathlib.Path(passive_haptic.__file__).parent
 LAYERS = (
     ("errors", "resources", "version", "analysis.metric_registry"),
-    ("scenario.schema", "scenario.keys", "scenario.json_schema"),
-    ("environments",),
-    ("scenario",),
+    ("config.schema", "config.keys", "config.sections", "config.json_schema"),
+    ("world",),
+    ("config",),
     ("device",),
     ("control",),
+    ("sim.recording",),
     ("analysis",),
     ("sim",),
     ("output",),
+    ("suite",),
     ("",),  # passive_haptic/__init__.py, the public facade
-    ("suite_env",),
-    ("studies",),
+    ("environments",),
     ("cli", "__main__"),
 )
-# Known upward edges, each removed by a planned move (not by changing these modules here).
-ALLOWED_UPWARD = {
-    # TODO(lead: environments/ -> world/, suite_env/ -> environments/): SPEC §8's
-    # `passive_haptic.environments.load(task)` is then the suite environments' own package.
-    ("passive_haptic.environments", "passive_haptic.suite_env"),
-}
-# `studies` leaves the testbed: nothing outside it imports it, but for these commands.
-ALLOWED_STUDIES_IMPORTS = {
-    # TODO(lead: studies/{leaderboard,board_markdown,leaderboard_figure,sweep}.py -> suite/):
-    # the `suite` and `sweep` commands then import the suite layer.
-    ("passive_haptic.cli.suite", "passive_haptic.studies.leaderboard"),
-    ("passive_haptic.cli.suite", "passive_haptic.studies.leaderboard_figure"),
-    ("passive_haptic.cli.suite", "passive_haptic.studies.sweep"),
-    ("passive_haptic.cli.sweep", "passive_haptic.studies.sweep"),
-    # TODO(lead: studies/reproduction -> passive_haptic_lab/): `reproduce` goes with it.
-    ("passive_haptic.cli.reproduce", "passive_haptic.studies.reproduction.build"),
-}
+# Known upward edges, each with its reason (none today).
+ALLOWED_UPWARD: set[tuple[str, str]] = set()
 
 
 def _module_name(path: pathlib.Path) -> str:
@@ -79,12 +66,32 @@ def _modules() -> dict[str, pathlib.Path]:
     return {_module_name(p): p for p in PACKAGE_DIR.rglob("*.py")}
 
 
+def _type_checking_only(node: ast.AST) -> bool:
+    test = getattr(node, "test", None)
+    return isinstance(node, ast.If) and (
+        (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING")
+        or (isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
+    )
+
+
+def _runtime_nodes(tree: ast.AST):
+    """Every node but those inside `if TYPE_CHECKING:` blocks (their `else:` is runtime)."""
+    todo = [tree]
+    while todo:
+        node = todo.pop()
+        yield node
+        if _type_checking_only(node):
+            todo.extend(getattr(node, "orelse", []))
+            continue
+        todo.extend(ast.iter_child_nodes(node))
+
+
 def _imports(name: str, path: pathlib.Path, modules) -> set[str]:
     """The package modules `name` imports anywhere in its source: `import a.b` → a.b;
     `from a import b` → a.b if that is a module, else a (b is a name in a's namespace)."""
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     found = set()
-    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+    for node in _runtime_nodes(ast.parse(path.read_text(), str(path))):
         if isinstance(node, ast.Import):
             targets = [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom):
@@ -196,26 +203,27 @@ def test_no_upward_imports():
     assert not bad, "upward imports (layers in tests/test_import_layers.py):\n" + "\n".join(bad)
 
 
-def test_only_studies_import_studies():
-    """`studies` sits above every layer but the command line for its own imports, and nothing
-    outside it, the command line included, imports it (it leaves the testbed)."""
-    bad = [
-        f"{name} → {target}"
-        for name, targets in sorted(_graph().items())
-        for target in sorted(targets)
-        if target.startswith("passive_haptic.studies")
-        and not name.startswith("passive_haptic.studies")
-        and (name, target) not in ALLOWED_STUDIES_IMPORTS
-    ]
-    assert not bad, "imports of studies:\n" + "\n".join(bad)
+def test_nothing_in_the_testbed_imports_the_lab():
+    lab = PACKAGE_DIR.parent / "passive_haptic_lab"
+    assert lab.is_dir()
+    bad = []
+    for path in sorted(PACKAGE_DIR.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            names = (
+                [a.name for a in node.names]
+                if isinstance(node, ast.Import)
+                else [node.module or ""]
+                if isinstance(node, ast.ImportFrom)
+                else []
+            )
+            bad += [f"{path.name}: {n}" for n in names if n.split(".")[0] == "passive_haptic_lab"]
+    assert not bad, bad
 
 
 def test_allow_list_holds_only_edges_that_exist():
     """A move that removes an allow-listed edge must remove it here too."""
     graph = _graph()
-    stale = [
-        edge for edge in ALLOWED_UPWARD | ALLOWED_STUDIES_IMPORTS if edge[1] not in graph.get(edge[0], ())
-    ]
+    stale = [edge for edge in ALLOWED_UPWARD if edge[1] not in graph.get(edge[0], ())]
     assert not stale, f"allow-listed edges that no longer exist: {stale}"
 
 
@@ -227,12 +235,13 @@ def _fresh_python(code: str) -> str:
     return out.stdout
 
 
-def test_importing_the_package_loads_no_studies_module():
+def test_importing_the_package_and_its_commands_loads_no_lab_module():
     loaded = _fresh_python(
-        "import sys, passive_haptic\n"
-        "print('\\n'.join(m for m in sys.modules if m.startswith('passive_haptic.studies')))"
+        "import sys, passive_haptic, passive_haptic.cli.app as app\n"
+        "[__import__(f'passive_haptic.cli.{app.MODULES.get(c, c)}') for c in app.COMMANDS]\n"
+        "print('\\n'.join(m for m in sys.modules if m.startswith('passive_haptic_lab')))"
     )
-    assert loaded.strip() == "", f"`import passive_haptic` loads {loaded.split()}"
+    assert loaded.strip() == "", f"`import passive_haptic` and its commands load {loaded.split()}"
 
 
 def _transitive(graph, start: str) -> set[str]:
@@ -248,10 +257,27 @@ def _transitive(graph, start: str) -> set[str]:
 def test_scenario_validation_imports_no_controller_and_no_model_compiler():
     """The loader (and all it imports) needs neither the controllers nor the device model:
     controller kinds resolve, and models compile, at setup (`passive_haptic.sim.setup`)."""
-    reached = _transitive(_graph(), "passive_haptic.scenario.loader")
+    reached = _transitive(_graph(), "passive_haptic.config.loader")
     bad = sorted(
         m
         for m in reached
         if m.startswith(("passive_haptic.control", "passive_haptic.device", "passive_haptic.sim"))
     )
     assert not bad, f"scenario validation imports {bad}"
+
+
+def test_the_walk_leaves_out_annotation_only_imports_and_catches_an_upward_one():
+    modules = _modules()
+    probe = PACKAGE_DIR / "world" / "_probe_not_a_module.py"
+    try:
+        probe.write_text(
+            "from typing import TYPE_CHECKING\n"
+            "if TYPE_CHECKING:\n    from passive_haptic.sim.simulation import RunResult\n"
+            "else:\n    from passive_haptic.errors import ScenarioError\n"
+            "def f():\n    from passive_haptic.cli import app\n"
+        )
+        found = _imports("passive_haptic.world._probe_not_a_module", probe, modules)
+    finally:
+        probe.unlink()
+    assert found == {"passive_haptic.errors", "passive_haptic.cli.app"}
+    assert _layer("passive_haptic.cli.app") > _layer("passive_haptic.world._probe_not_a_module")

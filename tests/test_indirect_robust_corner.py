@@ -11,7 +11,7 @@ import pytest
 
 import passive_haptic as ph
 from passive_haptic.control.controllers import ControlState
-from passive_haptic.studies.reproduction.context import plain_wall_overrides
+from passive_haptic_lab.reproduction.context import plain_wall_overrides
 from tests.conftest import SCENARIO_DIR
 from tests.test_indirect_robust import _geometry, _servoing
 

@@ -1,5 +1,5 @@
 """The report's "What changed with the third round's instrument" section
-(`studies/reproduction/instrument.py`): the clamp test on both friction rows, the run cache's
+(`passive_haptic_lab/reproduction/instrument.py`): the clamp test on both friction rows, the run cache's
 base overrides (the whole reproduction on the soft row), and the section rendered from data."""
 
 from __future__ import annotations
@@ -10,10 +10,10 @@ import pytest
 
 import passive_haptic as ph
 from passive_haptic.device.clamp import clamped_slide
-from passive_haptic.studies.reproduction import instrument
-from passive_haptic.studies.reproduction.context import Context
-from passive_haptic.studies.reproduction.criteria import NOT_REPRODUCED, PARTLY, REPRODUCED
-from passive_haptic.studies.reproduction.results import ClaimResult
+from passive_haptic_lab.reproduction import instrument
+from passive_haptic_lab.reproduction.context import Context
+from passive_haptic_lab.reproduction.criteria import NOT_REPRODUCED, PARTLY, REPRODUCED
+from passive_haptic_lab.reproduction.results import ClaimResult
 
 
 def test_a_clamped_brake_stops_on_the_hard_row_and_slides_on_the_soft_one():
@@ -81,7 +81,7 @@ def test_section_names_each_changed_verdict_and_its_cause():
 
 
 def test_earlier_verdicts_cover_every_claim():
-    from passive_haptic.studies.reproduction import claims
+    from passive_haptic_lab.reproduction import claims
 
     assert sorted(instrument.EARLIER_VERDICTS) == list(range(1, len(claims.CLAIMS) + 1))
     assert set(instrument.EARLIER_VERDICTS.values()) <= {REPRODUCED, PARTLY, NOT_REPRODUCED}

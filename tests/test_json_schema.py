@@ -1,4 +1,4 @@
-"""The JSON Schema of scenario files (scenario/json_schema.py): the shipped copy is what the code
+"""The JSON Schema of scenario files (config/json_schema.py): the shipped copy is what the code
 emits, every shipped scenario validates, and schema and loader agree on both sides of each rule
 the schema encodes (a document the loader rejects for such a rule, the schema rejects too)."""
 
@@ -16,7 +16,7 @@ from passive_haptic import cli, resources
 from passive_haptic.cli import schema as schema_cli
 from passive_haptic.control.controllers import registry
 from passive_haptic.errors import ScenarioError
-from passive_haptic.scenario import json_schema, schema
+from passive_haptic.config import json_schema, schema
 from passive_haptic.sim.resolution import from_dict  # validated and resolved, as `load_scenario` does
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]

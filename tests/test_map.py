@@ -1,4 +1,4 @@
-"""`passive-haptic map` and `passive_haptic.studies.stiffness_map`: the renderable-stiffness map.
+"""`passive-haptic map` and `passive_haptic.suite.stiffness_map`: the renderable-stiffness map.
 
 End to end through the CLI on a small grid (short runs), the verdicts checked against
 `passive_haptic.judge` on a run made apart; bad input fails with a message and writes nothing;
@@ -20,7 +20,7 @@ from passive_haptic.analysis import criteria
 from passive_haptic.cli.map import figure_name
 from passive_haptic.control.controllers import Controller, registry
 from passive_haptic.output.figures import stiffness_map as fig_mod
-from passive_haptic.studies import stiffness_map as smap
+from passive_haptic.suite import stiffness_map as smap
 from tests.conftest import SCENARIO_DIR
 
 PLAIN = SCENARIO_DIR / "plain_wall_50hz.toml"

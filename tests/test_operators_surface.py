@@ -10,9 +10,9 @@ import pytest
 
 from passive_haptic.device import arm_2r
 
-from passive_haptic.environments import operators
-from passive_haptic.environments import surface_operators as O
-from passive_haptic.environments import walls as W
+from passive_haptic.world import operators
+from passive_haptic.world import surface_operators as O
+from passive_haptic.world import walls as W
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SUITE = ROOT / "scenarios" / "suite"

@@ -15,20 +15,22 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "passive_haptic"
+LAB = ROOT / "passive_haptic_lab"
 
 # The import layers (one way down, no cycles) are checked in tests/test_import_layers.py.
 
 
 def test_pyproject_lists_every_package():
     listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
-    tree = {".".join(p.parent.relative_to(ROOT).parts) for p in PACKAGE.rglob("__init__.py")}
+    inits = [*PACKAGE.rglob("__init__.py"), *LAB.rglob("__init__.py")]
+    tree = {".".join(p.parent.relative_to(ROOT).parts) for p in inits}
     assert tree | {"passive_haptic.models", "passive_haptic.scenarios"} == listed
 
 
 def test_no_module_is_over_600_lines():
     long = {
         str(p.relative_to(ROOT)): n
-        for p in PACKAGE.rglob("*.py")
+        for p in [*PACKAGE.rglob("*.py"), *LAB.rglob("*.py")]
         if (n := len(p.read_text(encoding="utf-8").splitlines())) > 600
     }
     assert not long, long

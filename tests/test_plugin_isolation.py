@@ -14,7 +14,7 @@ import passive_haptic as ph
 from passive_haptic.cli import compare as compare_cli
 from passive_haptic.cli import schema as schema_cli
 from passive_haptic.control.controllers import registry
-from passive_haptic.studies import redundancy
+from passive_haptic_lab import redundancy
 
 
 class ReleaseAll(ph.Controller):

@@ -12,7 +12,7 @@ import pytest
 
 import passive_haptic as ph
 from passive_haptic import cli
-from passive_haptic.scenario import schema
+from passive_haptic.config import schema
 from passive_haptic.control.controllers import registry
 from tests.conftest import SCENARIO_DIR
 

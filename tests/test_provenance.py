@@ -19,8 +19,8 @@ import passive_haptic as ph
 from passive_haptic.cli.app import main as cli_main
 from passive_haptic.output import provenance as prov
 from passive_haptic.output.signals import column_names, read_csv
-from passive_haptic.studies import sweep
-from passive_haptic.studies.reproduction import render
+from passive_haptic.suite import sweep
+from passive_haptic_lab.reproduction import render
 from tests.conftest import ROOT, minimal_document
 
 TASK = "plane_50hz"

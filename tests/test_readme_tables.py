@@ -1,7 +1,9 @@
 """README.md's leaderboard is generated from the committed suite results
-(`python -m passive_haptic.studies.board_markdown --table-only --update README.md docs/results/suite.csv`)."""
+(`python -m passive_haptic.suite.board_markdown --table-only --update README.md docs/results/suite.csv`)."""
 
-from passive_haptic.studies import board_markdown
+import pytest
+
+from passive_haptic.suite import board_markdown
 from tests.conftest import ROOT
 
 
@@ -11,12 +13,16 @@ def test_readme_leaderboard_is_the_committed_suite_results():
     assert block == board_markdown.from_csv(ROOT / "docs" / "results" / "suite.csv", failures=False).strip()
 
 
-def test_replace_block_keeps_the_rest():
-    text = f"a\n{board_markdown.BEGIN}\nold\n{board_markdown.END}\nb\n"
-    assert (
-        board_markdown.replace_block(text, "new")
-        == f"a\n{board_markdown.BEGIN}\nnew\n{board_markdown.END}\nb\n"
-    )
+def test_update_marked_block_keeps_the_rest(tmp_path):
+    from passive_haptic.output import files
+
+    page = tmp_path / "README.md"
+    page.write_text(f"a\n{board_markdown.BEGIN}\nold\n{board_markdown.END}\nb\n", encoding="utf-8")
+    files.update_marked_block(page, board_markdown.BEGIN, board_markdown.END, "new")
+    assert page.read_text(encoding="utf-8") == f"a\n{board_markdown.BEGIN}\nnew\n{board_markdown.END}\nb\n"
+    page.write_text("no markers\n", encoding="utf-8")
+    with pytest.raises(ValueError, match="no <!-- leaderboard:begin -->"):
+        files.update_marked_block(page, board_markdown.BEGIN, board_markdown.END, "new")
 
 
 def test_readme_commands_table_is_the_parser():

@@ -1,4 +1,4 @@
-"""The redundancy study (studies/redundancy.py) on short runs: its figures and its section."""
+"""The redundancy study (passive_haptic_lab/redundancy.py) on short runs: its figures and its section."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
-from passive_haptic.studies import redundancy
+from passive_haptic_lab import redundancy
 
 
 def _short(name, controller, seed):
@@ -66,7 +66,7 @@ def test_section_has_a_row_per_controller_and_device_and_a_verdict():
 
 @pytest.mark.slow
 def test_report_renders_the_section_through_its_hook(monkeypatch):
-    from passive_haptic.studies.reproduction import render
+    from passive_haptic_lab.reproduction import render
 
     data = redundancy.compute(_short, seeds=(0,))
     monkeypatch.setattr(render, "_studies_section", lambda studies, folder: [])

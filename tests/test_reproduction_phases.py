@@ -18,7 +18,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from passive_haptic.analysis import masks
 from passive_haptic.output.figures import labels
-from passive_haptic.studies.reproduction import claims, figures, measures, series
+from passive_haptic_lab.reproduction import claims, figures, measures, series
 
 
 @pytest.mark.parametrize("module", claims.MODULES, ids=lambda m: m.__name__.rsplit(".", 1)[-1])

@@ -1,4 +1,4 @@
-"""Validation and resolution (issue 17 item 5): `passive_haptic.scenario.loader` validates a
+"""Validation and resolution (issue 17 item 5): `passive_haptic.config.loader` validates a
 file without compiling its model or asking the controller registry; `sim.resolution` supplies
 the model's values, the controller's keys and the workspace checks, with the messages the
 loader gave before."""
@@ -11,7 +11,7 @@ import passive_haptic as ph
 from passive_haptic.control.controllers import registry
 from passive_haptic.device import model
 from passive_haptic.errors import ScenarioError
-from passive_haptic.scenario import loader
+from passive_haptic.config import loader
 from passive_haptic.sim import resolution
 
 

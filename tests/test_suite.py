@@ -15,7 +15,7 @@ from passive_haptic.analysis import criteria
 from passive_haptic.cli.app import main as cli_main
 from passive_haptic.cli.suite import parse_seeds
 from passive_haptic.errors import ScenarioError
-from passive_haptic.studies.leaderboard import CRITERIA, judge_row, leaderboard
+from passive_haptic.suite.leaderboard import CRITERIA, judge_row, leaderboard
 from tests.conftest import slow_except
 
 SUITE_DIR = resources.scenarios_dir() / "suite"

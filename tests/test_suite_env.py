@@ -10,7 +10,7 @@ from dm_env import test_utils
 import passive_haptic as ph
 from passive_haptic import environments
 from passive_haptic.errors import ScenarioError
-from passive_haptic.suite_env import BrakeEnv, ControllerPolicy
+from passive_haptic.environments import BrakeEnv, ControllerPolicy
 from tests.conftest import slow_except
 
 SHORT = {"duration_s": 0.03}  # 30 ticks: the mixin's episodes end

@@ -1,4 +1,4 @@
-"""`passive-haptic sweep` and `passive_haptic.studies.sweep`: grid parsing, expansion, parallel runs that
+"""`passive-haptic sweep` and `passive_haptic.suite.sweep`: grid parsing, expansion, parallel runs that
 give the same rows as serial ones, failed runs recorded as rows, CSV and plot, and the optional
 Dask path against a LocalCluster. Throughput (2 workers vs 1) is measured by
 benchmarks/sweep_scaling.py, not asserted here."""
@@ -10,7 +10,7 @@ import pytest
 
 import passive_haptic as ph
 from passive_haptic import cli
-from passive_haptic.studies import sweep
+from passive_haptic.suite import sweep
 from passive_haptic.control.controllers import Controller, registry
 from passive_haptic.errors import ScenarioError, SimulationError
 from tests.conftest import SCENARIO_DIR

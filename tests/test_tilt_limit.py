@@ -6,8 +6,8 @@ import math
 import pytest
 
 import passive_haptic as ph
-from passive_haptic.analysis import tilt_limit
-from passive_haptic.studies.reproduction.context import plain_wall_overrides
+from passive_haptic_lab.analysis import tilt_limit
+from passive_haptic_lab.reproduction.context import plain_wall_overrides
 
 
 def _wall(rot_deg):
@@ -34,7 +34,7 @@ def test_hold_bound_follows_the_first_contact_it_is_given():
     # A bound given its inputs (no control's first contact: time, place, settled depth), not a
     # property of the wall alone: a later first contact shortens the forced hold and the
     # sinking it implies, a deeper one leaves the hand less to push. (Over seeds 0-5 and two
-    # timesteps it excludes the goals at -8°, 50 Hz on some seeds only: benchmarks/tilt_bound.txt.)
+    # timesteps it excludes the goals at -8°, 50 Hz on some seeds only: passive_haptic_lab/experiments/tilt_bound.txt.)
     wall = _wall(-8.0)
     early = tilt_limit.hold_bound(wall, 0.074, 0.001, 0.00125)
     assert early["forced_s"] > early["budget_s"] and early["sink_min_m"] > 0.0

@@ -1,4 +1,4 @@
-"""The tuning and held-out sets of the extensions' re-tune (studies/tuning_sets.py): disjoint, and
+"""The tuning and held-out sets of the extensions' re-tune (passive_haptic_lab/tuning_sets.py): disjoint, and
 the held-out set really is out of the tuning set's reach."""
 
 import json
@@ -6,7 +6,7 @@ import json
 import pytest
 
 from passive_haptic import resources
-from passive_haptic.studies import tuning_sets as ts
+from passive_haptic_lab import tuning_sets as ts
 
 
 def _key(case):

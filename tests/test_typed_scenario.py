@@ -23,8 +23,8 @@ import pytest
 
 import passive_haptic as ph
 from passive_haptic.control.controllers import registry
-from passive_haptic.scenario import json_schema, schema, sections
-from passive_haptic.scenario.sections import (
+from passive_haptic.config import json_schema, schema, sections
+from passive_haptic.config.sections import (
     ControllerSection,
     DeviceSection,
     OperatorSection,
@@ -246,20 +246,18 @@ def test_the_reference_page_names_no_file_or_module_that_does_not_exist():
 
 
 def test_stale_names_finds_what_is_gone():
-    text = "from `passive_haptic/schema.py`, `passive_haptic.scenario.nothing`, `passive_haptic.nope.x`"
+    text = "from `passive_haptic/schema.py`, `passive_haptic.config.nothing`, `passive_haptic.nope.x`"
     assert stale_names(text, ROOT) == [
         "passive_haptic/schema.py",
-        "passive_haptic.scenario.nothing",
+        "passive_haptic.config.nothing",
         "passive_haptic.nope.x",
     ]
-    assert stale_names("`passive_haptic/scenario/sections.py` and `passive_haptic.scenario.load`", ROOT) == []
+    assert stale_names("`passive_haptic/config/sections.py` and `passive_haptic.config.load`", ROOT) == []
 
 
 def test_the_page_is_the_generators_output_and_names_the_classes():
     page = PAGE.read_text(encoding="utf-8")
-    assert (
-        page == schema.markdown()
-    )  # regenerate: python -m passive_haptic.scenario.schema > docs/scenarios.md
+    assert page == schema.markdown()  # regenerate: python -m passive_haptic.config.schema > docs/scenarios.md
     for cls in ("DeviceSection", "WallSection", "OperatorSection", "ControllerSection"):
         assert f"`{sections.__name__}.{cls}`" in page
 

@@ -13,7 +13,7 @@ import passive_haptic as ph
 from passive_haptic import cli
 
 # A small valid scenario: a 50 ms slide toward the paper's wall.
-from passive_haptic.scenario import schema
+from passive_haptic.config import schema
 
 # A small valid scenario: a 50 ms slide toward the paper's wall.
 BASE = {

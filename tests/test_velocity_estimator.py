@@ -8,7 +8,7 @@ import pytest
 import passive_haptic as ph
 from passive_haptic.device import kinematics, sensors, velocity
 from passive_haptic.errors import ScenarioError
-from passive_haptic.scenario import schema
+from passive_haptic.config import schema
 from passive_haptic.sim import setup as sim_setup
 from passive_haptic.sim.reference import run_reference
 from tests.conftest import SCENARIO_DIR

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
-from passive_haptic.environments import walls as W
+from passive_haptic.world import walls as W
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SQUARE = [[0.09, 0.225], [0.13, 0.225], [0.13, 0.265], [0.09, 0.265]]

@@ -48,7 +48,7 @@ import math
 from typing import TYPE_CHECKING, Any, Mapping
 
 if TYPE_CHECKING:
-    from passive_haptic.scenario import Scenario
+    from passive_haptic.config import Scenario
     from passive_haptic.sim.simulation import RunResult
 
 CRITERIA = ("smooth", "passive", "on_surface", "free")

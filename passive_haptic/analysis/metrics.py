@@ -14,10 +14,10 @@ import numpy as np
 from passive_haptic.analysis import masks
 from passive_haptic.analysis.masks import SETTLE_S, STUCK_TORQUE_N_M  # noqa: F401 (re-exported)
 from passive_haptic.control import force_approximation
-from passive_haptic.environments import walls
+from passive_haptic.world import walls
 
 # Re-exported: the metric names live in the schema (one source), readers import them from here.
-from passive_haptic.scenario.schema import (  # noqa: F401
+from passive_haptic.config.schema import (  # noqa: F401
     BOUNDABLE_METRICS,
     EXTRA_METRICS,
     METRIC_NAMES,
@@ -31,7 +31,7 @@ from passive_haptic.analysis.metric_registry import (  # noqa: E402
 )
 
 if TYPE_CHECKING:
-    from passive_haptic.scenario import Scenario
+    from passive_haptic.config import Scenario
     from passive_haptic.sim.recording import Recording
 
 MIN_REFERENCE_TRAVEL_M = 1e-3  # a reference that moves less along the surface has no travel
@@ -174,7 +174,7 @@ def _rms(values: np.ndarray) -> float:
 def reference_distance_m(rec: Recording, scenario: Scenario, wall) -> float | None:
     """The distance the operator's reference path covers along the surface over the recorded
     ticks, in the coordinate of `tangential_distance_m`; None for an operator with no path."""
-    from passive_haptic.environments import hand
+    from passive_haptic.world import hand
 
     try:
         reference = hand.reference_of(hand.make(scenario, wall))

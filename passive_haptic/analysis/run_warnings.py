@@ -3,11 +3,11 @@ arm's reach, and a slide that barely moved (a jam)."""
 
 from __future__ import annotations
 
-from passive_haptic.environments import hand
+from passive_haptic.world import hand
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from passive_haptic.scenario import Scenario
+    from passive_haptic.config import Scenario
 
 JAM_TRAVEL_SHARE = 0.2
 

@@ -14,7 +14,7 @@ from passive_haptic.errors import ScenarioError
 from passive_haptic.analysis.metrics import flatten
 
 if TYPE_CHECKING:
-    from passive_haptic.scenario import Scenario
+    from passive_haptic.config import Scenario
 
 
 def add_parser(sub) -> None:
@@ -75,7 +75,7 @@ def evaluate(metrics: dict, bounds: dict) -> list[tuple[str, float, str, float, 
 def _run_all(scenarios, workers: int) -> list[dict]:
     """The flattened metrics (and `error`) of every scenario × checked controller, in order, run
     through the sweep machinery (one process, or a local pool of `workers`)."""
-    from passive_haptic.studies import sweep
+    from passive_haptic.suite import sweep
 
     pairs = [
         (scenario, kind)

@@ -15,6 +15,8 @@ import pathlib
 import re
 import sys
 
+from passive_haptic.output import files
+
 BEGIN, END = "<!-- commands:begin -->", "<!-- commands:end -->"
 
 
@@ -52,12 +54,6 @@ def markdown() -> str:
     return "\n".join(lines)
 
 
-def replace_block(text: str, block: str) -> str:
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    return f"{head}{BEGIN}\n{block}\n{END}{tail}"
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description="the commands block of README.md from the parser")
     parser.add_argument(
@@ -66,9 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     block = markdown()
     if args.update:
-        args.update.write_text(
-            replace_block(args.update.read_text(encoding="utf-8"), block), encoding="utf-8"
-        )
+        files.update_marked_block(args.update, BEGIN, END, block)
     else:
         sys.stdout.write(block + "\n")
     return 0

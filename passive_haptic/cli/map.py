@@ -1,7 +1,7 @@
 """`passive-haptic map SCENARIO --controllers a,b [--stiffness 1e3,1e5,1e7] [--rates 20,50,1000]
 [--damping 0,200] [--seeds 0-5] [--workers N] [--scheduler ADDR] [--set KEY=VALUE] --out DIR`.
 
-The renderable-stiffness map (`passive_haptic.studies.stiffness_map`): for each controller, every
+The renderable-stiffness map (`passive_haptic.suite.stiffness_map`): for each controller, every
 wall stiffness × virtual-environment rate (× wall damping with --damping) × seed, run through the
 sweep machinery (local processes, or a Dask cluster with --scheduler; a tqdm progress bar on
 stderr) and judged by the criteria (`passive_haptic.judge`). Writes `DIR/map.csv` (one row per
@@ -26,8 +26,8 @@ from passive_haptic.cli.sweep import add_parallel_arguments
 from passive_haptic.errors import ScenarioError
 from passive_haptic.output.figures.stiffness_map import stiffness_text
 from passive_haptic.output.files import check_target
-from passive_haptic.studies import stiffness_map as smap
-from passive_haptic.studies import sweep
+from passive_haptic.suite import stiffness_map as smap
+from passive_haptic.suite import sweep
 
 DEFAULT_SEEDS = "0-5"
 

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 from passive_haptic.errors import ScenarioError
 
 if TYPE_CHECKING:
-    from passive_haptic.scenario import Scenario
+    from passive_haptic.config import Scenario
 
 _KEY = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*(\.[A-Za-z_*][A-Za-z0-9_-]*)*")
 _BARE_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_./+-]*")  # names and relative paths: five_bar/scene.xml

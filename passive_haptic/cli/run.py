@@ -18,7 +18,7 @@ from passive_haptic.analysis.criteria import judge
 from passive_haptic.output.summary import criteria_line, table
 
 if TYPE_CHECKING:
-    from passive_haptic.scenario import Scenario
+    from passive_haptic.config import Scenario
 
 
 def add_parser(sub) -> None:

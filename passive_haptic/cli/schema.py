@@ -1,6 +1,6 @@
 """`passive-haptic schema [--out FILE.json]`: the JSON Schema of scenario files, for editors.
 
-Built from the schema's Keys (`passive_haptic.scenario.json_schema`) with the controllers
+Built from the schema's Keys (`passive_haptic.config.json_schema`) with the controllers
 registered here (built-ins, entry points): their names for `[controller] kind` and
 `[expect.KIND]`, their PARAMETERS as [controller] keys. Prints it, or writes FILE atomically.
 The shipped copy is docs/scenario.schema.json (the built-in controllers only).
@@ -14,7 +14,7 @@ from typing import Any, Sequence
 
 from passive_haptic.control.controllers import registry
 from passive_haptic.output.files import atomic_path, check_target
-from passive_haptic.scenario import json_schema
+from passive_haptic.config import json_schema
 
 
 def add_parser(sub) -> None:

@@ -2,12 +2,12 @@
 [--scheduler ADDR] --out results.csv [--plot board.png]`.
 
 Runs every task (scenario file in DIR, default the shipped `scenarios/suite`) × controller × seed
-through the sweep machinery (`passive_haptic.studies.sweep`: processes or Dask, a progress bar on
+through the sweep machinery (`passive_haptic.suite.sweep`: processes or Dask, a progress bar on
 stderr). Every run is judged on its own by the criteria (`passive_haptic.judge`). Writes one CSV row
 per run (`run, task, seed, controller`, metrics, the provenance columns `package_version,
 git_commit, mujoco_version, scenario_sha256, overrides` (`output.provenance`), `error`;
 atomically) and prints the leaderboard
-(`passive_haptic.studies.leaderboard`). Exit 0 when every run succeeded, 1 when any failed,
+(`passive_haptic.suite.leaderboard`). Exit 0 when every run succeeded, 1 when any failed,
 2 for bad input (unknown controller, bad --seeds, a folder without tasks), 130 when interrupted.
 """
 
@@ -24,7 +24,7 @@ from passive_haptic.cli.sweep import add_parallel_arguments
 from passive_haptic.errors import ScenarioError
 from passive_haptic.output.files import atomic_path, check_target
 from passive_haptic.sim import resolution as scenario_mod
-from passive_haptic.studies import leaderboard, sweep
+from passive_haptic.suite import leaderboard, sweep
 
 DEFAULT_SEEDS = "0-5"
 
@@ -142,7 +142,7 @@ def main(args) -> int:
     board = leaderboard.leaderboard(rows, {s.name: s for s in scenarios})
     print(leaderboard.format_board(board))
     if args.plot:
-        from passive_haptic.studies.leaderboard_figure import board_figure
+        from passive_haptic.suite.leaderboard_figure import board_figure
 
         fig = board_figure(board, title=f"suite: {len(scenarios)} tasks, seeds {args.seeds}")
         with atomic_path(args.plot) as tmp:

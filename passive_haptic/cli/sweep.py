@@ -16,7 +16,7 @@ import sys
 
 from passive_haptic.control.controllers import registry
 from passive_haptic.sim import resolution as scenario_mod
-from passive_haptic.studies import sweep
+from passive_haptic.suite import sweep
 from passive_haptic.errors import ScenarioError
 from passive_haptic.output.files import check_target
 

@@ -18,7 +18,7 @@ from passive_haptic.device import kinematics
 from passive_haptic.device.model import brake_tendon_ids, build_physics
 
 if TYPE_CHECKING:
-    from passive_haptic.scenario import Scenario
+    from passive_haptic.config import Scenario
 
 CLAMP_SPEED_M_PER_S = 0.09  # the plain wall's first-contact approach speed
 CLAMP_WINDOW_S = 0.02

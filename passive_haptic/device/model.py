@@ -23,7 +23,7 @@ from passive_haptic.device import kinematics
 from passive_haptic.device.arm_2r import BRAKES, JOINTS, DeviceGeometry  # noqa: F401 (re-exported)
 
 if TYPE_CHECKING:
-    from passive_haptic.scenario import Scenario
+    from passive_haptic.config import Scenario
 
 
 class Physics(mjcf.Physics):

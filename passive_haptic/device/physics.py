@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from passive_haptic.device.model import Physics
-    from passive_haptic.scenario import Scenario
+    from passive_haptic.config import Scenario
 
 
 def build_physics(scenario: "Scenario | str | os.PathLike") -> "Physics":
@@ -45,7 +45,7 @@ def build_physics(scenario: "Scenario | str | os.PathLike") -> "Physics":
       True
     """
     if isinstance(scenario, (str, os.PathLike)):
-        from passive_haptic.scenario import load
+        from passive_haptic.config import load
 
         scenario = load(pathlib.Path(scenario))
     from passive_haptic.device import model

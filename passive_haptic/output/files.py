@@ -84,3 +84,19 @@ def write_json(path, obj) -> None:
     """Writes `obj` as JSON atomically (non-finite floats become null)."""
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps(_jsonable(obj), indent=2) + "\n", encoding="utf-8")
+
+
+def update_marked_block(path: str | os.PathLike, begin: str, end: str, block: str) -> None:
+    """Rewrites the text between the marker lines `begin` and `end` of a file (a generated table
+    in README.md) with `block`, keeping the markers and everything around them.
+
+    Raises:
+      ValueError: the file lacks either marker.
+    """
+    path = pathlib.Path(path)
+    text = path.read_text(encoding="utf-8")
+    if begin not in text or end not in text.split(begin, 1)[1]:
+        raise ValueError(f"{path}: no {begin} … {end} block to update")
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    path.write_text(f"{head}{begin}\n{block}\n{end}{tail}", encoding="utf-8")

@@ -25,7 +25,7 @@ import subprocess
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from passive_haptic.scenario import Scenario
+    from passive_haptic.config import Scenario
 
 FIELDS = ("package_version", "git_commit", "mujoco_version", "scenario_sha256", "seed", "overrides")
 GIT_TIMEOUT_S = 2.0

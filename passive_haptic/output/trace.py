@@ -61,7 +61,7 @@ from passive_haptic.output.trace_read import TIMELINE, entity_paths, read_scalar
 
 from passive_haptic.errors import ScenarioError
 from passive_haptic.sim.recording import Recording
-from passive_haptic.scenario import Scenario
+from passive_haptic.config import Scenario
 
 if TYPE_CHECKING:
     from passive_haptic.sim.simulation import RunResult
@@ -185,7 +185,9 @@ class TraceWriter:
         self.stream.send_blueprint(blueprint(s, self.n_brakes))
         self.stream.send_recording_name(f"{s.name} / {self.controller}")
         self.stream.flush()  # what went through the batcher lands before the chunks sent
-        rr.send_chunks(_static_chunks(self.n_brakes), recording=self.stream)  # directly (same order every run)
+        rr.send_chunks(
+            _static_chunks(self.n_brakes), recording=self.stream
+        )  # directly (same order every run)
         (px, py), (nx, ny) = s.wall.point_m, s.wall.normal  # the wall depends on the scenario
         tx, ty = -ny, nx
         half = 2.0 * (dev.link1_length_m + dev.link2_length_m)

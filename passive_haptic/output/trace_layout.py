@@ -13,7 +13,7 @@ import numpy as np
 from passive_haptic.analysis import masks
 from passive_haptic.control import force_approximation
 from passive_haptic.output.trace_read import TIMELINE
-from passive_haptic.scenario import Scenario
+from passive_haptic.config import Scenario
 from passive_haptic.sim.recording import Recording
 
 

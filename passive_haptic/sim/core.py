@@ -40,9 +40,9 @@ from passive_haptic.control import force_approximation as fme  # the passive FME
 from passive_haptic.control.controllers import ControlState, Controller
 from passive_haptic.device import kinematics, sensors
 from passive_haptic.device.model import Physics, build_physics
-from passive_haptic.environments import hand, walls
+from passive_haptic.world import hand, walls
 from passive_haptic.errors import ScenarioError, SimulationError
-from passive_haptic.scenario import Scenario
+from passive_haptic.config import Scenario
 from passive_haptic.sim import setup
 from passive_haptic.sim.recording import Recording
 

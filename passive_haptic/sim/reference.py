@@ -27,12 +27,12 @@ from passive_haptic.control import force_approximation as fme  # the passive FME
 from passive_haptic.control.controllers import ControlState, Controller
 from passive_haptic.device import kinematics, sensors
 from passive_haptic.device.model import brake_tendon_ids, build_physics
-from passive_haptic.environments import hand, walls
+from passive_haptic.world import hand, walls
 from passive_haptic.sim import resolution, setup
 from passive_haptic.sim.recording import Recording
 
 if TYPE_CHECKING:
-    from passive_haptic.scenario import Scenario
+    from passive_haptic.config import Scenario
 
 _FRICTION_TENDON = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON)
 

@@ -1,6 +1,6 @@
 """Resolution: what a validated scenario needs from the layers above validation before it runs.
 
-Validation (`passive_haptic.scenario.loader`) checks a document on its own and compiles no
+Validation (`passive_haptic.config.loader`) checks a document on its own and compiles no
 model, imports no controller. Resolution, part of a run's setup, supplies the rest as the
 loader's `Resolver`:
 
@@ -30,10 +30,10 @@ from typing import Any, Mapping
 
 from passive_haptic.control.controllers import registry
 from passive_haptic.device import model as device_model
-from passive_haptic.environments import hand
+from passive_haptic.world import hand
 from passive_haptic.errors import ScenarioError
-from passive_haptic.scenario import loader, schema
-from passive_haptic.scenario.loader import Scenario
+from passive_haptic.config import loader, schema
+from passive_haptic.config.loader import Scenario
 
 REACH_STEP_S = 0.01  # the operator's reference path is checked at this spacing
 

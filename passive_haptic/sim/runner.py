@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 
 from passive_haptic.errors import SimulationError
-from passive_haptic.scenario import Scenario
+from passive_haptic.config import Scenario
 from passive_haptic.sim.core import BAD_STATE_WARNINGS as _BAD_STATE_WARNINGS  # noqa: F401
 from passive_haptic.sim.core import DIVERGENCE_SPEED_M_PER_S  # noqa: F401 (re-exported)
 from passive_haptic.sim.core import warning_names as _warning_names  # noqa: F401

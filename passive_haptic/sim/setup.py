@@ -19,7 +19,7 @@ from passive_haptic.device import arm_2r
 from passive_haptic.device import brakes, sensors, velocity
 from passive_haptic.device.model import DeviceGeometry
 from passive_haptic.errors import ScenarioError
-from passive_haptic.scenario import Scenario
+from passive_haptic.config import Scenario
 
 
 def with_controller(scenario: Scenario, controller: str | None) -> Scenario:

@@ -18,7 +18,7 @@ from typing import Any
 
 from passive_haptic.analysis import metrics
 from passive_haptic.device.model import Physics
-from passive_haptic.scenario import Scenario
+from passive_haptic.config import Scenario
 from passive_haptic.sim import resolution
 from passive_haptic.sim.core import Core, Snapshot
 from passive_haptic.sim.recording import Recording

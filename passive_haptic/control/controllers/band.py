@@ -40,7 +40,7 @@ import math
 
 from passive_haptic.control.controllers.base import Controller, ControlState
 from passive_haptic.control.controllers.sdof import g_floats, handle_force
-from passive_haptic.scenario.schema import Key
+from passive_haptic.config.schema import Key
 
 
 def normal_brake(s: ControlState, g=None) -> int:

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
-    from passive_haptic.scenario import Scenario
+    from passive_haptic.config import Scenario
 
 
 @dataclasses.dataclass(frozen=True)
@@ -173,7 +173,7 @@ class Controller:
 
     Class attributes:
       name: the name scenario files use.
-      PARAMETERS: extra `passive_haptic.scenario.schema.Key`s this controller accepts in [controller].
+      PARAMETERS: extra `passive_haptic.config.schema.Key`s this controller accepts in [controller].
       reads_device_arrays: the controller reads `ControlState.shaft_rate_rad_per_s` or `G`
         (the runner fills them only then).
       supported_brakes: the numbers of brakes m the controller handles (None: any); the

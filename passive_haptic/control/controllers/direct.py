@@ -8,7 +8,7 @@ reading (the hand's force on the handle), Fd and Fc are forces displayed on the 
 When to use Eq. 14 (`direct_reading`):
   * `literal`: when Fd·v > 0 (outward motion), α = 1 otherwise, Fd·v = 0 included;
   * `ours` (default): unless the handle moves inward faster than `inward_threshold_m_per_s`.
-    (Corrected after measurement, `benchmarks/mechanisms_issue10.py`: the literal reading does
+    (Corrected after measurement, `passive_haptic_lab/experiments/mechanisms_issue10.py`: the literal reading does
     unstick a stuck brake 2 in contact — with brake 2 stuck and brake 1 released Fd·v = τd1·θ̇1 > 0
     on 99.4 % of stuck in-wall ticks — but Eq. 14 leaves no normal stiffness or damping, so the
     handle drifts; and the α = 1 inward branch with an absolute rate limit of 0.01 per tick, 5–8×

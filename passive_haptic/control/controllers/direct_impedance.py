@@ -27,7 +27,7 @@ Fc·n ≤ 0 (nothing displayable) and set to 1 outside the wall, where it has no
 (The issue's form "−k_s(δ − δ_ref)" with δ a penetration would be a negative stiffness.)
 
 Re-tuned for the hard brake row and the absolute criteria (issue 16 item 5; search, sets and
-numbers: benchmarks/retune_extensions.py and .txt, studies/tuning_sets.py). Every constant is
+numbers: passive_haptic_lab/experiments/retune_extensions.py and .txt, passive_haptic_lab/tuning_sets.py). Every constant is
 derived at run time from the device and the VE (`Controller.device`, `DeviceFacts`) or from the
 measured hand force; the `[controller]` keys are the dimensionless factors, chosen by a search
 on the tuning set only (28 runs). Shipped device: one encoder count of the handle along n is
@@ -100,7 +100,7 @@ before reached 4.12 mm with the tank and 0.93 mm without on plain_wall_50hz (4.2
 that encoder): the full-brake first contact leaves the tank enough to pay every return.
 
 Where it still fails (held-out set, 65 runs never tuned on: all 17 → 34; per run in
-benchmarks/retune_extensions.txt):
+passive_haptic_lab/experiments/retune_extensions.txt):
 * *on_surface* and *smooth* on the curved and cornered tasks of both devices (disc, hole,
   channel, square corners): a stuck brake with the handle on the other brake's free line into
   the surface; while one brake holds, its reaction, not α Fc, sets the normal force, and a
@@ -133,7 +133,7 @@ import math
 from passive_haptic.control.controllers.base import Controller, ControlState, most_loaded_brake_torque
 from passive_haptic.control.controllers.energy_tank import EnergyTank
 from passive_haptic.control.controllers.local_contact import normal_count_m, wall_at_control_rate
-from passive_haptic.scenario.schema import Key
+from passive_haptic.config.schema import Key
 
 
 class DirectImpedance(Controller):

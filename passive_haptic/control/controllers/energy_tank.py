@@ -54,7 +54,7 @@ Choices:
   the handle rest deeper. (Corrected: this docstring said the tank "cannot make the wall softer
   on the way in". Measured with a 5000 counts/rev encoder on plain_wall_50hz, seed 0, under
   `direct_impedance` before its re-tune: 4.12 mm deep with the tank, 0.93 mm without; after the
-  re-tune 0.42 mm both ways: benchmarks/retune_extensions.txt.)
+  re-tune 0.42 mm both ways: passive_haptic_lab/experiments/retune_extensions.txt.)
 * The tank keeps its level across contacts, as the observer does from t = 0.
 """
 

@@ -11,7 +11,7 @@ bounded to 0 < α ≤ 1 and rate-limited (`AlphaLimiter`). K > 0 is in W·J (`[c
 the paper gives no value). Only the signs of the hand torques (stick mode) come from the F/T
 sensor, through the passive constraint; no force magnitude does.
 
-Why it chatters (measured, `analysis/indirect_mechanism.py`, report "Mechanisms, measured"): not
+Why it chatters (measured, `passive_haptic_lab/analysis/indirect_mechanism.py`, report "Mechanisms, measured"): not
 because "α = 1 whenever v = 0" — the handle is still on well under 1 % of in-wall ticks. The
 first contact leaves W > 0 (≈ +5 J on plain_wall_50hz), so Wc > 0 and α = 1 until ≈ 0.47 s;
 afterwards the formula branch is active on ≈ 70 % of in-wall ticks, but K is unscaled against

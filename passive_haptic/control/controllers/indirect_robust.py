@@ -60,7 +60,7 @@ integral runs on ln F̂ so F̂ stays positive and adapts by the same factor per 
 level. F̂ is bounded to [F0 · 1e−3, F0 · 1e3], so a long stall cannot wind it up.
 
 Re-tuned for the hard brake row and the absolute criteria (issue 16 item 5; search, sets and
-numbers: benchmarks/retune_extensions.py and .txt, studies/tuning_sets.py). Every constant is
+numbers: passive_haptic_lab/experiments/retune_extensions.py and .txt, passive_haptic_lab/tuning_sets.py). Every constant is
 derived at run time from the device (`Controller.device`, `DeviceFacts`: brake torque limit and
 time constant T_b = 9.1 ms, encoder count, stick threshold ω_s) or from the law's own
 measurements; the `[controller]` keys are dimensionless factors, chosen by a coordinate search
@@ -145,7 +145,7 @@ tuned to one scenario.
 Passivity. The judged observer is the displayed one (`passivity_displayed_min_J` ≥ −F s,
 analysis/criteria.py). The servo moves energy in and out as δ oscillates about δ_ref: outward
 motion under the brakes' outward force is booked negative. Measured as the largest fall of an
-observer after a peak (seed 0; benchmarks/retune_extensions.txt): before the re-tune 19.5 mJ of
+observer after a peak (seed 0; passive_haptic_lab/experiments/retune_extensions.txt): before the re-tune 19.5 mJ of
 the command observer W (98 mJ at 20 Hz) and 7.1 mJ of the displayed one on plain_wall_50hz;
 after, 9.6 mJ and 0.36 mJ. (Corrected: this docstring said the servo moves "≈ 1e-4 J per
 excursion", far inside the first contact's store; the issue measured 26 mJ. The command
@@ -153,7 +153,7 @@ observer's store from the first contact, ½ k δ_peak² at the VE's 1e7 N/m, is 
 displayed observer, which books only what the brakes hold.)
 
 Where it still fails (held-out set, 65 runs never tuned on: all criteria 2 → 24; per run in
-benchmarks/retune_extensions.txt):
+passive_haptic_lab/experiments/retune_extensions.txt):
 * every run on the five-bar with P-TER's four brakes (chatter 15–44 mm/s, 2–9 entries,
   displayed W down to −24 mJ, out of the surface by up to 8 mm): the servo's α scales a
   4-brake Fc whose brakes stick and slip in turn; the brake choice is 2-brake only.
@@ -182,7 +182,7 @@ import numpy as np
 
 from passive_haptic.control.controllers.base import Controller, ControlState, most_loaded_brake_torque
 from passive_haptic.control.controllers.local_contact import wall_at_control_rate
-from passive_haptic.scenario.schema import Key
+from passive_haptic.config.schema import Key
 from passive_haptic.device.velocity import FilteredDifference
 
 PARAMETERS = (

@@ -16,7 +16,7 @@ contact's depth on suite/plane_20hz 1.93 → 0.22 mm; on the 50 Hz plane with a 
 **One encoder count at the handle.** A count on brake shaft i moves the handle by q G e_i
 (q = 2π / counts per revolution, G = J C⁺ at the measured pose); along the normal n, by
 q |n·G e_i|. `normal_count_m` is the largest over the brakes: the normal position resolution.
-Measured in contact at 40000 counts/rev (benchmarks/retune_extensions.txt): 6.1–6.3 µm on the
+Measured in contact at 40000 counts/rev (passive_haptic_lab/experiments/retune_extensions.txt): 6.1–6.3 µm on the
 arm (plane, square corners), 4.3–5.0 µm on the five-bar, 2.7–2.9 µm with P-TER's four brakes.
 """
 

@@ -61,7 +61,7 @@ from __future__ import annotations
 import math
 
 from passive_haptic.control.controllers.base import Controller, ControlState
-from passive_haptic.scenario.schema import Key
+from passive_haptic.config.schema import Key
 
 
 def g_floats(s: ControlState) -> tuple[float, float, float, float]:

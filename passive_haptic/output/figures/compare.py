@@ -30,7 +30,7 @@ from passive_haptic.analysis import masks, metrics
 from passive_haptic.output.files import atomic_path
 
 if TYPE_CHECKING:
-    from passive_haptic.scenario import Scenario
+    from passive_haptic.config import Scenario
     from passive_haptic.sim.simulation import RunResult
     from passive_haptic.sim.recording import Recording
 

@@ -101,7 +101,7 @@ def default_geometry():
     """DeviceGeometry of the default MJCF model (no scenario overrides)."""
     import mujoco
 
-    from passive_haptic.scenario import schema
+    from passive_haptic.config import schema
     from passive_haptic.device.model import DeviceGeometry
     from passive_haptic import resources
 

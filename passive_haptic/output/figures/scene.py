@@ -33,7 +33,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from passive_haptic.device import kinematics
-from passive_haptic.environments import walls
+from passive_haptic.world import walls
 from passive_haptic.output.files import atomic_path
 
 GIF_FPS = 25.0  # PillowWriter takes whole frames per second

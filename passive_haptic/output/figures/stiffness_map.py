@@ -4,11 +4,11 @@ One panel per wall damping value (one panel when the map has no damping key): x 
 stiffness k (one column per value, log-spaced in the grid), y = virtual-environment update rate
 f_VE. A cell's colour is the share of its seeds meeting every criterion (`all`), from red (none)
 through yellow to green (every seed); its text gives `passed/seeds` and, when some seed misses,
-the criterion that limits the cell and the bound of it (`studies.stiffness_map`: the criterion
+the criterion that limits the cell and the bound of it (`suite.stiffness_map`: the criterion
 missed most often, a tie going to the larger relative miss). An empty cell (no run finished,
 e.g. after Ctrl-C) is grey and says so.
 
-The figure takes plain data (anything with the attributes of `studies.stiffness_map.Cell`), so
+The figure takes plain data (anything with the attributes of `suite.stiffness_map.Cell`), so
 the output layer stays below the studies. Drawn on a `matplotlib.figure.Figure` (no pyplot, no
 backend switch).
 """
@@ -30,7 +30,7 @@ PANEL_HEIGHT_IN = 0.85  # per rate row
 
 
 class CellLike(Protocol):
-    """What the figure reads of a cell (`studies.stiffness_map.Cell` has it)."""
+    """What the figure reads of a cell (`suite.stiffness_map.Cell` has it)."""
 
     stiffness_N_per_m: float
     update_rate_hz: float

@@ -8,7 +8,7 @@ both show. The legend sits below the panels, never over the data; the title
 names the scenario and the run count, the subtitle the grid keys held constant. Failed runs
 (`error` set) are left out and counted in the title.
 
-The figure takes plain data (the rows `studies.sweep` writes as CSV: {column: value}), so the
+The figure takes plain data (the rows `suite.sweep` writes as CSV: {column: value}), so the
 output layer stays below the studies. Drawn on a `matplotlib.figure.Figure` (no pyplot, no
 backend switch).
 """
@@ -22,7 +22,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.typing import LineStyleType
 
-from passive_haptic.scenario import schema
+from passive_haptic.config import schema
 
 # (metric, title, y-label, factor from the metric's SI value to the y-label's unit)
 PANELS = (
