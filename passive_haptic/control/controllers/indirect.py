@@ -44,7 +44,14 @@ class Indirect(Controller):
         self.Wc_J = Wc
         power = v * fc1
         if Wc < 0.0 and power < 0.0:
-            alpha = self.limiter(min(1.0, self.K / (power * Wc)))
+            # v fc1 Wc > 0 here, but the product of two tiny numbers may underflow to 0.0,
+            # where K / (v fc1 Wc) → +∞ (α = 1; measured on disc_convex at k = 1e4 N/m, 50 Hz).
+            denominator = power * Wc
+            if denominator > 0.0:
+                target = min(1.0, self.K / denominator)
+            else:
+                target = 1.0 if self.K > 0.0 else 0.0
+            alpha = self.limiter(target)
         else:
             alpha = self.limiter(1.0, reset=True)
         self.alpha_prev = alpha
