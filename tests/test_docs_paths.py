@@ -28,6 +28,8 @@ TOP = (
 PATH = re.compile(r"(?<![\w./-])((?:%s)/[\w./-]*\w)" % "|".join(TOP))
 MODULE = re.compile(r"(?<![\w./-])((?:passive_haptic|passive_haptic_lab)(?:\.\w+)+)")
 LINK = re.compile(r"\]\(([^)\s#]+)(?:#[^)]*)?\)")
+# Entry-point groups are spelled like modules but are names in package metadata.
+ENTRY_POINT_GROUPS = {"passive_haptic.commands", "passive_haptic.controllers"}
 PLACEHOLDER = re.compile(r"[A-Z]{2,}|brakeN|\*|\{|<|\.\.\.|…|\bN\b")
 
 
@@ -67,7 +69,7 @@ def test_every_name_on_the_page_exists(page):
         if PLACEHOLDER.search(name):
             continue
         if kind == "module":
-            ok = _module_exists(name)
+            ok = name in ENTRY_POINT_GROUPS or _module_exists(name)
         elif kind == "link":
             ok = (page.parent / name).exists()
         else:
