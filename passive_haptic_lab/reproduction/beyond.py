@@ -420,9 +420,9 @@ def _sensor(d: dict) -> list[str]:
             ]
         )
     return [
-        "### Sensor variants of issue 10 §3, judged by the criteria",
+        "### Sensor variants, judged by the criteria",
         "",
-        "Each extension under the sensor errors issue 10 §3 asked it to withstand, every criterion per seed:",
+        "Each extension under sensor errors (F/T noise and bias, velocity noise), every criterion per seed:",
         "",
         md_table(
             ["scenario", "controller", "sensor", "all criteria met on", "missed (seeds, worst margin)"], rows

@@ -27,6 +27,7 @@ from passive_haptic_lab.reproduction import (
     beyond,
     figures,
     instrument,
+    limit,
     mechanisms_report,
     render,
     series,
@@ -90,11 +91,13 @@ def compute(numbers: list[int], progress: Callable[[str], None], ctx: Context | 
     if not partial:
         progress("sensitivity studies")
         computed = studies.compute_all(ctx)
-        progress("mechanisms (issue 10 §1)")
+        progress("mechanisms")
         computed["mechanisms"] = mechanisms_report.compute(ctx)
         computed["beyond"] = beyond.compute(ctx, progress)
         progress("the instrument: every claim again on the soft friction row")
         computed["instrument"] = instrument.compute(ctx, results, progress)
+        progress("the limit: the oracle and the maps, from docs/results")
+        computed["limit"] = limit.compute(limit.RESULTS_DIR)
     wanted = {image for r in results for image in r.images}
     if computed is not None:
         wanted |= set(series.STUDY_FIGURES)
@@ -117,6 +120,8 @@ def write(rep: Reproduction, out: pathlib.Path, progress: Callable[[str], None])
         progress("figures")
         figures.draw_all(rep.figure_data, tmp_dir, progress)
         progress(f"report ({rep.run_count} runs, {rep.sim_time_s:.0f} s simulated)")
+        if rep.studies is not None and "limit" in rep.studies:  # links from the report's folder
+            rep.studies["limit"]["link"] = os.path.relpath(limit.RESULTS_DIR, report_path.parent)
         text = render.render(
             rep.results,
             rep.studies,

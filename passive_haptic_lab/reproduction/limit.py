@@ -21,6 +21,7 @@ from typing import Any
 
 from passive_haptic.suite import stiffness_map
 
+RESULTS_DIR = pathlib.Path(__file__).resolve().parents[2] / "docs" / "results"
 MAP_FOLDERS = ("map_plain_wall_50hz", "map_disc_convex")
 SHORT = {
     "smooth": "S",
@@ -149,3 +150,22 @@ def render_maps(maps: dict[str, Any], results_link: str) -> list[str]:
                 lines.append(f"| {_k(k)} | " + " | ".join(row) + " |")
             lines.append("")
     return lines
+
+
+def compute(results_dir: pathlib.Path = RESULTS_DIR) -> dict[str, Any]:
+    """Everything the section shows, read from `results_dir` (nothing is run here)."""
+    return {"maps": compute_maps(results_dir), "link": "results"}
+
+
+def render(data: dict[str, Any]) -> list[str]:
+    """The section: the oracle beside the laws, the tilted walls, the maps."""
+    lines = [
+        "## The limit: what a passive law could reach",
+        "",
+        "The leaderboard ranks the laws written so far; this section asks how far the best of "
+        "them is from what the device allows. The rows below come from files in "
+        f"`{data['link']}/` made by the commands this section's module names "
+        "(`passive_haptic_lab/reproduction/limit.py`); each row there carries its provenance.",
+        "",
+    ]
+    return lines + render_maps(data["maps"], data["link"])

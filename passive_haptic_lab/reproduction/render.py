@@ -262,6 +262,10 @@ def extra_sections(studies, fig_folder: str) -> list[str]:
         lines += mechanisms_report.render(studies["mechanisms"])
     if "beyond" in studies:
         lines += beyond.render(studies["beyond"], fig_folder)
+    if "limit" in studies:
+        from passive_haptic_lab.reproduction import limit
+
+        lines += limit.render(studies["limit"])
     return lines
 
 
