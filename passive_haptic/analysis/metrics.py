@@ -173,7 +173,30 @@ def _rms(values: np.ndarray) -> float:
 
 def reference_distance_m(rec: Recording, scenario: Scenario, wall) -> float | None:
     """The distance the operator's reference path covers along the surface over the recorded
-    ticks, in the coordinate of `tangential_distance_m`; None for an operator with no path."""
+    ticks, in the coordinate of `tangential_distance_m`; None for an operator with no path.
+
+    The path is a function of the operator and wall sections and the ticks' times alone (every
+    controller and seed of a suite task shares it), so it is kept per process for all but a
+    replayed hand (whose path is a file); a plane needs only the path's two ends."""
+    t = rec["t_s"]
+    key = None
+    if scenario.operator.kind != "replay" and len(t):
+        key = (scenario.operator, scenario.wall, len(t), float(t[0]), float(t[-1]))
+        if key in _REFERENCE_DISTANCE:
+            return _REFERENCE_DISTANCE[key]
+    distance = _reference_distance_m(t, scenario, wall)
+    if key is not None:
+        if len(_REFERENCE_DISTANCE) >= _REFERENCE_DISTANCE_MAX:
+            _REFERENCE_DISTANCE.pop(next(iter(_REFERENCE_DISTANCE)))
+        _REFERENCE_DISTANCE[key] = distance
+    return distance
+
+
+_REFERENCE_DISTANCE: dict = {}  # (operator, wall, ticks, first t, last t) → distance
+_REFERENCE_DISTANCE_MAX = 64
+
+
+def _reference_distance_m(t, scenario: Scenario, wall) -> float | None:
     from passive_haptic.world import hand
 
     try:
@@ -182,7 +205,8 @@ def reference_distance_m(rec: Recording, scenario: Scenario, wall) -> float | No
         return None
     if reference is None:
         return None
-    t = rec["t_s"]
+    if scenario.wall.kind == "plane" and len(t) > 2:
+        t = t[[0, -1]]  # a plane's distance is (end − start)·tangent: the ends suffice
     path = np.array([reference(float(tk)) for tk in t])
     _, distance = _along_surface_path(scenario, wall, path)
     return distance

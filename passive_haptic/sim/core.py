@@ -140,8 +140,9 @@ class Core:
         except ValueError as err:
             raise ScenarioError(f"{scenario.source}: 'device.model': {err}") from None
         setup.check_brake_count(self.controller, self.kin.n_brakes, scenario.source)
+        # The pre-drawn noise as flat float64 memoryviews (row k of ft at 2k, of vel at m·k).
         self._ft, self._vel = (
-            None if a is None else a.tolist() for a in setup.sensor_noise(scenario, self.kin.n_brakes)
+            None if a is None else a.reshape(-1).data for a in setup.sensor_noise(scenario, self.kin.n_brakes)
         )
         self.wall = walls.make_wall(scenario.wall)
         try:
@@ -159,6 +160,7 @@ class Core:
     # -- setup -------------------------------------------------------------------------------
     def _constants(self, m) -> None:
         scenario, kin, dev = self.scenario, self.kin, self.scenario.device
+        d = self.physics.data.ptr
         nb = kin.n_brakes
         C = kin.coupling
         self.nb = nb
@@ -186,22 +188,46 @@ class Core:
         self._friction_rows_are_tendons = not m.dof_frictionloss.any()
         self._subset_shares: dict = {}
         # Per-tick constants as plain attributes (the scenario's derived values are properties).
-        self._m, self._d = m, self.physics.data.ptr
+        self._m, self._d = m, d
         self._dt = scenario.control_period_s
         self._substeps = scenario.substeps
-        self._inv_substeps = 1.0 / self._substeps
         self._ticks_per_update = scenario.ticks_per_update
         self._tau_max = dev.brake_max_torque_N_m
         self._threshold = dev.stick_threshold_rad_per_s
-        self._bias = tuple(dev.ft_bias_N)
+        self._bias_x, self._bias_y = dev.ft_bias_N
         self._h = m.opt.timestep
+        self._fj = kin.forward_jacobian
+        self._ia, self._ib = kin.qpos_adr
+        self._da, self._db = kin.dof_adr
+        # MuJoCo's arrays, bound once (their buffers stay put: `restore` writes into them).
+        self._qpos, self._qvel = d.qpos, d.qvel
+        self._qvel_mv: Any = d.qvel.data
+        self._qfc_mv: Any = d.qfrc_constraint.data
         self._friction_mv: Any = m.tendon_frictionloss.data
-        self._qfa_mv: Any = self.physics.data.ptr.qfrc_applied.data
+        self._qfa_mv: Any = d.qfrc_applied.data
+        self._warn_mv: Any = d.warning.number.data  # the warning counters, a view
+        self._warn_idx = tuple(int(w) for w in BAD_STATE_WARNINGS)
         self._lag_pairs = list(enumerate(self._tendon))
         self._two_dofs = m.nv == 2
-        self._warnings = [self.physics.data.ptr.warning[int(w)] for w in BAD_STATE_WARNINGS]
+        # The arm's layout (dofs 0, 1 the base joints): the handle Jacobian rows are (j11, j12).
+        self._base_dofs_first = self._two_dofs and kin.dof_adr == (0, 1)
+        self._arm_layout = self._base_dofs_first and m.nq == 2 and kin.qpos_adr == (0, 1)
+        self._qpos_mv: Any = d.qpos.data
+        self._site_xpos = d.site_xpos[self._site]  # a view of the handle's position
+        # Two brakes: the per-brake sums unrolled over C, C⁻¹ (row-major flat).
+        self._two_brakes = nb == 2
+        if nb == 2:
+            self._c4 = (*self._c[0], *self._c[1])
+            self._cp4 = (*cp[0], *cp[1])
+        # The arm's substeps (`_substeps_two_brakes`): two brakes, their rows the only
+        # constraints, the two base joints the only dofs.
+        self._fast_substeps = nb == 2 and self._brake_rows_only and self._base_dofs_first
         width = self.recording.table.shape[1]
+        self._table_mv: Any = self.recording.table.data
         self._pack, self._row_bytes = struct.Struct(f"{width}d").pack_into, 8 * width
+        self._ctx: tuple = ()  # this tick's `begin_tick` results (`tick_context` names them)
+        self._ctx_named: TickContext | None = None
+        self._ctx_named_from: tuple | None = None
 
     def _initial_state(self, d) -> None:
         kin, q = self.kin, d.qpos
@@ -275,10 +301,11 @@ class Core:
         """
         k0 = self.k
         end = min(k0 + n_ticks, self.scenario.n_ticks)
+        begin_tick, end_tick = self.begin_tick, self.end_tick
         try:
-            for k in range(k0, end):
-                self._tick(k)
-                self.k = k + 1
+            for _ in range(k0, end):  # one tick: begin_tick, end_tick (which counts k on)
+                begin_tick()
+                end_tick()
         except (ArithmeticError, ValueError) as err:
             if isinstance(err, ScenarioError):
                 raise
@@ -293,25 +320,36 @@ class Core:
             self.recording.n = self.k
         return self.k - k0
 
-    def _tick(self, k: int) -> None:
-        self.begin_tick()
-        self.end_tick()
+    @property
+    def tick_context(self) -> TickContext:
+        """What `begin_tick` computed for this tick (the dm_env environment's observation),
+        named once per tick on first access (the tick itself keeps a plain tuple)."""
+        named = self._ctx_named
+        if named is None or self._ctx_named_from is not self._ctx:
+            named = self._ctx_named = TickContext._make(self._ctx)
+            self._ctx_named_from = self._ctx
+        return named
 
     def begin_tick(self) -> None:
         """The tick's first half, up to the passive constraint and FME: sense, estimate, hand,
         F/T, virtual environment, desired force, FME (kept in `self.tick_context`)."""
-        m, d, k = self._m, self._d, self.k
+        k = self.k
         t = k * self._dt
-        q1, q2, x, y, vx, vy, jx, jy, true_rates = self._sense(m, d, t)
-        qm1, qm2, xm, ym, a11, a12, a21, a22, we, vex, vey, rx, ry = self._estimate(k, q1, q2)
+        q1, q2, x, y, vx, vy, jx, jy, true_rates = self._sense(t)
+        est = self._estimate_two(k, q1, q2) if self._two_brakes else self._estimate(k, q1, q2)
+        qm1, qm2, xm, ym, a11, a12, a21, a22, we, vex, vey, rx, ry = est
         fhx, fhy = self.operator.force(t, x, y, vx, vy)
-        fmx, fmy = self._ft_reading(k, fhx, fhy)
+        fmx, fmy = fhx + self._bias_x, fhy + self._bias_y  # the F/T reading: bias, then noise
+        ft = self._ft
+        if ft is not None:
+            fmx, fmy = fmx + ft[2 * k], fmy + ft[2 * k + 1]
         if k % self._ticks_per_update == 0:
             self._environment(xm, ym, vex, vey)
         region, fcx, fcy, dfx, dfy, tau_out = self._fme(
             t, xm, ym, vex, vey, fmx, fmy, we, a11, a12, a21, a22, rx, ry
         )
-        self.tick_context = TickContext(
+        # A plain tuple in TickContext's field order (`tick_context` names it on demand).
+        self._ctx = (
             t, q1, q2, x, y, vx, vy, jx, jy, true_rates, qm1, qm2, xm, ym, we, vex, vey, rx, ry,
             fhx, fhy, fmx, fmy, region, fcx, fcy, dfx, dfy, tau_out,
         )  # fmt: skip
@@ -319,78 +357,78 @@ class Core:
     def end_tick(self, alphas: list[float] | None = None) -> None:
         """The tick's second half: α (the controller's, or one per brake from `alphas`), the
         commands, the observers, the physics substeps and the recorded row."""
-        c = self.tick_context
+        (
+            t, q1, q2, x, y, vx, vy, jx, jy, true_rates, qm1, qm2, xm, ym, we, vex, vey, rx, ry,
+            fhx, fhy, fmx, fmy, region, fcx, fcy, dfx, dfy, tau_out,
+        ) = self._ctx  # fmt: skip
         tau_max = self._tau_max
         nx, ny = self.nx, self.ny
         if alphas is None or all(a == alphas[0] for a in alphas):
-            alpha = self._alpha(c) if alphas is None else alphas[0]
-            cmd = [min(abs(alpha * ti), tau_max) for ti in c.tau_out]
-            cfx, cfy = alpha * c.fcx, alpha * c.fcy
-            observer_force = -alpha * (c.fcx * nx + c.fcy * ny)
+            if alphas is not None:
+                alpha = alphas[0]
+            elif self._own_alpha:
+                alpha = self.controller.alpha(self.state)
+                if alpha < 0.0 or alpha > 1.0:  # NaN passes here: the row check names it
+                    self._alpha_error(alpha, t, region)
+            else:
+                alpha = 1.0
+            if self._two_brakes:  # min(|α τ_i|, τ_max), unrolled (min keeps a NaN)
+                c1, c2 = abs(alpha * tau_out[0]), abs(alpha * tau_out[1])
+                cmd = [tau_max if tau_max < c1 else c1, tau_max if tau_max < c2 else c2]
+            else:
+                cmd = [min(abs(alpha * ti), tau_max) for ti in tau_out]
+            cfx, cfy = alpha * fcx, alpha * fcy
+            observer_force = -alpha * (fcx * nx + fcy * ny)
         else:  # one α per brake: the force of the scaled torques, Σ α_i τ_i R_i+
-            cmd = [min(abs(a * ti), tau_max) for a, ti in zip(alphas, c.tau_out)]
-            cfx = sum(a * ti * r for a, ti, r in zip(alphas, c.tau_out, c.rx))
-            cfy = sum(a * ti * r for a, ti, r in zip(alphas, c.tau_out, c.ry))
+            cmd = [min(abs(a * ti), tau_max) for a, ti in zip(alphas, tau_out)]
+            cfx = sum(a * ti * r for a, ti, r in zip(alphas, tau_out, rx))
+            cfy = sum(a * ti * r for a, ti, r in zip(alphas, tau_out, ry))
             observer_force = -(cfx * nx + cfy * ny)
             alpha = sum(alphas) / len(alphas)
-        m, d = self._m, self._d
-        vn = c.vx * nx + c.vy * ny
+        vn = vx * nx + vy * ny
         dt = self._dt
         self.passivity += self.force_prev * vn * dt
         self.force_prev = observer_force
-        self.passivity_disp += self.disp_prev * vn * dt
-        dispx, dispy = self._physics(m, d, c.t, c.q1, c.q2, c.jx, c.jy, c.fhx, c.fhy, cmd)
+        passivity_disp = self.passivity_disp = self.passivity_disp + self.disp_prev * vn * dt
+        dispx, dispy = self._physics(t, q1, q2, jx, jy, fhx, fhy, cmd)
         self.disp_prev = -(dispx * nx + dispy * ny)
-        delta_true = -self.wall.gap(c.x, c.y)
+        delta_true = -self.wall.gap(x, y)
+        k = self.k
         self._pack(
-            self.recording.table.data,
-            self.k * self._row_bytes,
-            c.t, c.q1, c.q2, c.x, c.y, c.vx, c.vy, c.xm, c.ym, c.vex, c.vey,
-            *c.true_rates, *c.we,
-            self.fdx, self.fdy, c.dfx, c.dfy, c.fcx, c.fcy, cfx, cfy,
-            c.fhx, c.fhy, c.fmx, c.fmy, alpha, c.region,
+            self._table_mv,
+            k * self._row_bytes,
+            t, q1, q2, x, y, vx, vy, xm, ym, vex, vey,
+            *true_rates, *we,
+            self.fdx, self.fdy, dfx, dfy, fcx, fcy, cfx, cfy,
+            fhx, fhy, fmx, fmy, alpha, region,
             *cmd, *self.tau,
             delta_true if delta_true > 0.0 else 0.0,
-            self.passivity, self.energy, dispx, dispy, self.passivity_disp,
+            self.passivity, self.energy, dispx, dispy, passivity_disp,
         )  # fmt: skip
-        self.k += 1
+        self.k = k + 1
 
-    def _alpha(self, c: "TickContext") -> float:
-        alpha = self.controller.alpha(self.state) if self._own_alpha else 1.0
-        if alpha < 0.0 or alpha > 1.0:  # NaN passes here: the row check names it
-            raise SimulationError(
-                f"controller '{self.scenario.controller.kind}' returned alpha = {alpha!r}, outside [0, 1]",
-                c.t,
-                f"tick {self.k}, region {c.region}",
-            )
-        return alpha
+    def _alpha_error(self, alpha: float, t: float, region: float) -> None:
+        raise SimulationError(
+            f"controller '{self.scenario.controller.kind}' returned alpha = {alpha!r}, outside [0, 1]",
+            t,
+            f"tick {self.k}, region {region}",
+        )
 
-    def _sense(self, m, d, t):
+    def _sense(self, t):
         """The true state: base joints, handle position and velocity, shaft rates. A device
         whose only dofs are its two base joints (the arm, a serial device) reads them through
         its kinematics; a closed chain through MuJoCo's site Jacobian over all dofs."""
-        kin = self.kin
-        qs, vs = d.qpos.tolist(), d.qvel.tolist()
-        if not math.isfinite(sum(qs) + sum(vs)) and not all(math.isfinite(v) for v in qs + vs):
-            raise SimulationError("non-finite state", t, f"qpos = {qs}, qvel = {vs}")
-        ia, ib = kin.qpos_adr
-        da, db = kin.dof_adr
-        q1, q2, dq1, dq2 = qs[ia], qs[ib], vs[da], vs[db]
-        if self._two_dofs:
-            x, y, j11, j12, j21, j22 = kin.forward_jacobian(q1, q2)
+        if self._arm_layout:  # qpos = (q1, q2), qvel = (q̇1, q̇2): read in place
+            qp, qv = self._qpos_mv, self._qvel_mv
+            q1, q2, dq1, dq2 = qp[0], qp[1], qv[0], qv[1]
+            if not math.isfinite(q1 + q2 + dq1 + dq2) and not all(map(math.isfinite, (q1, q2, dq1, dq2))):
+                raise SimulationError("non-finite state", t, f"qpos = {[q1, q2]}, qvel = {[dq1, dq2]}")
+            x, y, j11, j12, j21, j22 = self._fj(q1, q2)
             self._J_base = (j11, j12, j21, j22)
-            jx, jy = [0.0, 0.0], [0.0, 0.0]
-            jx[da], jx[db], jy[da], jy[db] = j11, j12, j21, j22
+            jx, jy = [j11, j12], [j21, j22]
             vx, vy = j11 * dq1 + j12 * dq2, j21 * dq1 + j22 * dq2
         else:
-            self._J_base = kin.forward_jacobian(q1, q2)[2:]
-            mujoco.mj_kinematics(m, d)
-            mujoco.mj_comPos(m, d)
-            mujoco.mj_jacSite(m, d, self._jac, None, self._site)
-            x, y, _ = d.site_xpos[self._site].tolist()
-            jx, jy, _ = self._jac.tolist()
-            vx = sum(map(mul, jx, vs))
-            vy = sum(map(mul, jy, vs))
+            q1, q2, dq1, dq2, x, y, vx, vy, jx, jy = self._sense_any(t)
         limit = DIVERGENCE_SPEED_M_PER_S
         if vx * vx + vy * vy > limit * limit:
             raise SimulationError(
@@ -398,8 +436,38 @@ class Core:
                 t,
                 f"v = ({vx:.3g}, {vy:.3g}) m/s, q = ({q1:.4f}, {q2:.4f})",
             )
-        true_rates = [c1 * dq1 + c2 * dq2 for c1, c2 in self._c]
+        if self._two_brakes:
+            c11, c12, c21, c22 = self._c4
+            true_rates = [c11 * dq1 + c12 * dq2, c21 * dq1 + c22 * dq2]
+        else:
+            true_rates = [c1 * dq1 + c2 * dq2 for c1, c2 in self._c]
         return q1, q2, x, y, vx, vy, jx, jy, true_rates
+
+    def _sense_any(self, t):
+        """`_sense`'s state for any device: all of qpos and qvel (checked finite), the handle
+        through the kinematics (two dofs) or MuJoCo's site Jacobian (a closed chain)."""
+        qs, vs = self._qpos.tolist(), self._qvel.tolist()
+        if not math.isfinite(sum(qs) + sum(vs)) and not all(math.isfinite(v) for v in qs + vs):
+            raise SimulationError("non-finite state", t, f"qpos = {qs}, qvel = {vs}")
+        da, db = self._da, self._db
+        q1, q2, dq1, dq2 = qs[self._ia], qs[self._ib], vs[da], vs[db]
+        if self._two_dofs:
+            x, y, j11, j12, j21, j22 = self._fj(q1, q2)
+            self._J_base = (j11, j12, j21, j22)
+            jx, jy = [0.0, 0.0], [0.0, 0.0]
+            jx[da], jx[db], jy[da], jy[db] = j11, j12, j21, j22
+            vx, vy = j11 * dq1 + j12 * dq2, j21 * dq1 + j22 * dq2
+        else:
+            m, d = self._m, self._d
+            self._J_base = self._fj(q1, q2)[2:]
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            mujoco.mj_jacSite(m, d, self._jac, None, self._site)
+            x, y, _ = self._site_xpos.tolist()
+            jx, jy, _ = self._jac.tolist()
+            vx = sum(map(mul, jx, vs))
+            vy = sum(map(mul, jy, vs))
+        return q1, q2, dq1, dq2, x, y, vx, vy, jx, jy
 
     def _estimate(self, k: int, q1: float, q2: float):
         """Encoders, measured kinematics, shaft-rate estimates, G and the reference forces."""
@@ -408,10 +476,10 @@ class Core:
         cp0, cp1 = self._cp
         qm1 = sum(map(mul, cp0, meas))
         qm2 = sum(map(mul, cp1, meas))
-        xm, ym, a11, a12, a21, a22 = self.kin.forward_jacobian(qm1, qm2)
-        noise = self._vel[k] if self._vel is not None else None
-        shaft_rate, G = self._shaft_mv, self._G_mv
+        xm, ym, a11, a12, a21, a22 = self._fj(qm1, qm2)
         nb = self.nb
+        noise = self._vel[nb * k : nb * (k + 1)].tolist() if self._vel is not None else None
+        shaft_rate, G = self._shaft_mv, self._G_mv
         w, prev, estimators = self.w, self.prev, self._estimators
         we = [0.0] * nb
         rx, ry = [0.0] * nb, [0.0] * nb
@@ -437,13 +505,43 @@ class Core:
         self.prev = meas
         return qm1, qm2, xm, ym, a11, a12, a21, a22, we, vex, vey, rx, ry
 
-    def _ft_reading(self, k: int, fhx: float, fhy: float) -> tuple[float, float]:
-        bias_x, bias_y = self._bias
-        fmx, fmy = fhx + bias_x, fhy + bias_y
-        if self._ft is not None:
-            e1, e2 = self._ft[k]
-            fmx, fmy = fmx + e1, fmy + e2
-        return fmx, fmy
+    def _estimate_two(self, k: int, q1: float, q2: float):
+        """`_estimate` for two brakes, unrolled: the same operations in the same order (a sum
+        over brakes `0.0 + a + b`, as `sum` and the loop's `+=` from 0.0 add them)."""
+        quantum = self._quantum
+        c11, c12, c21, c22 = self._c4
+        m1 = round((c11 * q1 + c12 * q2) / quantum) * quantum
+        m2 = round((c21 * q1 + c22 * q2) / quantum) * quantum
+        p11, p12, p21, p22 = self._cp4  # C⁻¹ = [[p11, p12], [p21, p22]]
+        qm1 = 0.0 + p11 * m1 + p12 * m2
+        qm2 = 0.0 + p21 * m1 + p22 * m2
+        xm, ym, a11, a12, a21, a22 = self._fj(qm1, qm2)
+        w, prev, estimators = self.w, self.prev, self._estimators
+        if estimators is None:
+            beta, dt = self._beta, self._dt
+            w1 = w[0] = w[0] + beta * ((m1 - prev[0]) / dt - w[0])
+            w2 = w[1] = w[1] + beta * ((m2 - prev[1]) / dt - w[1])
+        else:
+            w1 = w[0] = estimators[0].update(m1)
+            w2 = w[1] = estimators[1].update(m2)
+        vel = self._vel
+        if vel is not None:
+            w1, w2 = w1 + vel[2 * k], w2 + vel[2 * k + 1]
+        shaft_rate, G = self._shaft_mv, self._G_mv
+        shaft_rate[0], shaft_rate[1] = w1, w2
+        g11, g21 = a11 * p11 + a12 * p21, a21 * p11 + a22 * p21  # G's column of brake 1
+        g12, g22 = a11 * p12 + a12 * p22, a21 * p12 + a22 * p22  # of brake 2
+        G[0], G[1], G[2], G[3] = g11, g12, g21, g22
+        vex = 0.0 + g11 * w1 + g12 * w2
+        vey = 0.0 + g21 * w1 + g22 * w2
+        det = a11 * a22 - a12 * a21
+        if det == 0.0:  # an encoder reading exactly at a singular pose: no reference forces
+            rx, ry = [0.0, 0.0], [0.0, 0.0]
+        else:
+            rx = [(a22 * c11 - a21 * c12) / det, (a22 * c21 - a21 * c22) / det]
+            ry = [(a11 * c12 - a12 * c11) / det, (a11 * c22 - a12 * c21) / det]
+        self.prev = [m1, m2]
+        return qm1, qm2, xm, ym, a11, a12, a21, a22, [w1, w2], vex, vey, rx, ry
 
     def _environment(self, xm: float, ym: float, vex: float, vey: float) -> None:
         """The virtual environment's sample: Fd and its normal, held until the next one."""
@@ -457,61 +555,149 @@ class Core:
 
     def _fme(self, t, xm, ym, vex, vey, fmx, fmy, we, a11, a12, a21, a22, rx, ry):
         """The controller's desired force through the passive constraint and FME."""
-        st, ctrl = self.state, self.controller
+        st = self.state
+        fdx, fdy = self.fdx, self.fdy
         st.t_s = t
-        st.fd_x, st.fd_y, st.in_wall = self.fdx, self.fdy, self.in_wall
+        st.fd_x, st.fd_y, st.in_wall = fdx, fdy, self.in_wall
         st.v_x, st.v_y, st.fh_x, st.fh_y = vex, vey, fmx, fmy
         st.gap_m = self.wall.gap(xm, ym)
         st.x_meas_m, st.y_meas_m = xm, ym
-        dfx, dfy = ctrl.desired_force(st) if self._own_desired else (self.fdx, self.fdy)
-        tqx, tqy = a11 * fmx + a21 * fmy, a12 * fmx + a22 * fmy
-        nb = self.nb
-        tau_out, ax, ay = [0.0] * nb, [0.0] * nb, [0.0] * nb
+        if self._own_desired:
+            dfx, dfy = self.controller.desired_force(st)
+        else:
+            dfx, dfy = fdx, fdy
         threshold = self._threshold
         en = st.brake_enabled.tolist()  # ControlState.brake_enabled: the FME over that subset
         if a11 * a22 - a12 * a21 == 0.0:  # singular measured pose: nothing is displayable
-            region, fcx, fcy = (
-                (fme.REGION_NONE if dfx == 0.0 and dfy == 0.0 else fme.REGION_ACTIVE),
-                0.0,
-                0.0,
-            )
-        elif nb == 2 and en[0] and en[1]:  # two brakes: the paper's form (control/force_approximation.py)
+            region = fme.REGION_NONE if dfx == 0.0 and dfy == 0.0 else fme.REGION_ACTIVE
+            fcx = fcy = 0.0
+            tau_out = [0.0] * self.nb
+        elif (
+            self._two_brakes and en[0] and en[1]
+        ):  # two brakes: the paper's form (control/force_approximation.py)
             G = self._G_mv  # row-major (2, 2): g11, g12, g21, g22
             region, fcx, fcy, t1, t2 = fme.constrain_two(
                 dfx, dfy, G[0], G[1], G[2], G[3], we[0], we[1], fmx, fmy, threshold
             )
-            tau_out[0], tau_out[1] = t1, t2
-        elif all(en):
-            region, fcx, fcy = fme.constrain(
-                dfx, dfy, rx, ry, we, self._share, tqx, tqy, threshold, tau_out, ax, ay, tau_max=self._tau_max
-            )
+            tau_out = [t1, t2]
         else:
-            key = tuple(en)
-            share = self._subset_shares.get(key)
-            if share is None:
-                share = self._subset_shares[key] = fme.subset_share_matrix(self.kin.coupling, en).tolist()
-            region, fcx, fcy = fme.constrain(
-                dfx, dfy, rx, ry, we, share, tqx, tqy, threshold, tau_out, ax, ay, en, tau_max=self._tau_max
-            )
+            nb = self.nb
+            tau_out, ax, ay = [0.0] * nb, [0.0] * nb, [0.0] * nb
+            tqx, tqy = a11 * fmx + a21 * fmy, a12 * fmx + a22 * fmy
+            if all(en):
+                region, fcx, fcy = fme.constrain(
+                    dfx,
+                    dfy,
+                    rx,
+                    ry,
+                    we,
+                    self._share,
+                    tqx,
+                    tqy,
+                    threshold,
+                    tau_out,
+                    ax,
+                    ay,
+                    tau_max=self._tau_max,
+                )
+            else:
+                key = tuple(en)
+                share = self._subset_shares.get(key)
+                if share is None:
+                    share = fme.subset_share_matrix(self.kin.coupling, en).tolist()
+                    self._subset_shares[key] = share
+                region, fcx, fcy = fme.constrain(
+                    dfx,
+                    dfy,
+                    rx,
+                    ry,
+                    we,
+                    share,
+                    tqx,
+                    tqy,
+                    threshold,
+                    tau_out,
+                    ax,
+                    ay,
+                    en,
+                    tau_max=self._tau_max,
+                )
         st.fc_x, st.fc_y, st.region = fcx, fcy, region
         return region, fcx, fcy, dfx, dfy, tau_out
 
-    def _physics(self, m, d, t, q1, q2, jx, jy, fhx, fhy, cmd):
+    def _physics(self, t, q1, q2, jx, jy, fhx, fhy, cmd):
         """The tick's physics substeps (hand force held, brake lag per step); returns the
         displayed force, J⁻ᵀ Cᵀ τ of the tick's mean brake friction-row forces τ."""
         qfa = self._qfa_mv
-        for r, a in enumerate(jx):
-            qfa[r] = a * fhx + jy[r] * fhy
-        h, gain, tau, friction = self._h, self._gain, self.tau, self._friction_mv
-        da, db = self.kin.dof_adr
+        if self._two_dofs:
+            qfa[0], qfa[1] = jx[0] * fhx + jy[0] * fhy, jx[1] * fhx + jy[1] * fhy
+        else:
+            for r, a in enumerate(jx):
+                qfa[r] = a * fhx + jy[r] * fhy
         substeps = self._substeps
+        if self._fast_substeps:
+            jt1, jt2 = self._substeps_two_brakes(cmd)
+        else:
+            jt1, jt2 = self._substeps_any(cmd)
+        jt1, jt2 = jt1 / substeps, jt2 / substeps
+        b11, b12, b21, b22 = self._J_base  # the true base-joint Jacobian of this tick (`_sense`)
+        det = b11 * b22 - b12 * b21
+        warnings = self._warn_mv
+        for i in self._warn_idx:
+            if warnings[i]:
+                raise SimulationError(
+                    f"MuJoCo warning {warning_names(self._d)} (bad state, simulation reset)",
+                    t,
+                    f"q = ({q1:.4f}, {q2:.4f}) rad, hand force = ({fhx:.3g}, {fhy:.3g}) N, "
+                    f"brake commands = ({', '.join(f'{v:.3g}' for v in cmd)}) N·m",
+                )
+        return (b22 * jt1 - b21 * jt2) / det, (b11 * jt2 - b12 * jt1) / det
+
+    def _substeps_two_brakes(self, cmd):
+        """The substeps of a device with two brakes whose friction rows are its only
+        constraints and whose only dofs are the base joints (the arm): brake i's row force is
+        qfrc_constraint[i], the brake work Σ f·q̇ h. Returns Σ over the substeps of the base
+        joints' constraint forces (jt1, jt2); updates the brake lag and the brake energy."""
+        m, d = self._m, self._d
+        c1, c2 = cmd
+        tau = self.tau
+        t1, t2 = tau
+        gain, h = self._gain, self._h
+        friction = self._friction_mv
+        i1, i2 = self._tendon
+        qvel, qfc = self._qvel_mv, self._qfc_mv
+        step = mujoco.mj_step
+        energy = self.energy
+        jt1 = jt2 = 0.0
+        for _ in range(self._substeps):
+            t1 = friction[i1] = t1 + (c1 - t1) * gain
+            t2 = friction[i2] = t2 + (c2 - t2) * gain
+            step(m, d)
+            f1, f2 = qfc[0], qfc[1]
+            energy += (
+                f1 * qvel[0] + f2 * qvel[1]
+            ) * h  # = sum(...): only a −0.0 could differ, adding nothing
+            jt1 += f1
+            jt2 += f2
+        tau[0], tau[1] = t1, t2
+        self.energy = energy
+        return jt1, jt2
+
+    def _substeps_any(self, cmd):
+        """The substeps of any device (`_substeps_two_brakes` is the arm's unrolled case).
+        Returns Σ over the substeps of the base joints' brake forces (Cᵀ τ for closed chains)."""
+        m, d = self._m, self._d
+        h, gain, tau, friction = self._h, self._gain, self.tau, self._friction_mv
+        da, db = self._da, self._db
         brake_force = [0.0] * self.nb
         jt1 = jt2 = 0.0
         energy = self.energy
-        step, qvel, qfc = mujoco.mj_step, d.qvel, d.qfrc_constraint
+        step, qvel, qfc = mujoco.mj_step, self._qvel, d.qfrc_constraint
         rows_only = self._brake_rows_only
+        tendon_rows = not rows_only and self._friction_rows_are_tendons
+        c, tid_to_brake = self._c, self._tid_to_brake
         pairs = self._lag_pairs
-        for _ in range(substeps):
+        for _ in range(self._substeps):
             for i, ti in pairs:
                 v = tau[i] = tau[i] + (cmd[i] - tau[i]) * gain
                 friction[ti] = v
@@ -522,6 +708,18 @@ class Core:
                 energy += sum(map(mul, f, u)) * h
                 jt1 += f[da]
                 jt2 += f[db]
+            elif tendon_rows:  # `_scan_brake_rows`'s first case, inline (a closed chain's substep)
+                nf = d.nf
+                if nf:
+                    u1, u2 = u[da], u[db]
+                    ne = d.ne
+                    ids, forces = d.efc_id.tolist(), d.efc_force.tolist()
+                    for r in range(ne, ne + nf):
+                        bi = tid_to_brake.get(ids[r])
+                        if bi is not None:
+                            c1, c2 = c[bi]
+                            energy += forces[r] * (c1 * u1 + c2 * u2) * h
+                            brake_force[bi] += forces[r]
             else:
                 energy = self._scan_brake_rows(d, u, h, energy, brake_force)
         self.energy = energy
@@ -529,23 +727,12 @@ class Core:
             for i, c1, c2, _, _ in self._col:
                 jt1 += c1 * brake_force[i]
                 jt2 += c2 * brake_force[i]
-        jt1, jt2 = jt1 / substeps, jt2 / substeps
-        b11, b12, b21, b22 = self._J_base  # the true base-joint Jacobian of this tick (`_sense`)
-        det = b11 * b22 - b12 * b21
-        for w in self._warnings:
-            if w.number:
-                raise SimulationError(
-                    f"MuJoCo warning {warning_names(d)} (bad state, simulation reset)",
-                    t,
-                    f"q = ({q1:.4f}, {q2:.4f}) rad, hand force = ({fhx:.3g}, {fhy:.3g}) N, "
-                    f"brake commands = ({', '.join(f'{v:.3g}' for v in cmd)}) N·m",
-                )
-        return (b22 * jt1 - b21 * jt2) / det, (b11 * jt2 - b12 * jt1) / det
+        return jt1, jt2
 
     def _scan_brake_rows(self, d, u, h, energy, brake_force):
         """Adds the brakes' work from their friction rows (a closed chain's closure force is
         not a brake's) and accumulates each brake's row force."""
-        da, db = self.kin.dof_adr
+        da, db = self._da, self._db
         u1, u2 = u[da], u[db]
         c, tid_to_brake = self._c, self._tid_to_brake
         if self._friction_rows_are_tendons:

@@ -151,10 +151,11 @@ class ControlState:
 
 def most_loaded_brake_torque(state: "ControlState") -> float:
     """max_i |(Gᵀ Fc)_i|: the torque the most loaded brake needs to display Fc (per unit α)."""
-    G = state.G
+    g0, g1 = state.G.tolist()  # floats: the arithmetic of G's own float64s
+    fx, fy = state.fc_x, state.fc_y
     worst = 0.0
-    for i in range(G.shape[1]):
-        tq = abs(G[0, i] * state.fc_x + G[1, i] * state.fc_y)
+    for a, b in zip(g0, g1):
+        tq = abs(a * fx + b * fy)
         if tq > worst:
             worst = tq
     return worst

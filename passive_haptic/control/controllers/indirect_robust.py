@@ -372,7 +372,7 @@ class IndirectRobust(Controller):
         G, C = s.G, s.coupling
         m = G.shape[1]
         if m == 2:
-            g11, g12, g21, g22 = G[0, 0], G[0, 1], G[1, 0], G[1, 1]
+            (g11, g12), (g21, g22) = G.tolist()  # floats: the arithmetic of G's own float64s
             det = g11 * g22 - g12 * g21
             if det == 0.0:
                 return [math.inf, math.inf]
@@ -386,12 +386,12 @@ class IndirectRobust(Controller):
         """Runs the servo (α for this tick) and returns the force to constrain (the brake choice)."""
         self.value = self.servo_alpha(s)
         fdx, fdy = self.fd_x, self.fd_y
-        if not self.select or self.phase < 2 or not self.contact or s.G.shape != (2, 2):
+        if not self.select or self.phase < 2 or not self.contact or s.n_brakes != 2:
             self.released = [False, False]
             self.holding = -1
             return fdx, fdy
-        G = s.G
-        g11, g12, g21, g22 = G[0, 0], G[0, 1], G[1, 0], G[1, 1]
+        G = s.G.tolist()  # floats: the arithmetic of G's own float64s
+        (g11, g12), (g21, g22) = G
         det = g11 * g22 - g12 * g21
         if det == 0.0:
             return fdx, fdy
@@ -419,7 +419,7 @@ class IndirectRobust(Controller):
             # Released, shaft j turns the way the hand's torque on it points, moving the handle
             # along sign((Gᵀ Fh)_j) G e_j, a line on which brake i does no work. While the hand
             # pushes the handle in (past δ_peak), do not release into the wall.
-            inward = hand[j] * (G[0, j] * nx + G[1, j] * ny) < 0.0
+            inward = hand[j] * (G[0][j] * nx + G[1][j] * ny) < 0.0
             if self.pushed_in and inward and not self.released[j]:
                 continue
             if an >= self.min_share * math.hypot(ax, ay):
@@ -451,7 +451,11 @@ class IndirectRobust(Controller):
         self.shaft_rates = self._shaft_rates(s)
         threshold = s.stick_threshold_rad_per_s
         limit = self.stuck_ratio * threshold
-        stuck = all(abs(w) <= limit for w in self.shaft_rates)
+        rates = self.shaft_rates
+        if len(rates) == 2:
+            stuck = abs(rates[0]) <= limit and abs(rates[1]) <= limit
+        else:
+            stuck = all(abs(w) <= limit for w in rates)
         if self.phase == 0:
             if depth > 0.0 and self.contact:
                 self.phase = 1
@@ -485,11 +489,10 @@ class IndirectRobust(Controller):
         # Once the servo has held δ_ref with the handle sliding, deeper than the first contact's
         # peak is the hand pushing harder than the wall at α = 1 let it (module docstring).
         self.pushed_in = self.armed and depth > self.depth_peak_m
-        force_hat_N = math.exp(self.log_force)
         if self.stuck:
             if not self.pushed_in:
                 drive = -1.0
-            elif force_hat_N < self.stiffness_force_N:
+            elif math.exp(self.log_force) < self.stiffness_force_N:  # F̂ before this update
                 drive = e
             else:
                 drive = 0.0

@@ -42,11 +42,11 @@ def wall_at_control_rate(s: ControlState, stiffness_N_per_m: float) -> tuple[flo
 
 def normal_count_m(s: ControlState, quantum_rad: float) -> float:
     """The handle's normal displacement for one encoder count, max_i q |n_d·G e_i|."""
-    G = s.G
+    g0, g1 = s.G.tolist()  # floats: the arithmetic of G's own float64s
     nx, ny = s.nd_x, s.nd_y
     best = 0.0
-    for i in range(G.shape[1]):
-        c = abs(nx * G[0, i] + ny * G[1, i])
+    for a, b in zip(g0, g1):
+        c = abs(nx * a + ny * b)
         if c > best:
             best = c
     return quantum_rad * best
