@@ -38,7 +38,7 @@ os.environ.setdefault("MUJOCO_GL", "disabled")
 
 import mujoco  # noqa: E402
 
-from passive_haptic.config import loader as scenario_mod  # noqa: E402
+import passive_haptic as ph  # noqa: E402
 from passive_haptic.control.controllers import BUILTIN  # noqa: E402
 from passive_haptic.device.model import DeviceGeometry, build_physics  # noqa: E402
 from passive_haptic.output.files import write_json  # noqa: E402
@@ -185,7 +185,7 @@ def main(argv=None) -> int:
     p.add_argument("--json", default=str(ROOT / "benchmarks" / "results.json"))
     args = p.parse_args(argv)
 
-    scenario = scenario_mod.load(args.scenario)
+    scenario = ph.load_scenario(args.scenario)  # validated and resolved (the model's timestep)
     controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
     sim_s = scenario.n_ticks * scenario.control_period_s
     trace, trace_note = (None, "trace skipped: --no-trace") if args.no_trace else _load_trace()
