@@ -50,6 +50,7 @@ def main(args) -> int:
         **{k: "the paper's" for k in registry.PAPER},
         **{k: "extension (ours, not the paper's)" for k in registry.EXTENSIONS},
         **{k: "peer the paper cites" for k in registry.PEERS},
+        **{k: "privileged reference, not a deployable law" for k in registry.PRIVILEGED},
     }
     for name in registry.names():
         print(f"  {name:30s} {kinds.get(name, 'registered plugin')}")

@@ -114,7 +114,11 @@ def section_type(section: str, keys: tuple[Key, ...]) -> type:
     def __reduce__(self):  # a generated class pickles by its keys (sweeps send scenarios to workers)
         return _rebuild_section, (section, keys, dataclasses.astuple(self))
 
-    cls = dataclasses.make_dataclass(title, fields, frozen=True, namespace={"__reduce__": __reduce__})
+    def __deepcopy__(self, memo):  # frozen, immutable values: a snapshot shares it (Core.snapshot)
+        return self
+
+    namespace = {"__reduce__": __reduce__, "__deepcopy__": __deepcopy__}
+    cls = dataclasses.make_dataclass(title, fields, frozen=True, namespace=namespace)
     cls.__module__ = __name__
     _SECTION_TYPES[cache_key] = cls
     return cls

@@ -156,6 +156,9 @@ class Core:
         self.recording = Recording(scenario.n_ticks, self.kin.n_brakes)
         self._constants(m)
         self._initial_state(d)
+        if getattr(self.controller, "privileged", False):  # a planner that reads this Core
+            self._planner: Any = None
+            self._tick = self._planned_tick  # type: ignore[method-assign]
 
     # -- setup -------------------------------------------------------------------------------
     def _constants(self, m) -> None:
@@ -298,6 +301,18 @@ class Core:
         self.begin_tick()
         self.end_tick()
 
+    def _planned_tick(self, k: int) -> None:
+        """A privileged controller's tick (`privileged = True`: `oracle`): the planner
+        (`sim/oracle.py`) reads this Core at the tick boundary (the true state, the operator,
+        the wall) and returns the brake commands, which the tick applies in place of the FME's."""
+        if self._planner is None:
+            from passive_haptic.sim.oracle import Planner
+
+            self._planner = Planner(self)
+        self._planner.prepare()  # the search, from the tick boundary
+        self.begin_tick()
+        self._planner.finish_tick()  # end_tick(commands=...) with the plan's commands
+
     def begin_tick(self) -> None:
         """The tick's first half, up to the passive constraint and FME: sense, estimate, hand,
         F/T, virtual environment, desired force, FME (kept in `self.tick_context`)."""
@@ -317,13 +332,22 @@ class Core:
             fhx, fhy, fmx, fmy, region, fcx, fcy, dfx, dfy, tau_out,
         )  # fmt: skip
 
-    def end_tick(self, alphas: list[float] | None = None) -> None:
+    def end_tick(self, alphas: list[float] | None = None, commands: list[float] | None = None) -> None:
         """The tick's second half: α (the controller's, or one per brake from `alphas`), the
-        commands, the observers, the physics substeps and the recorded row."""
+        commands, the observers, the physics substeps and the recorded row.
+
+        `commands` (one per brake, N·m) replace the FME's torques altogether (a privileged
+        planner's, `oracle`): each is clipped to [0, τ_max]; brake i's torque opposes its
+        estimated shaft rate, s_i = −sign(θ̇B_i), so the recorded command force is
+        Σ s_i cmd_i R_i+ and the recorded α is the mean command share Σ cmd_i / (m τ_max).
+        """
         c = self.tick_context
         tau_max = self._tau_max
         nx, ny = self.nx, self.ny
-        if alphas is None or all(a == alphas[0] for a in alphas):
+        if commands is not None:
+            cmd, cfx, cfy, alpha = self._given_commands(c, commands)
+            observer_force = -(cfx * nx + cfy * ny)
+        elif alphas is None or all(a == alphas[0] for a in alphas):
             alpha = self._alpha(c) if alphas is None else alphas[0]
             cmd = [min(abs(alpha * ti), tau_max) for ti in c.tau_out]
             cfx, cfy = alpha * c.fcx, alpha * c.fcy
@@ -355,6 +379,21 @@ class Core:
             self.passivity, self.energy, dispx, dispy, self.passivity_disp,
         )  # fmt: skip
         self.k += 1
+
+    def _given_commands(
+        self, c: "TickContext", commands: list[float]
+    ) -> tuple[list[float], float, float, float]:
+        """(cmd, command force x, y, recorded α) for given brake commands (`end_tick`)."""
+        tau_max = self._tau_max
+        if len(commands) != self.nb:
+            raise ValueError(f"{len(commands)} brake commands for a device with {self.nb} brakes")
+        if not all(math.isfinite(v) for v in commands):  # a NaN would silently release
+            raise ValueError(f"non-finite brake command in {commands}")
+        cmd = [tau_max if v > tau_max else v if v > 0.0 else 0.0 for v in commands]
+        signed = [-math.copysign(v, w) if w != 0.0 else 0.0 for v, w in zip(cmd, c.we)]
+        cfx = sum(map(mul, signed, c.rx))
+        cfy = sum(map(mul, signed, c.ry))
+        return cmd, cfx, cfy, sum(cmd) / (self.nb * tau_max)
 
     def _alpha(self, c: "TickContext") -> float:
         alpha = self.controller.alpha(self.state) if self._own_alpha else 1.0

@@ -22,6 +22,7 @@ from passive_haptic.control.controllers.direct_impedance import DirectImpedance
 from passive_haptic.control.controllers.indirect import Indirect
 from passive_haptic.control.controllers.indirect_robust import IndirectRobust
 from passive_haptic.control.controllers.none import NoControl
+from passive_haptic.control.controllers.oracle import Oracle
 from passive_haptic.control.controllers.sdof import SDOF
 from passive_haptic.control.controllers.tdpc import TDPC
 
@@ -35,9 +36,13 @@ PAPER = ("none", "tdpc", "direct", "indirect")
 EXTENSIONS = ("direct_impedance", "indirect_robust")
 PEERS = ("sdof", "band")
 BUILTIN = PAPER + EXTENSIONS + PEERS
+# Privileged references (SPEC §9): registered and run by name, never a deployable law, so kept
+# out of BUILTIN (the laws every battery and the board run by default).
+PRIVILEGED = ("oracle",)
 
 _registry: dict[str, type[Controller]] = {
-    c.name: c for c in (NoControl, TDPC, Direct, Indirect, DirectImpedance, IndirectRobust, SDOF, Band)
+    c.name: c
+    for c in (NoControl, TDPC, Direct, Indirect, DirectImpedance, IndirectRobust, SDOF, Band, Oracle)
 }
 _entry_points_loaded = False
 C = TypeVar("C", bound=type[Controller])
@@ -55,7 +60,7 @@ def register(cls: C, name: str | None = None) -> C:
 
 
 def unregister(name: str) -> None:
-    if name in BUILTIN:
+    if name in BUILTIN or name in PRIVILEGED:
         raise ValueError(f"cannot unregister the built-in controller '{name}'")
     _registry.pop(name, None)
 
