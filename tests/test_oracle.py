@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import passive_haptic as ph
+from passive_haptic import resources
 from passive_haptic.analysis import criteria, metrics
 from passive_haptic.control.controllers import BUILTIN, registry
 from passive_haptic.environments import walls
@@ -161,51 +162,68 @@ def _history_of(core):
     return oracle.History(core.k, first, armed, len(entries))
 
 
-def _brute_force_cost(scenario, sequence, k0):
-    """J of a command sequence by a fresh run from tick 0 (no snapshot, no rollout copy)."""
+def _brute_force_cost(scenario, cand, k0):
+    """J of a candidate by a fresh run from tick 0 (no snapshot, no rollout copy)."""
     core = _released_core(scenario, k0)
     history, w_before = _history_of(core), core.passivity_disp
-    for cmd in sequence:
-        core.begin_tick()
-        core.end_tick(commands=list(cmd))
-    rows = core.recording.table[k0 : k0 + len(sequence)]
-    return _cost(scenario)(rows, history, w_before)
-
-
-@pytest.mark.parametrize("k0", [K0, 75])
-def test_search_equals_brute_force_enumeration_of_a_tiny_horizon(k0):
-    """Horizon 2 ticks, two knots (one per tick), release or full per brake: 16 sequences; the
-    search (rollouts on a restored copy) picks the sequence that fresh runs from tick 0 rank
-    first, with the same cost bit for bit."""
-    scenario = _short(duration_s=0.2, **{"controller.oracle_horizon_ticks": 2, "controller.oracle_knots": 2})
+    cost = _cost(scenario)
+    balance = oracle.Balance(core, cost)
+    H, K = core.controller.horizon_ticks, core.controller.knots
     tau = scenario.device.brake_max_torque_N_m
-    grid = [np.array(u, float).reshape(2, 2) for u in itertools.product((0.0, tau), repeat=4)]
+    for row in oracle.interpolation(H, K) @ cand.levels:
+        core.begin_tick()
+        oracle.apply(core, balance, row.tolist(), cand.full.tolist(), tau)
+    return cost(core.recording.table[k0 : k0 + H], history, w_before)
+
+
+def _grid(knots):
+    """Per brake: a level 0 or 1 at each knot, or held full: (2^K + 1)² candidates."""
+    per_brake = [(lv, False) for lv in itertools.product((0.0, 1.0), repeat=knots)] + [((0.0,) * knots, True)]
+    return [
+        oracle.Candidate(np.array([a[0], b[0]], float).T.copy(), np.array([a[1], b[1]]))
+        for a, b in itertools.product(per_brake, repeat=2)
+    ]
+
+
+@pytest.mark.parametrize("k0", [80, 95])
+def test_search_equals_brute_force_enumeration_of_a_tiny_horizon(k0):
+    """Horizon 2 ticks, two knots (one per tick), per brake release / balance (ℓ = 1) per tick or
+    full: 25 plans; the search (rollouts on a restored copy) picks the plan that fresh runs from
+    tick 0 rank first, with the same cost bit for bit."""
+    scenario = _short(duration_s=0.2, **{"controller.oracle_horizon_ticks": 2, "controller.oracle_knots": 2})
+    grid = _grid(2)
+    assert len(grid) == 25
     core = _released_core(scenario, k0)
     planner = oracle.Planner(core)
-    best = planner.search(np.zeros((2, 2)), None, _history_of(core), cands=grid)
-    brute = [_brute_force_cost(scenario, (planner.B @ u).tolist(), k0) for u in grid]
-    assert len(set(brute)) > 2, "every sequence costs the same: the case decides nothing"
-    assert np.array_equal(best, grid[int(np.argmin(brute))])
+    best = planner.search(grid[0], None, _history_of(core), cands=grid)
+    brute = [_brute_force_cost(scenario, cand, k0) for cand in grid]
+    assert len(set(brute)) > 2, "every plan costs the same: the case decides nothing"
+    chosen = grid[int(np.argmin(brute))]
+    assert np.array_equal(best.levels, chosen.levels) and np.array_equal(best.full, chosen.full)
     assert planner.best_cost == min(brute)
 
 
-def test_sampling_search_contains_the_exhaustive_optimum_of_release_or_full():
-    """With constant commands (K = 1) and no random samples, the structured candidates from a
-    released nominal are every release/full combination: the search's choice is the brute-force
-    optimum over {0, τ_max}² (and never worse than it with random samples added)."""
+def test_sampling_search_is_no_worse_than_the_exhaustive_release_or_full_plans():
+    """With constant levels (K = 1) and no random samples, the structured candidates from a
+    released nominal hold every release/full combination: the search's best is the brute-force
+    optimum over those four plans or better (it also tries ℓ = 1), and random samples never make
+    it worse."""
     scenario = _short(duration_s=0.2, **ORACLE_TINY)
-    tau = scenario.device.brake_max_torque_N_m
     core = _released_core(scenario, K0)
     planner = oracle.Planner(core)
     core.controller.samples = 0
-    best = planner.search(np.zeros((1, 2)), np.random.default_rng(0), _history_of(core))
-    brute = {u: _brute_force_cost(scenario, [u] * 4, K0) for u in itertools.product((0.0, tau), repeat=2)}
-    assert len(set(brute.values())) > 1
-    assert tuple(best[0]) == min(brute, key=brute.get)
-    assert planner.best_cost == min(brute.values())
+    released = oracle.Candidate(np.zeros((1, 2)), np.zeros(2, dtype=bool))
+    planner.search(released, np.random.default_rng(0), _history_of(core))
+    plans = [
+        oracle.Candidate(np.zeros((1, 2)), np.array(f)) for f in itertools.product((False, True), repeat=2)
+    ]
+    brute = [_brute_force_cost(scenario, cand, K0) for cand in plans]
+    assert len(set(brute)) > 1
+    structured = planner.best_cost
+    assert structured <= min(brute)
     core.controller.samples = 20
-    planner.search(np.zeros((1, 2)), np.random.default_rng(0), _history_of(core))
-    assert planner.best_cost <= min(brute.values())
+    planner.search(released, np.random.default_rng(0), _history_of(core))
+    assert planner.best_cost <= structured
 
 
 def test_plan_interpolation_and_shift():
@@ -281,3 +299,64 @@ def test_oracle_runs_on_a_five_bar_task(name):
     assert rec["brake_command_N_m"].shape[1] == (4 if "pter" in name else 2)
     assert (rec["penetration_m"] > 0).any(), "the oracle never reached the wall"
     assert rec["brake_energy_J"][-1] <= 0.0
+
+
+# -- the limit on the board ----------------------------------------------------------------------
+def _board_row(controller, task="plane", seed=0, **metrics):
+    from tests.test_suite import _row
+
+    return _row(controller=controller, task=task, seed=seed, **metrics)
+
+
+def test_the_board_puts_the_oracle_on_top_marked_and_the_limit_sets_laws_beside_it():
+    from passive_haptic.studies import leaderboard, limit
+
+    task = ph.load_scenario("plain_wall_m8_50hz")
+    rows = [
+        _board_row("direct", chatter_rms_m_per_s=5e-3),
+        _board_row("direct", seed=1, chatter_rms_m_per_s=7e-3),
+        _board_row("oracle", chatter_rms_m_per_s=1e-3),
+        _board_row("oracle", seed=1, chatter_rms_m_per_s=1e-3),
+        _board_row("sdof", error="diverged"),
+    ]
+    board = leaderboard.leaderboard(rows, {"plane": task})
+    assert [r.controller for r in board] == ["oracle", "direct", "sdof"]
+    text = leaderboard.format_board(board)
+    assert text.splitlines()[1].startswith("oracle*") and leaderboard.PRIVILEGED_NOTE in text
+    assert "*" not in leaderboard.format_board(board[1:])
+    (t,) = limit.limit_table(rows, {"plane": task})
+    chatter = "smooth: chatter ≤ v/10 [mm/s]"
+    v10 = criteria.thresholds(task, criteria.reference_speed(rows[0], task))["chatter_m_per_s"]
+    assert t.reference_margin[chatter] == pytest.approx(1e3 * (v10 - 1e-3))
+    assert t.difference["direct"][chatter] == pytest.approx(-5.0)  # 6 mm/s mean against 1 mm/s
+    assert t.difference["sdof"][chatter] == -math.inf  # a failed run misses every bound
+    assert t.met["oracle"]["all"] == 1.0 and t.met["direct"]["smooth"] == 0.0
+    out = limit.format_limit([t])
+    assert "privileged reference" in out and "-5" in out
+    # No oracle run on a task: no limit row for it.
+    assert limit.limit_table(rows[:2], {"plane": task}) == []
+
+
+def test_suite_runs_the_oracle_only_when_asked(tmp_path, capsys):
+    from passive_haptic.cli.app import main as cli_main
+    from passive_haptic.cli.suite import parse_controllers
+
+    assert "oracle" not in parse_controllers(None)
+    assert parse_controllers("oracle,direct") == ["oracle", "direct"]
+    folder = tmp_path / "suite"
+    folder.mkdir()
+    text = (resources.scenarios_dir() / "suite" / "plane_50hz.toml").read_text()
+    (folder / "plane_50hz.toml").write_text(text.split("\n[expect]")[0] + "\n")
+    out, plot = tmp_path / "r.csv", tmp_path / "limit.png"
+    args = ["suite", str(folder), "--controllers", "direct,oracle", "--seeds", "0", "--workers", "1"]
+    code = cli_main([*args, "--set", "duration_s=0.4", "--out", str(out), "--limit-plot", str(plot)])
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert printed.splitlines()[1].startswith("oracle*")
+    assert "the limit: margins of the oracle" in printed
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    code = cli_main(
+        ["suite", str(folder), "--controllers", "direct", "--out", str(out), "--limit-plot", str(plot)]
+    )
+    assert code == 2
+    assert "--limit-plot needs the oracle" in capsys.readouterr().err

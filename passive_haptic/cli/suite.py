@@ -24,7 +24,7 @@ from passive_haptic.cli.sweep import add_parallel_arguments
 from passive_haptic.errors import ScenarioError
 from passive_haptic.output.files import atomic_path, check_target
 from passive_haptic.scenario import loader as scenario_mod
-from passive_haptic.studies import leaderboard, sweep
+from passive_haptic.studies import leaderboard, limit, sweep
 
 DEFAULT_SEEDS = "0-5"
 
@@ -46,7 +46,8 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--controllers",
         metavar="A,B",
-        help="comma-separated controllers (default: every registered one)",
+        help="comma-separated controllers (default: every registered law; the privileged "
+        "reference `oracle` only when named: it becomes the board's top row and the limit table)",
     )
     p.add_argument(
         "--seeds",
@@ -57,6 +58,12 @@ def add_parser(sub) -> None:
     add_parallel_arguments(p)
     p.add_argument("--out", required=True, metavar="FILE.csv", help="the results table")
     p.add_argument("--plot", metavar="FILE.png", help="also write the leaderboard bar figure")
+    p.add_argument(
+        "--limit-plot",
+        metavar="FILE.png",
+        help="with the oracle among --controllers: per task, the laws' surface error and chatter "
+        "against the oracle's",
+    )
     overrides.add_set_argument(p)
     p.set_defaults(func=main)
 
@@ -83,11 +90,12 @@ def parse_seeds(spec: str) -> list[int]:
 
 
 def parse_controllers(text: str | None) -> list[str]:
-    """The controllers to run (every registered one by default), in the order asked."""
+    """The controllers to run (every registered one but the privileged references by default),
+    in the order asked."""
     from passive_haptic.control.controllers import registry
 
     if text is None:
-        names = list(registry.names())
+        names = [n for n in registry.names() if n not in registry.PRIVILEGED]
     else:
         names = [c.strip() for c in text.split(",")]
         if not all(names):
@@ -112,6 +120,9 @@ def main(args) -> int:
     check_target(out, suffix=".csv", option="--out")
     if args.plot:
         check_target(pathlib.Path(args.plot), suffix=".png", option="--plot")
+    limit_plot = getattr(args, "limit_plot", None)
+    if limit_plot:
+        check_target(pathlib.Path(limit_plot), suffix=".png", option="--limit-plot")
     if args.workers is not None and args.workers < 1:
         raise ScenarioError(f"--workers must be ≥ 1, got {args.workers}")
     workers = args.workers or sweep.default_workers()
@@ -120,6 +131,8 @@ def main(args) -> int:
         raise ScenarioError(f"{folder}: no such folder (the suite is a folder of task files)")
     seeds = parse_seeds(args.seeds)
     controllers = parse_controllers(args.controllers)
+    if limit_plot and limit.REFERENCE not in controllers:
+        raise ScenarioError(f"--limit-plot needs the {limit.REFERENCE} among --controllers")
     sets = overrides.parse_sets(args.set)
     scenarios = [
         overrides.apply(scenario_mod.load(p), sets) for p in scenario_files([folder])
@@ -138,6 +151,13 @@ def main(args) -> int:
     sweep.write_csv(out, rows, ["task", "seed"])
     board = leaderboard.leaderboard(rows, {s.name: s for s in scenarios})
     print(leaderboard.format_board(board))
+    by_name = {s.name: s for s in scenarios}
+    if limit.REFERENCE in controllers:
+        print()
+        print(limit.format_limit(limit.limit_table(rows, by_name)))
+    if limit_plot:
+        with atomic_path(limit_plot) as tmp:
+            limit.limit_figure(rows, by_name).savefig(tmp, dpi=100, format="png")
     if args.plot:
         from passive_haptic.studies.leaderboard_figure import board_figure
 
@@ -147,7 +167,8 @@ def main(args) -> int:
     failed = [r for r in rows if r["error"]]
     print(
         f"{len(rows)} runs in {elapsed:.1f} s, {len(failed)} failed: {out}"
-        + (f", {args.plot}" if args.plot else ""),
+        + (f", {args.plot}" if args.plot else "")
+        + (f", {limit_plot}" if limit_plot else ""),
         file=sys.stderr,
     )
     for row in failed[:10]:

@@ -9,7 +9,9 @@ criterion.
 
 The board has one row per controller: the share of its runs meeting each criterion and all of
 them, the mean drag (`mean_tangential_hand_force_N`) over its successful runs, and for each
-criterion the tasks where at least one run fails it. Pure data: no simulation, no files.
+criterion the tasks where at least one run fails it. The privileged reference (`oracle`), when
+the rows hold it, is the top row, marked `*` (`studies/limit.py` sets the laws beside it). Pure
+data: no simulation, no files.
 """
 
 from __future__ import annotations
@@ -21,6 +23,11 @@ from typing import Iterable, Mapping, Sequence
 from passive_haptic.analysis import criteria
 
 CRITERIA = criteria.KEYS  # smooth, passive, on_surface, free, all
+# Privileged references (`oracle`): the top row when run, marked, never a law (SPEC §9).
+PRIVILEGED = ("oracle",)
+PRIVILEGED_NOTE = (
+    "* privileged reference, not a deployable law (knows the true state, the operator and the wall)"
+)
 
 
 @dataclass
@@ -79,6 +86,7 @@ def leaderboard(rows: Iterable[Mapping], scenarios: Mapping[str, object]) -> lis
             judged[name] = []
         judged[name].append((row, judge_row(row, scenarios[str(row.get("task"))])))
     board = []
+    order.sort(key=lambda name: name not in PRIVILEGED)  # the privileged reference on top
     for name in order:
         entries = judged[name]
         n = len(entries)
@@ -107,7 +115,7 @@ def leaderboard(rows: Iterable[Mapping], scenarios: Mapping[str, object]) -> lis
 def format_board(board: Sequence[BoardRow]) -> str:
     """The board as a plain-text table (shares in %), then, per controller, the tasks it fails
     under each criterion (one line per criterion, so the table stays narrow)."""
-    width = max([len("controller"), *(len(r.controller) for r in board)]) + 2
+    width = max([len("controller"), *(len(r.controller) + 1 for r in board)]) + 2
     head = (
         f"{'controller':<{width}}{'runs':>5}"
         + "".join(f"{c:>{max(9, len(c) + 1)}}" for c in CRITERIA)
@@ -115,11 +123,14 @@ def format_board(board: Sequence[BoardRow]) -> str:
     )
     lines = [head]
     for row in board:
+        label = row.controller + ("*" if row.controller in PRIVILEGED else "")
         lines.append(
-            f"{row.controller:<{width}}{row.runs:>5}"
+            f"{label:<{width}}{row.runs:>5}"
             + "".join(f"{100 * row.shares[c]:>{max(9, len(c) + 1) - 1}.0f}%" for c in CRITERIA)
             + f"{row.mean_tangential_hand_force_N:>9.3f}"
         )
+    if any(row.controller in PRIVILEGED for row in board):
+        lines.append(PRIVILEGED_NOTE)
     failing = [(row.controller, c, tasks) for row in board for c, tasks in row.failing_tasks.items() if tasks]
     if failing:
         lines += ["", "tasks failed (in any seed):"]
