@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import math
 import struct
 from operator import mul
@@ -44,6 +45,7 @@ from passive_haptic.environments import hand, walls
 from passive_haptic.errors import ScenarioError, SimulationError
 from passive_haptic.scenario import Scenario
 from passive_haptic.sim import setup
+from passive_haptic.sim.commands import given_commands
 from passive_haptic.sim.recording import Recording
 
 BAD_STATE_WARNINGS = (
@@ -156,9 +158,11 @@ class Core:
         self.recording = Recording(scenario.n_ticks, self.kin.n_brakes)
         self._constants(m)
         self._initial_state(d)
-        if getattr(self.controller, "privileged", False):  # a planner that reads this Core
+        if getattr(self.controller, "privileged", False):  # `oracle`: its planner drives the tick
+            from passive_haptic.sim.oracle import planned_tick
+
             self._planner: Any = None
-            self._tick = self._planned_tick  # type: ignore[method-assign]
+            self._tick = functools.partial(planned_tick, self)  # type: ignore[method-assign]
 
     # -- setup -------------------------------------------------------------------------------
     def _constants(self, m) -> None:
@@ -301,18 +305,6 @@ class Core:
         self.begin_tick()
         self.end_tick()
 
-    def _planned_tick(self, k: int) -> None:
-        """A privileged controller's tick (`privileged = True`: `oracle`): the planner
-        (`sim/oracle.py`) reads this Core at the tick boundary (the true state, the operator,
-        the wall) and returns the brake commands, which the tick applies in place of the FME's."""
-        if self._planner is None:
-            from passive_haptic.sim.oracle import Planner
-
-            self._planner = Planner(self)
-        self._planner.prepare()  # the search, from the tick boundary
-        self.begin_tick()
-        self._planner.finish_tick()  # end_tick(commands=...) with the plan's commands
-
     def begin_tick(self) -> None:
         """The tick's first half, up to the passive constraint and FME: sense, estimate, hand,
         F/T, virtual environment, desired force, FME (kept in `self.tick_context`)."""
@@ -337,15 +329,12 @@ class Core:
         commands, the observers, the physics substeps and the recorded row.
 
         `commands` (one per brake, N·m) replace the FME's torques altogether (a privileged
-        planner's, `oracle`): each is clipped to [0, τ_max]; brake i's torque opposes its
-        estimated shaft rate, s_i = −sign(θ̇B_i), so the recorded command force is
-        Σ s_i cmd_i R_i+ and the recorded α is the mean command share Σ cmd_i / (m τ_max).
-        """
+        planner's, `oracle`; `sim/commands.py::given_commands`)."""
         c = self.tick_context
         tau_max = self._tau_max
         nx, ny = self.nx, self.ny
         if commands is not None:
-            cmd, cfx, cfy, alpha = self._given_commands(c, commands)
+            cmd, cfx, cfy, alpha = given_commands(commands, c.we, c.rx, c.ry, tau_max)
             observer_force = -(cfx * nx + cfy * ny)
         elif alphas is None or all(a == alphas[0] for a in alphas):
             alpha = self._alpha(c) if alphas is None else alphas[0]
@@ -379,21 +368,6 @@ class Core:
             self.passivity, self.energy, dispx, dispy, self.passivity_disp,
         )  # fmt: skip
         self.k += 1
-
-    def _given_commands(
-        self, c: "TickContext", commands: list[float]
-    ) -> tuple[list[float], float, float, float]:
-        """(cmd, command force x, y, recorded α) for given brake commands (`end_tick`)."""
-        tau_max = self._tau_max
-        if len(commands) != self.nb:
-            raise ValueError(f"{len(commands)} brake commands for a device with {self.nb} brakes")
-        if not all(math.isfinite(v) for v in commands):  # a NaN would silently release
-            raise ValueError(f"non-finite brake command in {commands}")
-        cmd = [tau_max if v > tau_max else v if v > 0.0 else 0.0 for v in commands]
-        signed = [-math.copysign(v, w) if w != 0.0 else 0.0 for v, w in zip(cmd, c.we)]
-        cfx = sum(map(mul, signed, c.rx))
-        cfy = sum(map(mul, signed, c.ry))
-        return cmd, cfx, cfy, sum(cmd) / (self.nb * tau_max)
 
     def _alpha(self, c: "TickContext") -> float:
         alpha = self.controller.alpha(self.state) if self._own_alpha else 1.0

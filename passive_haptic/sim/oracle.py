@@ -5,21 +5,26 @@ planner reads the run's `Core` at a tick boundary: the true state, the scripted 
 future is part of the snapshot), the wall and the pre-drawn sensor noise, and searches the
 brake commands the way MuJoCo MPC's predictive sampling does (Howell et al., 2022):
 
-1. **Plan**: per brake i a piecewise-linear command sequence over the horizon of H ticks, K
-   knots u_i(t_j) ∈ [0, τ_max] at t_j = j (H − 1) / (K − 1) (K = 1: constant), commands
-   cmd_i(k) = Σ_j B_kj u_i(t_j) with B the linear interpolation matrix.
+1. **Plan**: per brake i a piecewise-linear sequence of levels ℓ_i over the horizon of H
+   ticks, K knots at t_j = j (H − 1) / (K − 1) (K = 1: constant), ℓ_i(k) = Σ_j B_kj ℓ_i(t_j)
+   with B the linear interpolation matrix, and a flag per brake "held full". The command of
+   tick k is cmd_i = τ_max for a brake held full, else min(ℓ_i(k) |τ*_i(k)|, τ_max), where τ*
+   are the FME's torques (passive constraint and force approximation, `fme_m.constrain_m`, on
+   the TRUE state) for the privileged force F* that balances the hand at the surface
+   (`Balance`): the displayable commands of the FME, brake by brake, closed-loop inside the
+   rollout. ℓ = 0 releases the brake, ℓ = 1 displays F*, ℓ > 1 brakes harder (≤ `MAX_LEVEL`).
 2. **Candidates** every R ticks: the nominal (the last best plan shifted by R ticks, its last
-   knot held), every brake released, every brake full, each brake alone released or full (the
-   others nominal): 3 + 2m structured ones, the displayable extremes brake by brake; then N
-   random ones, u + σ τ_max ε clipped to [0, τ_max], ε ~ N(0, 1) per knot, σ alternating
-   between `oracle_noise_share` and a tenth of it (coarse and fine steps).
+   knot held), every brake released (ℓ = 0), every brake at ℓ = 1, every brake full, each brake
+   alone released or full (the others nominal): 4 + 2m structured ones; then N random ones,
+   ℓ + σ ε clipped to [0, `MAX_LEVEL`], ε ~ N(0, 1) per knot, σ alternating between
+   `oracle_noise_share` and a tenth of it (coarse and fine steps).
 3. **Rollout**: each candidate from the same snapshot (`Core.snapshot` / `restore` on a second
    `Core` of the same scenario) for min(H, ticks left) ticks, with the same tick
    (`Core.begin_tick`, `Core.end_tick(commands=...)`); a rollout that faults (divergence, a
    MuJoCo warning) costs +∞.
-4. **Keep the best** (lowest cost J; the first candidate on ties, so the nominal wins a tie).
-   When the nominal's cost is exactly 0 nothing can beat it (every term is ≥ 0) and the search
-   stops there: in free space far from the wall one rollout per search.
+4. **Keep the best** (lowest cost J; the first candidate on ties, so the nominal wins a tie);
+   apply its first R ticks. When the nominal's cost is exactly 0 nothing can beat it (every
+   term is ≥ 0) and the search stops there: in free space far from the wall, one rollout.
 
 **Cost** J of a rollout: the leaderboard's criteria (`analysis/criteria.py`), each term scaled by
 its threshold so that 1 is "at the bound", with the weights of `WEIGHTS`. With s the surface
@@ -424,3 +429,14 @@ class Planner:
                 armed = True
         history.armed, history.entries = armed, entries
         history.scanned = k
+
+
+def planned_tick(core, k: int) -> None:
+    """A privileged controller's tick (`privileged = True`: `oracle`; `Core` installs it): the
+    planner searches from the tick boundary, then the tick's second half runs with the plan's
+    commands in place of the FME's."""
+    if core._planner is None:  # noqa: SLF001 (built at the first tick, kept off the snapshot)
+        core._planner = Planner(core)  # noqa: SLF001
+    core._planner.prepare()  # noqa: SLF001
+    core.begin_tick()
+    core._planner.finish_tick()  # noqa: SLF001
