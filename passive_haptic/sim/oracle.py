@@ -15,7 +15,7 @@ brake commands the way MuJoCo MPC's predictive sampling does (Howell et al., 202
    rollout. ℓ = 0 releases the brake, ℓ = 1 displays F*, ℓ > 1 brakes harder (≤ `MAX_LEVEL`).
 2. **Candidates** every R ticks: the nominal (the last best plan shifted by R ticks, its last
    knot held), every brake released (ℓ = 0), every brake at ℓ = 1, every brake full, each brake
-   alone released or full (the others nominal): 4 + 2m structured ones; then N random ones,
+   alone released, at ℓ = 1 or full (the others nominal): 4 + 3m structured ones; then N random ones,
    ℓ + σ ε clipped to [0, `MAX_LEVEL`], ε ~ N(0, 1) per knot, σ alternating between
    `oracle_noise_share` and a tenth of it (coarse and fine steps).
 3. **Rollout**: each candidate from the same snapshot (`Core.snapshot` / `restore` on a second
@@ -34,11 +34,11 @@ after the first contact), c = v/10 the chatter bound, v_s = v/5 the stall speed,
 handle's speeds along and normal to the surface, f_t the hand's force along it, μ f_n the wall's
 friction drag, h the ticks rolled out:
 
-    J = w_s/h [Σ_P (e/s)² + Σ_¬P (e⁺/s)²]                          surface error
+    J = w_s/h [Σ_P' (e/s)² + Σ_¬P' (e⁺/s)²]                        surface error
       + w_x/h [Σ (e⁺/s − 1)⁺² + Σ_P' (e⁻/s − 1)⁺²]                  beyond the tolerance s
       + w_e · re-entries                                            entries after the first
       + w_c/h Σ_S (v_n/c)²                                           chatter
-      + w_t/h Σ_P (1 − v_t/v_s)⁺                                     stall (with a path)
+      + w_t/h Σ_S (1 − v_t/v_s)⁺                                     stall (with a path)
       + w_w Σ (−ΔW_disp)⁺ / (F s)                                    displayed energy
       + w_d/h Σ_{P∪C} (f_t − μ f_n)⁺ / (F/2)                         drag
 
@@ -159,7 +159,7 @@ class Cost:
         e = -gap / s
         e_in = np.maximum(e, 0.0)
         e_out = np.maximum(-e, 0.0)
-        surface = float(np.sum(np.where(pressing, e * e, e_in * e_in))) / h
+        surface = float(np.sum(np.where(window, e * e, e_in * e_in))) / h
         over_in = np.maximum(e_in - 1.0, 0.0)
         over_out = np.where(window, np.maximum(e_out - 1.0, 0.0), 0.0)
         excess = float(np.sum(over_in * over_in + over_out * over_out)) / h
@@ -175,7 +175,7 @@ class Cost:
         stall = 0.0
         if self.stall_m_per_s:
             vt = np.sum(vel * tangent, axis=1) / self.stall_m_per_s
-            stall = float(np.sum(np.where(pressing, np.maximum(1.0 - vt, 0.0), 0.0))) / h
+            stall = float(np.sum(np.where(settled, np.maximum(1.0 - vt, 0.0), 0.0))) / h
         w = np.concatenate(([w_before_J], rows[:, c["passivity_displayed_J"]]))
         energy = float(np.sum(np.maximum(-np.diff(w), 0.0))) / self.passive_J
         ft = np.sum(fh * tangent, axis=1) - self.mu * inward
@@ -243,9 +243,10 @@ def candidates(nominal: Candidate, samples: int, noise_share: float, rng) -> lis
     out = [nominal, Candidate(np.zeros_like(levels), none), Candidate(np.ones_like(levels), none)]
     out.append(Candidate(levels, np.ones(m, dtype=bool)))
     for i in range(m):
-        released = levels.copy()
-        released[:, i] = 0.0
-        out.append(Candidate(released, _with(full, i, False)))
+        for level in (0.0, 1.0):  # brake i alone released, or at the balancing level
+            u = levels.copy()
+            u[:, i] = level
+            out.append(Candidate(u, _with(full, i, False)))
         out.append(Candidate(levels, _with(full, i, True)))
     for n in range(samples):
         sigma = noise_share * (1.0 if n % 2 == 0 else 0.1)
