@@ -360,3 +360,15 @@ def test_suite_runs_the_oracle_only_when_asked(tmp_path, capsys):
     )
     assert code == 2
     assert "--limit-plot needs the oracle" in capsys.readouterr().err
+
+
+def test_paths_that_cannot_plan_refuse_the_oracle():
+    from passive_haptic.errors import ScenarioError
+    from passive_haptic.sim.reference import run_reference
+    from passive_haptic.suite_env.policies import ControllerPolicy
+
+    scenario = _short()
+    with pytest.raises(ScenarioError, match="privileged reference"):
+        run_reference(scenario, controller="oracle")
+    with pytest.raises(ScenarioError, match="privileged reference"):
+        ControllerPolicy("oracle", scenario)

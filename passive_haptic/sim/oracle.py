@@ -42,10 +42,13 @@ friction drag, h the ticks rolled out:
       + w_w Σ (−ΔW_disp)⁺ / (F s)                                    displayed energy
       + w_d/h Σ_{P∪C} (f_t − μ f_n)⁺ / (F/2)                         drag
 
-Defaults (`oracle_*` keys): H = 30 ticks (1.5 × the brake's 20 ms response), R = 3, N = 12,
-K = 3, σ = 0.05: 18 rollouts of 30 ticks per search for two brakes, 22 for four. Measured on
-this machine (one core): `passive-haptic run plain_wall_50hz --controller oracle` in ≈ 40 s for
-the 4 s run (docs/controllers.md has the table).
+Defaults (`oracle_*` keys): H = 30 ticks (30 ms, 1.5 × the brake's 20 ms response), R = 4,
+N = 10, K = 3, σ = 0.3: 20 rollouts of 30 ticks per search for two brakes, 26 for four.
+Measured on this machine (2 cores shared, one core's CPU time; wall time grew 3–4× under the
+shared load): `time passive-haptic run plain_wall_50hz --controller oracle` 41 s user for the
+4 s run (1000 searches); plain_wall_20hz 40 s; suite_five_bar/plane_50hz ≈ 18 s per simulated
+second, suite_five_bar_pter/plane_50hz ≈ 27 s per simulated second (closed chain, four brakes:
+over the 60 s budget for a 4 s run; lower `oracle_samples` or raise `oracle_replan_ticks`).
 """
 
 from __future__ import annotations

@@ -27,6 +27,7 @@ from passive_haptic.control.controllers import ControlState, Controller
 from passive_haptic.device import kinematics, sensors
 from passive_haptic.device.model import brake_tendon_ids, build_physics
 from passive_haptic.environments import hand, walls
+from passive_haptic.errors import ScenarioError
 from passive_haptic.sim import setup
 from passive_haptic.sim.recording import Recording
 
@@ -114,6 +115,11 @@ def run_reference(scenario, controller: str | None = None) -> Recording:
     if controller is not None and controller != scenario.controller.kind:
         scenario = scenario.with_overrides({"controller.kind": controller})
     ctrl = setup.make_controller(scenario)
+    if getattr(ctrl, "privileged", False):
+        raise ScenarioError(
+            f"controller '{ctrl.name}' is a privileged reference whose planner drives the tick "
+            "(sim/oracle.py); the plain reference loop cannot run it"
+        )
     physics = build_physics(scenario)
     model, data = physics.model.ptr, physics.data.ptr
     kin = kinematics.for_model(model)

@@ -58,6 +58,11 @@ class ControllerPolicy:
             controller = setup.make_controller(scenario, controller)
         # A controller may declare that this instance never reshapes Fd (indirect_robust with
         # select_brake = false); its desired_force is then called for its state only.
+        if getattr(controller, "privileged", False):
+            raise ScenarioError(
+                f"controller '{controller.name}' is a privileged reference that plans its brake "
+                "commands on the run's own tick (sim/oracle.py), not an α policy"
+            )
         own = type(controller).desired_force is not Controller.desired_force
         if getattr(controller, "reshapes_desired_force", own):
             raise ScenarioError(

@@ -9,9 +9,10 @@ run with the same tick (`passive_haptic.sim.core.Core`, restored from the run's 
 by the leaderboard's criteria as a cost, and the best is kept; its first ticks are applied, then
 the search starts again from the new state (receding horizon).
 
-What it may command is what the brakes can do: per brake a torque magnitude in [0, τ_max] (the
-brake only resists; its sign follows the shaft's motion), i.e. any command the passive FME can
-display, brake by brake, with release (0) and full (τ_max) among the candidates. The cost, the
+What it may command is what the brakes can do, brake by brake: release (0), full (τ_max), or a
+level ℓ times the torque the passive FME gives that brake for the force balancing the hand at
+the surface (computed each tick from the true state inside the rollout, so a plan is a feedback
+law, not a fixed torque sequence). The cost (the leaderboard's criteria with stated weights), the
 candidate set and the defaults are documented in `passive_haptic.sim.oracle` (the planner, which
 lives in the sim layer because it runs the tick).
 
@@ -22,8 +23,8 @@ Parameters ([controller] keys, all optional):
 * `oracle_samples` N (default 10): random candidates per search, beside the nominal and the
   structured ones (every brake released, every brake full, each brake alone released / full);
 * `oracle_knots` K (default 3): knots per brake of the piecewise-linear command sequence;
-* `oracle_noise_share` σ (default 0.05): the perturbations' standard deviation as a share of
-  τ_max (half of the samples use σ, half σ/10);
+* `oracle_noise_share` σ (default 0.3): the perturbations' standard deviation of the levels ℓ
+  (half of the samples use σ, half σ/10);
 * `oracle_seed` (default 0): seeds the sampler with the scenario's seed and the tick (same seed, same run).
 
 It is labelled "privileged reference" in `passive-haptic list`, on the board and in the report,
