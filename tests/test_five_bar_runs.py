@@ -13,7 +13,8 @@ from passive_haptic.device import kinematics
 from passive_haptic.errors import ScenarioError
 
 SCENES = ("five_bar_plain_wall", "five_bar_pter_plain_wall")
-CONTROLLERS = tuple(registry.names())
+# The laws (the privileged `oracle` plans on the tick; its five-bar runs: tests/test_oracle.py).
+CONTROLLERS = tuple(n for n in registry.names() if n not in registry.PRIVILEGED)
 # Measured: the brake energy's per-tick increment f·q̇_after reads up to +1.4e-8 J on ~12 of
 # 4000 ticks, each the first tick a brake engages on a slipping shaft (0 → 0.48 N·m in one
 # tick; the stiff friction reference of the scenes, 1 ms = 2 timesteps, stops the light shaft

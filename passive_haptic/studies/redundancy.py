@@ -38,6 +38,8 @@ def controllers() -> list[str]:
     """The built-in controllers that run on both devices (2 and 4 brakes)."""
     out = []
     for name in registry.names():
+        if name in registry.PRIVILEGED:  # the oracle bounds the laws; it is not one of them
+            continue
         sup = registry.get(name).supported_brakes
         if sup is None or all(m in sup for _, m in SCENES):
             out.append(name)
