@@ -172,7 +172,7 @@ def limit_figure(rows: Iterable[Mapping], scenarios: Mapping[str, object], refer
     tasks = sorted(points)
     ncols = min(3, max(1, len(tasks)))
     nrows = max(1, math.ceil(len(tasks) / ncols))
-    fig = Figure(figsize=(4.2 * ncols, 3.6 * nrows))
+    fig = Figure(figsize=(max(5.5, 4.2 * ncols), 3.6 * nrows + 0.4))
     names = sorted({n for t in points.values() for n in t} - {reference})
     colors = {n: f"C{i % 10}" for i, n in enumerate(names)}
     for i, task in enumerate(tasks):
@@ -197,7 +197,7 @@ def limit_figure(rows: Iterable[Mapping], scenarios: Mapping[str, object], refer
         ax.grid(True, alpha=0.3)
         if i == 0:
             ax.legend(fontsize="x-small")
-    fig.suptitle("the limit: laws' surface error and chatter against the oracle's (star)")
+    fig.suptitle("the limit: the laws against the oracle (star, privileged)", fontsize="medium")
     fig.tight_layout()
     return fig
 
