@@ -372,3 +372,14 @@ def test_paths_that_cannot_plan_refuse_the_oracle():
         run_reference(scenario, controller="oracle")
     with pytest.raises(ScenarioError, match="privileged reference"):
         ControllerPolicy("oracle", scenario)
+
+
+def test_a_replan_interval_beyond_the_horizon_is_bad_input():
+    out = subprocess.run(
+        [sys.executable, "-m", "passive_haptic", "run", "plain_wall_50hz", "--controller", "oracle",
+         "--set", "controller.oracle_horizon_ticks=5", "--set", "controller.oracle_replan_ticks=6"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert out.returncode == 2
+    assert "'controller.oracle_replan_ticks' (6) must not exceed" in out.stderr
+    assert "Traceback" not in out.stderr

@@ -35,6 +35,7 @@ law a device could run.
 from __future__ import annotations
 
 from passive_haptic.control.controllers.base import Controller
+from passive_haptic.errors import ScenarioError
 from passive_haptic.scenario.schema import Key
 
 PARAMETERS = (
@@ -104,6 +105,12 @@ class Oracle(Controller):
         self.knots = int(getattr(p, "oracle_knots", 3))
         self.noise_share = float(getattr(p, "oracle_noise_share", 0.3))
         self.seed = int(getattr(p, "oracle_seed", 0))
+        if self.replan_ticks > self.horizon_ticks:
+            raise ScenarioError(
+                f"'controller.oracle_replan_ticks' ({self.replan_ticks}) must not exceed "
+                f"'controller.oracle_horizon_ticks' ({self.horizon_ticks}): a plan is applied "
+                "for at most its horizon"
+            )
         self.plan = None  # (K, m) knots of the nominal command sequence, N·m
         self.plan_age = 0  # ticks of the current plan already applied
         self.history = None  # the contact history the cost needs (`sim.oracle.History`)
