@@ -383,3 +383,25 @@ def test_a_replan_interval_beyond_the_horizon_is_bad_input():
     assert out.returncode == 2
     assert "'controller.oracle_replan_ticks' (6) must not exceed" in out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_the_tilted_wall_sweep_turns_the_wall_as_the_shipped_m8_task():
+    import importlib.util
+
+    from tests.conftest import SCENARIO_DIR
+
+    path = SCENARIO_DIR.parent / "benchmarks" / "oracle_tilted_walls.py"
+    spec = importlib.util.spec_from_file_location("oracle_tilted_walls", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    shipped = ph.load_scenario("plain_wall_m8_20hz")
+    mine = module.tilted(ph.load_scenario("plain_wall_50hz"), -8.0, 20, None)
+    assert np.allclose(mine.wall.normal, shipped.wall.normal, atol=1e-12)
+    assert np.allclose(mine.wall.point_m, shipped.wall.point_m)
+    assert np.allclose(mine.operator.direction, shipped.operator.direction, atol=1e-12)
+    assert mine.wall.update_rate_hz == 20
+    tasks = module.build_tasks([-4.0, 4.0], [20, 50], [0, 1], duration_s=0.1)
+    assert len(tasks) == 8 and {t.controller for t in tasks} == {"oracle"}
+    assert {(t.params["angle_deg"], t.params["rate_hz"], t.params["seed"]) for t in tasks} == {
+        (a, r, s) for a in (-4.0, 4.0) for r in (20, 50) for s in (0, 1)
+    }
