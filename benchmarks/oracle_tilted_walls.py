@@ -96,7 +96,8 @@ def format_table(summary: list[dict]) -> str:
         lines.append(
             f"{r['angle_deg']:>8g}{r['rate_hz']:>8}{r['seeds']:>6}"
             + "".join(f"{100 * r[c]:>10.0f}%" for c in criteria.KEYS)
-            + f"   {r['worst_bound']}: {r['worst_margin']:+.3g}"
+            + f"   {r['worst_bound']}: "
+            + ("missing (missed)" if math.isnan(r["worst_margin"]) else f"{r['worst_margin']:+.3g}")
         )
     return "\n".join(lines)
 
