@@ -190,7 +190,14 @@ def test_search_equals_brute_force_enumeration_of_a_tiny_horizon(k0):
     """Horizon 2 ticks, two knots (one per tick), per brake release / balance (ℓ = 1) per tick or
     full: 25 plans; the search (rollouts on a restored copy) picks the plan that fresh runs from
     tick 0 rank first, with the same cost bit for bit."""
-    scenario = _short(duration_s=0.2, **{"controller.oracle_horizon_ticks": 2, "controller.oracle_knots": 2})
+    scenario = _short(
+        duration_s=0.2,
+        **{
+            "controller.oracle_horizon_ticks": 2,
+            "controller.oracle_knots": 2,
+            "controller.oracle_replan_ticks": 1,
+        },
+    )
     grid = _grid(2)
     assert len(grid) == 25
     core = _released_core(scenario, k0)
