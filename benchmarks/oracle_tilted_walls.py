@@ -17,6 +17,7 @@ every bound is met, the tightest one. Wall time on this machine: see OUT.txt's l
 from __future__ import annotations
 
 import argparse
+import csv
 import math
 import pathlib
 import sys
@@ -27,6 +28,7 @@ from passive_haptic.cli.suite import parse_seeds
 from passive_haptic.studies import sweep
 
 PIVOT_M = (0.055, 0.225)  # the surface point under the shipped start (0.055, 0.215)
+REACHED = "on_surface: reached the surface"
 
 
 def tilted(base, angle_deg: float, rate_hz: int, duration_s: float | None):
@@ -75,7 +77,9 @@ def table(rows, tasks) -> list[dict]:
         for b in bounds:
             values = [m[b] for _, m in runs if not math.isnan(m[b])]
             mean[b] = sum(values) / len(values) if values else math.nan
-        worst = min(bounds, key=lambda b: mean[b] if not math.isnan(mean[b]) else -math.inf)
+        # "reached the surface" is 0 when met (−inf when not): no measure of how tight.
+        graded = [b for b in bounds if b != REACHED or mean[b] < 0.0] or bounds
+        worst = min(graded, key=lambda b: mean[b] if not math.isnan(mean[b]) else -math.inf)
         out.append(
             {
                 "angle_deg": angle,
@@ -111,14 +115,26 @@ def main(argv=None) -> int:
     p.add_argument("--scheduler", default=None, help="a Dask scheduler address (tcp://host:8786)")
     p.add_argument("--duration-s", type=float, default=None, help="shorten the runs (default: 4 s)")
     p.add_argument("--out", default="benchmarks/oracle_tilted_walls", help="OUT.csv and OUT.txt")
+    p.add_argument("--table-only", action="store_true", help="rewrite OUT.txt's table from OUT.csv")
     args = p.parse_args(argv)
     angles = [float(a) for a in args.angles.split(",")]
     rates = [int(r) for r in args.rates.split(",")]
     tasks = build_tasks(angles, rates, parse_seeds(args.seeds), args.duration_s)
+    out = pathlib.Path(args.out)
+    if args.table_only:
+        with out.with_suffix(".csv").open(encoding="utf-8", newline="") as f:
+            rows = [
+                r | {"run": int(r["run"]), "angle_deg": float(r["angle_deg"]), "rate_hz": int(r["rate_hz"])}
+                for r in csv.DictReader(line for line in f if not line.startswith("#"))
+            ]
+        text = format_table(table(rows, tasks))
+        old = out.with_suffix(".txt").read_text(encoding="utf-8").split("\n\n")
+        out.with_suffix(".txt").write_text("\n\n".join([old[0], text, *old[2:]]), encoding="utf-8")
+        print(text)
+        return 0
     workers = args.workers or sweep.default_workers()
     print(f"{len(tasks)} oracle runs on {args.scheduler or f'{workers} worker(s)'}", file=sys.stderr)
     rows, interrupted, elapsed = sweep.run_with_progress(tasks, workers, args.scheduler)
-    out = pathlib.Path(args.out)
     sweep.write_csv(out.with_suffix(".csv"), rows, ["angle_deg", "rate_hz", "seed"])
     text = format_table(table(rows, tasks))
     text += f"\n\n{len(rows)} runs in {elapsed:.0f} s wall on {args.scheduler or f'{workers} worker(s)'}"
