@@ -73,7 +73,7 @@ WEIGHTS = {
     "surface_excess": 10.0,  # w_x: beyond the tolerance s
     "entries": 5.0,  # w_e: per new entry into the wall (smooth: ≤ 2 entries)
     "chatter": 1.0,  # w_c: (v_n / (v/10))²
-    "stall": 1.0,  # w_t: crawl below v/5 in the steady window
+    "stall": 5.0,  # w_t: crawl below v/5 in the steady window (5: a jam outlasts the horizon)
     "energy": 1.0,  # w_w: displayed-force observer drop, per F·s
     "drag": 1.0,  # w_d: tangential hand force above the wall's friction, per F/2
 }
