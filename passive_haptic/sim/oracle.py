@@ -45,8 +45,9 @@ friction drag, h the ticks rolled out:
 Defaults (`oracle_*` keys): H = 30 ticks (30 ms, 1.5 × the brake's 20 ms response), R = 4,
 N = 10, K = 3, σ = 0.3: 20 rollouts of 30 ticks per search for two brakes, 26 for four.
 Measured on this machine (2 cores shared, one core's CPU time; wall time grew 3–4× under the
-shared load): `time passive-haptic run plain_wall_50hz --controller oracle` 43.7 s user for
-the 4 s run (1000 searches, ≈ 19 000 rollouts), every criterion met; plain_wall_20hz the same
+shared load): `time passive-haptic run plain_wall_50hz --controller oracle` 35.1 s real,
+35.0 s user on a quiet machine (43.7 s user under a load of 7) for the 4 s run (1000 searches,
+≈ 19 000 rollouts), every criterion met; plain_wall_20hz the same
 metrics (the oracle reads the wall, not the virtual environment's held samples);
 suite_five_bar/plane_50hz ≈ 18 s per simulated second, suite_five_bar_pter/plane_50hz ≈ 27 s
 per simulated second (closed chain, four brakes: over the 60 s budget for a 4 s run; lower
