@@ -7,7 +7,7 @@ which generates docs/metrics.md; this module computes them.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 
@@ -171,7 +171,7 @@ def _rms(values: np.ndarray) -> float:
     return float(np.sqrt(np.mean(values * values))) if len(values) else math.nan
 
 
-def reference_distance_m(rec: Recording, scenario: Scenario, wall) -> float | None:
+def reference_distance_m(rec: Recording | Mapping[str, Any], scenario: Scenario, wall) -> float | None:
     """The distance the operator's reference path covers along the surface over the recorded
     ticks, in the coordinate of `tangential_distance_m`; None for an operator with no path.
 

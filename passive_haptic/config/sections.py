@@ -63,6 +63,14 @@ def key(
     return {_SPEC: spec}
 
 
+class _SharedWhenCopied:
+    """A frozen section of immutable values: its deep copy is itself, so a run's snapshot
+    (`Core.snapshot`) shares the scenario's sections instead of copying them (~2 ms a restore)."""
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Any:
+        return self
+
+
 @dataclasses.dataclass(frozen=True)
 class TopLevel:
     """The top-level keys of a scenario file (`Scenario` inherits them).
@@ -77,7 +85,7 @@ class TopLevel:
 
 
 @dataclasses.dataclass(frozen=True)
-class DeviceSection:
+class DeviceSection(_SharedWhenCopied):
     """[device]: the model file, brakes, sensors and rates.
 
     Keys whose default is the model's (`FROM_MODEL`) hold the compiled model's value once
@@ -215,7 +223,7 @@ class DeviceSection:
 
 
 @dataclasses.dataclass(frozen=True)
-class WallSection:
+class WallSection(_SharedWhenCopied):
     """[wall]: the virtual wall, its kind (`WallKind`) and geometry.
 
     Every kind's keys are present (the other kinds' hold their defaults; the loader refuses a
@@ -295,7 +303,7 @@ class WallSection:
 
 
 @dataclasses.dataclass(frozen=True)
-class OperatorSection:
+class OperatorSection(_SharedWhenCopied):
     """[operator]: the scripted hand, its kind (`OperatorKind`) and keys.
 
     Every kind's keys are present (the other kinds' hold their defaults; the loader refuses a
@@ -384,7 +392,7 @@ class OperatorSection:
 
 
 @dataclasses.dataclass(frozen=True)
-class ControllerSection:
+class ControllerSection(_SharedWhenCopied):
     """[controller]: the controller's name and the built-in laws' parameters.
 
     A loaded scenario's section is a subclass with one more field per key that registered

@@ -28,10 +28,11 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import math
 import struct
 from operator import mul
-from typing import Any, NamedTuple
+from typing import Any, Callable, NamedTuple
 
 import mujoco
 import numpy as np
@@ -44,6 +45,7 @@ from passive_haptic.world import hand, walls
 from passive_haptic.errors import ScenarioError, SimulationError
 from passive_haptic.config import Scenario
 from passive_haptic.sim import setup
+from passive_haptic.sim.commands import given_commands
 from passive_haptic.sim.recording import Recording
 
 BAD_STATE_WARNINGS = (
@@ -156,6 +158,12 @@ class Core:
         self.recording = Recording(scenario.n_ticks, self.kin.n_brakes)
         self._constants(m)
         self._initial_state(d)
+        self._planned_tick: Callable[[int], None] | None = None
+        if getattr(self.controller, "privileged", False):  # `oracle`: its planner drives the tick
+            from passive_haptic.sim.oracle import planned_tick
+
+            self._planner: Any = None
+            self._planned_tick = functools.partial(planned_tick, self)
 
     # -- setup -------------------------------------------------------------------------------
     def _constants(self, m) -> None:
@@ -301,11 +309,15 @@ class Core:
         """
         k0 = self.k
         end = min(k0 + n_ticks, self.scenario.n_ticks)
-        begin_tick, end_tick = self.begin_tick, self.end_tick
+        begin_tick, end_tick, planned = self.begin_tick, self.end_tick, self._planned_tick
         try:
-            for _ in range(k0, end):  # one tick: begin_tick, end_tick (which counts k on)
-                begin_tick()
-                end_tick()
+            if planned is not None:  # a privileged planner's tick (it calls begin/end_tick)
+                for k in range(k0, end):
+                    planned(k)
+            else:
+                for _ in range(k0, end):  # one tick: begin_tick, end_tick (which counts k on)
+                    begin_tick()
+                    end_tick()
         except (ArithmeticError, ValueError) as err:
             if isinstance(err, ScenarioError):
                 raise
@@ -354,16 +366,22 @@ class Core:
             fhx, fhy, fmx, fmy, region, fcx, fcy, dfx, dfy, tau_out,
         )  # fmt: skip
 
-    def end_tick(self, alphas: list[float] | None = None) -> None:
+    def end_tick(self, alphas: list[float] | None = None, commands: list[float] | None = None) -> None:
         """The tick's second half: α (the controller's, or one per brake from `alphas`), the
-        commands, the observers, the physics substeps and the recorded row."""
+        commands, the observers, the physics substeps and the recorded row.
+
+        `commands` (one per brake, N·m) replace the FME's torques altogether (a privileged
+        planner's, `oracle`; `sim/commands.py::given_commands`)."""
         (
             t, q1, q2, x, y, vx, vy, jx, jy, true_rates, qm1, qm2, xm, ym, we, vex, vey, rx, ry,
             fhx, fhy, fmx, fmy, region, fcx, fcy, dfx, dfy, tau_out,
         ) = self._ctx  # fmt: skip
         tau_max = self._tau_max
         nx, ny = self.nx, self.ny
-        if alphas is None or all(a == alphas[0] for a in alphas):
+        if commands is not None:
+            cmd, cfx, cfy, alpha = given_commands(commands, we, rx, ry, tau_max)
+            observer_force = -(cfx * nx + cfy * ny)
+        elif alphas is None or all(a == alphas[0] for a in alphas):
             if alphas is not None:
                 alpha = alphas[0]
             elif self._own_alpha:

@@ -28,6 +28,7 @@ from passive_haptic.control.controllers import ControlState, Controller
 from passive_haptic.device import kinematics, sensors
 from passive_haptic.device.model import brake_tendon_ids, build_physics
 from passive_haptic.world import hand, walls
+from passive_haptic.errors import ScenarioError
 from passive_haptic.sim import resolution, setup
 from passive_haptic.sim.recording import Recording
 
@@ -117,6 +118,11 @@ def run_reference(scenario: Scenario, controller: str | None = None) -> Recordin
     """
     scenario = setup.with_controller(resolution.resolve(scenario), controller)
     ctrl = setup.make_controller(scenario)
+    if getattr(ctrl, "privileged", False):
+        raise ScenarioError(
+            f"controller '{ctrl.name}' is a privileged reference whose planner drives the tick "
+            "(sim/oracle.py); the plain reference loop cannot run it"
+        )
     physics = build_physics(scenario)
     model, data = physics.model.ptr, physics.data.ptr
     kin = kinematics.for_model(model)
