@@ -30,7 +30,7 @@ def sch():
 
 
 def test_the_shipped_schema_is_what_the_code_emits():
-    assert SHIPPED.read_text(encoding="utf-8") == schema_cli.text(registry.BUILTIN), (
+    assert SHIPPED.read_text(encoding="utf-8") == schema_cli.text(registry.BUILTIN + registry.PRIVILEGED), (
         "regenerate: passive-haptic schema --out docs/scenario.schema.json"
     )
 

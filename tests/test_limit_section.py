@@ -50,3 +50,14 @@ def test_cells_show_passes_and_the_limiting_criterion(tmp_path):
 def test_a_missing_map_is_said_not_invented(tmp_path):
     text = "\n".join(limit.render(limit.compute(tmp_path)))
     assert "No map in docs/results" in text and "| k [N/m]" not in text
+
+
+def test_the_shipped_limit_page_is_what_the_committed_results_give():
+    """docs/limit.md is generated from docs/results (regenerate:
+    `python -m passive_haptic_lab.reproduction.limit`)."""
+    limit.main(["--out", str(limit.PAGE.parent / "_limit_check.md")])
+    try:
+        fresh = (limit.PAGE.parent / "_limit_check.md").read_text(encoding="utf-8")
+    finally:
+        (limit.PAGE.parent / "_limit_check.md").unlink()
+    assert limit.PAGE.read_text(encoding="utf-8") == fresh

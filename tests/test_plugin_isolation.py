@@ -56,7 +56,7 @@ def installed_plugin(monkeypatch):
 def test_the_simulated_plugin_is_registered(installed_plugin):
     assert "release_all" in registry.names()
     assert registry.get("release_all") is installed_plugin
-    assert registry.names() == [*registry.BUILTIN, "release_all"]
+    assert registry.names() == [*registry.BUILTIN, *registry.PRIVILEGED, "release_all"]
 
 
 def test_the_five_bar_battery_runs_the_built_ins_only(installed_plugin):

@@ -329,11 +329,11 @@ class Planner:
     """
 
     def __init__(self, core):
-        from passive_haptic.sim.core import Core
-
         self.core = core
         scenario = core.scenario
-        self.rollout = Core(scenario)  # the same scenario, controller and pre-drawn noise
+        # The same scenario, controller and pre-drawn noise; built from the run's own class, so
+        # this module needs no import of `sim.core` (which imports it: one way).
+        self.rollout = type(core)(scenario)
         self.tau_max = core._tau_max  # noqa: SLF001
         self.nb = core.nb
         self.n_ticks = scenario.n_ticks

@@ -27,7 +27,6 @@ from passive_haptic_lab.reproduction import (
     beyond,
     figures,
     instrument,
-    limit,
     mechanisms_report,
     render,
     series,
@@ -96,8 +95,7 @@ def compute(numbers: list[int], progress: Callable[[str], None], ctx: Context | 
         computed["beyond"] = beyond.compute(ctx, progress)
         progress("the instrument: every claim again on the soft friction row")
         computed["instrument"] = instrument.compute(ctx, results, progress)
-        progress("the limit: the oracle and the maps, from docs/results")
-        computed["limit"] = limit.compute(limit.RESULTS_DIR)
+        computed["limit"] = {}  # the report links docs/limit.md (rendered from docs/results)
     wanted = {image for r in results for image in r.images}
     if computed is not None:
         wanted |= set(series.STUDY_FIGURES)
@@ -120,8 +118,6 @@ def write(rep: Reproduction, out: pathlib.Path, progress: Callable[[str], None])
         progress("figures")
         figures.draw_all(rep.figure_data, tmp_dir, progress)
         progress(f"report ({rep.run_count} runs, {rep.sim_time_s:.0f} s simulated)")
-        if rep.studies is not None and "limit" in rep.studies:  # links from the report's folder
-            rep.studies["limit"]["link"] = os.path.relpath(limit.RESULTS_DIR, report_path.parent)
         text = render.render(
             rep.results,
             rep.studies,

@@ -1,27 +1,37 @@
-"""The report's "Limit" section: the oracle beside the laws, the tilted walls by search, the maps.
+"""The limit: the oracle beside the laws, the tilted walls by search, the renderable-stiffness maps.
 
 The oracle runs and the maps take far longer than the rest of the report, so they are made by
-their own commands into `docs/results/` and this section renders them from those files (every
-row carries its provenance: package version, commit, seed, overrides):
+their own commands into `docs/results/` (every row carries its provenance: package version,
+commit, seed, overrides) and this module renders them, running nothing:
 
     passive-haptic suite --controllers oracle --workers 2 --out docs/results/suite_oracle.csv
-    python -m passive_haptic_lab.experiments.tilted_wall_oracle --out docs/results/tilted_oracle.csv
-    passive-haptic map plain_wall_50hz --controllers none,...,band --out docs/results/map_plain_wall_50hz
-    passive-haptic map disc_convex --controllers none,...,band --out docs/results/map_disc_convex
+    python -m passive_haptic_lab.experiments.tilted_wall_oracle --rates 50 --seeds 0-5 \
+        --out docs/results/tilted_oracle_50hz
+    python -m passive_haptic_lab.experiments.tilted_wall_oracle --rates 20 --seeds 0-2 \
+        --out docs/results/tilted_oracle_20hz
+    passive-haptic map plain_wall_50hz --controllers none,tdpc,direct,indirect,direct_impedance,\
+        indirect_robust,sdof,band --workers 2 --out docs/results/map_plain_wall_50hz
+    passive-haptic map disc_convex --controllers ... --out docs/results/map_disc_convex
+    python -m passive_haptic_lab.reproduction.limit          # writes docs/limit.md
 
-`compute(results_dir)` reads what is there (a missing file leaves its part out, and the section
-says so); `render(data, results_link)` writes the Markdown from that data only.
+`compute(results_dir)` reads what is there (a missing file leaves its part out, and the page
+says so); `render(data)` writes the Markdown from that data only; the report links the page
+(`tests/test_limit_section.py` keeps docs/limit.md equal to what the committed files give).
 """
 
 from __future__ import annotations
 
 import csv
+import os
 import pathlib
 from typing import Any
 
 from passive_haptic.suite import stiffness_map
 
-RESULTS_DIR = pathlib.Path(__file__).resolve().parents[2] / "docs" / "results"
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+RESULTS_DIR = ROOT / "docs" / "results"
+PAGE = ROOT / "docs" / "limit.md"
+TILTED = ("tilted_oracle_50hz.csv", "tilted_oracle_20hz.csv")
 MAP_FOLDERS = ("map_plain_wall_50hz", "map_disc_convex")
 SHORT = {
     "smooth": "S",
@@ -115,7 +125,7 @@ def _regions(data: dict[str, Any], controller: str) -> str:
 def render_maps(maps: dict[str, Any], results_link: str) -> list[str]:
     """The maps part: per map, one table per law (k rows × rate columns, passes/seeds and the
     cell's worst criterion and bound), its heatmap, and what limits it where."""
-    lines = ["### Renderable-stiffness maps", ""]
+    lines = ["## Renderable-stiffness maps", ""]
     if not maps:
         return lines + [
             "(No map in docs/results: run `passive-haptic map` as this section's module says.)",
@@ -130,7 +140,7 @@ def render_maps(maps: dict[str, Any], results_link: str) -> list[str]:
     ]
     for folder, data in maps.items():
         lines += [
-            f"#### `{data['scenario']}`",
+            f"### `{data['scenario']}`",
             "",
             f"Seeds {data['seeds'][0]}–{data['seeds'][-1]}; made at commit "
             f"{', '.join(data['commits'])} (`{results_link}/{folder}/map.csv`).",
@@ -152,20 +162,189 @@ def render_maps(maps: dict[str, Any], results_link: str) -> list[str]:
     return lines
 
 
+def compute_oracle(results_dir: pathlib.Path) -> dict[str, Any] | None:
+    """The oracle's suite rows beside the laws' (`suite.csv`): board shares, per-task `all`
+    shares, and the limit table (`passive_haptic.suite.limit`)."""
+    oracle_csv, laws_csv = results_dir / "suite_oracle.csv", results_dir / "suite.csv"
+    if not oracle_csv.is_file() or not laws_csv.is_file():
+        return None
+    from passive_haptic import resources
+    from passive_haptic.config import load
+    from passive_haptic.suite import leaderboard
+    from passive_haptic.suite import limit as suite_limit
+
+    oracle_rows, law_rows = _rows(oracle_csv), _rows(laws_csv)
+    rows = oracle_rows + law_rows
+    folder = resources.scenarios_dir() / "suite"
+    scenarios = {s.name: s for s in (load(p) for p in sorted(folder.glob("*.toml")))}
+    board = leaderboard.leaderboard(rows, scenarios)
+    table = suite_limit.limit_table(rows, scenarios)
+    return {
+        "board": board,
+        "table": table,
+        "seeds": sorted({int(r["seed"]) for r in oracle_rows}),
+        "commits": _commits(oracle_rows),
+        "law_commits": _commits(law_rows),
+        "wall_time_s": [float(r["wall_time_s"]) for r in oracle_rows if r.get("wall_time_s")],
+    }
+
+
+def compute_tilted(results_dir: pathlib.Path) -> dict[str, Any] | None:
+    """The oracle on the plain wall turned −12° … +12°: per angle and rate, the share of seeds
+    meeting each criterion and the tightest (or most missed) bound, judged as the experiment
+    judges them (`tilted_wall_oracle.table`, each row against its own turned scenario)."""
+    rows: list[dict[str, Any]] = []
+    for name in TILTED:
+        if (results_dir / name).is_file():
+            rows += _rows(results_dir / name)
+    if not rows:
+        return None
+    import passive_haptic as ph
+    from passive_haptic.suite import sweep
+    from passive_haptic_lab.experiments import tilted_wall_oracle as experiment
+
+    base = ph.load_scenario("plain_wall_50hz")
+    tasks, judged = [], []
+    for i, row in enumerate(rows):
+        angle, rate, seed = float(row["angle_deg"]), int(float(row["rate_hz"])), int(row["seed"])
+        scenario = experiment.tilted(base, angle, rate, None).with_overrides({"seed": seed})
+        tasks.append(sweep.Task(i, {}, "oracle", scenario))
+        judged.append(row | {"run": i, "angle_deg": angle, "rate_hz": rate})
+    return {"cells": experiment.table(judged, tasks), "commits": _commits(rows)}
+
+
+def _flag(value: Any) -> bool:
+    return str(value).strip().lower() in ("true", "1", "yes")
+
+
 def compute(results_dir: pathlib.Path = RESULTS_DIR) -> dict[str, Any]:
-    """Everything the section shows, read from `results_dir` (nothing is run here)."""
-    return {"maps": compute_maps(results_dir), "link": "results"}
+    """Everything the page shows, read from `results_dir` (nothing is run here)."""
+    return {
+        "oracle": compute_oracle(results_dir),
+        "tilted": compute_tilted(results_dir),
+        "maps": compute_maps(results_dir),
+        "link": "results",
+    }
+
+
+def render_oracle(oracle: dict[str, Any] | None) -> list[str]:
+    lines = ["## The oracle beside the laws, per suite task", ""]
+    if oracle is None:
+        return lines + ["(No `suite_oracle.csv` in docs/results yet.)", ""]
+    from passive_haptic.analysis import criteria
+
+    lines += [
+        "`oracle` is a privileged reference, not a deployable law: it knows the true state, the "
+        "operator's model and the wall, and chooses the brake torques by predictive sampling over "
+        "the brakes' displayable commands, rolling the saved run forward with the same tick "
+        "(`passive_haptic/sim/oracle.py`, its cost and weights in the docstring). Its rows: seeds "
+        f"{oracle['seeds'][0]}–{oracle['seeds'][-1]}, commit {', '.join(oracle['commits'])}; the laws' "
+        f"rows: `docs/results/suite.csv`, commit {', '.join(oracle['law_commits'])}. A 4 s run of the "
+        f"oracle took {min(oracle['wall_time_s']):.0f}–{max(oracle['wall_time_s']):.0f} s on one core.",
+        "",
+        "| controller | runs | " + " | ".join(criteria.CRITERIA) + " | all |",
+        "|---|---|" + "---|" * (len(criteria.CRITERIA) + 1),
+    ]
+    for row in oracle["board"]:
+        label = f"{row.controller}*" if row.controller == "oracle" else row.controller
+        shares = " | ".join(f"{100 * row.shares[c]:.0f} %" for c in (*criteria.CRITERIA, criteria.ALL))
+        lines.append(f"| {label} | {row.runs} | {shares} |")
+    lines += ["", "\\* privileged reference, not a deployable law.", ""]
+    lines += [
+        "Per task, the share of seeds meeting all four criteria, and the oracle's tightest bound "
+        "(its smallest mean margin, in the bound's unit; ≥ 0 met):",
+        "",
+    ]
+    controllers = [r.controller for r in oracle["board"]]
+    lines += ["| task | " + " | ".join(controllers) + " | oracle's tightest bound |",
+              "|---|" + "---|" * (len(controllers) + 1)]  # fmt: skip
+    for t in oracle["table"]:
+        finite = {b: m for b, m in t.reference_margin.items() if m == m}
+        tight = min(finite, key=lambda b: finite[b]) if finite else ""
+        cells = [f"{100 * t.met.get(c, {}).get(criteria.ALL, float('nan')):.0f} %" for c in controllers]
+        lines.append(
+            f"| {t.task} | " + " | ".join(cells) + f" | {tight}: {finite.get(tight, float('nan')):+.3g} |"
+        )
+    lines += ["", "Every law's margin beside the oracle's, per bound: `passive-haptic suite "
+              "--controllers oracle,...` prints it (`passive_haptic.suite.limit.format_limit`).", ""]  # fmt: skip
+    return lines
+
+
+def render_tilted(tilted: dict[str, Any] | None) -> list[str]:
+    lines = ["## The tilted walls, answered by search", ""]
+    if tilted is None:
+        return lines + ["(No tilted-wall oracle runs in docs/results yet.)", ""]
+    from passive_haptic.analysis import criteria
+
+    every = all(c[criteria.ALL] == 1.0 for c in tilted["cells"])
+    lines += [
+        "The oracle on the paper's plain wall turned about the slide's start point "
+        f"(commit {', '.join(tilted['commits'])}; `passive_haptic_lab/experiments/tilted_wall_oracle.py`). "
+        + (
+            "It meets every criterion at every angle and rate on every seed run: the walls turned "
+            "down are within reach of a passive brake law, and the product makes no claim that "
+            "they are not."
+            if every
+            else "Where it misses, the table shows the criteria it gets closest to."
+        ),
+        "",
+        "| angle [°] | f_VE [Hz] | seeds | " + " | ".join(criteria.CRITERIA) + " | all | tightest bound |",
+        "|---|---|---|" + "---|" * (len(criteria.CRITERIA) + 2),
+    ]
+    for c in tilted["cells"]:
+        n = c["seeds"]
+        met = " | ".join(f"{round(c[k] * n)}/{n}" for k in (*criteria.CRITERIA, criteria.ALL))
+        margin = c["worst_margin"]
+        tight = f"{c['worst_bound']}: " + ("missing" if margin != margin else f"{margin:+.3g}")
+        lines.append(f"| {c['angle_deg']:+g} | {c['rate_hz']:g} | {n} | {met} | {tight} |")
+    return lines + [""]
 
 
 def render(data: dict[str, Any]) -> list[str]:
-    """The section: the oracle beside the laws, the tilted walls, the maps."""
+    """The page: the oracle beside the laws, the tilted walls, the maps."""
     lines = [
-        "## The limit: what a passive law could reach",
+        "# The limit: what a passive brake law could reach",
         "",
-        "The leaderboard ranks the laws written so far; this section asks how far the best of "
-        "them is from what the device allows. The rows below come from files in "
-        f"`{data['link']}/` made by the commands this section's module names "
-        "(`passive_haptic_lab/reproduction/limit.py`); each row there carries its provenance.",
+        "Generated by `python -m passive_haptic_lab.reproduction.limit` from the files in "
+        "`docs/results/` (the commands that made them: that module's docstring); never edited by "
+        "hand. The leaderboard ranks the laws written so far; this page asks how far the best of "
+        "them is from what the device allows, and maps which walls each law renders.",
         "",
     ]
+    lines += render_oracle(data["oracle"])
+    lines += render_tilted(data["tilted"])
     return lines + render_maps(data["maps"], data["link"])
+
+
+def report_section() -> list[str]:
+    """The report's pointer to the page (the page renders from committed files, the report
+    from its own runs)."""
+    return [
+        "## The limit",
+        "",
+        "What a passive brake law could reach on each task (the privileged `oracle`), the walls "
+        "turned −12° … +12° answered by search, and the renderable-stiffness map of every law: "
+        "[limit.md](limit.md), generated from the result files in `docs/results/`.",
+        "",
+    ]
+
+
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+
+    from passive_haptic.output.files import atomic_path
+
+    parser = argparse.ArgumentParser(description="docs/limit.md from the result files in docs/results")
+    parser.add_argument("--results", type=pathlib.Path, default=RESULTS_DIR)
+    parser.add_argument("--out", type=pathlib.Path, default=PAGE)
+    args = parser.parse_args(argv)
+    data = compute(args.results)
+    data["link"] = os.path.relpath(args.results, args.out.parent)
+    with atomic_path(args.out) as tmp:
+        tmp.write_text("\n".join(render(data)).rstrip() + "\n", encoding="utf-8")
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -265,7 +265,7 @@ def extra_sections(studies, fig_folder: str) -> list[str]:
     if "limit" in studies:
         from passive_haptic_lab.reproduction import limit
 
-        lines += limit.render(studies["limit"])
+        lines += limit.report_section()
     return lines
 
 
