@@ -138,3 +138,11 @@ def test_metrics_stick_fraction_is_the_mask_over_contact():
     contact = masks.contact(r.recording["penetration_m"])
     assert contact.any() and stuck[contact].any()
     assert r.metrics["stick_fraction"] == pytest.approx(stuck[contact].mean(axis=0).tolist())
+
+
+def test_settled_after_a_known_first_contact_on_both_sides_of_the_settle_time():
+    t = np.array([0.0, 0.1, 0.2, 0.3])
+    first = 0.1
+    out = masks.settled_after(t, first, settle_s=0.1)
+    assert out.tolist() == [False, False, False, True]  # 0.2 is not past 0.1 + 0.1; 0.3 is
+    assert not masks.settled_after(t, None).any()

@@ -73,7 +73,7 @@ def test_studies_and_defaults_are_unchanged_by_a_plugin(installed_plugin):
     assert "release_all" not in redundancy.controllers()
     assert compare_cli._controllers(None) == list(registry.BUILTIN)
     shipped = pathlib.Path(__file__).resolve().parents[1] / "docs" / "scenario.schema.json"
-    assert shipped.read_text(encoding="utf-8") == schema_cli.text(registry.BUILTIN)
+    assert shipped.read_text(encoding="utf-8") == schema_cli.text(registry.BUILTIN + registry.PRIVILEGED)
 
 
 def test_no_test_module_loops_over_the_registry():

@@ -67,9 +67,16 @@ def settled(t_s: Any, penetration_m: Any, settle_s: float = SETTLE_S) -> np.ndar
     """t > t_first_contact + settle_s (all False when δ never exceeds 0)."""
     t = np.asarray(t_s, float)
     inside = np.flatnonzero(contact(penetration_m))
-    if not len(inside):
+    return settled_after(t, float(t[inside[0]]) if len(inside) else None, settle_s)
+
+
+def settled_after(t_s: Any, first_contact_t_s: float | None, settle_s: float = SETTLE_S) -> np.ndarray:
+    """t > first_contact_t_s + settle_s, for a first contact known from elsewhere (a planner's
+    rollout window that starts after it); all False when there was none."""
+    t = np.asarray(t_s, float)
+    if first_contact_t_s is None:
         return np.zeros(len(t), dtype=bool)
-    return t > t[inside[0]] + settle_s
+    return t > first_contact_t_s + settle_s
 
 
 def steady_contact(t_s: Any, penetration_m: Any, settle_s: float = SETTLE_S) -> np.ndarray:

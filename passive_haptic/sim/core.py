@@ -27,12 +27,11 @@ runs n ticks, and moves it back: the hot loop works on raw `mujoco` calls and Py
 from __future__ import annotations
 
 import copy
-import dataclasses
 import functools
 import math
 import struct
 from operator import mul
-from typing import Any, Callable, NamedTuple
+from typing import Any, Callable
 
 import mujoco
 import numpy as np
@@ -46,15 +45,11 @@ from passive_haptic.errors import ScenarioError, SimulationError
 from passive_haptic.config import Scenario
 from passive_haptic.sim import setup
 from passive_haptic.sim.commands import given_commands
+from passive_haptic.sim import substeps
 from passive_haptic.sim.recording import Recording
+from passive_haptic.sim.tick_state import Snapshot, TickContext
+from passive_haptic.sim.substeps import BAD_STATE_WARNINGS, DIVERGENCE_SPEED_M_PER_S, no_contacts
 
-BAD_STATE_WARNINGS = (
-    mujoco.mjtWarning.mjWARN_BADQACC,
-    mujoco.mjtWarning.mjWARN_BADQPOS,
-    mujoco.mjtWarning.mjWARN_BADQVEL,
-)
-DIVERGENCE_SPEED_M_PER_S = 100.0  # a handle faster than this has diverged
-_FRICTION_TENDON = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON)
 _STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 # The tick's scalar state, saved and restored by name (lists are copied).
 _SCALARS = (
@@ -73,52 +68,6 @@ _SCALARS = (
 _LISTS = ("prev", "w", "tau")
 
 
-class TickContext(NamedTuple):
-    """What the first half of a tick computed (`Core.begin_tick`), for its second half and
-    for an agent choosing α (the dm_env environment)."""
-
-    t: float
-    q1: float
-    q2: float
-    x: float
-    y: float
-    vx: float
-    vy: float
-    jx: list
-    jy: list
-    true_rates: list
-    qm1: float
-    qm2: float
-    xm: float
-    ym: float
-    we: list
-    vex: float
-    vey: float
-    rx: list
-    ry: list
-    fhx: float
-    fhy: float
-    fmx: float
-    fmy: float
-    region: float
-    fcx: float
-    fcy: float
-    dfx: float
-    dfy: float
-    tau_out: list
-
-
-@dataclasses.dataclass(frozen=True)
-class Snapshot:
-    """A run's whole state at a tick boundary (`Core.snapshot`)."""
-
-    scalars: dict
-    lists: dict
-    mujoco_state: np.ndarray
-    frictionloss: np.ndarray
-    objects: Any  # deep copies of the controller state, estimators, operator, control state
-
-
 class Core:
     """A prepared run that advances tick by tick.
 
@@ -130,6 +79,10 @@ class Core:
       recording: the signals recorded so far (`recording.n` = ticks done).
       k: the next tick.
     """
+
+    # The physics substeps live in their own module (`sim/substeps.py`), bound here as a
+    # method of the one tick.
+    _physics = substeps.physics
 
     def __init__(self, scenario: Scenario, controller: str | None = None):
         scenario = setup.with_controller(scenario, controller)
@@ -191,7 +144,7 @@ class Core:
         # Models whose only constraint rows are the brakes' tendon friction (the arm): the
         # brakes' generalized force is qfrc_constraint itself, no row scan per substep.
         self._brake_rows_only = (
-            m.neq == 0 and not m.dof_frictionloss.any() and not m.jnt_limited.any() and _no_contacts(m)
+            m.neq == 0 and not m.dof_frictionloss.any() and not m.jnt_limited.any() and no_contacts(m)
         )
         self._friction_rows_are_tendons = not m.dof_frictionloss.any()
         self._subset_shares: dict = {}
@@ -642,141 +595,3 @@ class Core:
                 )
         st.fc_x, st.fc_y, st.region = fcx, fcy, region
         return region, fcx, fcy, dfx, dfy, tau_out
-
-    def _physics(self, t, q1, q2, jx, jy, fhx, fhy, cmd):
-        """The tick's physics substeps (hand force held, brake lag per step); returns the
-        displayed force, J⁻ᵀ Cᵀ τ of the tick's mean brake friction-row forces τ."""
-        qfa = self._qfa_mv
-        if self._two_dofs:
-            qfa[0], qfa[1] = jx[0] * fhx + jy[0] * fhy, jx[1] * fhx + jy[1] * fhy
-        else:
-            for r, a in enumerate(jx):
-                qfa[r] = a * fhx + jy[r] * fhy
-        substeps = self._substeps
-        if self._fast_substeps:
-            jt1, jt2 = self._substeps_two_brakes(cmd)
-        else:
-            jt1, jt2 = self._substeps_any(cmd)
-        jt1, jt2 = jt1 / substeps, jt2 / substeps
-        b11, b12, b21, b22 = self._J_base  # the true base-joint Jacobian of this tick (`_sense`)
-        det = b11 * b22 - b12 * b21
-        warnings = self._warn_mv
-        for i in self._warn_idx:
-            if warnings[i]:
-                raise SimulationError(
-                    f"MuJoCo warning {warning_names(self._d)} (bad state, simulation reset)",
-                    t,
-                    f"q = ({q1:.4f}, {q2:.4f}) rad, hand force = ({fhx:.3g}, {fhy:.3g}) N, "
-                    f"brake commands = ({', '.join(f'{v:.3g}' for v in cmd)}) N·m",
-                )
-        return (b22 * jt1 - b21 * jt2) / det, (b11 * jt2 - b12 * jt1) / det
-
-    def _substeps_two_brakes(self, cmd):
-        """The substeps of a device with two brakes whose friction rows are its only
-        constraints and whose only dofs are the base joints (the arm): brake i's row force is
-        qfrc_constraint[i], the brake work Σ f·q̇ h. Returns Σ over the substeps of the base
-        joints' constraint forces (jt1, jt2); updates the brake lag and the brake energy."""
-        m, d = self._m, self._d
-        c1, c2 = cmd
-        tau = self.tau
-        t1, t2 = tau
-        gain, h = self._gain, self._h
-        friction = self._friction_mv
-        i1, i2 = self._tendon
-        qvel, qfc = self._qvel_mv, self._qfc_mv
-        step = mujoco.mj_step
-        energy = self.energy
-        jt1 = jt2 = 0.0
-        for _ in range(self._substeps):
-            t1 = friction[i1] = t1 + (c1 - t1) * gain
-            t2 = friction[i2] = t2 + (c2 - t2) * gain
-            step(m, d)
-            f1, f2 = qfc[0], qfc[1]
-            energy += (
-                f1 * qvel[0] + f2 * qvel[1]
-            ) * h  # = sum(...): only a −0.0 could differ, adding nothing
-            jt1 += f1
-            jt2 += f2
-        tau[0], tau[1] = t1, t2
-        self.energy = energy
-        return jt1, jt2
-
-    def _substeps_any(self, cmd):
-        """The substeps of any device (`_substeps_two_brakes` is the arm's unrolled case).
-        Returns Σ over the substeps of the base joints' brake forces (Cᵀ τ for closed chains)."""
-        m, d = self._m, self._d
-        h, gain, tau, friction = self._h, self._gain, self.tau, self._friction_mv
-        da, db = self._da, self._db
-        brake_force = [0.0] * self.nb
-        jt1 = jt2 = 0.0
-        energy = self.energy
-        step, qvel, qfc = mujoco.mj_step, self._qvel, d.qfrc_constraint
-        rows_only = self._brake_rows_only
-        tendon_rows = not rows_only and self._friction_rows_are_tendons
-        c, tid_to_brake = self._c, self._tid_to_brake
-        pairs = self._lag_pairs
-        for _ in range(self._substeps):
-            for i, ti in pairs:
-                v = tau[i] = tau[i] + (cmd[i] - tau[i]) * gain
-                friction[ti] = v
-            step(m, d)
-            u = qvel.tolist()
-            if rows_only:  # the generalized force is the brakes' alone
-                f = qfc.tolist()
-                energy += sum(map(mul, f, u)) * h
-                jt1 += f[da]
-                jt2 += f[db]
-            elif tendon_rows:  # `_scan_brake_rows`'s first case, inline (a closed chain's substep)
-                nf = d.nf
-                if nf:
-                    u1, u2 = u[da], u[db]
-                    ne = d.ne
-                    ids, forces = d.efc_id.tolist(), d.efc_force.tolist()
-                    for r in range(ne, ne + nf):
-                        bi = tid_to_brake.get(ids[r])
-                        if bi is not None:
-                            c1, c2 = c[bi]
-                            energy += forces[r] * (c1 * u1 + c2 * u2) * h
-                            brake_force[bi] += forces[r]
-            else:
-                energy = self._scan_brake_rows(d, u, h, energy, brake_force)
-        self.energy = energy
-        if not rows_only:
-            for i, c1, c2, _, _ in self._col:
-                jt1 += c1 * brake_force[i]
-                jt2 += c2 * brake_force[i]
-        return jt1, jt2
-
-    def _scan_brake_rows(self, d, u, h, energy, brake_force):
-        """Adds the brakes' work from their friction rows (a closed chain's closure force is
-        not a brake's) and accumulates each brake's row force."""
-        da, db = self._da, self._db
-        u1, u2 = u[da], u[db]
-        c, tid_to_brake = self._c, self._tid_to_brake
-        if self._friction_rows_are_tendons:
-            # rows ne … ne + nf − 1 are the friction rows (MuJoCo orders rows by type)
-            ne, nf = d.ne, d.nf
-            if nf:
-                ids, forces = d.efc_id.tolist(), d.efc_force.tolist()
-                for r in range(ne, ne + nf):
-                    bi = tid_to_brake.get(ids[r])
-                    if bi is not None:
-                        c1, c2 = c[bi]
-                        energy += forces[r] * (c1 * u1 + c2 * u2) * h
-                        brake_force[bi] += forces[r]
-            return energy
-        for r_type, r_id, r_force in zip(d.efc_type.tolist(), d.efc_id.tolist(), d.efc_force.tolist()):
-            if r_type == _FRICTION_TENDON and r_id in tid_to_brake:
-                bi = tid_to_brake[r_id]
-                energy += r_force * (c[bi][0] * u1 + c[bi][1] * u2) * h
-                brake_force[bi] += r_force
-        return energy
-
-
-def _no_contacts(m) -> bool:
-    """No geom pair can collide (contype/conaffinity all zero, no explicit pairs)."""
-    return m.npair == 0 and not (m.geom_contype.any() and m.geom_conaffinity.any())
-
-
-def warning_names(d) -> str:
-    return ", ".join(mujoco.mjtWarning(i).name for i, w in enumerate(d.warning) if w.number)

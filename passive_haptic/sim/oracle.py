@@ -62,9 +62,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from passive_haptic.analysis import criteria, metrics
+from passive_haptic.analysis import criteria, masks, metrics
 from passive_haptic.control import force_approximation as fme
-from passive_haptic.analysis.metric_registry import CONTACT_HYSTERESIS_M, PRESS_SHARE, SETTLE_S, STALL_SHARE
+from passive_haptic.analysis.metric_registry import CONTACT_HYSTERESIS_M, PRESS_SHARE, STALL_SHARE
 from passive_haptic.errors import SimulationError
 
 MAX_LEVEL = 3.0  # the largest level ℓ a sample may take (× the balancing torques |τ*|)
@@ -160,7 +160,7 @@ class Cost:
         touched = np.zeros(h, dtype=bool) if first is None else t >= first
         pressing = inward >= self.press_N
         window = pressing & touched
-        settled = window & (t > first + SETTLE_S) if first is not None else np.zeros(h, dtype=bool)
+        settled = window & masks.settled_after(t, first)
         s = self.surface_m
         e = -gap / s
         e_in = np.maximum(e, 0.0)

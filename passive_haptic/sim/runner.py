@@ -15,9 +15,9 @@ import numpy as np
 
 from passive_haptic.errors import SimulationError
 from passive_haptic.config import Scenario
-from passive_haptic.sim.core import BAD_STATE_WARNINGS as _BAD_STATE_WARNINGS  # noqa: F401
-from passive_haptic.sim.core import DIVERGENCE_SPEED_M_PER_S  # noqa: F401 (re-exported)
-from passive_haptic.sim.core import warning_names as _warning_names  # noqa: F401
+from passive_haptic.sim.substeps import BAD_STATE_WARNINGS as _BAD_STATE_WARNINGS  # noqa: F401
+from passive_haptic.sim.substeps import DIVERGENCE_SPEED_M_PER_S  # noqa: F401 (re-exported)
+from passive_haptic.sim.substeps import warning_names as _warning_names  # noqa: F401
 from passive_haptic.sim.recording import Recording
 from passive_haptic.sim.setup import initial_joint_angles, make_controller  # noqa: F401
 from passive_haptic.sim.simulation import RunResult, Simulation
