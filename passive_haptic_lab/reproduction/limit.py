@@ -32,7 +32,11 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 RESULTS_DIR = ROOT / "docs" / "results"
 PAGE = ROOT / "docs" / "limit.md"
 TILTED = ("tilted_oracle_50hz.csv", "tilted_oracle_20hz.csv")
-MAP_FOLDERS = ("map_plain_wall_50hz", "map_disc_convex")
+MAP_FOLDERS = {  # folder in docs/results: what its heading says
+    "map_plain_wall_50hz_oracle": "plain_wall_50hz, the oracle (privileged reference)",
+    "map_plain_wall_50hz": "plain_wall_50hz, every built-in law",
+    "map_disc_convex": "disc_convex, every built-in law",
+}
 SHORT = {
     "smooth": "S",
     "passive": "P",
@@ -69,7 +73,8 @@ def compute_maps(results_dir: pathlib.Path) -> dict[str, Any]:
             (c.controller, c.stiffness_N_per_m, c.update_rate_hz): c for c in stiffness_map.aggregate(rows)
         }
         out[folder] = {
-            "scenario": folder.removeprefix("map_"),
+            "scenario": folder.removeprefix("map_").removesuffix("_oracle"),
+            "title": MAP_FOLDERS[folder],
             "controllers": controllers,
             "stiffness": sorted({k for _, k, _ in cells}),
             "rates": sorted({f for _, _, f in cells}),
@@ -140,7 +145,7 @@ def render_maps(maps: dict[str, Any], results_link: str) -> list[str]:
     ]
     for folder, data in maps.items():
         lines += [
-            f"### `{data['scenario']}`",
+            f"### {data['title']}",
             "",
             f"Seeds {data['seeds'][0]}–{data['seeds'][-1]}; made at commit "
             f"{', '.join(data['commits'])} (`{results_link}/{folder}/map.csv`).",
