@@ -12,7 +12,7 @@ commit, seed, overrides) and this module renders them, running nothing:
     passive-haptic map plain_wall_50hz --controllers none,tdpc,direct,indirect,direct_impedance,\
         indirect_robust,sdof,band --workers 2 --out docs/results/map_plain_wall_50hz
     passive-haptic map disc_convex --controllers ... --out docs/results/map_disc_convex
-    python -m passive_haptic_lab.reproduction.limit          # writes docs/limit.md
+    python -m passive_haptic_lab.reproduction.limit --figure # docs/limit.md and its figure
 
 `compute(results_dir)` reads what is there (a missing file leaves its part out, and the page
 says so); `render(data)` writes the Markdown from that data only; the report links the page
@@ -32,6 +32,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 RESULTS_DIR = ROOT / "docs" / "results"
 PAGE = ROOT / "docs" / "limit.md"
 TILTED = ("tilted_oracle_50hz.csv", "tilted_oracle_20hz.csv")
+FIGURE = "limit_oracle.png"  # per task, the laws' surface error and chatter against the oracle's
 MAP_FOLDERS = {  # folder in docs/results: what its heading says
     "map_plain_wall_50hz_oracle": "plain_wall_50hz, the oracle (privileged reference)",
     "map_plain_wall_50hz": "plain_wall_50hz, every built-in law",
@@ -185,6 +186,8 @@ def compute_oracle(results_dir: pathlib.Path) -> dict[str, Any] | None:
     board = leaderboard.leaderboard(rows, scenarios)
     table = suite_limit.limit_table(rows, scenarios)
     return {
+        "rows": rows,
+        "scenarios": scenarios,
         "board": board,
         "table": table,
         "seeds": sorted({int(r["seed"]) for r in oracle_rows}),
@@ -270,6 +273,8 @@ def render_oracle(oracle: dict[str, Any] | None) -> list[str]:
         lines.append(
             f"| {t.task} | " + " | ".join(cells) + f" | {tight}: {finite.get(tight, float('nan')):+.3g} |"
         )
+    if (RESULTS_DIR / FIGURE).is_file():
+        lines += ["", f"![surface error and chatter against the oracle's](results/{FIGURE})"]
     lines += ["", "Every law's margin beside the oracle's, per bound: `passive-haptic suite "
               "--controllers oracle,...` prints it (`passive_haptic.suite.limit.format_limit`).", ""]  # fmt: skip
     return lines
@@ -342,8 +347,15 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description="docs/limit.md from the result files in docs/results")
     parser.add_argument("--results", type=pathlib.Path, default=RESULTS_DIR)
     parser.add_argument("--out", type=pathlib.Path, default=PAGE)
+    parser.add_argument("--figure", action="store_true", help=f"also draw RESULTS/{FIGURE}")
     args = parser.parse_args(argv)
     data = compute(args.results)
+    if args.figure and data["oracle"] is not None:
+        from passive_haptic.suite import limit as suite_limit
+
+        with atomic_path(args.results / FIGURE) as tmp:
+            figure = suite_limit.limit_figure(data["oracle"]["rows"], data["oracle"]["scenarios"])
+            figure.savefig(tmp, dpi=80, format="png")
     data["link"] = os.path.relpath(args.results, args.out.parent)
     with atomic_path(args.out) as tmp:
         tmp.write_text("\n".join(render(data)).rstrip() + "\n", encoding="utf-8")
