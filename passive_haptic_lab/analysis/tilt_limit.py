@@ -9,9 +9,10 @@ which the callers take from a `none` run) under a 20 % stuck budget, compared wi
 no control leaves; both inputs move with the noise seed and the timestep, so its verdict does
 too (`passive_haptic_lab/experiments/tilt_bound.py` prints it over seeds 0–5 and two timesteps: at −8°, 50 Hz it
 excludes the goals on some seeds only). A law that makes a different first contact is outside
-its premises. Whether a passive law can meet the goals there was answered by search: the privileged `oracle`
-meets every criterion of the leaderboard on the plain wall turned −12° … +12° at 20 and 50 Hz
-(docs/limit.md, "The tilted walls, answered by search").
+its premises. Whether a passive law can meet the goals there was answered by search: the
+privileged `oracle` meets every criterion of the leaderboard on the plain wall turned down
+(−12°, −8°, −4°) on every seed run (docs/limit.md, "The tilted walls, answered by search",
+which also shows where it misses: +12°, one seed's first contact).
 
 The model. On a wall turned by γ < 0 (about −2.5°, claim 3) the slide starts where brake 2's
 shaft must turn *backward* to follow the wall: on an ideal slide θ̇B2* ≤ 0 for s ∈ [0, s0] (the

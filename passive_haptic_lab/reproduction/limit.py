@@ -280,6 +280,23 @@ def render_oracle(oracle: dict[str, Any] | None) -> list[str]:
     return lines
 
 
+def _misses_sentence(cells: list[dict[str, Any]]) -> str:
+    """Where the oracle misses a criterion on some seed, and where it meets all on every seed."""
+    from passive_haptic.analysis import criteria
+
+    missed, clean = [], []
+    for c in cells:
+        n = c["seeds"]
+        gaps = [f"{k} on {n - round(c[k] * n)} of {n} seeds" for k in criteria.CRITERIA if c[k] < 1.0]
+        where = f"{c['angle_deg']:+g}° at {c['rate_hz']:g} Hz"
+        (missed if gaps else clean).append(f"{where} ({', '.join(gaps)})" if gaps else where)
+    return (
+        f"It meets every criterion on every seed run at {', '.join(clean)}; it misses at "
+        f"{'; '.join(missed)}. The table gives each cell's counts and its tightest (or most "
+        "missed) bound by the mean margin over seeds."
+    )
+
+
 def render_tilted(tilted: dict[str, Any] | None) -> list[str]:
     lines = ["## The tilted walls, answered by search", ""]
     if tilted is None:
@@ -295,7 +312,7 @@ def render_tilted(tilted: dict[str, Any] | None) -> list[str]:
             "down are within reach of a passive brake law, and the product makes no claim that "
             "they are not."
             if every
-            else "Where it misses, the table shows the criteria it gets closest to."
+            else _misses_sentence(tilted["cells"])
         ),
         "",
         "| angle [°] | f_VE [Hz] | seeds | " + " | ".join(criteria.CRITERIA) + " | all | tightest bound |",
