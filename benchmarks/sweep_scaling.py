@@ -26,7 +26,7 @@ import time
 
 os.environ.setdefault("MUJOCO_GL", "disabled")
 
-from passive_haptic.config import loader as scenario_mod  # noqa: E402
+from passive_haptic.sim import resolution as scenario_mod  # noqa: E402
 from passive_haptic.suite import sweep  # noqa: E402
 from passive_haptic.control.controllers import BUILTIN  # noqa: E402
 from passive_haptic.output.files import write_json  # noqa: E402

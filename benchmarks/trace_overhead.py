@@ -36,7 +36,7 @@ def _timed(fn):
 
 def in_process(scenario_path, controller, reps, folder, duration_s=None):
     started = time.perf_counter()
-    from passive_haptic.config import loader as scenario_mod
+    from passive_haptic.sim import resolution as scenario_mod
     from passive_haptic.sim.runner import run_scenario
 
     base_import = time.perf_counter() - started

@@ -11,7 +11,8 @@ import math
 import numpy as np
 
 from passive_haptic import resources
-from passive_haptic.config import Scenario, load
+from passive_haptic.config import Scenario
+from passive_haptic.sim.resolution import load  # validated and resolved (the model's [device] values)
 from passive_haptic.sim.runner import RunResult, run_scenario
 from passive_haptic_lab.reproduction.criteria import (
     BEYOND_RANGE,

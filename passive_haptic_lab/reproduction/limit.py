@@ -175,7 +175,7 @@ def compute_oracle(results_dir: pathlib.Path) -> dict[str, Any] | None:
     if not oracle_csv.is_file() or not laws_csv.is_file():
         return None
     from passive_haptic import resources
-    from passive_haptic.config import load
+    from passive_haptic.sim.resolution import load
     from passive_haptic.suite import leaderboard
     from passive_haptic.suite import limit as suite_limit
 
