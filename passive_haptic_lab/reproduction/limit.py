@@ -266,13 +266,43 @@ def render_oracle(oracle: dict[str, Any] | None) -> list[str]:
     controllers = [r.controller for r in oracle["board"]]
     lines += ["| task | " + " | ".join(controllers) + " | oracle's tightest bound |",
               "|---|" + "---|" * (len(controllers) + 1)]  # fmt: skip
+    above: list[str] = []
+    below: list[str] = []
+    open_tasks: list[str] = []
     for t in oracle["table"]:
-        finite = {b: m for b, m in t.reference_margin.items() if m == m}
+        if not any(t.met[c][criteria.ALL] for c in t.met):
+            open_tasks.append(t.task)
+        best = max(t.met[c][criteria.ALL] for c in controllers if c != "oracle" and c in t.met)
+        mine = t.met["oracle"][criteria.ALL]
+        if mine != best:
+            (above if mine > best else below).append(t.task)
+        # a binary bound ("reached the surface": 0 when met) says nothing of how tight it is
+        finite = {
+            b: m
+            for b, m in t.reference_margin.items()
+            if m == m and not (b.endswith("reached the surface") and m >= 0)
+        }
         tight = min(finite, key=lambda b: finite[b]) if finite else ""
         cells = [f"{100 * t.met.get(c, {}).get(criteria.ALL, float('nan')):.0f} %" for c in controllers]
         lines.append(
             f"| {t.task} | " + " | ".join(cells) + f" | {tight}: {finite.get(tight, float('nan')):+.3g} |"
         )
+    lines += [
+        "",
+        "The oracle is a search, so what it reaches is a lower bound on the limit, not the limit: "
+        + (
+            f"it does better than every law on {', '.join(above)}; "
+            if above
+            else "it does better than every law on no task; "
+        )
+        + (
+            f"worse than the best law on {', '.join(below)}, where the search is weaker than a written law; "
+            if below
+            else ""
+        )
+        + "on the others it ties the best law. "
+        + (f"Where no run meets all four ({', '.join(open_tasks)}) the limit is open." if open_tasks else ""),
+    ]
     if (RESULTS_DIR / FIGURE).is_file():
         lines += ["", f"![surface error and chatter against the oracle's](results/{FIGURE})"]
     lines += ["", "Every law's margin beside the oracle's, per bound: `passive-haptic suite "
@@ -284,7 +314,8 @@ def _misses_sentence(cells: list[dict[str, Any]]) -> str:
     """Where the oracle misses a criterion on some seed, and where it meets all on every seed."""
     from passive_haptic.analysis import criteria
 
-    missed, clean = [], []
+    missed: list[str] = []
+    clean: list[str] = []
     for c in cells:
         n = c["seeds"]
         gaps = [f"{k} on {n - round(c[k] * n)} of {n} seeds" for k in criteria.CRITERIA if c[k] < 1.0]
