@@ -148,6 +148,17 @@ def render_maps(maps: dict[str, Any], results_link: str) -> list[str]:
         lines += [
             f"### {data['title']}",
             "",
+            *(
+                [
+                    "The oracle plans on the true wall and hand, not on the virtual environment's "
+                    "held, k-scaled force, so neither k nor f_VE enters its commands: its map says "
+                    "where the brakes can hold the handle on the surface, not how well a wall of "
+                    "stiffness k is rendered (the criteria judge the surface, not the stiffness).",
+                    "",
+                ]
+                if folder.endswith("_oracle")
+                else []
+            ),
             f"Seeds {data['seeds'][0]}–{data['seeds'][-1]}; made at commit "
             f"{', '.join(data['commits'])} (`{results_link}/{folder}/map.csv`).",
             "",
