@@ -28,6 +28,7 @@ HERE = pathlib.Path(__file__).resolve().parent
 BENCHMARKS: dict[str, tuple[str, str, str]] = {
     "bench": ("bench", "arm control loop and whole run against bare mj_step, per controller", "2 min"),
     "bench_five_bar": ("bench_five_bar", "the five-bars (2 and 4 brakes) against bare mj_step", "1 min"),
+    "bench_suite": ("bench_suite", "the whole task suite on 2 workers against bare mj_step", "1 min"),
     "sweep_scaling": ("sweep_scaling", "sweep throughput on 1 and 2 workers", "1 min"),
     "trace_overhead": ("trace_overhead", "what a Rerun trace adds to a run", "1 min"),
     "timestep_convergence": (

@@ -46,6 +46,8 @@ from passive_haptic.sim.runner import initial_joint_angles, run_scenario  # noqa
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 TARGET_RATIO, LIMIT_RATIO, MIN_REAL_TIME_FACTOR = 3.0, 4.0, 50.0
+# Issue 17: the arm's control loop ≤ 2.5× bare for these laws at the shipped timestep.
+ISSUE17_RATIO, ISSUE17_LAWS = 2.5, ("none", "direct", "indirect_robust")
 
 
 def bare_physics_s(scenario, friction_N_m: float) -> float:
@@ -324,6 +326,12 @@ def main(argv=None) -> int:
         f"(worst {worst_run:.2f}×); ≥ {MIN_REAL_TIME_FACTOR:g}× real time "
         f"{yes[slowest_rtf >= MIN_REAL_TIME_FACTOR]} (slowest {slowest_rtf:.0f}×)"
     )
+    timed = [c for c in ISSUE17_LAWS if c in controllers]
+    if timed:
+        ratios = {c: result["controllers"][c]["loop"]["ratio_to_bare"] for c in timed}
+        shown = ", ".join(f"{c} {r:.2f}×" for c, r in ratios.items())
+        met = yes[max(ratios.values()) <= ISSUE17_RATIO]
+        print(f"issue 17: control loop ≤ {ISSUE17_RATIO:g}× bare for {', '.join(timed)} {met} ({shown})")
     t = result["targets"]
     print(
         f"  on the best rounds (least disturbed): control loop worst "

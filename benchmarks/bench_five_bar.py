@@ -6,9 +6,9 @@ For each shipped five-bar scenario (two brakes, four brakes), interleaved over `
 rounds (medians reported): the bare physics, `mujoco.mj_step(model, data, nstep=...)` over the
 scenario's simulated time from its start pose with every brake at a fixed frictionloss and no
 hand force, and per controller the run's control loop (`wall_time_s`). Prints the real-time
-factor and the ratio to the bare stepping. Nothing asserts a time (the arm's targets, ≤ 4× bare
-and ≥ 50× real time, are printed as met or not for reference: the generic loop is plain Python
-over m brakes plus one mj_kinematics/mj_comPos/mj_jacSite per tick, so it is not held to them).
+factor and the ratio to the bare stepping. Nothing asserts a time: the five-bar's target (issue
+17: the control loop ≤ 3× its bare stepping, with two and with four brakes) is printed as met or
+not.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from passive_haptic.device import kinematics  # noqa: E402
 from passive_haptic.device.model import build_physics  # noqa: E402
 
 SCENES = ("five_bar_plain_wall", "five_bar_pter_plain_wall")
-LIMIT_RATIO, MIN_REAL_TIME_FACTOR = 4.0, 50.0
+TARGET_RATIO = 3.0  # issue 17: the five-bar's loop ≤ 3× its bare stepping
 
 
 def bare_s(scenario, friction_N_m: float = 0.5) -> float:
@@ -69,8 +69,8 @@ def main(argv=None) -> int:
                 f"{t / b:5.2f}× bare"
             )
         print(
-            f"  worst ratio to its own bare stepping {worst:.2f}× (the arm's bound "
-            f"{LIMIT_RATIO:g}× {'met' if worst <= LIMIT_RATIO else 'NOT met'})"
+            f"  worst ratio to its own bare stepping {worst:.2f}× (target ≤ "
+            f"{TARGET_RATIO:g}× {'met' if worst <= TARGET_RATIO else 'NOT met'})"
         )
     return 0
 

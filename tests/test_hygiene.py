@@ -78,3 +78,14 @@ def test_the_readers_see_what_they_are_given():
     ]
     yaml = "  - id: a\n    entry: ruff check\n  - id: b\n    entry: mypy x\n"
     assert _pre_commit_entries(yaml) == {"a": ["ruff", "check"], "b": ["mypy", "x"]}
+
+
+def test_ci_runs_the_readme_test_command():
+    """The README's second command ends in the test command CI runs, word for word."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```sh\n(.*?)\n```", readme, re.S)
+    tests = [b for b in blocks if '".[test]"' in b]
+    assert len(tests) == 1, tests
+    readme_pytest = shlex.split(tests[0].split("&&")[-1])
+    ci_pytest = [c for c in _ci_commands(CI.read_text()) if c[:3] == ["python", "-m", "pytest"]]
+    assert ci_pytest == [readme_pytest]

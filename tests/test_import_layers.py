@@ -166,22 +166,19 @@ def _cycles(graph) -> list[list[str]]:
     return out
 
 
-def test_the_import_walk_sees_function_level_imports():
-    """The walk itself: a function-level import counts (the circles were hidden by them)."""
+def test_the_import_walk_sees_function_level_imports(tmp_path):
+    """The walk itself: a function-level import counts (the circles were hidden by them). The
+    probe is written outside the package (a parallel test run must never see it there)."""
     graph = _graph()
     assert "passive_haptic.sim.runner" in graph["passive_haptic"]
     assert len(graph) > 100
     source = "def f():\n    from passive_haptic.control import force_approximation\n"
-    tree_path = PACKAGE_DIR / "sim" / "core.py"
     modules = _modules()
-    probe = tree_path.with_name("_probe_not_a_module.py")
-    try:
-        probe.write_text(source)
-        assert _imports("passive_haptic.sim._probe_not_a_module", probe, modules) == {
-            "passive_haptic.control.force_approximation"
-        }
-    finally:
-        probe.unlink()
+    probe = tmp_path / "_probe_not_a_module.py"
+    probe.write_text(source)
+    assert _imports("passive_haptic.sim._probe_not_a_module", probe, modules) == {
+        "passive_haptic.control.force_approximation"
+    }
 
 
 def test_no_import_cycles():
@@ -266,18 +263,15 @@ def test_scenario_validation_imports_no_controller_and_no_model_compiler():
     assert not bad, f"scenario validation imports {bad}"
 
 
-def test_the_walk_leaves_out_annotation_only_imports_and_catches_an_upward_one():
+def test_the_walk_leaves_out_annotation_only_imports_and_catches_an_upward_one(tmp_path):
     modules = _modules()
-    probe = PACKAGE_DIR / "world" / "_probe_not_a_module.py"
-    try:
-        probe.write_text(
-            "from typing import TYPE_CHECKING\n"
-            "if TYPE_CHECKING:\n    from passive_haptic.sim.simulation import RunResult\n"
-            "else:\n    from passive_haptic.errors import ScenarioError\n"
-            "def f():\n    from passive_haptic.cli import app\n"
-        )
-        found = _imports("passive_haptic.world._probe_not_a_module", probe, modules)
-    finally:
-        probe.unlink()
+    probe = tmp_path / "_probe_not_a_module.py"
+    probe.write_text(
+        "from typing import TYPE_CHECKING\n"
+        "if TYPE_CHECKING:\n    from passive_haptic.sim.simulation import RunResult\n"
+        "else:\n    from passive_haptic.errors import ScenarioError\n"
+        "def f():\n    from passive_haptic.cli import app\n"
+    )
+    found = _imports("passive_haptic.world._probe_not_a_module", probe, modules)
     assert found == {"passive_haptic.errors", "passive_haptic.cli.app"}
     assert _layer("passive_haptic.cli.app") > _layer("passive_haptic.world._probe_not_a_module")

@@ -99,7 +99,9 @@ def _loader_accepts(doc) -> bool:
     return True
 
 
-@pytest.mark.parametrize("key,value", REJECTED, ids=[f"{k}={v!r}" for k, v in REJECTED])
+@pytest.mark.parametrize(
+    "key,value", REJECTED, ids=[f"{k}=<deleted>" if v is _DELETE else f"{k}={v!r}" for k, v in REJECTED]
+)
 def test_schema_rejects_what_the_loader_rejects(sch, key, value):
     doc = copy.deepcopy(BASE)
     _set(doc, key, value)
@@ -107,7 +109,9 @@ def test_schema_rejects_what_the_loader_rejects(sch, key, value):
     assert json_schema.validate(doc, sch) != []
 
 
-@pytest.mark.parametrize("key,value", ACCEPTED, ids=[f"{k}={v!r}" for k, v in ACCEPTED])
+@pytest.mark.parametrize(
+    "key,value", ACCEPTED, ids=[f"{k}=<deleted>" if v is _DELETE else f"{k}={v!r}" for k, v in ACCEPTED]
+)
 def test_schema_accepts_what_the_loader_accepts(sch, key, value):
     doc = copy.deepcopy(BASE)
     _set(doc, key, value)

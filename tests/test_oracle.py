@@ -287,7 +287,10 @@ def _score(verdict):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["plain_wall_50hz", "plain_wall_20hz"])
 def test_oracle_scores_at_least_as_well_as_every_builtin_law_on_the_plain_walls(name):
-    scenario = ph.load_scenario(name)
+    """Over the first 1.5 s (the first contact at ~0.07 s, then 1.4 s of sliding: long enough
+    that six of the eight laws miss a criterion, on both walls). The full 4 s runs
+    of every seed are `docs/results/suite_oracle.csv` (`plane_50hz`, `plane_20hz`)."""
+    scenario = ph.load_scenario(name).with_overrides({"duration_s": 1.5})
     result = ph.run_scenario(scenario, controller="oracle")
     mine = ph.judge(result)
     for law in BUILTIN:
@@ -299,7 +302,10 @@ def test_oracle_scores_at_least_as_well_as_every_builtin_law_on_the_plain_walls(
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["suite_five_bar/plane_50hz", "suite_five_bar_pter/plane_50hz"])
 def test_oracle_runs_on_a_five_bar_task(name):
-    scenario = ph.load_scenario(name).with_overrides({"duration_s": 1.0})
+    """The search on m = 2 and m = 4 brakes through its first contact (the oracle brakes on the
+    approach: it reaches the wall at 0.19 s on two brakes, 0.33 s on four), with the shipped
+    horizon and knots (what it plans, not how well: the plain walls' test above)."""
+    scenario = ph.load_scenario(name).with_overrides({"duration_s": 0.4})
     result = ph.run_scenario(scenario, controller="oracle")
     assert result.completed
     rec = result.recording

@@ -4,6 +4,7 @@ list in pyproject.toml matches the tree (the import layers: tests/test_import_la
 from __future__ import annotations
 
 import ast
+import importlib.util
 import json
 import os
 import pathlib
@@ -110,15 +111,18 @@ def test_the_function_length_check_counts_methods_nested_functions_and_decorator
 @pytest.mark.slow
 def test_wheel_runs_a_shipped_scenario_by_name_from_an_empty_folder(tmp_path):
     """Build the wheel, install it into a fresh environment outside the checkout with the
-    dependencies it declares (resolved by pip from the package index, or pip's cache after CI's
-    own install), and run from an empty folder: the models and scenarios must come from the
-    wheel, and the pins in pyproject.toml must give a working install."""
+    dependencies it declares (resolved from the package index by uv, the test extra's
+    installer, or by pip where uv is missing), and run from an empty folder: the models and
+    scenarios must come from the wheel, and the pins in pyproject.toml must give a working
+    install."""
     wheels = tmp_path / "wheels"
-    subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(ROOT)],
-        check=True,
-        capture_output=True,
+    uv = importlib.util.find_spec("uv") is not None
+    build = (
+        [sys.executable, "-m", "uv", "build", "--wheel", "-q", "--out-dir", str(wheels), str(ROOT)]
+        if uv
+        else [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(ROOT)]
     )
+    subprocess.run(build, check=True, capture_output=True)
     wheel = next(wheels.glob("passive_haptic-*.whl"))
     import zipfile
 
@@ -126,14 +130,16 @@ def test_wheel_runs_a_shipped_scenario_by_name_from_an_empty_folder(tmp_path):
     assert "passive_haptic/py.typed" in names  # typed package (PEP 561)
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names), names[-5:]
     env_dir = tmp_path / "env"
-    subprocess.run([sys.executable, "-m", "venv", str(env_dir)], check=True)
     python = env_dir / "bin" / "python"
-    installed = subprocess.run(
-        [str(python), "-m", "pip", "install", "-q", "--disable-pip-version-check", str(wheel)],
-        capture_output=True,
-        text=True,
-        timeout=900,
-    )
+    if uv:  # the test extra's installer: seconds, not a minute
+        subprocess.run(
+            [sys.executable, "-m", "uv", "venv", "-q", "--python", sys.executable, str(env_dir)], check=True
+        )
+        install = [sys.executable, "-m", "uv", "pip", "install", "-q", "--python", str(python), str(wheel)]
+    else:
+        subprocess.run([sys.executable, "-m", "venv", str(env_dir)], check=True)
+        install = [str(python), "-m", "pip", "install", "-q", "--disable-pip-version-check", str(wheel)]
+    installed = subprocess.run(install, capture_output=True, text=True, timeout=900)
     assert installed.returncode == 0, installed.stderr[-2000:]
     site = subprocess.run(
         [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],

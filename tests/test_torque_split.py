@@ -145,3 +145,78 @@ def test_two_brakes_have_one_split_and_the_limit_changes_nothing():
         region, fc, _ = force_approximation.approximate_two(Fd, G, w, Fh, THRESHOLD)  # the paper's form
         assert region == got.region
         np.testing.assert_array_equal(fc, got.force)
+
+
+def _random_rays(rng, m):
+    """m signed rays, some of them parallel or antiparallel to another or zero (the cases the
+    enumeration skips), and a command inside or outside their cone."""
+    rays = rng.normal(size=(m, 2))
+    for i in range(m):
+        pick = rng.uniform()
+        if pick < 0.1:
+            rays[i] = rays[(i + 1) % m] * rng.choice([-2.0, 0.5])
+        elif pick < 0.15:
+            rays[i] = 0.0
+    return rays
+
+
+@pytest.mark.parametrize("m", [3, 4, 5])
+def test_least_peak_split_is_the_reference_enumeration_bit_for_bit(m):
+    """The hot path's enumeration (subset sums once) against the plain one, on random rays."""
+    from passive_haptic.control import torque_split
+
+    rng = np.random.default_rng(m)
+    found = 0
+    for _ in range(600):
+        rays = _random_rays(rng, m)
+        idx = [i for i in range(m) if rng.uniform() < 0.9]
+        if len(idx) < 3:
+            continue
+        Fd = rays[idx].T @ rng.uniform(0.0, 1.0, len(idx)) if rng.uniform() < 0.8 else rng.normal(size=2)
+        args = (float(Fd[0]), float(Fd[1]), rays[:, 0].tolist(), rays[:, 1].tolist(), idx)
+        got = torque_split.least_peak_split(*args)
+        want = torque_split.least_peak_split_reference(*args)
+        assert got == want  # floats compared exactly, the split list element by element
+        found += got[1] is not None
+    assert found > 200
+
+
+@pytest.mark.parametrize("m", [3, 4])
+def test_peak_lower_bound_is_below_the_lp_optimum_and_the_skip_changes_no_split(m, monkeypatch):
+    """Both sides of the skip: the bound never exceeds t* (scipy's LP), and exact_split with the
+    skip returns what it returns with the skip disabled, on commands just inside the limit
+    (enumerated, a split found), just beyond it (enumerated, rejected) and far beyond (skipped)."""
+    from passive_haptic.control import torque_split
+
+    rng = np.random.default_rng(40 + m)
+    margin_shipped = torque_split.PEAK_BOUND_MARGIN
+    sides = {"within": 0, "enumerated_beyond": 0, "skipped": 0}
+    for _ in range(300):
+        rays = rng.normal(size=(m, 2))
+        idx = list(range(m))
+        Fd0 = rays.T @ rng.uniform(0.1, 1.0, m)
+        t0 = _lp_least_peak(Fd0, rays)
+        nr = np.linalg.norm(rays, axis=1).tolist()
+        for scale in (0.9, 1.02, 30.0):  # τ̄ relative to t*: t* within, just beyond, far beyond
+            tau_max = scale * t0 if scale < 1 else t0 / scale
+            Fd = Fd0
+            bound = torque_split.peak_lower_bound(Fd[0], Fd[1], rays[:, 0], rays[:, 1], idx, np.hypot(*Fd))
+            assert bound <= t0 * (1 + 1e-9)
+            outs = []
+            for margin in (margin_shipped, math.inf):
+                monkeypatch.setattr(torque_split, "PEAK_BOUND_MARGIN", margin)
+                tau = [0.0] * m
+                ok = torque_split.exact_split(
+                    float(Fd[0]), float(Fd[1]), rays[:, 0].tolist(), rays[:, 1].tolist(), idx, nr, tau,
+                    rays[:, 0].tolist(), rays[:, 1].tolist(), tau_max,
+                )  # fmt: skip
+                outs.append((ok, tau))
+            assert outs[0] == outs[1]
+            least_total_ok = max(abs(x) for x in outs[0][1]) <= tau_max * (1 + 1e-12)
+            if bound > tau_max * (1 + margin_shipped):
+                sides["skipped"] += 1
+            elif scale < 1 or least_total_ok:
+                sides["within"] += 1
+            else:
+                sides["enumerated_beyond"] += 1
+    assert min(sides.values()) > 20, sides

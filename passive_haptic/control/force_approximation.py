@@ -76,7 +76,7 @@ import numpy as np
 
 from passive_haptic.control.torque_split import PARALLEL_RTOL as _PARALLEL_RTOL
 from passive_haptic.control.torque_split import cross as _cross
-from passive_haptic.control.torque_split import exact_split, least_peak_split, least_torque_solution
+from passive_haptic.control.torque_split import exact_split, least_peak_split_reference, least_torque_solution
 from passive_haptic.device.arm_2r import jacobian
 
 REGION_NONE = 0  # no desired force
@@ -491,7 +491,9 @@ def approximate_from_signs(Fd, R, signs, torque_limit_N_m=math.inf) -> Approxima
         if t is None:  # rounding at the cone's edge: nothing exact
             return none
         if t.max() > torque_limit_N_m and len(idx) > 2:
-            peak, x = least_peak_split(float(Fd[0]), float(Fd[1]), list(rays[:, 0]), list(rays[:, 1]), idx)
+            peak, x = least_peak_split_reference(
+                float(Fd[0]), float(Fd[1]), list(rays[:, 0]), list(rays[:, 1]), idx
+            )
             if x is not None and peak <= torque_limit_N_m:
                 t = np.asarray(x)
         return Approximation(REGION_I, Fd.copy(), t * signs, signs)

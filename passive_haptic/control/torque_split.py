@@ -48,6 +48,10 @@ import math
 import numpy as np
 
 PARALLEL_RTOL = 1e-12  # |a × b| ≤ this · |a||b|: parallel rays
+# `peak_lower_bound` must exceed τ̄ by this share before the vertex enumeration is skipped: a
+# vertex's computed t may sit below its exact value by up to ~cond·ε ≈ 1e-4 (the 2×2 systems
+# are solved down to |den| = PARALLEL_RTOL |S_A||a_f|), so 1e-3 keeps the skip exact.
+PEAK_BOUND_MARGIN = 1e-3
 
 
 def cross(a, b) -> float:
@@ -86,8 +90,10 @@ def least_torque_solution(Fd, rays, idx):
     return t, cost
 
 
-def least_peak_split(fdx, fdy, ax, ay, idx):
-    """The exact split of least peak torque (module docstring, step 2): plain floats.
+def least_peak_split_reference(fdx, fdy, ax, ay, idx):
+    """The exact split of least peak torque (module docstring, step 2), plainly: plain floats.
+
+    The reference `least_peak_split` is checked against bit for bit (tests/test_torque_split.py).
 
     Minimizes t subject to Σ x_i a_i = Fd, 0 ≤ x_i ≤ t over the rays a_i = (ax[i], ay[i]) of
     the brakes in `idx`, by enumerating the LP's vertices: every brake f left free and every
@@ -132,6 +138,110 @@ def least_peak_split(fdx, fdy, ax, ay, idx):
     return best_t, best
 
 
+def _vertex_order(n: int) -> tuple[tuple[int, ...], tuple[tuple[int, int], ...]]:
+    """The enumeration of `least_peak_split_reference` for n brakes, as positions in `idx`:
+    (the subsets as bit masks in the order their sums are built, each mask's sum being its
+    mask without its highest bit plus that ray: the reference's left-to-right sum), and the
+    (free position f, or −1; bound-set mask) pairs in the reference's order (first best wins
+    a tie, so the order is kept)."""
+    pairs = []
+    for f in [-1, *range(n)]:
+        others = [k for k in range(n) if k != f]
+        for r in range(1, len(others) + 1):
+            for bound in itertools.combinations(others, r):
+                pairs.append((f, sum(1 << k for k in bound)))
+    return tuple(range(1, 1 << n)), tuple(pairs)
+
+
+_VERTEX_ORDERS: dict[int, tuple] = {}
+
+
+def least_peak_split(fdx, fdy, ax, ay, idx):
+    """The exact split of least peak torque (module docstring, step 2): plain floats.
+
+    Minimizes t subject to Σ x_i a_i = Fd, 0 ≤ x_i ≤ t over the rays a_i = (ax[i], ay[i]) of
+    the brakes in `idx`, by enumerating the LP's vertices: every brake f left free and every
+    set A of the others at the bound t, solving t Σ_A a_i + x_f a_f = Fd (Cramer's rule).
+    The same enumeration and arithmetic as `least_peak_split_reference` (bit for bit), with
+    each subset's sum S_A, |S_A| and S_A × Fd computed once instead of once per free brake.
+
+    Returns:
+      (t, x): the least peak t* and the magnitudes x (a list over all brakes, 0 outside the
+      split), or (inf, None) when no exact split exists (Fd outside the cone).
+    """
+    n = len(idx)
+    order = _VERTEX_ORDERS.get(n)
+    if order is None:
+        order = _VERTEX_ORDERS[n] = _vertex_order(n)
+    masks, pairs = order
+    size = 1 << n
+    sx, sy = [0.0] * size, [0.0] * size
+    for mask in masks:
+        top = mask.bit_length() - 1
+        rest = mask ^ (1 << top)
+        i = idx[top]
+        sx[mask] = sx[rest] + ax[i]  # (0.0 + a) for a single ray, as the reference adds
+        sy[mask] = sy[rest] + ay[i]
+    hyp = [math.hypot(x, y) for x, y in zip(sx, sy)]
+    cs = [x * fdy - y * fdx for x, y in zip(sx, sy)]  # S_A × Fd (the reference's xf numerator)
+    fx = [ax[i] for i in idx]
+    fy = [ay[i] for i in idx]
+    nrm = [math.hypot(x, y) for x, y in zip(fx, fy)]
+    num = [fdx * y - fdy * x for x, y in zip(fx, fy)]  # Fd × a_f (the reference's t numerator)
+    nf = math.hypot(fdx, fdy)
+    rtol = PARALLEL_RTOL
+    best_t, best_f, best_mask, best_xf = math.inf, -2, 0, 0.0
+    for f, mask in pairs:
+        if f < 0:  # no brake free: Fd = t Σ_A a_i
+            ns = hyp[mask]
+            if ns == 0.0 or abs(cs[mask]) > rtol * ns * nf:
+                continue
+            t = (sx[mask] * fdx + sy[mask] * fdy) / (ns * ns)
+            xf = 0.0
+        else:
+            a_x, a_y = fx[f], fy[f]
+            den = sx[mask] * a_y - sy[mask] * a_x
+            if abs(den) <= rtol * hyp[mask] * nrm[f]:
+                continue
+            t = num[f] / den
+            if not 0.0 < t < best_t:
+                continue
+            xf = cs[mask] / den
+            if xf < 0.0 or xf > t:
+                continue
+        if 0.0 < t < best_t:
+            best_t, best_f, best_mask, best_xf = t, f, mask, xf
+    if best_f == -2:
+        return math.inf, None
+    best = [0.0] * len(ax)
+    for k in range(n):
+        if best_mask >> k & 1:
+            best[idx[k]] = best_t
+    if best_f >= 0:
+        best[idx[best_f]] = best_xf
+    return best_t, best
+
+
+def peak_lower_bound(fdx, fdy, ax, ay, idx, nf) -> float:
+    """A lower bound on the least peak torque t* of `least_peak_split`, in O(m).
+
+    With Fd = Σ x_i a_i and 0 ≤ x_i ≤ t,
+
+        |Fd|² = Σ x_i (Fd · a_i) ≤ t Σ_i max(0, Fd · a_i),
+
+    so t* ≥ |Fd|² / Σ_i max(0, Fd · a_i) (inf where no ray has a part along Fd: no split).
+
+    Args:
+      nf: |Fd|.
+    """
+    along = 0.0
+    for i in idx:
+        p = fdx * ax[i] + fdy * ay[i]
+        if p > 0.0:
+            along += p
+    return nf * nf / along if along > 0.0 else math.inf
+
+
 def exact_split(fdx, fdy, ax, ay, nz, nr, tau_out, rx, ry, tau_max) -> bool:
     """The exact split of Fd over the signed rays (ax[i], ay[i]) of the brakes `nz` (|a_i|:
     nr[i]): least total torque over the pairs (and single rays), the least peak torque instead
@@ -172,7 +282,11 @@ def exact_split(fdx, fdy, ax, ay, nz, nr, tau_out, rx, ry, tau_max) -> bool:
                 cost, best, bj, bx, by = x, i, -1, x, 0.0
     if best < 0:  # rounding at the cone's edge: nothing exact
         return False
-    if (bx > tau_max or by > tau_max) and n > 2:
+    if (
+        (bx > tau_max or by > tau_max)
+        and n > 2
+        and peak_lower_bound(fdx, fdy, ax, ay, nz, nf) <= tau_max * (1.0 + PEAK_BOUND_MARGIN)
+    ):  # no split within τ̄ where even the bound exceeds it: the enumeration is skipped
         peak, x = least_peak_split(fdx, fdy, ax, ay, nz)
         if x is not None and peak <= tau_max:
             for i in nz:

@@ -85,6 +85,8 @@ def substeps_two_brakes(self: Core, cmd):
 def substeps_any(self: Core, cmd):
     """The substeps of any device (`_substeps_two_brakes` is the arm's unrolled case).
     Returns Σ over the substeps of the base joints' brake forces (Cᵀ τ for closed chains)."""
+    if not self._brake_rows_only and self._friction_rows_are_tendons:
+        return substeps_tendon_rows(self, cmd)
     m, d = self._m, self._d
     h, gain, tau, friction = self._h, self._gain, self.tau, self._friction_mv
     da, db = self._da, self._db
@@ -93,8 +95,6 @@ def substeps_any(self: Core, cmd):
     energy = self.energy
     step, qvel, qfc = mujoco.mj_step, self._qvel, d.qfrc_constraint
     rows_only = self._brake_rows_only
-    tendon_rows = not rows_only and self._friction_rows_are_tendons
-    c, tid_to_brake = self._c, self._tid_to_brake
     pairs = self._lag_pairs
     for _ in range(self._substeps):
         for i, ti in pairs:
@@ -107,18 +107,6 @@ def substeps_any(self: Core, cmd):
             energy += sum(map(mul, f, u)) * h
             jt1 += f[da]
             jt2 += f[db]
-        elif tendon_rows:  # `_scan_brake_rows`'s first case, inline (a closed chain's substep)
-            nf = d.nf
-            if nf:
-                u1, u2 = u[da], u[db]
-                ne = d.ne
-                ids, forces = d.efc_id.tolist(), d.efc_force.tolist()
-                for r in range(ne, ne + nf):
-                    bi = tid_to_brake.get(ids[r])
-                    if bi is not None:
-                        c1, c2 = c[bi]
-                        energy += forces[r] * (c1 * u1 + c2 * u2) * h
-                        brake_force[bi] += forces[r]
         else:
             energy = scan_brake_rows(self, d, u, h, energy, brake_force)
     self.energy = energy
@@ -126,6 +114,43 @@ def substeps_any(self: Core, cmd):
         for i, c1, c2, _, _ in self._col:
             jt1 += c1 * brake_force[i]
             jt2 += c2 * brake_force[i]
+    return jt1, jt2
+
+
+def substeps_tendon_rows(self: Core, cmd):
+    """`substeps_any` for a device whose friction rows are all brake tendons' but which has
+    other constraint rows too (a closed chain's loop closure): rows ne … ne + nf − 1 are the
+    friction rows (MuJoCo orders rows by type), each brake's row force read from them, its work
+    f · (c_i · q̇_base) h. The arithmetic of `scan_brake_rows`' first case, row by row."""
+    m, d = self._m, self._d
+    h, gain, tau, friction = self._h, self._gain, self.tau, self._friction_mv
+    qv = self._qvel_mv
+    da, db = self._da, self._db
+    brake_force = [0.0] * self.nb
+    energy = self.energy
+    step = mujoco.mj_step
+    c, brake_of = self._c, self._tid_to_brake.get
+    pairs = self._lag_pairs
+    for _ in range(self._substeps):
+        for i, ti in pairs:
+            v = tau[i] = tau[i] + (cmd[i] - tau[i]) * gain
+            friction[ti] = v
+        step(m, d)
+        nf = d.nf
+        if nf:
+            u1, u2 = qv[da], qv[db]
+            ne = d.ne
+            for tid, f in zip(d.efc_id[ne : ne + nf].tolist(), d.efc_force[ne : ne + nf].tolist()):
+                bi = brake_of(tid)
+                if bi is not None:
+                    c1, c2 = c[bi]
+                    energy += f * (c1 * u1 + c2 * u2) * h
+                    brake_force[bi] += f
+    self.energy = energy
+    jt1 = jt2 = 0.0
+    for i, c1, c2, _, _ in self._col:
+        jt1 += c1 * brake_force[i]
+        jt2 += c2 * brake_force[i]
     return jt1, jt2
 
 

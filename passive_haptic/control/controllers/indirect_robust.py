@@ -178,7 +178,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 
 from passive_haptic.control.controllers.base import Controller, ControlState, most_loaded_brake_torque
 from passive_haptic.control.controllers.local_contact import wall_at_control_rate
@@ -378,9 +377,22 @@ class IndirectRobust(Controller):
                 return [math.inf, math.inf]
             vx, vy = self.vel_x, self.vel_y
             return [(g22 * vx - g12 * vy) / det, (-g21 * vx + g11 * vy) / det]
-        J = G @ C
-        qd = np.linalg.solve(J, np.array([self.vel_x, self.vel_y]))
-        return list(C @ qd)
+        # m > 2: J = G C (G = J C⁺, C⁺ C = I), q̇ = J⁻¹ v by Cramer's rule, θ̇B = C q̇, in floats
+        # (a 2 × 2 solve through numpy cost more than the rest of the law's tick).
+        g1, g2 = G.tolist()
+        c = C.tolist()
+        j11 = j12 = j21 = j22 = 0.0
+        for a, b, (c1, c2) in zip(g1, g2, c):
+            j11 += a * c1
+            j12 += a * c2
+            j21 += b * c1
+            j22 += b * c2
+        det = j11 * j22 - j12 * j21
+        if det == 0.0:
+            return [math.inf] * m
+        vx, vy = self.vel_x, self.vel_y
+        qd1, qd2 = (j22 * vx - j12 * vy) / det, (j11 * vy - j21 * vx) / det
+        return [c1 * qd1 + c2 * qd2 for c1, c2 in c]
 
     def desired_force(self, s: ControlState) -> tuple[float, float]:
         """Runs the servo (α for this tick) and returns the force to constrain (the brake choice)."""
