@@ -7,6 +7,7 @@ tendons' joint coefficients); `DeviceGeometry.from_model` reads them back from t
 from __future__ import annotations
 
 import collections
+import copy
 import pathlib
 import os
 from typing import TYPE_CHECKING
@@ -16,6 +17,7 @@ os.environ.setdefault("MUJOCO_GL", "disabled")  # nothing renders; keeps dm_cont
 import mujoco
 import numpy as np
 from dm_control import mjcf
+from dm_control.mujoco import wrapper
 
 from passive_haptic.errors import ScenarioError
 
@@ -252,10 +254,23 @@ def build_physics(scenario: Scenario) -> Physics:
     time and the [device] section) and each call returns a copy: the runner writes the brake
     torques into the model's tendon_frictionloss, so runs never share a model.
     """
+    return named_physics(build_model(scenario)[1])
+
+
+def build_model(scenario: Scenario) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """`build_physics` as raw MuJoCo structs: a copy of the compiled model (its brake friction
+    row set) and fresh data for it, ~1 ms where dm_control's named indexers cost ~6 ms more: a
+    run builds those only when something asks for its `physics` (`named_physics`)."""
     template = _compiled(scenario.model_path, _user_device_keys(scenario), scenario.source)
-    physics = template.copy(share_model=False)
-    set_brake_friction_row(physics.model.ptr, scenario.device.brake_friction_row)
-    return physics
+    model = copy.copy(template.model.ptr)  # mj_copyModel
+    set_brake_friction_row(model, scenario.device.brake_friction_row)
+    return model, mujoco.MjData(model)
+
+
+def named_physics(data: mujoco.MjData) -> Physics:
+    """A `Physics` over existing MuJoCo data and its model (no copy: both stay the ones a run
+    steps), for named access: `physics.named.data.qpos['j1']`."""
+    return Physics(wrapper.MjData(data))
 
 
 # The hard row's time constant, in timesteps. MuJoCo's friction row tracks the reference

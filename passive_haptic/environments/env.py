@@ -199,7 +199,7 @@ class BrakeEnv(dm_env.Environment):
     # --- reward ------------------------------------------------------------------------------
     def _reward(self, passivity_before, hand) -> float:
         core = self._core
-        m, d = core.physics.model.ptr, core.physics.data.ptr
+        m, d = core.model, core.data
         mujoco.mj_kinematics(m, d)  # the handle after the tick's physics
         pos = d.site_xpos[m.site("handle").id][:2].tolist()
         gap = core.wall.gap(pos[0], pos[1])

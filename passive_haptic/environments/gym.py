@@ -215,7 +215,7 @@ class BrakeGymEnv(gymnasium.Env):
         core = self.dm_env._core  # the episode's tick (BrakeEnv keeps it between steps)
         if core is None:
             raise RuntimeError("render() before reset(): there is no scene yet")
-        m, d = core.physics.model.ptr, core.physics.data.ptr
+        m, d = core.model, core.data
         bodies = np.asarray(d.xpos[1:, :2], dtype=float)
         parents = np.asarray(d.xpos[np.asarray(m.body_parentid[1:])][:, :2], dtype=float)
         handle = np.asarray(d.site_xpos[m.site("handle").id][:2], dtype=float)

@@ -39,7 +39,7 @@ import numpy as np
 from passive_haptic.control import force_approximation as fme  # the passive FME, any m
 from passive_haptic.control.controllers import ControlState, Controller
 from passive_haptic.device import kinematics, sensors
-from passive_haptic.device.model import Physics, build_physics
+from passive_haptic.device.model import Physics, build_model, named_physics
 from passive_haptic.world import hand, walls
 from passive_haptic.errors import ScenarioError, SimulationError
 from passive_haptic.config import Scenario
@@ -74,7 +74,8 @@ class Core:
     Attributes:
       scenario: the scenario as run (controller kind set).
       controller: the controller instance.
-      physics: the run's own compiled device (`build_physics`).
+      model, data: the run's own compiled device, raw (`build_model`): what the tick steps.
+      physics: the same as a dm_control `Physics` (named access), built on first use.
       kin: the device's kinematics.
       recording: the signals recorded so far (`recording.n` = ticks done).
       k: the next tick.
@@ -88,8 +89,8 @@ class Core:
         scenario = setup.with_controller(scenario, controller)
         self.scenario = scenario
         self.controller: Controller = setup.make_controller(scenario)
-        self.physics: Physics = build_physics(scenario)
-        m, d = self.physics.model.ptr, self.physics.data.ptr
+        self.model, self.data = m, d = build_model(scenario)
+        self._named: Physics | None = None
         try:
             self.kin = kinematics.for_model(m)
         except ValueError as err:
@@ -118,10 +119,18 @@ class Core:
             self._planner: Any = None
             self._planned_tick = functools.partial(planned_tick, self)
 
+    @property
+    def physics(self) -> Physics:
+        """`model` and `data` (not copies) with dm_control's named access, built on first use
+        (its indexers cost more than the model's copy; a run in a sweep never asks)."""
+        if self._named is None:
+            self._named = named_physics(self.data)
+        return self._named
+
     # -- setup -------------------------------------------------------------------------------
     def _constants(self, m) -> None:
         scenario, kin, dev = self.scenario, self.kin, self.scenario.device
-        d = self.physics.data.ptr
+        d = self.data
         nb = kin.n_brakes
         C = kin.coupling
         self.nb = nb
@@ -223,7 +232,7 @@ class Core:
     def snapshot(self) -> Snapshot:
         """The whole run state (physics, brakes, sensors and filters, estimator, VE hold,
         controller, observers, operator; the noise is drawn before the run and indexed by k)."""
-        m, d = self.physics.model.ptr, self.physics.data.ptr
+        m, d = self.model, self.data
         state = np.empty(mujoco.mj_stateSize(m, _STATE_SPEC))
         mujoco.mj_getState(m, d, state, _STATE_SPEC)
         objects = copy.deepcopy((self.controller.__dict__, self._estimators, self.operator, self.state))
@@ -237,7 +246,7 @@ class Core:
 
     def restore(self, snap: Snapshot) -> None:
         """Puts the run back at the snapshot's tick; what follows repeats bit for bit."""
-        m, d = self.physics.model.ptr, self.physics.data.ptr
+        m, d = self.model, self.data
         mujoco.mj_setState(m, d, snap.mujoco_state, _STATE_SPEC)
         m.tendon_frictionloss[:] = snap.frictionloss
         for name, value in snap.scalars.items():
@@ -274,7 +283,7 @@ class Core:
         except (ArithmeticError, ValueError) as err:
             if isinstance(err, ScenarioError):
                 raise
-            qpos = self.physics.data.ptr.qpos
+            qpos = self.data.qpos
             q1, q2 = (float(qpos[a]) for a in self.kin.qpos_adr)
             raise SimulationError(
                 f"numerical fault in the control loop ({type(err).__name__}: {err})",
@@ -557,20 +566,9 @@ class Core:
             tqx, tqy = a11 * fmx + a21 * fmy, a12 * fmx + a22 * fmy
             if all(en):
                 region, fcx, fcy = fme.constrain(
-                    dfx,
-                    dfy,
-                    rx,
-                    ry,
-                    we,
-                    self._share,
-                    tqx,
-                    tqy,
-                    threshold,
-                    tau_out,
-                    ax,
-                    ay,
+                    dfx, dfy, rx, ry, we, self._share, tqx, tqy, threshold, tau_out, ax, ay,
                     tau_max=self._tau_max,
-                )
+                )  # fmt: skip
             else:
                 key = tuple(en)
                 share = self._subset_shares.get(key)
@@ -578,20 +576,8 @@ class Core:
                     share = fme.subset_share_matrix(self.kin.coupling, en).tolist()
                     self._subset_shares[key] = share
                 region, fcx, fcy = fme.constrain(
-                    dfx,
-                    dfy,
-                    rx,
-                    ry,
-                    we,
-                    share,
-                    tqx,
-                    tqy,
-                    threshold,
-                    tau_out,
-                    ax,
-                    ay,
-                    en,
+                    dfx, dfy, rx, ry, we, share, tqx, tqy, threshold, tau_out, ax, ay, en,
                     tau_max=self._tau_max,
-                )
+                )  # fmt: skip
         st.fc_x, st.fc_y, st.region = fcx, fcy, region
         return region, fcx, fcy, dfx, dfy, tau_out

@@ -56,7 +56,7 @@ def run_scenario(
             last_chunk = end_chunk(rec, last_chunk, sim.tick, n_ticks, on_chunk, progress)
     except KeyboardInterrupt:
         completed = False
-    d = sim.physics.data.ptr
+    d = sim.data
     _check_all_warnings(d, rec.n * sim.scenario.control_period_s)
     _check_finite(rec, last_chunk, rec.n)
     if on_chunk is not None and rec.n > last_chunk:

@@ -16,8 +16,10 @@ import dataclasses
 import time
 from typing import Any
 
+import mujoco
+
 from passive_haptic.analysis import metrics
-from passive_haptic.device.model import Physics
+from passive_haptic.device.model import Physics, named_physics
 from passive_haptic.config import Scenario
 from passive_haptic.sim import resolution
 from passive_haptic.sim.core import Core, Snapshot
@@ -34,7 +36,8 @@ class RunResult:
       metrics: the metrics (`analysis/metric_registry.py`, plus `completed`).
       recording: the signals, `result.recording["alpha"]` etc.
       completed: False if interrupted (the recording holds what was reached).
-      physics: the final physics (for inspection).
+      physics: the final physics (for inspection), named, a property over `data`.
+      data: the run's final MuJoCo data (its `model` the run's own), picklable.
     """
 
     scenario: Scenario
@@ -42,7 +45,15 @@ class RunResult:
     metrics: dict[str, Any]
     recording: Recording
     completed: bool
-    physics: Physics
+    data: mujoco.MjData = dataclasses.field(repr=False)
+    _named: Physics | None = dataclasses.field(default=None, init=False, repr=False, compare=False)
+
+    @property
+    def physics(self) -> Physics:
+        """The run's final model and data, named (built on first use: `Core.physics`)."""
+        if self._named is None:
+            self._named = named_physics(self.data)
+        return self._named
 
 
 class Simulation:
@@ -68,6 +79,11 @@ class Simulation:
     def physics(self) -> Physics:
         """The run's own dm_control Physics (named access: `physics.named.data.qpos['j1']`)."""
         return self._core.physics
+
+    @property
+    def data(self) -> mujoco.MjData:
+        """The run's raw MuJoCo data (what the tick steps)."""
+        return self._core.data
 
     @property
     def recording(self) -> Recording:
@@ -121,5 +137,5 @@ class Simulation:
         values["wall_time_s"] = self._wall_time_s
         values["completed"] = done
         return RunResult(
-            core.scenario, core.scenario.controller.kind, values, core.recording, done, core.physics
+            core.scenario, core.scenario.controller.kind, values, core.recording, done, core.data
         )
