@@ -6,7 +6,7 @@ Runs `passive-haptic suite`'s tasks (every task file of `scenarios/suite`, every
 `--seeds`) through `passive_haptic.suite.sweep.run_sweep` as the command runs them, its process
 pool's start-up included, and times it. In the same run it times the bare physics of the same
 runs: per task, `mujoco.mj_step(model, data, nstep=...)` over the task's simulated time from its
-start pose with every brake at a fixed frictionloss and no hand force (one stepping per task,
+start pose with every brake at a fixed frictionloss and no hand force (the median of three per task,
 times the laws × seeds run on it, divided by the workers: what the suite would cost if the tick
 were MuJoCo alone and the workers split it evenly). Prints both, their ratio, the CPU seconds the
 runs' control loops took, and the issue 17 target (the whole suite ≤ 30 s on 2 workers) as met
@@ -49,7 +49,7 @@ def main(argv=None) -> int:
     )
     walls, bares, loops = [], [], []
     for _ in range(args.repeats):
-        bare_cpu = sum(bare_s(s) for s in scenarios) * per_task
+        bare_cpu = sum(statistics.median([bare_s(s) for _ in range(3)]) for s in scenarios) * per_task
         bares.append(bare_cpu / args.workers)
         started = time.perf_counter()
         rows = sweep.run_sweep(tasks, workers=args.workers)
