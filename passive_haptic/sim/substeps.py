@@ -82,6 +82,14 @@ def substeps_two_brakes(self: Core, cmd):
     return jt1, jt2
 
 
+def brake_lag(tau, cmd, gain, friction, pairs) -> None:
+    """One substep of every brake's first-order lag τ ← τ + (c − τ)·gain, written into its
+    tendon's frictionloss (`pairs`: brake index, tendon id)."""
+    for i, ti in pairs:
+        v = tau[i] = tau[i] + (cmd[i] - tau[i]) * gain
+        friction[ti] = v
+
+
 def substeps_any(self: Core, cmd):
     """The substeps of any device (`_substeps_two_brakes` is the arm's unrolled case).
     Returns Σ over the substeps of the base joints' brake forces (Cᵀ τ for closed chains)."""
@@ -97,9 +105,7 @@ def substeps_any(self: Core, cmd):
     rows_only = self._brake_rows_only
     pairs = self._lag_pairs
     for _ in range(self._substeps):
-        for i, ti in pairs:
-            v = tau[i] = tau[i] + (cmd[i] - tau[i]) * gain
-            friction[ti] = v
+        brake_lag(tau, cmd, gain, friction, pairs)
         step(m, d)
         u = qvel.tolist()
         if rows_only:  # the generalized force is the brakes' alone
@@ -132,9 +138,7 @@ def substeps_tendon_rows(self: Core, cmd):
     c, brake_of = self._c, self._tid_to_brake.get
     pairs = self._lag_pairs
     for _ in range(self._substeps):
-        for i, ti in pairs:
-            v = tau[i] = tau[i] + (cmd[i] - tau[i]) * gain
-            friction[ti] = v
+        brake_lag(tau, cmd, gain, friction, pairs)
         step(m, d)
         nf = d.nf
         if nf:
