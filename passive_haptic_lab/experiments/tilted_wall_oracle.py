@@ -124,14 +124,18 @@ def main(argv=None) -> int:
     tasks = build_tasks(angles, rates, parse_seeds(args.seeds), args.duration_s)
     out = pathlib.Path(args.out)
     if args.table_only:
+        if not out.with_suffix(".csv").is_file():
+            print(f"error: {out.with_suffix('.csv')}: no such file (--table-only reads it)", file=sys.stderr)
+            return 2
         with out.with_suffix(".csv").open(encoding="utf-8", newline="") as f:
             rows = [
                 r | {"run": int(r["run"]), "angle_deg": float(r["angle_deg"]), "rate_hz": int(r["rate_hz"])}
                 for r in csv.DictReader(line for line in f if not line.startswith("#"))
             ]
         text = format_table(table(rows, tasks))
-        old = out.with_suffix(".txt").read_text(encoding="utf-8").split("\n\n")
-        out.with_suffix(".txt").write_text("\n\n".join([old[0], text, *old[2:]]), encoding="utf-8")
+        txt = out.with_suffix(".txt")
+        old = txt.read_text(encoding="utf-8").split("\n\n") if txt.is_file() else [f"From {out.name}.csv", ""]
+        txt.write_text("\n\n".join([old[0], text, *old[2:]]), encoding="utf-8")
         print(text)
         return 0
     workers = args.workers or sweep.default_workers()

@@ -7,8 +7,8 @@ commit, seed, overrides) and this module renders them, running nothing:
     passive-haptic suite --controllers oracle --workers 2 --out docs/results/suite_oracle.csv
     python -m passive_haptic_lab.experiments.tilted_wall_oracle --rates 50 --seeds 0-5 \
         --out docs/results/tilted_oracle_50hz
-    python -m passive_haptic_lab.experiments.tilted_wall_oracle --rates 20 --seeds 0-2 \
-        --out docs/results/tilted_oracle_20hz
+    python -m passive_haptic_lab.experiments.tilted_wall_oracle --rates 20 --seeds 0-5 \
+        --out docs/results/tilted_oracle_20hz    # run as seeds 0-2 and 3-5, the rows merged
     passive-haptic map plain_wall_50hz --controllers none,tdpc,direct,indirect,direct_impedance,\
         indirect_robust,sdof,band --workers 2 --out docs/results/map_plain_wall_50hz
     passive-haptic map disc_convex --controllers ... --out docs/results/map_disc_convex
