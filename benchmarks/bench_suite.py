@@ -47,10 +47,9 @@ def main(argv=None) -> int:
         f"suite: {len(scenarios)} tasks × {len(controllers)} laws × {len(seeds)} seeds = "
         f"{len(tasks)} runs on {args.workers} workers, {args.repeats} round(s)"
     )
-    walls, bares, loops = [], [], []
+    walls, bare_cpus, loops = [], [], []
     for _ in range(args.repeats):
-        bare_cpu = sum(statistics.median([bare_s(s) for _ in range(3)]) for s in scenarios) * per_task
-        bares.append(bare_cpu / args.workers)
+        bare_cpus.append(sum(statistics.median([bare_s(s) for _ in range(3)]) for s in scenarios) * per_task)
         started = time.perf_counter()
         rows = sweep.run_sweep(tasks, workers=args.workers)
         walls.append(time.perf_counter() - started)
@@ -58,12 +57,16 @@ def main(argv=None) -> int:
         if failed:
             print(f"  {len(failed)} runs failed, first: {failed[0]['error']}")
         loops.append(sum(float(r.get("wall_time_s", 0.0)) for r in rows))
-    wall, bare, loop = statistics.median(walls), statistics.median(bares), statistics.median(loops)
+    wall, bare_cpu, loop = statistics.median(walls), statistics.median(bare_cpus), statistics.median(loops)
+    bare = bare_cpu / args.workers
     print(
         f"  bare mj_step of the same runs   {bare_cpu:7.1f} CPU-s, ÷ {args.workers} workers = {bare:6.1f} s"
     )
     print(f"  the runs' control loops         {loop:7.1f} CPU-s ({loop / bare_cpu:.2f}× their bare stepping)")
     print(f"  the suite, pool start-up included {wall:5.1f} s  {wall / bare:5.2f}× bare ÷ workers")
+    if args.repeats > 1:
+        rounds = ", ".join(f"{w:.1f} s ({w / (b / args.workers):.2f}×)" for w, b in zip(walls, bare_cpus))
+        print(f"  rounds: {rounds}")
     met = "met" if wall <= TARGET_S else "NOT met"
     print(f"  target: the suite ≤ {TARGET_S:g} s on 2 workers {met} ({wall:.1f} s on {args.workers})")
     return 0
