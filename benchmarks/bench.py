@@ -40,7 +40,7 @@ import mujoco  # noqa: E402
 
 import passive_haptic as ph  # noqa: E402
 from passive_haptic.control.controllers import BUILTIN  # noqa: E402
-from passive_haptic.device.model import DeviceGeometry, build_physics  # noqa: E402
+from passive_haptic.device.model import DeviceGeometry, build_model, build_physics  # noqa: E402
 from passive_haptic.output.files import write_json  # noqa: E402
 from passive_haptic.sim.runner import initial_joint_angles, run_scenario  # noqa: E402
 
@@ -207,7 +207,7 @@ def main(argv=None) -> int:
         for r in range(args.repeats):
             bare.append(bare_physics_s(scenario, args.bare_friction_N_m))
             started = time.perf_counter()
-            build_physics(scenario)
+            build_model(scenario)  # what a run builds (its named Physics only on demand)
             build.append(time.perf_counter() - started)
             for c in controllers:
                 loop_s, whole_s = full_run_s(scenario, c)

@@ -8,9 +8,9 @@ pool's start-up included, and times it. In the same run it times the bare physic
 runs: per task, `mujoco.mj_step(model, data, nstep=...)` over the task's simulated time from its
 start pose with every brake at a fixed frictionloss and no hand force (the median of three per task,
 times the laws × seeds run on it, divided by the workers: what the suite would cost if the tick
-were MuJoCo alone and the workers split it evenly). Prints both, their ratio, the CPU seconds the
-runs' control loops took, and the issue 17 target (the whole suite ≤ 30 s on 2 workers) as met
-or not. On a shared machine the ratio says more than the seconds: a slow machine slows both.
+were MuJoCo alone and the workers split it evenly). Prints both, their ratio, the seconds the
+runs' control loops took (their `wall_time_s`, summed over the runs), and the issue 17 target
+(the whole suite ≤ 30 s on 2 workers) as met or not. On a shared machine the ratio says more than the seconds: a slow machine slows both.
 """
 
 from __future__ import annotations
@@ -62,7 +62,7 @@ def main(argv=None) -> int:
     print(
         f"  bare mj_step of the same runs   {bare_cpu:7.1f} CPU-s, ÷ {args.workers} workers = {bare:6.1f} s"
     )
-    print(f"  the runs' control loops         {loop:7.1f} CPU-s ({loop / bare_cpu:.2f}× their bare stepping)")
+    print(f"  the runs' control loops, summed  {loop:6.1f} s ({loop / bare_cpu:.2f}× their bare stepping)")
     print(f"  the suite, pool start-up included {wall:5.1f} s  {wall / bare:5.2f}× bare ÷ workers")
     if args.repeats > 1:
         rounds = ", ".join(f"{w:.1f} s ({w / (b / args.workers):.2f}×)" for w, b in zip(walls, bare_cpus))

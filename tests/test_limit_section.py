@@ -54,10 +54,7 @@ def test_a_missing_map_is_said_not_invented(tmp_path):
 
 def test_the_shipped_limit_page_is_what_the_committed_results_give():
     """docs/limit.md is generated from docs/results (regenerate:
-    `python -m passive_haptic_lab.reproduction.limit`)."""
-    limit.main(["--out", str(limit.PAGE.parent / "_limit_check.md")])
-    try:
-        fresh = (limit.PAGE.parent / "_limit_check.md").read_text(encoding="utf-8")
-    finally:
-        (limit.PAGE.parent / "_limit_check.md").unlink()
+    `python -m passive_haptic_lab.reproduction.limit`); rendered here in memory (a file beside
+    the page would be seen by the tests that read docs/ in parallel)."""
+    fresh = limit.page_text(limit.compute(limit.RESULTS_DIR), limit.RESULTS_DIR, limit.PAGE)
     assert limit.PAGE.read_text(encoding="utf-8") == fresh

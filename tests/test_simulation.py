@@ -74,3 +74,21 @@ def test_step_by_step_exposes_named_physics():
     assert sim.physics.named.data.qpos["j1"] != q0
     partial = sim.result()
     assert not partial.completed and partial.recording.n == 5
+
+
+def test_reading_the_named_physics_changes_nothing_in_the_run():
+    """The named Physics is built on first use over the run's own data (dm_control runs
+    mj_forward on it): mid-run the run continues bit for bit, and a finished run's data, which
+    `RunResult` keeps and pickles, is the same whether or not `physics` was read."""
+    import pickle
+
+    scenario = ph.load_scenario("five_bar_pter_plain_wall").with_overrides({"duration_s": 0.3})
+    plain = ph.run_scenario(scenario, controller="direct")
+    sim = ph.Simulation(scenario, controller="direct")
+    sim.step(120)  # through the first contact at ~0.08 s
+    assert sim.physics.data.ptr is sim.data and sim.physics.model.ptr is sim.data.model
+    sim.step(10**6)
+    np.testing.assert_array_equal(sim.recording.table, plain.recording.table)
+    kept = pickle.dumps(plain.data)
+    assert plain.physics.named.data.qpos.shape[0] == plain.data.model.nq
+    assert pickle.dumps(plain.data) == kept

@@ -176,7 +176,7 @@ def test_least_peak_split_is_the_reference_enumeration_bit_for_bit(m):
         args = (float(Fd[0]), float(Fd[1]), rays[:, 0].tolist(), rays[:, 1].tolist(), idx)
         got = torque_split.least_peak_split(*args)
         want = torque_split.least_peak_split_reference(*args)
-        assert got == want  # floats compared exactly, the split list element by element
+        assert repr(got) == repr(want)  # floats compared exactly, -0.0 apart from 0.0
         found += got[1] is not None
     assert found > 200
 
@@ -184,39 +184,44 @@ def test_least_peak_split_is_the_reference_enumeration_bit_for_bit(m):
 @pytest.mark.parametrize("m", [3, 4])
 def test_peak_lower_bound_is_below_the_lp_optimum_and_the_skip_changes_no_split(m, monkeypatch):
     """Both sides of the skip: the bound never exceeds t* (scipy's LP), and exact_split with the
-    skip returns what it returns with the skip disabled, on commands just inside the limit
-    (enumerated, a split found), just beyond it (enumerated, rejected) and far beyond (skipped)."""
+    skip returns bit for bit what it returns with the skip disabled, with the limit τ̄ = 1.1 t*
+    (the least-peak split found and kept where the least-total one exceeds τ̄), 0.98 t* (just
+    beyond: enumerated, rejected) and t*/30 (far beyond: skipped), each outcome counted."""
     from passive_haptic.control import torque_split
 
     rng = np.random.default_rng(40 + m)
     margin_shipped = torque_split.PEAK_BOUND_MARGIN
-    sides = {"within": 0, "enumerated_beyond": 0, "skipped": 0}
+    sides = {"least_peak_kept": 0, "enumerated_beyond": 0, "skipped": 0}
+
+    def split(Fd, rays, nr, tau_max, margin):
+        monkeypatch.setattr(torque_split, "PEAK_BOUND_MARGIN", margin)
+        tau = [0.0] * m
+        ok = torque_split.exact_split(
+            float(Fd[0]), float(Fd[1]), rays[:, 0].tolist(), rays[:, 1].tolist(), list(range(m)), nr, tau,
+            rays[:, 0].tolist(), rays[:, 1].tolist(), tau_max,
+        )  # fmt: skip
+        return ok, tau
+
     for _ in range(300):
         rays = rng.normal(size=(m, 2))
-        idx = list(range(m))
-        Fd0 = rays.T @ rng.uniform(0.1, 1.0, m)
-        t0 = _lp_least_peak(Fd0, rays)
+        Fd = rays.T @ rng.uniform(0.1, 1.0, m)
+        t0 = _lp_least_peak(Fd, rays)
         nr = np.linalg.norm(rays, axis=1).tolist()
-        for scale in (0.9, 1.02, 30.0):  # τ̄ relative to t*: t* within, just beyond, far beyond
-            tau_max = scale * t0 if scale < 1 else t0 / scale
-            Fd = Fd0
-            bound = torque_split.peak_lower_bound(Fd[0], Fd[1], rays[:, 0], rays[:, 1], idx, np.hypot(*Fd))
-            assert bound <= t0 * (1 + 1e-9)
-            outs = []
-            for margin in (margin_shipped, math.inf):
-                monkeypatch.setattr(torque_split, "PEAK_BOUND_MARGIN", margin)
-                tau = [0.0] * m
-                ok = torque_split.exact_split(
-                    float(Fd[0]), float(Fd[1]), rays[:, 0].tolist(), rays[:, 1].tolist(), idx, nr, tau,
-                    rays[:, 0].tolist(), rays[:, 1].tolist(), tau_max,
-                )  # fmt: skip
-                outs.append((ok, tau))
-            assert outs[0] == outs[1]
-            least_total_ok = max(abs(x) for x in outs[0][1]) <= tau_max * (1 + 1e-12)
+        bound = torque_split.peak_lower_bound(Fd[0], Fd[1], rays[:, 0], rays[:, 1], range(m), np.hypot(*Fd))
+        assert bound <= t0 * (1 + 1e-9)
+        least_total = max(abs(x) for x in split(Fd, rays, nr, math.inf, math.inf)[1])
+        for factor in (1.1, 0.98, 1 / 30):
+            tau_max = factor * t0
+            with_skip = split(Fd, rays, nr, tau_max, margin_shipped)
+            assert repr(with_skip) == repr(split(Fd, rays, nr, tau_max, math.inf))  # -0.0 ≠ 0.0 too
+            if least_total <= tau_max:
+                continue  # the least-total split is within the limit: nothing to choose
             if bound > tau_max * (1 + margin_shipped):
                 sides["skipped"] += 1
-            elif scale < 1 or least_total_ok:
-                sides["within"] += 1
+            elif max(abs(x) for x in with_skip[1]) <= tau_max * (1 + 1e-12):
+                sides["least_peak_kept"] += 1
+                assert max(abs(x) for x in with_skip[1]) == pytest.approx(t0, rel=1e-7)
             else:
                 sides["enumerated_beyond"] += 1
+                assert factor < 1
     assert min(sides.values()) > 20, sides

@@ -269,8 +269,14 @@ def build_model(scenario: Scenario) -> tuple[mujoco.MjModel, mujoco.MjData]:
 
 def named_physics(data: mujoco.MjData) -> Physics:
     """A `Physics` over existing MuJoCo data and its model (no copy: both stay the ones a run
-    steps), for named access: `physics.named.data.qpos['j1']`."""
-    return Physics(wrapper.MjData(data))
+    steps), for named access: `physics.named.data.qpos['j1']`.
+
+    dm_control's constructor runs `mj_forward` on the data it wraps; every field of `data` is
+    put back afterwards (`mj_copyData`), so reading a run's `physics` changes nothing in it."""
+    saved = copy.copy(data)  # a full MjData copy (mj_copyData)
+    physics = Physics(wrapper.MjData(data))
+    mujoco.mj_copyData(data, data.model, saved)
+    return physics
 
 
 # The hard row's time constant, in timesteps. MuJoCo's friction row tracks the reference

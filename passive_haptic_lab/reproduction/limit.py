@@ -415,11 +415,16 @@ def main(argv: list[str] | None = None) -> int:
         with atomic_path(args.results / FIGURE) as tmp:
             figure = suite_limit.limit_figure(data["oracle"]["rows"], data["oracle"]["scenarios"])
             figure.savefig(tmp, dpi=80, format="png")
-    data["link"] = os.path.relpath(args.results, args.out.parent)
     with atomic_path(args.out) as tmp:
-        tmp.write_text("\n".join(render(data)).rstrip() + "\n", encoding="utf-8")
+        tmp.write_text(page_text(data, args.results, args.out), encoding="utf-8")
     print(f"wrote {args.out}")
     return 0
+
+
+def page_text(data: dict[str, Any], results_dir: pathlib.Path, page: pathlib.Path) -> str:
+    """The page's Markdown for `compute(results_dir)`, its links relative to where `page` lies."""
+    data = data | {"link": os.path.relpath(results_dir, page.parent)}
+    return "\n".join(render(data)).rstrip() + "\n"
 
 
 if __name__ == "__main__":

@@ -378,7 +378,8 @@ class IndirectRobust(Controller):
             vx, vy = self.vel_x, self.vel_y
             return [(g22 * vx - g12 * vy) / det, (-g21 * vx + g11 * vy) / det]
         # m > 2: J = G C (G = J C⁺, C⁺ C = I), q̇ = J⁻¹ v by Cramer's rule, θ̇B = C q̇, in floats
-        # (a 2 × 2 solve through numpy cost more than the rest of the law's tick).
+        # (a 2 × 2 solve through numpy cost more than the rest of the law's tick). A singular J
+        # gives infinite rates, as for m = 2 (np.linalg.solve used to stop the run there).
         g1, g2 = G.tolist()
         c = C.tolist()
         j11 = j12 = j21 = j22 = 0.0
