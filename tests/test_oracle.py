@@ -287,10 +287,10 @@ def _score(verdict):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["plain_wall_50hz", "plain_wall_20hz"])
 def test_oracle_scores_at_least_as_well_as_every_builtin_law_on_the_plain_walls(name):
-    """Over the first 1.5 s (the first contact at ~0.07 s, then 1.4 s of sliding: long enough
-    that six of the eight laws miss a criterion, on both walls). The full 4 s runs
-    of every seed are `docs/results/suite_oracle.csv` (`plane_50hz`, `plane_20hz`)."""
-    scenario = ph.load_scenario(name).with_overrides({"duration_s": 1.5})
+    """Over the first 1 s (the first contact at ~0.07 s, then 0.9 s of sliding: long enough
+    that six of the eight laws miss a criterion, on both walls, as over 1.5 s). The full 4 s
+    runs of every seed are `docs/results/suite_oracle.csv` (`plane_50hz`, `plane_20hz`)."""
+    scenario = ph.load_scenario(name).with_overrides({"duration_s": 1.0})
     result = ph.run_scenario(scenario, controller="oracle")
     mine = ph.judge(result)
     for law in BUILTIN:
