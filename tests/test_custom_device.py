@@ -77,3 +77,25 @@ def test_a_model_that_is_no_device_is_refused_by_name(tmp_path):
     )
     with pytest.raises(ph.ScenarioError, match="serial device whose only joints are j1 and j2"):
         ph.load_scenario("plain_wall_50hz").with_overrides({"device.model": str(bad)})
+
+
+def test_joint_friction_beside_the_brakes_is_not_booked_as_brake_work(tmp_path):
+    """A device with friction on a joint too (bearing friction, `frictionloss` on j1): its
+    friction rows are not all brakes', so the tick scans them by type (`substeps.scan_brake_rows`).
+    The brakes' work stays ≤ 0 and the run is the plain reference's bit for bit."""
+    from passive_haptic.sim.reference import run_reference
+
+    text = MODEL.read_text(encoding="utf-8")
+    assert '<joint name="j1" class="link"/>' in text
+    model = tmp_path / "three_brake_arm_bearing.xml"
+    model.write_text(
+        text.replace('<joint name="j1" class="link"/>', '<joint name="j1" class="link" frictionloss="0.02"/>')
+    )
+    short = ph.load_scenario("plain_wall_50hz").with_overrides(
+        {"device.model": str(model), "duration_s": 0.5}
+    )
+    result = ph.run_scenario(short, "direct")
+    assert result.data.model.dof_frictionloss.any()
+    energy = result.recording["brake_energy_J"]
+    assert energy[-1] < 0.0 and np.all(energy <= 0.0)
+    np.testing.assert_array_equal(result.recording.table, run_reference(short, "direct").table)

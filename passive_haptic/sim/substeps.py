@@ -127,7 +127,7 @@ def substeps_tendon_rows(self: Core, cmd):
     """`substeps_any` for a device whose friction rows are all brake tendons' but which has
     other constraint rows too (a closed chain's loop closure): rows ne … ne + nf − 1 are the
     friction rows (MuJoCo orders rows by type), each brake's row force read from them, its work
-    f · (c_i · q̇_base) h. The arithmetic of `scan_brake_rows`' first case, row by row."""
+    f · (c_i · q̇_base) h."""
     m, d = self._m, self._d
     h, gain, tau, friction = self._h, self._gain, self.tau, self._friction_mv
     qv = self._qvel_mv
@@ -159,23 +159,12 @@ def substeps_tendon_rows(self: Core, cmd):
 
 
 def scan_brake_rows(self: Core, d, u, h, energy, brake_force):
-    """Adds the brakes' work from their friction rows (a closed chain's closure force is
-    not a brake's) and accumulates each brake's row force."""
+    """Adds the brakes' work from their friction rows and accumulates each brake's row force,
+    for a device with dof friction rows too (a brake's rows found by type and tendon id; a
+    device whose friction rows are all tendons' takes `substeps_tendon_rows` instead)."""
     da, db = self._da, self._db
     u1, u2 = u[da], u[db]
     c, tid_to_brake = self._c, self._tid_to_brake
-    if self._friction_rows_are_tendons:
-        # rows ne … ne + nf − 1 are the friction rows (MuJoCo orders rows by type)
-        ne, nf = d.ne, d.nf
-        if nf:
-            ids, forces = d.efc_id.tolist(), d.efc_force.tolist()
-            for r in range(ne, ne + nf):
-                bi = tid_to_brake.get(ids[r])
-                if bi is not None:
-                    c1, c2 = c[bi]
-                    energy += forces[r] * (c1 * u1 + c2 * u2) * h
-                    brake_force[bi] += forces[r]
-        return energy
     for r_type, r_id, r_force in zip(d.efc_type.tolist(), d.efc_id.tolist(), d.efc_force.tolist()):
         if r_type == _FRICTION_TENDON and r_id in tid_to_brake:
             bi = tid_to_brake[r_id]
