@@ -39,7 +39,7 @@ import numpy as np
 from passive_haptic.control import force_approximation as fme  # the passive FME, any m
 from passive_haptic.control.controllers import ControlState, Controller
 from passive_haptic.device import kinematics, sensors
-from passive_haptic.device.model import Physics, build_model, named_physics
+from passive_haptic.device.model import Physics, build_model, named_physics, nothing_collides
 from passive_haptic.world import hand, walls
 from passive_haptic.errors import ScenarioError, SimulationError
 from passive_haptic.config import Scenario
@@ -48,7 +48,7 @@ from passive_haptic.sim.commands import given_commands
 from passive_haptic.sim import substeps
 from passive_haptic.sim.recording import Recording
 from passive_haptic.sim.tick_state import Snapshot, TickContext
-from passive_haptic.sim.substeps import BAD_STATE_WARNINGS, DIVERGENCE_SPEED_M_PER_S, no_contacts
+from passive_haptic.sim.substeps import BAD_STATE_WARNINGS, DIVERGENCE_SPEED_M_PER_S
 
 _STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 # The tick's scalar state, saved and restored by name (lists are copied).
@@ -153,7 +153,7 @@ class Core:
         # Models whose only constraint rows are the brakes' tendon friction (the arm): the
         # brakes' generalized force is qfrc_constraint itself, no row scan per substep.
         self._brake_rows_only = (
-            m.neq == 0 and not m.dof_frictionloss.any() and not m.jnt_limited.any() and no_contacts(m)
+            m.neq == 0 and not m.dof_frictionloss.any() and not m.jnt_limited.any() and nothing_collides(m)
         )
         self._friction_rows_are_tendons = not m.dof_frictionloss.any()
         self._subset_shares: dict = {}

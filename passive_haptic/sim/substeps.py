@@ -173,10 +173,5 @@ def scan_brake_rows(self: Core, d, u, h, energy, brake_force):
     return energy
 
 
-def no_contacts(m) -> bool:
-    """No geom pair can collide (contype/conaffinity all zero, no explicit pairs)."""
-    return m.npair == 0 and not (m.geom_contype.any() and m.geom_conaffinity.any())
-
-
 def warning_names(d) -> str:
     return ", ".join(mujoco.mjtWarning(i).name for i, w in enumerate(d.warning) if w.number)

@@ -1,0 +1,77 @@
+"""`device.model.skip_collision_if_nothing_collides`: a device none of whose geoms can collide
+steps with MuJoCo's collision pass disabled, and a run is the same bit for bit as with it."""
+
+import mujoco
+import numpy as np
+import pytest
+
+import passive_haptic as ph
+from passive_haptic.device.model import nothing_collides, skip_collision_if_nothing_collides
+from passive_haptic.sim.core import Core
+from tests.conftest import SCENARIO_DIR
+
+_CONTACT = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+
+# Two spheres that overlap: contype 1 / conaffinity 1 makes a contact between them.
+COLLIDING_SPHERES = """
+<mujoco>
+  <worldbody>
+    <geom name="floor_ball" type="sphere" size="0.1" contype="{floor}" conaffinity="{floor}"/>
+    <body name="ball" pos="0 0 0.15">
+      <freejoint/>
+      <geom name="ball_geom" type="sphere" size="0.1" contype="{ball}" conaffinity="{ball}"/>
+    </body>
+  </worldbody>
+  {pair}
+</mujoco>
+"""
+
+
+def _spheres(floor=1, ball=1, pair=""):
+    return mujoco.MjModel.from_xml_string(COLLIDING_SPHERES.format(floor=floor, ball=ball, pair=pair))
+
+
+def test_spheres_that_can_collide_keep_their_contacts():
+    model = _spheres()
+    assert not skip_collision_if_nothing_collides(model)
+    assert not model.opt.disableflags & _CONTACT
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    assert data.ncon == 1
+
+
+def test_an_explicit_pair_keeps_contacts_though_contype_is_zero():
+    pair = '<contact><pair geom1="floor_ball" geom2="ball_geom"/></contact>'
+    model = _spheres(floor=0, ball=0, pair=pair)
+    assert not nothing_collides(model)
+    assert not skip_collision_if_nothing_collides(model)
+
+
+def test_geoms_with_zero_contype_are_skipped_and_make_no_contact_either_way():
+    model = _spheres(floor=0, ball=0)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    assert data.ncon == 0  # nothing collides with the collision pass on
+    assert skip_collision_if_nothing_collides(model)
+    assert model.opt.disableflags & _CONTACT
+
+
+@pytest.mark.parametrize(
+    "path, kind",
+    [
+        ("plain_wall_50hz.toml", "direct"),
+        ("five_bar_plain_wall.toml", "indirect_robust"),
+        ("five_bar_pter_plain_wall.toml", "direct"),
+    ],
+)
+def test_a_run_without_the_collision_pass_is_the_same_bit_for_bit(path, kind):
+    scenario = ph.load_scenario(SCENARIO_DIR / path).with_overrides({"duration_s": 0.5})
+    skipped, full = Core(scenario, kind), Core(scenario, kind)
+    assert skipped.model.opt.disableflags & _CONTACT  # the shipped devices have no collider
+    full.model.opt.disableflags &= ~_CONTACT
+    skipped.advance(10**6)
+    full.advance(10**6)
+    a, b = skipped.recording.table, full.recording.table
+    assert a.shape == b.shape
+    assert np.array_equal(a.view(np.uint64), b.view(np.uint64))
+    assert skipped.data.time == full.data.time
