@@ -1,7 +1,11 @@
 <mujoco model="five_bar_scene">
   <!-- Five-bar with two brakes, one on each base joint: theta_B = C q, C = k I with the
        reduction ratio k = 4 (the arm's). noslip_iterations: see README (creep). -->
-  <option timestep="0.000125" integrator="implicitfast" noslip_iterations="10" gravity="0 0 -9.81"/>
+  <option timestep="0.000125" integrator="implicitfast" noslip_iterations="10" gravity="0 0 -9.81">
+    <!-- island: off. The loop closure couples every dof, so the chain is one constraint
+         island and island discovery only costs time (tests/test_solver_shortcuts.py). -->
+    <flag island="disable"/>
+  </option>
   <include file="five_bar.xml"/>
 
   <default>

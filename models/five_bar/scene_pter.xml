@@ -3,7 +3,11 @@
        the base, brake2 proximal2 to the base, brake3 couples them directly (resists j1 - j2),
        brake4 inversely (resists j1 + j2). theta_B = C q with
        C = k [[1, 0], [0, 1], [1, -1], [1, 1]], k = 4 on every brake. -->
-  <option timestep="0.000125" integrator="implicitfast" noslip_iterations="10" gravity="0 0 -9.81"/>
+  <option timestep="0.000125" integrator="implicitfast" noslip_iterations="10" gravity="0 0 -9.81">
+    <!-- island: off. The loop closure couples every dof, so the chain is one constraint
+         island and island discovery only costs time (tests/test_solver_shortcuts.py). -->
+    <flag island="disable"/>
+  </option>
   <include file="five_bar.xml"/>
 
   <default>

@@ -1,5 +1,9 @@
-"""`device.model.skip_collision_if_nothing_collides`: a device none of whose geoms can collide
-steps with MuJoCo's collision pass disabled, and a run is the same bit for bit as with it."""
+"""Two MuJoCo passes the shipped devices skip because they cannot matter there, each checked to
+leave a run the same bit for bit: the collision pass on a device none of whose geoms can collide
+(`device.model.skip_collision_if_nothing_collides`), and island discovery on devices that are one
+constraint island (`<flag island="disable"/>` in the scene files)."""
+
+import copy
 
 import mujoco
 import numpy as np
@@ -11,6 +15,12 @@ from passive_haptic.sim.core import Core
 from tests.conftest import SCENARIO_DIR
 
 _CONTACT = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+_ISLAND = int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
+RUNS = [
+    ("plain_wall_50hz.toml", "direct"),
+    ("five_bar_plain_wall.toml", "indirect_robust"),
+    ("five_bar_pter_plain_wall.toml", "direct"),
+]
 
 # Two spheres that overlap: contype 1 / conaffinity 1 makes a contact between them.
 COLLIDING_SPHERES = """
@@ -56,22 +66,39 @@ def test_geoms_with_zero_contype_are_skipped_and_make_no_contact_either_way():
     assert model.opt.disableflags & _CONTACT
 
 
-@pytest.mark.parametrize(
-    "path, kind",
-    [
-        ("plain_wall_50hz.toml", "direct"),
-        ("five_bar_plain_wall.toml", "indirect_robust"),
-        ("five_bar_pter_plain_wall.toml", "direct"),
-    ],
-)
-def test_a_run_without_the_collision_pass_is_the_same_bit_for_bit(path, kind):
+def _equal_runs(path, kind, edit):
+    """Runs the scenario twice for 0.5 s, the second with `edit(model)` applied; asserts the
+    recordings are equal bit for bit."""
     scenario = ph.load_scenario(SCENARIO_DIR / path).with_overrides({"duration_s": 0.5})
-    skipped, full = Core(scenario, kind), Core(scenario, kind)
-    assert skipped.model.opt.disableflags & _CONTACT  # the shipped devices have no collider
-    full.model.opt.disableflags &= ~_CONTACT
-    skipped.advance(10**6)
-    full.advance(10**6)
-    a, b = skipped.recording.table, full.recording.table
+    shipped, edited = Core(scenario, kind), Core(scenario, kind)
+    edit(edited.model)
+    shipped.advance(10**6)
+    edited.advance(10**6)
+    a, b = shipped.recording.table, edited.recording.table
     assert a.shape == b.shape
     assert np.array_equal(a.view(np.uint64), b.view(np.uint64))
-    assert skipped.data.time == full.data.time
+    assert shipped.data.time == edited.data.time
+    return shipped
+
+
+@pytest.mark.parametrize("path, kind", RUNS)
+def test_a_run_without_the_collision_pass_is_the_same_bit_for_bit(path, kind):
+    def with_collision(model):
+        model.opt.disableflags &= ~_CONTACT
+
+    run = _equal_runs(path, kind, with_collision)
+    assert run.model.opt.disableflags & _CONTACT  # the shipped devices have no collider
+
+
+@pytest.mark.parametrize("path, kind", RUNS)
+def test_a_run_without_island_discovery_is_the_same_bit_for_bit(path, kind):
+    def with_islands(model):
+        model.opt.disableflags &= ~_ISLAND
+
+    run = _equal_runs(path, kind, with_islands)
+    assert run.model.opt.disableflags & _ISLAND  # the scene file turns it off
+    run.model.opt.disableflags &= ~_ISLAND
+    data = copy.copy(run.data)  # the run's last state, its brake rows active
+    mujoco.mj_forward(run.model, data)
+    assert data.nefc > 0
+    assert data.nisland == 1  # why discovery may be off: every row is in one island
