@@ -42,10 +42,37 @@ def contact_entries(
 ) -> np.ndarray:
     """Tick indices at which the handle enters the wall (with hysteresis).
 
+    An entry is a tick with δ > band while armed; it disarms, and the first later tick with the
+    signed gap > band re-arms (a tick can do one of the two: entering, if armed, else re-arming).
+    The search jumps from one event to the next (`np.searchsorted`), as many steps as entries;
+    `contact_entries_reference` is the plain tick-by-tick loop it equals.
+
     Args:
       penetration: δ ≥ 0 per tick.
       signed_gap: distance outside the surface per tick (> 0 outside); needed to re-arm.
     """
+    penetration = np.asarray(penetration)
+    outside = np.asarray(signed_gap) if signed_gap is not None else -penetration
+    enters = np.flatnonzero(penetration > band)
+    rearms = np.flatnonzero(outside > band)
+    entries, start, n_enters = [], 0, len(enters)
+    while True:
+        i = int(np.searchsorted(enters, start))  # the first entering tick at or after `start`
+        if i == n_enters:
+            break
+        entry = int(enters[i])
+        entries.append(entry)
+        j = int(np.searchsorted(rearms, entry, side="right"))  # the first re-arming tick after it
+        if j == len(rearms):
+            break
+        start = int(rearms[j]) + 1  # re-armed there; that tick itself cannot enter
+    return np.array(entries, dtype=int)
+
+
+def contact_entries_reference(
+    penetration: np.ndarray, signed_gap: np.ndarray | None = None, band: float = CONTACT_HYSTERESIS_M
+) -> np.ndarray:
+    """`contact_entries`, tick by tick: the plain loop the fast search is tested against."""
     entries, armed = [], True
     outside = signed_gap if signed_gap is not None else -penetration
     for k in range(len(penetration)):

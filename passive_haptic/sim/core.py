@@ -192,6 +192,11 @@ class Core:
         # The arm's substeps (`_substeps_two_brakes`): two brakes, their rows the only
         # constraints, the two base joints the only dofs.
         self._fast_substeps = nb == 2 and self._brake_rows_only and self._base_dofs_first
+        if self._fast_substeps:  # what it reads, bound once (buffers `restore` writes into)
+            self._arm_step = (
+                m, d, mujoco.mj_step, range(self._substeps), self._gain, self._h,
+                self._friction_mv, *self._tendon, self._qvel_mv, self._qfc_mv,
+            )  # fmt: skip
         width = self.recording.table.shape[1]
         self._table_mv: Any = self.recording.table.data
         self._pack, self._row_bytes = struct.Struct(f"{width}d").pack_into, 8 * width

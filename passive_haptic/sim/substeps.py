@@ -41,15 +41,14 @@ def physics(self: Core, t, q1, q2, jx, jy, fhx, fhy, cmd):
     jt1, jt2 = jt1 / substeps, jt2 / substeps
     b11, b12, b21, b22 = self._J_base  # the true base-joint Jacobian of this tick (`_sense`)
     det = b11 * b22 - b12 * b21
-    warnings = self._warn_mv
-    for i in self._warn_idx:
-        if warnings[i]:
-            raise SimulationError(
-                f"MuJoCo warning {warning_names(self._d)} (bad state, simulation reset)",
-                t,
-                f"q = ({q1:.4f}, {q2:.4f}) rad, hand force = ({fhx:.3g}, {fhy:.3g}) N, "
-                f"brake commands = ({', '.join(f'{v:.3g}' for v in cmd)}) N·m",
-            )
+    warnings, (w1, w2, w3) = self._warn_mv, self._warn_idx
+    if warnings[w1] or warnings[w2] or warnings[w3]:
+        raise SimulationError(
+            f"MuJoCo warning {warning_names(self._d)} (bad state, simulation reset)",
+            t,
+            f"q = ({q1:.4f}, {q2:.4f}) rad, hand force = ({fhx:.3g}, {fhy:.3g}) N, "
+            f"brake commands = ({', '.join(f'{v:.3g}' for v in cmd)}) N·m",
+        )
     return (b22 * jt1 - b21 * jt2) / det, (b11 * jt2 - b12 * jt1) / det
 
 
@@ -58,18 +57,13 @@ def substeps_two_brakes(self: Core, cmd):
     constraints and whose only dofs are the base joints (the arm): brake i's row force is
     qfrc_constraint[i], the brake work Σ f·q̇ h. Returns Σ over the substeps of the base
     joints' constraint forces (jt1, jt2); updates the brake lag and the brake energy."""
-    m, d = self._m, self._d
+    m, d, step, substeps, gain, h, friction, i1, i2, qvel, qfc = self._arm_step
     c1, c2 = cmd
     tau = self.tau
     t1, t2 = tau
-    gain, h = self._gain, self._h
-    friction = self._friction_mv
-    i1, i2 = self._tendon
-    qvel, qfc = self._qvel_mv, self._qfc_mv
-    step = mujoco.mj_step
     energy = self.energy
     jt1 = jt2 = 0.0
-    for _ in range(self._substeps):
+    for _ in substeps:
         t1 = friction[i1] = t1 + (c1 - t1) * gain
         t2 = friction[i2] = t2 + (c2 - t2) * gain
         step(m, d)
