@@ -24,7 +24,7 @@ import mujoco  # noqa: E402
 
 import passive_haptic as ph  # noqa: E402
 from passive_haptic.device import kinematics  # noqa: E402
-from passive_haptic.device.model import build_physics  # noqa: E402
+from passive_haptic.device.model import build_model  # noqa: E402
 
 SCENES = ("five_bar_plain_wall", "five_bar_pter_plain_wall")
 TARGET_RATIO = 3.0  # issue 17: the five-bar's loop ≤ 3× its bare stepping
@@ -32,8 +32,7 @@ TARGET_RATIO = 3.0  # issue 17: the five-bar's loop ≤ 3× its bare stepping
 
 def bare_s(scenario, friction_N_m: float = 0.5) -> float:
     """Wall time of mj_step(nstep=...) over the scenario's simulated time from its start pose."""
-    physics = build_physics(scenario)
-    m, d = physics.model.ptr, physics.data.ptr
+    m, d = build_model(scenario)  # what a run steps (no named Physics: a run builds none either)
     d.qpos[:] = kinematics.for_model(m).qpos_at(scenario.operator.start_m)
     d.qvel[:] = 0.0
     m.tendon_frictionloss[:] = friction_N_m

@@ -99,3 +99,35 @@ def test_joint_friction_beside_the_brakes_is_not_booked_as_brake_work(tmp_path):
     energy = result.recording["brake_energy_J"]
     assert energy[-1] < 0.0 and np.all(energy <= 0.0)
     np.testing.assert_array_equal(result.recording.table, run_reference(short, "direct").table)
+
+
+def test_a_tendon_limit_beside_the_brakes_is_not_booked_as_brake_work(tmp_path):
+    """A device with a limited tendon too: a cable stop on j2 whose upper limit starts 10 mrad
+    below the start, so its row acts from the first step. Its force is in qfrc_constraint, so
+    the tick must not take qfrc_constraint for the brakes' (the arm's shortcut): it reads the
+    brakes' friction rows one by one (`substeps.substeps_tendon_rows`). The brakes' work stays
+    ≤ 0, the stop really acts, and the run is the plain reference's bit for bit."""
+    from passive_haptic.device.model import build_model
+    from passive_haptic.sim.core import Core
+    from passive_haptic.sim.reference import run_reference
+
+    start = ph.load_scenario("plain_wall_50hz").with_overrides({"device.model": str(MODEL)})
+    q2 = float(kinematics.for_model(build_model(start)[0]).qpos_at(start.operator.start_m)[1])
+    text = MODEL.read_text(encoding="utf-8")
+    stop = (
+        f'    <fixed name="stop" limited="true" range="{q2 - 1.0} {q2 - 0.01}">'
+        '<joint joint="j2" coef="1"/></fixed>\n  </tendon>'
+    )
+    model = tmp_path / "three_brake_arm_stop.xml"
+    model.write_text(text.replace("  </tendon>", stop, 1))
+    short = start.with_overrides({"device.model": str(model), "duration_s": 0.5})
+    core = Core(short, "direct")
+    assert core.model.tendon_limited.any()
+    assert not core._brake_rows_only  # noqa: SLF001 (the shortcut would book the stop as a brake)
+    core.advance(10**6)
+    rec = core.recording
+    q = rec["q_rad"][:, 1]
+    assert q[0] > q2 - 0.01 > q[-1]  # the stop pushed the elbow into its range
+    energy = rec["brake_energy_J"]
+    assert energy[-1] < 0.0 and np.all(energy <= 0.0)
+    np.testing.assert_array_equal(rec.table, run_reference(short, "direct").table)

@@ -5,9 +5,9 @@
        push under the default options); ten noslip iterations bring it to nm/s
        (tests/test_physics.py). The brakes' friction row is set for the timestep when a run
        compiles the model (`[device] brake_friction_row`, device/model.py).
-       island: off. Both brake rows act on both joints, so the device is one constraint island
-       and MuJoCo's island discovery (on by default since 3.3.6) only costs time: 6 % of a run,
-       the same bits (tests/test_solver_shortcuts.py). -->
+       island: off. The two brake rows share joint j1 (brake 2 acts on both joints), so the
+       device is one constraint island and MuJoCo's island discovery (on by default since 3.3.6)
+       only costs time: 6 % of a run, the same bits (tests/test_solver_shortcuts.py). -->
   <option timestep="0.00025" integrator="implicitfast" noslip_iterations="10" gravity="0 0 -9.81">
     <flag island="disable"/>
   </option>

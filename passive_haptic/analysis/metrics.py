@@ -6,6 +6,8 @@ which generates docs/metrics.md; this module computes them.
 
 from __future__ import annotations
 
+import bisect
+
 import math
 from typing import TYPE_CHECKING, Any, Mapping
 
@@ -44,28 +46,37 @@ def contact_entries(
 
     An entry is a tick with δ > band while armed; it disarms, and the first later tick with the
     signed gap > band re-arms (a tick can do one of the two: entering, if armed, else re-arming).
-    The search jumps from one event to the next (`np.searchsorted`), as many steps as entries;
-    `contact_entries_reference` is the plain tick-by-tick loop it equals.
+    The search jumps from one event to the next (`bisect` on the event ticks), as many steps as
+    entries; `contact_entries_reference` is the plain tick-by-tick loop it equals.
 
     Args:
-      penetration: δ ≥ 0 per tick.
-      signed_gap: distance outside the surface per tick (> 0 outside); needed to re-arm.
+      penetration: δ ≥ 0 per tick, 1-D.
+      signed_gap: distance outside the surface per tick (> 0 outside), the same length; needed
+        to re-arm (without it, −δ).
+
+    Raises:
+      ValueError: an input that is not 1-D, or a gap of another length.
     """
-    penetration = np.asarray(penetration)
-    outside = np.asarray(signed_gap) if signed_gap is not None else -penetration
-    enters = np.flatnonzero(penetration > band)
-    rearms = np.flatnonzero(outside > band)
-    entries, start, n_enters = [], 0, len(enters)
+    penetration = np.asarray(penetration, dtype=float)
+    outside = -penetration if signed_gap is None else np.asarray(signed_gap, dtype=float)
+    if penetration.ndim != 1 or outside.shape != penetration.shape:
+        raise ValueError(
+            f"contact_entries: penetration and signed gap must be 1-D and of one length, got "
+            f"shapes {penetration.shape} and {outside.shape}"
+        )
+    enters = np.flatnonzero(penetration > band).tolist()
+    rearms = np.flatnonzero(outside > band).tolist()
+    entries, start = [], 0
     while True:
-        i = int(np.searchsorted(enters, start))  # the first entering tick at or after `start`
-        if i == n_enters:
+        i = bisect.bisect_left(enters, start)  # the first entering tick at or after `start`
+        if i == len(enters):
             break
-        entry = int(enters[i])
+        entry = enters[i]
         entries.append(entry)
-        j = int(np.searchsorted(rearms, entry, side="right"))  # the first re-arming tick after it
+        j = bisect.bisect_right(rearms, entry)  # the first re-arming tick after it
         if j == len(rearms):
             break
-        start = int(rearms[j]) + 1  # re-armed there; that tick itself cannot enter
+        start = rearms[j] + 1  # re-armed there; that tick itself cannot enter
     return np.array(entries, dtype=int)
 
 

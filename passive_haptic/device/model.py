@@ -324,15 +324,20 @@ def set_brake_friction_row(model: mujoco.MjModel, row: str) -> None:
 
 
 def nothing_collides(model: mujoco.MjModel) -> bool:
-    """No geom pair of the model can collide: every geom's contype or every geom's conaffinity
-    is zero (MuJoCo tests contype_a & conaffinity_b), and there is no explicit `<pair>`."""
-    return model.npair == 0 and not (model.geom_contype.any() and model.geom_conaffinity.any())
+    """Nothing in the model can collide: every geom's contype or every geom's conaffinity is
+    zero (MuJoCo tests contype_a & conaffinity_b), there is no explicit `<pair>`, and there is no
+    flex (a flex collides by its own contype/conaffinity)."""
+    return (
+        model.npair == 0
+        and model.nflex == 0
+        and not (model.geom_contype.any() and model.geom_conaffinity.any())
+    )
 
 
 def skip_collision_if_nothing_collides(model: mujoco.MjModel) -> bool:
     """Sets `mjDSBL_CONTACT` on a model none of whose geoms can collide (the arm and the
     five-bars: the wall is virtual). MuJoCo then skips its collision pass (broad phase and
-    the contact rows' bookkeeping), about 0.3 µs of a 3.8 µs arm step, and nothing else changes:
+    the contact rows' bookkeeping), about 5 % of an arm step (3.42 → 3.25 µs), and nothing else changes:
     such a model makes no contact either way (a run is the same bit for bit, tested). A model
     with a geom that can collide keeps its contacts. Returns whether the flag was set."""
     if not nothing_collides(model):

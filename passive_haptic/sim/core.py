@@ -153,7 +153,11 @@ class Core:
         # Models whose only constraint rows are the brakes' tendon friction (the arm): the
         # brakes' generalized force is qfrc_constraint itself, no row scan per substep.
         self._brake_rows_only = (
-            m.neq == 0 and not m.dof_frictionloss.any() and not m.jnt_limited.any() and nothing_collides(m)
+            m.neq == 0
+            and not m.dof_frictionloss.any()
+            and not m.jnt_limited.any()
+            and not m.tendon_limited.any()
+            and nothing_collides(m)
         )
         self._friction_rows_are_tendons = not m.dof_frictionloss.any()
         self._subset_shares: dict = {}
@@ -176,7 +180,8 @@ class Core:
         self._friction_mv: Any = m.tendon_frictionloss.data
         self._qfa_mv: Any = d.qfrc_applied.data
         self._warn_mv: Any = d.warning.number.data  # the warning counters, a view
-        self._warn_idx = tuple(int(w) for w in BAD_STATE_WARNINGS)
+        w1, w2, w3 = (int(w) for w in BAD_STATE_WARNINGS)  # `physics` reads exactly these three
+        self._warn_idx = (w1, w2, w3)
         self._lag_pairs = list(enumerate(self._tendon))
         self._two_dofs = m.nv == 2
         # The arm's layout (dofs 0, 1 the base joints): the handle Jacobian rows are (j11, j12).
@@ -193,7 +198,7 @@ class Core:
         # constraints, the two base joints the only dofs.
         self._fast_substeps = nb == 2 and self._brake_rows_only and self._base_dofs_first
         if self._fast_substeps:  # what it reads, bound once (buffers `restore` writes into)
-            self._arm_step = (
+            self._arm_step: tuple[Any, ...] = (
                 m, d, mujoco.mj_step, range(self._substeps), self._gain, self._h,
                 self._friction_mv, *self._tendon, self._qvel_mv, self._qfc_mv,
             )  # fmt: skip

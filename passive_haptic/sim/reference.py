@@ -87,8 +87,18 @@ def true_state(model, data, kin, site, jac):
 
 def brakes_only(model) -> bool:
     """The model's only constraint rows are the brakes' tendon friction."""
-    no_contacts = model.npair == 0 and not (model.geom_contype.any() and model.geom_conaffinity.any())
-    return model.neq == 0 and not model.dof_frictionloss.any() and not model.jnt_limited.any() and no_contacts
+    no_contacts = (
+        model.npair == 0
+        and model.nflex == 0
+        and not (model.geom_contype.any() and model.geom_conaffinity.any())
+    )
+    return (
+        model.neq == 0
+        and not model.dof_frictionloss.any()
+        and not model.jnt_limited.any()
+        and not model.tendon_limited.any()
+        and no_contacts
+    )
 
 
 def add_substep_brake_work(model, data, C, brake_of, only_brakes, da, db, energy):
