@@ -324,6 +324,7 @@ class IndirectRobust(Controller):
         self.rate = FilteredDifference(self.dt_s, cutoff)
         self.rate_x = FilteredDifference(self.dt_s, cutoff)
         self.rate_y = FilteredDifference(self.dt_s, cutoff)
+        self._G_rows: list = [[1.0, 0.0], [0.0, 1.0]]  # this tick's G as floats (`_shaft_rates`)
         self.stuck_ratio = p.stuck_rate_ratio
         self.stuck = False
         self.phase = 0  # 0: before contact, 1: first contact at α = 1, 2: servo
@@ -369,9 +370,10 @@ class IndirectRobust(Controller):
     def _shaft_rates(self, s: ControlState) -> list[float]:
         """θ̇B from the encoder handle velocity: θ̇B = C J⁻¹ v with J = G C."""
         G, C = s.G, s.coupling
-        m = G.shape[1]
+        m = s.n_brakes  # G is (2, m)
         if m == 2:
-            (g11, g12), (g21, g22) = G.tolist()  # floats: the arithmetic of G's own float64s
+            rows = self._G_rows = G.tolist()  # floats: the arithmetic of G's own float64s
+            (g11, g12), (g21, g22) = rows
             det = g11 * g22 - g12 * g21
             if det == 0.0:
                 return [math.inf, math.inf]
@@ -403,7 +405,7 @@ class IndirectRobust(Controller):
             self.released = [False, False]
             self.holding = -1
             return fdx, fdy
-        G = s.G.tolist()  # floats: the arithmetic of G's own float64s
+        G = self._G_rows  # this tick's G as floats (`_shaft_rates`, run by the servo above)
         (g11, g12), (g21, g22) = G
         det = g11 * g22 - g12 * g21
         if det == 0.0:
@@ -514,7 +516,9 @@ class IndirectRobust(Controller):
         else:
             drive = e
         log_force = self.log_force + self.dt_s * drive / self.integral_time_s
-        self.log_force = min(self.log_high, max(self.log_low, log_force))
+        # min(log_high, max(log_low, ·)) as comparisons (the same float, a NaN included)
+        log_force = log_force if log_force > self.log_low else self.log_low
+        self.log_force = log_force if log_force < self.log_high else self.log_high
         force_hat = math.exp(self.log_force)
         corr = self.gain * e + self.derivative_time_s * depth_rate / ref
         if corr > 0.0 and force_hat < self.stiffness_force_N:
