@@ -7,7 +7,6 @@ which generates docs/metrics.md; this module computes them.
 from __future__ import annotations
 
 import bisect
-
 import math
 from typing import TYPE_CHECKING, Any, Mapping
 

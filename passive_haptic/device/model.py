@@ -334,12 +334,26 @@ def nothing_collides(model: mujoco.MjModel) -> bool:
     )
 
 
+def only_brake_rows(model: mujoco.MjModel) -> bool:
+    """The model's only constraint rows can be the brakes' tendon friction: no equality, no
+    joint friction, no joint or tendon limit, nothing that collides. Then the brakes' generalized
+    force is qfrc_constraint itself (the arm); otherwise a run reads the brake rows one by one."""
+    return (
+        model.neq == 0
+        and not model.dof_frictionloss.any()
+        and not model.jnt_limited.any()
+        and not model.tendon_limited.any()
+        and nothing_collides(model)
+    )
+
+
 def skip_collision_if_nothing_collides(model: mujoco.MjModel) -> bool:
-    """Sets `mjDSBL_CONTACT` on a model none of whose geoms can collide (the arm and the
-    five-bars: the wall is virtual). MuJoCo then skips its collision pass (broad phase and
-    the contact rows' bookkeeping), about 5 % of an arm step (3.42 → 3.25 µs), and nothing else changes:
-    such a model makes no contact either way (a run is the same bit for bit, tested). A model
-    with a geom that can collide keeps its contacts. Returns whether the flag was set."""
+    """Sets `mjDSBL_CONTACT` on a model in which nothing can collide (the arm and the
+    five-bars: the wall is virtual). MuJoCo then skips its collision pass (broad phase and the
+    contact rows' bookkeeping), about 5 % of an arm step (3.42 → 3.25 µs), and nothing else
+    changes: such a model makes no contact either way (a run is the same bit for bit, tested).
+    A model with a geom or flex that can collide keeps its contacts. Returns whether the flag
+    was set."""
     if not nothing_collides(model):
         return False
     model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)

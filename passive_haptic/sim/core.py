@@ -39,7 +39,7 @@ import numpy as np
 from passive_haptic.control import force_approximation as fme  # the passive FME, any m
 from passive_haptic.control.controllers import ControlState, Controller
 from passive_haptic.device import kinematics, sensors
-from passive_haptic.device.model import Physics, build_model, named_physics, nothing_collides
+from passive_haptic.device.model import Physics, build_model, named_physics, only_brake_rows
 from passive_haptic.world import hand, walls
 from passive_haptic.errors import ScenarioError, SimulationError
 from passive_haptic.config import Scenario
@@ -152,13 +152,7 @@ class Core:
         self._own_alpha = type(ctrl).alpha is not Controller.alpha
         # Models whose only constraint rows are the brakes' tendon friction (the arm): the
         # brakes' generalized force is qfrc_constraint itself, no row scan per substep.
-        self._brake_rows_only = (
-            m.neq == 0
-            and not m.dof_frictionloss.any()
-            and not m.jnt_limited.any()
-            and not m.tendon_limited.any()
-            and nothing_collides(m)
-        )
+        self._brake_rows_only = only_brake_rows(m)
         self._friction_rows_are_tendons = not m.dof_frictionloss.any()
         self._subset_shares: dict = {}
         # Per-tick constants as plain attributes (the scenario's derived values are properties).
@@ -194,9 +188,12 @@ class Core:
         if nb == 2:
             self._c4 = (*self._c[0], *self._c[1])
             self._cp4 = (*cp[0], *cp[1])
-        # The arm's substeps (`_substeps_two_brakes`): two brakes, their rows the only
+        # The arm's substeps (`substeps_two_brakes`): two brakes, their rows the only
         # constraints, the two base joints the only dofs.
         self._fast_substeps = nb == 2 and self._brake_rows_only and self._base_dofs_first
+        self._substep_loop = substeps.substep_loop(
+            self._fast_substeps, self._brake_rows_only, self._friction_rows_are_tendons
+        )
         if self._fast_substeps:  # what it reads, bound once (buffers `restore` writes into)
             self._arm_step: tuple[Any, ...] = (
                 m, d, mujoco.mj_step, range(self._substeps), self._gain, self._h,

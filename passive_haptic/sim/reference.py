@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 from passive_haptic.control import force_approximation as fme  # the passive FME, any m
 from passive_haptic.control.controllers import ControlState, Controller
 from passive_haptic.device import kinematics, sensors
-from passive_haptic.device.model import brake_tendon_ids, build_physics
+from passive_haptic.device.model import brake_tendon_ids, build_physics, only_brake_rows
 from passive_haptic.world import hand, walls
 from passive_haptic.errors import ScenarioError
 from passive_haptic.sim import resolution, setup
@@ -85,22 +85,6 @@ def true_state(model, data, kin, site, jac):
     return q[kin.qpos_adr[0]], q[kin.qpos_adr[1]], x, y, dot(jx, v), dot(jy, v), jx, jy
 
 
-def brakes_only(model) -> bool:
-    """The model's only constraint rows are the brakes' tendon friction."""
-    no_contacts = (
-        model.npair == 0
-        and model.nflex == 0
-        and not (model.geom_contype.any() and model.geom_conaffinity.any())
-    )
-    return (
-        model.neq == 0
-        and not model.dof_frictionloss.any()
-        and not model.jnt_limited.any()
-        and not model.tendon_limited.any()
-        and no_contacts
-    )
-
-
 def add_substep_brake_work(model, data, C, brake_of, only_brakes, da, db, energy):
     """(energy plus the brakes' work Σ τ·θ̇B h of one physics step, their base-joint torques or
     None, their friction-row forces or None)."""
@@ -153,7 +137,7 @@ def run_reference(scenario: Scenario, controller: str | None = None) -> Recordin
     estimators = setup.rate_estimators(scenario, m)
     tendons = brake_tendon_ids(model)
     brake_of = {t: i for i, t in enumerate(tendons)}
-    only_brakes = brakes_only(model)
+    only_brakes = only_brake_rows(model)  # the model analysis, shared with the tick
     da, db = kin.dof_adr
     site, jac = model.site("handle").id, np.zeros((3, model.nv))
     share = fme.share_matrix(kin.coupling).tolist()

@@ -34,10 +34,7 @@ def physics(self: Core, t, q1, q2, jx, jy, fhx, fhy, cmd):
         for r, a in enumerate(jx):
             qfa[r] = a * fhx + jy[r] * fhy
     substeps = self._substeps
-    if self._fast_substeps:
-        jt1, jt2 = substeps_two_brakes(self, cmd)
-    else:
-        jt1, jt2 = substeps_any(self, cmd)
+    jt1, jt2 = self._substep_loop(self, cmd)  # chosen once per run (`substep_loop`)
     jt1, jt2 = jt1 / substeps, jt2 / substeps
     b11, b12, b21, b22 = self._J_base  # the true base-joint Jacobian of this tick (`_sense`)
     det = b11 * b22 - b12 * b21
@@ -76,6 +73,17 @@ def substeps_two_brakes(self: Core, cmd):
     return jt1, jt2
 
 
+def substep_loop(fast_two_brakes: bool, brake_rows_only: bool, friction_rows_are_tendons: bool):
+    """The substep loop a device runs, chosen once when a run starts: the arm's unrolled
+    `substeps_two_brakes`, `substeps_tendon_rows` (friction rows all brake tendons', other rows
+    too: a closed chain), or `substeps_any`."""
+    if fast_two_brakes:
+        return substeps_two_brakes
+    if not brake_rows_only and friction_rows_are_tendons:
+        return substeps_tendon_rows
+    return substeps_any
+
+
 def brake_lag(tau, cmd, gain, friction, pairs) -> None:
     """One substep of every brake's first-order lag τ ← τ + (c − τ)·gain, written into its
     tendon's frictionloss (`pairs`: brake index, tendon id)."""
@@ -85,10 +93,9 @@ def brake_lag(tau, cmd, gain, friction, pairs) -> None:
 
 
 def substeps_any(self: Core, cmd):
-    """The substeps of any device (`_substeps_two_brakes` is the arm's unrolled case).
-    Returns Σ over the substeps of the base joints' brake forces (Cᵀ τ for closed chains)."""
-    if not self._brake_rows_only and self._friction_rows_are_tendons:
-        return substeps_tendon_rows(self, cmd)
+    """The substeps of any device (`substeps_two_brakes` is the arm's unrolled case,
+    `substeps_tendon_rows` a closed chain's). Returns Σ over the substeps of the base joints'
+    brake forces (Cᵀ τ for closed chains)."""
     m, d = self._m, self._d
     h, gain, tau, friction = self._h, self._gain, self.tau, self._friction_mv
     da, db = self._da, self._db

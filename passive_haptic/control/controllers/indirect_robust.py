@@ -178,7 +178,6 @@ from __future__ import annotations
 
 import math
 
-
 from passive_haptic.control.controllers.base import Controller, ControlState, most_loaded_brake_torque
 from passive_haptic.control.controllers.local_contact import wall_at_control_rate
 from passive_haptic.config.schema import Key
